@@ -1,0 +1,44 @@
+# jumpwire: `make test` and `make reproduce` each install what they need into .venv/.
+PYTHON ?= python3
+VENV := .venv
+PY := $(VENV)/bin/python
+STAMP := $(VENV)/.installed
+
+.PHONY: install test test-slow reproduce demo smoke bench view lint clean
+
+$(STAMP): pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet --upgrade pip
+	$(PY) -m pip install --quiet -e ".[dev,dask,mujoco]"
+	touch $(STAMP)
+
+install: $(STAMP)
+
+test: $(STAMP)
+	$(PY) -m ruff check .
+	$(PY) -m pytest -q
+
+test-slow: $(STAMP)
+	$(PY) -m pytest -q -m slow
+
+reproduce: $(STAMP)
+	$(PY) -m pipeline grid=paper
+
+demo: $(STAMP)
+	$(PY) -m pipeline grid=coarse
+
+smoke: $(STAMP)
+	$(PY) -m pipeline grid=smoke
+
+bench: $(STAMP)
+	$(PY) benchmarks/step_cost.py
+	$(PY) benchmarks/convergence.py
+
+view: $(STAMP)
+	$(PY) -m pipeline.view
+
+lint: $(STAMP)
+	$(PY) -m ruff check .
+
+clean:
+	rm -rf $(VENV) outputs multirun .cache

@@ -1,0 +1,1 @@
+model: wire          # tau = -T dL/dtheta: the energy-consistent torque of a constant-tension wire

@@ -1,0 +1,163 @@
+"""Typed configuration: the schema every YAML in `conf/` is merged onto.
+
+The YAML files speak the paper's units (mm, g, degrees); `pipeline.robot` converts them to SI once.
+Registering these dataclasses with Hydra's ConfigStore makes a typo or a wrong type fail at start-up,
+before any simulation runs; `validate` adds the physical rules that types cannot express.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from enum import StrEnum
+
+from hydra.core.config_store import ConfigStore
+from omegaconf import MISSING
+
+
+class TendonModel(StrEnum):
+    """Which joint torques the wire produces (see `pipeline.tendon`)."""
+
+    wire = "wire"  # -T dL/dtheta: energy-consistent
+    eq1 = "eq1"  # the paper's Eq. (1), literally, as relative-joint torques
+    eq1_flipped = "eq1_flipped"  # Eq. (1) with its sign flipped, as relative-joint torques
+    eq1_per_link = "eq1_per_link"  # Eq. (1) read as per-link (absolute-angle) torques
+
+
+@dataclass
+class BoxConfig:
+    """A link of Table 1: `width` x `depth` x `height` [mm] and `mass` [g]."""
+
+    width: float = MISSING
+    depth: float = MISSING
+    height: float = MISSING
+    mass: float = MISSING
+
+
+@dataclass
+class RobotConfig:
+    trunk: BoxConfig = field(default_factory=BoxConfig)
+    thigh: BoxConfig = field(default_factory=BoxConfig)
+    shank: BoxConfig = field(default_factory=BoxConfig)
+    foot: BoxConfig = field(default_factory=BoxConfig)
+    actuator: BoxConfig = field(default_factory=BoxConfig)
+    actuator_center: list[float] = MISSING  # [mm] in Sigma0
+    p0a: list[float] = MISSING  # [mm] wire origin on the actuator, Sigma0
+    p3a: list[float] = MISSING  # [mm] wire end on the foot, Sigma0 at theta = 0
+    crouch_deg: list[float] = MISSING  # theta1..3 before lift-off
+    stop_lower_deg: list[float] = MISSING
+    stop_upper_deg: list[float] = MISSING
+    kp: float = MISSING  # [Nm/rad]
+    kd: float = MISSING  # [Nm/(rad/s)]
+
+
+@dataclass
+class ActuatorConfig:
+    tension: float = MISSING  # [N]
+    stroke_limit: bool = False
+    stroke: float = MISSING  # [mm]
+
+
+@dataclass
+class TendonConfig:
+    model: TendonModel = TendonModel.wire
+
+
+@dataclass
+class SimConfig:
+    engine: str = "pybullet"
+    dt: float = MISSING  # [s]
+    max_time: float = MISSING  # [s]
+    gravity: float = MISSING  # [m/s^2]
+    friction: float = MISSING
+    restitution: float = MISSING
+    solver_iterations: int = MISSING
+    max_joint_velocity: float = MISSING  # [rad/s]
+    slider_mass: float = MISSING  # [kg]
+    early_stop: bool = True
+
+
+@dataclass
+class OutcomeConfig:
+    height_threshold: float = MISSING  # [mm]
+    contact_distance: float = MISSING  # [mm]
+    liftoff_timeout: float = MISSING  # [s]
+    settle_speed: float = MISSING  # [m/s]
+    settle_time: float = MISSING  # [s]
+    unstable_speed: float = MISSING  # [m/s]
+    unstable_penetration: float = MISSING  # [mm]
+
+
+@dataclass
+class DesignConfig:
+    """The four swept pulley coordinates [mm], Sigma0 at theta = 0 (Section 3.1)."""
+
+    x_h: float = MISSING
+    y_h: float = MISSING
+    x_k: float = MISSING
+    y_k: float = MISSING
+
+
+@dataclass
+class JumpConfig:
+    robot: RobotConfig = field(default_factory=RobotConfig)
+    actuator: ActuatorConfig = field(default_factory=ActuatorConfig)
+    tendon: TendonConfig = field(default_factory=TendonConfig)
+    sim: SimConfig = field(default_factory=SimConfig)
+    outcome: OutcomeConfig = field(default_factory=OutcomeConfig)
+    design: DesignConfig = field(default_factory=DesignConfig)
+
+
+def register_schemas() -> None:
+    ConfigStore.instance().store(name="jump_schema", node=JumpConfig)
+
+
+class ConfigError(ValueError):
+    """A configuration value that breaks a physical rule; the message names key, value and rule."""
+
+
+def _require(ok: bool, key: str, value: object, rule: str) -> None:
+    if not ok:
+        raise ConfigError(f"{key}={value}: {rule}")
+
+
+def validate(cfg: JumpConfig) -> None:
+    """Reject physically impossible values with one readable line (the ConfigError message)."""
+    robot = cfg.robot
+    for name in ("trunk", "thigh", "shank", "foot", "actuator"):
+        box = getattr(robot, name)
+        for attr in ("width", "depth", "height", "mass"):
+            value = getattr(box, attr)
+            _require(math.isfinite(value) and value > 0, f"robot.{name}.{attr}", value, "must be > 0")
+    for key in ("actuator_center", "p0a", "p3a"):
+        value = list(getattr(robot, key))
+        _require(len(value) == 2, f"robot.{key}", value, "must be [x, y] in mm")
+    for key in ("crouch_deg", "stop_lower_deg", "stop_upper_deg"):
+        value = list(getattr(robot, key))
+        _require(len(value) == 3, f"robot.{key}", value, "must list three joint angles")
+    for i in range(3):
+        lo, hi, q0 = robot.stop_lower_deg[i], robot.stop_upper_deg[i], robot.crouch_deg[i]
+        _require(lo < hi, f"robot.stop_lower_deg[{i}]", lo, f"must be below stop_upper_deg[{i}]={hi}")
+        _require(lo <= q0 <= hi, f"robot.crouch_deg[{i}]", q0, f"must lie within the stops [{lo}, {hi}]")
+    _require(robot.kp >= 0, "robot.kp", robot.kp, "must be >= 0")
+    _require(robot.kd >= 0, "robot.kd", robot.kd, "must be >= 0")
+    _require(cfg.actuator.tension >= 0, "actuator.tension", cfg.actuator.tension, "must be >= 0")
+    _require(cfg.actuator.stroke > 0, "actuator.stroke", cfg.actuator.stroke, "must be > 0")
+    sim = cfg.sim
+    _require(0 < sim.dt <= 0.01, "sim.dt", sim.dt, "must be in (0, 0.01] s")
+    _require(sim.max_time > 0, "sim.max_time", sim.max_time, "must be > 0")
+    _require(sim.max_time / sim.dt <= 1e8, "sim.max_time", sim.max_time, "needs more than 1e8 steps at sim.dt")
+    _require(sim.gravity > 0, "sim.gravity", sim.gravity, "must be > 0")
+    _require(sim.friction >= 0, "sim.friction", sim.friction, "must be >= 0")
+    _require(0 <= sim.restitution <= 1, "sim.restitution", sim.restitution, "must be in [0, 1]")
+    _require(sim.solver_iterations >= 1, "sim.solver_iterations", sim.solver_iterations, "must be >= 1")
+    _require(sim.max_joint_velocity > 0, "sim.max_joint_velocity", sim.max_joint_velocity, "must be > 0")
+    _require(sim.slider_mass > 0, "sim.slider_mass", sim.slider_mass, "must be > 0")
+    out = cfg.outcome
+    _require(out.height_threshold >= 0, "outcome.height_threshold", out.height_threshold, "must be >= 0")
+    _require(out.contact_distance >= 0, "outcome.contact_distance", out.contact_distance, "must be >= 0")
+    _require(out.liftoff_timeout > 0, "outcome.liftoff_timeout", out.liftoff_timeout, "must be > 0")
+    _require(out.settle_speed > 0, "outcome.settle_speed", out.settle_speed, "must be > 0")
+    _require(out.settle_time > 0, "outcome.settle_time", out.settle_time, "must be > 0")
+    _require(out.unstable_speed > 0, "outcome.unstable_speed", out.unstable_speed, "must be > 0")
+    _require(out.unstable_penetration > 0, "outcome.unstable_penetration", out.unstable_penetration, "must be > 0")

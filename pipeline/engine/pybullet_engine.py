@@ -1,0 +1,188 @@
+"""pybullet (Bullet Featherstone multibody) engine for the planar robot.
+
+The maintainers' planar pattern (bullet3 `biped2d_pybullet.py`): a fixed world base, a prismatic x
+and a prismatic z slider and a revolute pitch joint at the trunk's centre of mass, then hip, knee
+and ankle. The sliders are massless in the model; Bullet needs a positive mass, so they get
+`sim.slider_mass` (default 1 mg, 1e-5 of the robot). Distorting defaults are switched off here:
+link damping (0.04 -> 0), the 100 rad/s joint velocity clamp (-> `sim.max_joint_velocity`), the
+velocity motors on every joint (disabled with force 0), and the inertia that loadURDF would
+otherwise recompute from the collision boxes (URDF_USE_INERTIA_FROM_FILE).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import ctypes
+import os
+import tempfile
+from dataclasses import dataclass
+
+from pipeline.config import SimConfig
+from pipeline.engine import State
+from pipeline.robot import Link, Robot
+
+
+@contextlib.contextmanager
+def _quiet_stdout():
+    """pybullet prints a banner from C on import and on connect; keep our output readable."""
+    fd = os.dup(1)
+    libc = ctypes.CDLL(None)
+    try:
+        with open(os.devnull, "w") as devnull:
+            os.dup2(devnull.fileno(), 1)
+            yield
+    finally:
+        libc.fflush(None)
+        os.dup2(fd, 1)
+        os.close(fd)
+
+
+with _quiet_stdout():
+    import pybullet as pb
+
+SLIDERS = 3  # slider x, slider z, pitch: pybullet joints 0..2; hip, knee, ankle are 3..5
+TRUNK, THIGH, SHANK, FOOT = 2, 3, 4, 5
+
+
+@dataclass(frozen=True)
+class PyBulletContacts:
+    foot: bool
+    body: bool
+    depth: float
+
+
+def _inertial(mass: float, inertia: float, xyz: tuple[float, float, float]) -> str:
+    x, y, z = xyz
+    return (
+        f'<inertial><origin xyz="{x!r} {y!r} {z!r}"/><mass value="{mass!r}"/>'
+        f'<inertia ixx="{inertia!r}" iyy="{inertia!r}" izz="{inertia!r}" ixy="0" ixz="0" iyz="0"/></inertial>'
+    )
+
+
+def _collisions(link: Link, origin: tuple[float, float]) -> str:
+    parts = []
+    for (cx, cy), sx, sy in link.boxes:
+        parts.append(
+            f'<collision><origin xyz="{cx - origin[0]!r} 0 {cy - origin[1]!r}"/>'
+            f'<geometry><box size="{sx!r} {link.depth!r} {sy!r}"/></geometry></collision>'
+        )
+    return "".join(parts)
+
+
+def robot_urdf(robot: Robot, slider_mass: float) -> str:
+    """URDF of the planar robot; the link frames of thigh, shank and foot sit at their proximal
+    joints, the trunk's at its centre of mass, all axes aligned with Sigma0 (x, y -> x, z)."""
+    tiny = slider_mass * 1e-4
+    trunk = robot.links[0]
+    frame_origins = [trunk.com, *robot.joints]
+    parts = ['<?xml version="1.0"?><robot name="jumpwire"><link name="world"/>']
+    for name in ("slider_x", "slider_z"):
+        parts.append(f'<link name="{name}">{_inertial(slider_mass, tiny, (0.0, 0.0, 0.0))}</link>')
+    for k, link in enumerate(robot.links):
+        origin = frame_origins[k]
+        com = (link.com[0] - origin[0], 0.0, link.com[1] - origin[1])
+        parts.append(f'<link name="{link.name}">{_inertial(link.mass, link.inertia, com)}'
+                     f"{_collisions(link, origin)}</link>")
+    parts.append('<joint name="slide_x" type="prismatic"><parent link="world"/><child link="slider_x"/>'
+                 '<axis xyz="1 0 0"/><limit lower="-1000" upper="1000" effort="0" velocity="1000"/></joint>')
+    parts.append('<joint name="slide_z" type="prismatic"><parent link="slider_x"/><child link="slider_z"/>'
+                 '<axis xyz="0 0 1"/><limit lower="-1000" upper="1000" effort="0" velocity="1000"/></joint>')
+    parts.append('<joint name="pitch" type="continuous"><parent link="slider_z"/><child link="trunk"/>'
+                 '<axis xyz="0 -1 0"/></joint>')
+    for i, name in enumerate(("hip", "knee", "ankle")):
+        parent, child = robot.links[i], robot.links[i + 1]
+        po, co = frame_origins[i], frame_origins[i + 1]
+        lo, hi = robot.stop_lower[i], robot.stop_upper[i]
+        parts.append(
+            f'<joint name="{name}" type="revolute"><parent link="{parent.name}"/><child link="{child.name}"/>'
+            f'<origin xyz="{co[0] - po[0]!r} 0 {co[1] - po[1]!r}"/><axis xyz="0 -1 0"/>'
+            f'<limit lower="{lo!r}" upper="{hi!r}" effort="0" velocity="1000"/></joint>'
+        )
+    parts.append("</robot>")
+    return "".join(parts)
+
+
+class PyBulletEngine:
+    """One DIRECT client holding the ground and the robot; reused across designs via `reset`."""
+
+    def __init__(self, robot: Robot, sim: SimConfig):
+        with _quiet_stdout():
+            self.client = pb.connect(pb.DIRECT)
+        self.robot = robot
+        self.sim = sim
+        self._urdf = robot_urdf(robot, sim.slider_mass)
+        self._build()
+
+    def _build(self) -> None:
+        c = self.client
+        pb.resetSimulation(physicsClientId=c)
+        pb.setGravity(0, 0, -self.sim.gravity, physicsClientId=c)
+        pb.setPhysicsEngineParameter(
+            fixedTimeStep=self.sim.dt,
+            numSubSteps=0,
+            numSolverIterations=self.sim.solver_iterations,
+            deterministicOverlappingPairs=1,
+            physicsClientId=c,
+        )
+        plane = pb.createCollisionShape(pb.GEOM_PLANE, physicsClientId=c)
+        self.ground = pb.createMultiBody(0, plane, physicsClientId=c)
+        pb.changeDynamics(self.ground, -1, lateralFriction=1.0, restitution=1.0, physicsClientId=c)
+        with tempfile.NamedTemporaryFile("w", suffix=".urdf", delete=False) as f:
+            f.write(self._urdf)
+        try:
+            self.body = pb.loadURDF(
+                f.name, useFixedBase=True, flags=pb.URDF_USE_INERTIA_FROM_FILE, physicsClientId=c
+            )
+        finally:
+            os.unlink(f.name)
+        for j in range(pb.getNumJoints(self.body, physicsClientId=c)):
+            pb.changeDynamics(
+                self.body,
+                j,
+                linearDamping=0.0,
+                angularDamping=0.0,
+                jointDamping=0.0,
+                lateralFriction=self.sim.friction,
+                restitution=self.sim.restitution,
+                maxJointVelocity=self.sim.max_joint_velocity,
+                physicsClientId=c,
+            )
+        self.joints = list(range(6))
+        pb.setJointMotorControlArray(
+            self.body, self.joints, pb.VELOCITY_CONTROL, forces=[0.0] * 6, physicsClientId=c
+        )
+
+    def reset(self, q: State) -> None:
+        # Resetting every joint (position and velocity) is enough for a design's result to be
+        # independent of the designs simulated before it on this client, bit for bit
+        # (tests/test_jump.py::test_history_does_not_leak); a rebuild would cost ~8 ms per design.
+        for j, value in enumerate(q):
+            pb.resetJointState(self.body, j, value, 0.0, physicsClientId=self.client)
+
+    def read(self) -> tuple[State, State]:
+        states = pb.getJointStates(self.body, self.joints, physicsClientId=self.client)
+        return tuple(s[0] for s in states), tuple(s[1] for s in states)
+
+    def step(self, torques: tuple[float, float, float]) -> None:
+        pb.setJointMotorControlArray(
+            self.body, self.joints[SLIDERS:], pb.TORQUE_CONTROL, forces=torques, physicsClientId=self.client
+        )
+        pb.stepSimulation(physicsClientId=self.client)
+
+    def contacts(self, tolerance: float) -> PyBulletContacts:
+        foot = body = False
+        depth = 0.0
+        for point in pb.getContactPoints(self.body, self.ground, physicsClientId=self.client):
+            distance = point[8]
+            if distance > tolerance:
+                continue
+            depth = max(depth, -distance)
+            if point[3] == FOOT:
+                foot = True
+            else:
+                body = True
+        return PyBulletContacts(foot, body, depth)
+
+    def close(self) -> None:
+        with contextlib.suppress(Exception):
+            pb.disconnect(physicsClientId=self.client)

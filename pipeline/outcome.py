@@ -1,0 +1,86 @@
+"""What one simulated jump produced: the row the sweep's outcome table holds per design."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, fields
+
+# Outcome categories, in the order they are decided (the first that applies wins).
+DEGENERATE = "degenerate_geometry"  # no well-defined wire torque; not simulated
+UNSTABLE = "unstable"  # numerical blow-up (NaN, absurd speed, deep penetration)
+NO_LIFTOFF = "no_liftoff"  # the foot never left the ground before a fall or the timeout
+TOO_LOW = "too_low"  # lifted off, jump height <= threshold
+FELL = "fell"  # high enough, but trunk, thigh or shank touched the ground
+UNFINISHED = "unfinished"  # high enough, but still in the air at max_time
+SUCCESS = "success"  # lift-off, height > threshold, landed on the foot and did not fall
+CATEGORIES = (DEGENERATE, UNSTABLE, NO_LIFTOFF, TOO_LOW, FELL, UNFINISHED, SUCCESS)
+
+
+@dataclass
+class Outcome:
+    category: str
+    stop_reason: str
+    lifted_off: bool
+    t_liftoff: float  # [s], NaN without lift-off
+    max_heel: float  # [mm] highest heel point above the ground
+    max_toe: float  # [mm]
+    height: float  # [mm] min(max_heel, max_toe), Section 3.1
+    max_com: float  # [mm] highest CoM
+    touched_down: bool
+    t_touchdown: float  # [s]
+    fell: bool
+    landed_upright: bool
+    t_end: float  # [s] simulated time when the run stopped
+    steps: int
+    wire_travel: float  # [mm] wire shortening from the crouch to lift-off (or to the end)
+    wire_work: float  # [J] T x wire shortening, the energy the wire can deliver
+    tendon_work: float  # [J] work done by the applied tendon torques, sum of tau . dtheta
+    energy_gain: float  # [J] kinetic + gravitational energy gained from the start to lift-off
+    spring_energy: float  # [J] energy stored in the PD springs of Section 3.1 at lift-off
+    energy_excess: float  # [J] energy_gain + spring_energy - wire_work: > 0 is numerical error
+
+    @property
+    def success(self) -> bool:
+        return self.category == SUCCESS
+
+    def as_row(self) -> dict:
+        return asdict(self)
+
+    @classmethod
+    def columns(cls) -> list[str]:
+        return [f.name for f in fields(cls)]
+
+    @classmethod
+    def not_simulated(cls, category: str, reason: str) -> Outcome:
+        nan = math.nan
+        return cls(category, reason, False, nan, nan, nan, nan, nan, False, nan, False, False, 0.0, 0,
+                   nan, nan, nan, nan, nan, nan)
+
+
+def describe(outcome: Outcome, threshold: float) -> str:
+    """The readable block `python -m pipeline.jump` prints."""
+    o = outcome
+
+    def t(value: float) -> str:
+        return "-" if math.isnan(value) else f"{value * 1e3:.1f} ms"
+
+    lines = [
+        f"outcome         {o.category}   (stopped: {o.stop_reason} at {t(o.t_end)}, {o.steps} steps)",
+        f"lift-off        {'yes at ' + t(o.t_liftoff) if o.lifted_off else 'no'}",
+        f"max heel / toe  {o.max_heel:.1f} mm / {o.max_toe:.1f} mm   (max CoM {o.max_com:.1f} mm)",
+        f"jump height     {o.height:.1f} mm = min(max heel, max toe); threshold {threshold:.0f} mm: "
+        f"{'above' if o.height > threshold else 'not above'}",
+        f"landing         {'touched down at ' + t(o.t_touchdown) if o.touched_down else 'no touch-down'}; "
+        f"landed upright: {'yes' if o.landed_upright else 'no'}; fell: {'yes' if o.fell else 'no'}",
+        f"wire travel     {o.wire_travel:.2f} mm shortening up to lift-off",
+        f"energy budget   wire work T x shortening {o.wire_work * 1e3:.1f} mJ; gained by lift-off: "
+        f"mechanical {o.energy_gain * 1e3:.1f} mJ + PD springs {o.spring_energy * 1e3:.1f} mJ",
+        f"                excess over the wire's work {o.energy_excess * 1e3:+.2f} mJ "
+        f"({_percent(o.energy_excess, o.wire_work)} of it; > 0 is numerical error); "
+        f"work of the applied torques {o.tendon_work * 1e3:.1f} mJ",
+    ]
+    return "\n".join(lines)
+
+
+def _percent(part: float, whole: float) -> str:
+    return f"{100 * part / whole:+.1f} %" if whole and not math.isnan(whole) else "n/a"

@@ -1,0 +1,215 @@
+"""The paper's 4-link robot in SI units: geometry, planar kinematics and mechanical energy.
+
+Frames (Section 2.1, Fig. 1b): Sigma0 is fixed to the trunk, origin at the trunk's tip, Y up the trunk,
+X forward. theta1..3 are relative joint angles (hip, knee, ankle), positive counter-clockwise in the
+(X, Y) plane; at theta = 0 every link, the foot included, is colinear and points down (-Y). This is
+exactly the paper's toe kinematics, x = l2 sin(t1) + l3 sin(t1 + t2) + l4 sin(t1 + t2 + t3), etc.
+
+The world is the sagittal plane (x forward, z up). The trunk's pose in it is the world position of
+the trunk's centre of mass (trunk + actuator, one rigid body) and the angle psi of Sigma0's Y axis
+from the vertical; the generalised coordinates are q = (x, z, psi, theta1, theta2, theta3), which is
+also how the engines parameterise the robot.
+
+Foot (our decision, Table 1 gives only its 60 x 15 mm box): at theta = 0 the foot box spans
+x in [-15, 0], y in [-380, -320] mm, i.e. the ankle sits at one corner of the foot, the foot's
+length l4 = 60 mm runs along the link axis and its 15 mm thickness lies behind the axis. P3a =
+(-15, -320) is then the box's other corner at the ankle end, 15 mm across the thickness, as the
+paper's fixed P3a suggests. In the crouch the foot lies flat and that thickness is below the axis:
+the ankle is 15 mm above the ground, the paper's toe (on the axis, l4 from the ankle) is 15 mm
+straight above the ground contact. We measure heights at the ground-side corners: the heel (under
+the ankle, where P3a is) and the toe (under the paper's toe). In the crouch the offset between the
+paper's toe and ours is vertical, so a vertical toe force has the same joint torques at either.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from pipeline.config import RobotConfig
+
+MM = 1e-3
+LINKS = ("trunk", "thigh", "shank", "foot")
+Point = tuple[float, float]
+
+
+def rotate(p: Point, angle: float) -> Point:
+    c, s = math.cos(angle), math.sin(angle)
+    return (c * p[0] - s * p[1], s * p[0] + c * p[1])
+
+
+def cross(a: Point, b: Point) -> float:
+    """The paper's operator: (x1, y1) (x) (x2, y2) = x1 y2 - y1 x2."""
+    return a[0] * b[1] - a[1] * b[0]
+
+
+def _box_inertia(mass: float, a: float, b: float) -> float:
+    """Moment of inertia of an a x b box about its centre, axis perpendicular to the plane."""
+    return mass * (a * a + b * b) / 12.0
+
+
+@dataclass(frozen=True)
+class Link:
+    """One rigid link: mass [kg], in-plane inertia about its CoM [kg m^2], and its geometry in
+    Sigma0 at theta = 0 [m]: centre of mass and a list of collision boxes (centre, size x, size y)."""
+
+    name: str
+    mass: float
+    inertia: float
+    com: Point
+    boxes: tuple[tuple[Point, float, float], ...]
+    depth: float
+
+
+@dataclass(frozen=True)
+class Robot:
+    """Everything about the robot that does not depend on the pulley design, in SI units."""
+
+    links: tuple[Link, ...]  # trunk (with actuator), thigh, shank, foot
+    joints: tuple[Point, Point, Point]  # hip, knee, ankle in Sigma0 at theta = 0
+    lengths: tuple[float, float, float, float]  # l1..l4
+    p0a: Point
+    p3a: Point
+    heel: Point  # ground-side corners of the foot, Sigma0 at theta = 0
+    toe: Point
+    crouch: tuple[float, float, float]  # rad
+    stop_lower: tuple[float, float, float]
+    stop_upper: tuple[float, float, float]
+    kp: float
+    kd: float
+
+    @property
+    def mass(self) -> float:
+        return sum(link.mass for link in self.links)
+
+    # ----- kinematics in Sigma0 -------------------------------------------------------------
+    def frames(self, theta: tuple[float, float, float]) -> list[tuple[Point, float]]:
+        """(origin, absolute angle) of each link's frame in Sigma0: the trunk's at Sigma0's
+        origin, every other link's at its proximal joint."""
+        frames: list[tuple[Point, float]] = [((0.0, 0.0), 0.0)]
+        origin, angle = self.joints[0], 0.0
+        for i in range(3):
+            angle += theta[i]
+            frames.append((origin, angle))
+            if i < 2:
+                ref = self.joints[i]
+                d = rotate((self.joints[i + 1][0] - ref[0], self.joints[i + 1][1] - ref[1]), angle)
+                origin = (origin[0] + d[0], origin[1] + d[1])
+        return frames
+
+    def point(self, frames: list[tuple[Point, float]], link: int, p0: Point) -> Point:
+        """Sigma0 position of the body-fixed point that sits at p0 (Sigma0) when theta = 0."""
+        ref = (0.0, 0.0) if link == 0 else self.joints[link - 1]
+        origin, angle = frames[link]
+        d = rotate((p0[0] - ref[0], p0[1] - ref[1]), angle)
+        return (origin[0] + d[0], origin[1] + d[1])
+
+    def paper_toe(self, theta: tuple[float, float, float]) -> Point:
+        """The toe of Section 4: on the foot's axis, l4 from the ankle (the paper's x, y)."""
+        l1, l2, l3, l4 = self.lengths
+        a1, a2, a3 = theta[0], theta[0] + theta[1], theta[0] + theta[1] + theta[2]
+        return (
+            l2 * math.sin(a1) + l3 * math.sin(a2) + l4 * math.sin(a3),
+            -l1 - l2 * math.cos(a1) - l3 * math.cos(a2) - l4 * math.cos(a3),
+        )
+
+    # ----- world placement -----------------------------------------------------------------
+    def to_world(self, q: tuple[float, ...], p: Point) -> Point:
+        """World position of a Sigma0 point p for generalised coordinates q."""
+        trunk_com = self.links[0].com
+        d = rotate((p[0] - trunk_com[0], p[1] - trunk_com[1]), q[2])
+        return (q[0] + d[0], q[1] + d[1])
+
+    def crouch_pose(self) -> tuple[float, float, float, float, float, float]:
+        """q of the crouch, standing with the foot flat on the ground (z = 0) and the heel at x = 0.
+
+        The foot axis points along -Y of its frame, so it is horizontal and forward when
+        psi + theta1 + theta2 + theta3 = pi/2."""
+        theta = self.crouch
+        psi = math.pi / 2 - sum(theta)
+        frames = self.frames(theta)
+        heel = self.to_world((0.0, 0.0, psi), self.point(frames, 3, self.heel))
+        return (-heel[0], -heel[1], psi, *theta)
+
+    # ----- energy ---------------------------------------------------------------------------
+    def mechanical_energy(self, q: tuple[float, ...], qd: tuple[float, ...], gravity: float) -> tuple[float, float]:
+        """(kinetic, gravitational potential) energy [J] of the robot's links at state (q, qd).
+
+        A point w on link k moves with w' = c' + sum_j omega_j z x (w - A_j), where A_0 is the trunk
+        CoM (omega_0 = psi') and A_j the world position of joint j (omega_j = theta_j')."""
+        theta = (q[3], q[4], q[5])
+        frames = self.frames(theta)
+        pivots = [(q[0], q[1])] + [self.to_world(q, frames[j][0]) for j in (1, 2, 3)]
+        rates = (qd[2], qd[3], qd[4], qd[5])
+        kinetic = potential = 0.0
+        omega = 0.0
+        for k, link in enumerate(self.links):
+            omega += rates[k]
+            w = self.to_world(q, self.point(frames, k, link.com))
+            vx, vz = qd[0], qd[1]
+            for j in range(k + 1):
+                vx -= rates[j] * (w[1] - pivots[j][1])
+                vz += rates[j] * (w[0] - pivots[j][0])
+            kinetic += 0.5 * link.mass * (vx * vx + vz * vz) + 0.5 * link.inertia * omega * omega
+            potential += link.mass * gravity * w[1]
+        return kinetic, potential
+
+
+def _vec(values: list[float] | tuple[float, ...]) -> Point:
+    return (float(values[0]) * MM, float(values[1]) * MM)
+
+
+def build_robot(cfg: RobotConfig) -> Robot:
+    """Convert the Table 1 configuration (mm, g, deg) into the SI model."""
+    l1, l2, l3 = cfg.trunk.height * MM, cfg.thigh.height * MM, cfg.shank.height * MM
+    l4, foot_thickness = cfg.foot.width * MM, cfg.foot.height * MM
+    hip, knee, ankle = (0.0, -l1), (0.0, -l1 - l2), (0.0, -l1 - l2 - l3)
+
+    def box_link(name: str, top: Point, length: float, width: float, box: object) -> Link:
+        centre = (top[0], top[1] - length / 2)
+        mass = box.mass * 1e-3
+        return Link(name, mass, _box_inertia(mass, width, length), centre, ((centre, width, length),),
+                    box.depth * MM)
+
+    trunk_box = box_link("trunk", (0.0, 0.0), l1, cfg.trunk.width * MM, cfg.trunk)
+    act = cfg.actuator
+    act_mass, act_centre = act.mass * 1e-3, _vec(cfg.actuator_center)
+    mass = trunk_box.mass + act_mass
+    com = (
+        (trunk_box.mass * trunk_box.com[0] + act_mass * act_centre[0]) / mass,
+        (trunk_box.mass * trunk_box.com[1] + act_mass * act_centre[1]) / mass,
+    )
+
+    def parallel(m: float, inertia: float, c: Point) -> float:
+        return inertia + m * ((c[0] - com[0]) ** 2 + (c[1] - com[1]) ** 2)
+
+    trunk = Link(
+        "trunk",
+        mass,
+        parallel(trunk_box.mass, trunk_box.inertia, trunk_box.com)
+        + parallel(act_mass, _box_inertia(act_mass, act.width * MM, act.height * MM), act_centre),
+        com,
+        (trunk_box.boxes[0], (act_centre, act.width * MM, act.height * MM)),
+        cfg.trunk.depth * MM,
+    )
+    thigh = box_link("thigh", hip, l2, cfg.thigh.width * MM, cfg.thigh)
+    shank = box_link("shank", knee, l3, cfg.shank.width * MM, cfg.shank)
+    foot_centre = (ankle[0] - foot_thickness / 2, ankle[1] - l4 / 2)
+    foot_mass = cfg.foot.mass * 1e-3
+    foot = Link("foot", foot_mass, _box_inertia(foot_mass, foot_thickness, l4), foot_centre,
+                ((foot_centre, foot_thickness, l4),), cfg.foot.depth * MM)
+    rad = math.radians
+    return Robot(
+        links=(trunk, thigh, shank, foot),
+        joints=(hip, knee, ankle),
+        lengths=(l1, l2, l3, l4),
+        p0a=_vec(cfg.p0a),
+        p3a=_vec(cfg.p3a),
+        heel=(ankle[0] - foot_thickness, ankle[1]),
+        toe=(ankle[0] - foot_thickness, ankle[1] - l4),
+        crouch=tuple(rad(a) for a in cfg.crouch_deg),
+        stop_lower=tuple(rad(a) for a in cfg.stop_lower_deg),
+        stop_upper=tuple(rad(a) for a in cfg.stop_upper_deg),
+        kp=float(cfg.kp),
+        kd=float(cfg.kd),
+    )

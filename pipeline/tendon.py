@@ -1,0 +1,103 @@
+"""The single wire P0a-P1a-P2a-P3a and the joint torques it produces (Section 2.2).
+
+Pulleys have zero radius and the wire is massless, so the wire is a polyline whose length is
+L(theta) = |P1a - P0a| + |P2a - P1a| + |P3a - P2a| in Sigma0. With c_i = (p_i^a - p_i) (x) e_i^b
+(e_i^b the unit vector from P_i^a to P_{i-1}^a, Eq. 1 and Eq. 3) one finds dL/dtheta_i = -c_i, so:
+
+- `wire`          tau = -T dL/dtheta = T (c1, c2, c3)            (energy-consistent; the default)
+- `eq1`           tau = -T (c1 - c2, c2 - c3, c3)                (Eq. 1 as printed, as joint torques)
+- `eq1_flipped`   tau = +T (c1 - c2, c2 - c3, c3)                (= the wire's generalised forces in
+                  absolute link angles phi_i = theta_1 + ... + theta_i, i.e. -dL/dphi, applied as if
+                  they were relative-joint torques)
+- `eq1_per_link`  Eq. 1 read as per-link (absolute-angle) torques and mapped to joint torques,
+                  tau_j = sum_{k >= j} tau_k^eq1 = -T (c1, c2, c3) = -(wire)
+
+tests/test_tendon.py pins each of these relations down numerically.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from pipeline.config import TendonModel
+from pipeline.robot import Point, Robot, cross
+
+DEGENERATE = 1e-9  # [m] two wire points closer than this, or a pulley on a joint axis
+
+
+class DegenerateGeometry(ValueError):
+    """The wire path has no direction somewhere (coinciding points, pulley on a joint axis)."""
+
+
+@dataclass(frozen=True)
+class Wire:
+    """A wire path for one design: the four wire points in Sigma0 at theta = 0 [m]."""
+
+    robot: Robot
+    p1a: Point  # on the thigh
+    p2a: Point  # on the shank
+
+    def points(self, frames: list[tuple[Point, float]]) -> tuple[Point, Point, Point, Point]:
+        """P0a..P3a in Sigma0 for the link frames of `Robot.frames`."""
+        r = self.robot
+        return (r.p0a, r.point(frames, 1, self.p1a), r.point(frames, 2, self.p2a), r.point(frames, 3, r.p3a))
+
+    def state(self, theta: tuple[float, float, float], frames: list[tuple[Point, float]] | None = None
+              ) -> tuple[float, float, float, float]:
+        """(L, c1, c2, c3) at joint angles theta (pass `frames` if already computed); raises
+        DegenerateGeometry where e_i^b is undefined."""
+        if frames is None:
+            frames = self.robot.frames(theta)
+        pts = self.points(frames)
+        length = 0.0
+        c = []
+        for i in (1, 2, 3):
+            dx, dy = pts[i - 1][0] - pts[i][0], pts[i - 1][1] - pts[i][1]
+            seg = math.hypot(dx, dy)
+            if seg < DEGENERATE:
+                raise DegenerateGeometry(f"wire points P{i - 1}a and P{i}a coincide")
+            length += seg
+            joint = frames[i][0]
+            c.append(cross((pts[i][0] - joint[0], pts[i][1] - joint[1]), (dx / seg, dy / seg)))
+        return length, c[0], c[1], c[2]
+
+    def length(self, theta: tuple[float, float, float]) -> float:
+        return self.state(theta)[0]
+
+
+def torques(model: TendonModel, tension: float, c1: float, c2: float, c3: float) -> tuple[float, float, float]:
+    """Joint torques (hip, knee, ankle) [Nm] of `model` for wire terms c_i and tension T [N]."""
+    if model is TendonModel.wire:
+        return (tension * c1, tension * c2, tension * c3)
+    if model is TendonModel.eq1:
+        return (-tension * (c1 - c2), -tension * (c2 - c3), -tension * c3)
+    if model is TendonModel.eq1_flipped:
+        return (tension * (c1 - c2), tension * (c2 - c3), tension * c3)
+    if model is TendonModel.eq1_per_link:
+        return (-tension * c1, -tension * c2, -tension * c3)
+    raise ValueError(f"unknown tendon model {model!r}")
+
+
+def check_fixed_points(robot: Robot) -> str | None:
+    """Why the fixed wire points P0a, P3a make every design degenerate, or None."""
+    if math.hypot(robot.p3a[0] - robot.joints[2][0], robot.p3a[1] - robot.joints[2][1]) < DEGENERATE:
+        return f"robot.p3a={[v * 1e3 for v in robot.p3a]}: the wire end lies on the ankle axis"
+    if math.hypot(robot.p3a[0] - robot.p0a[0], robot.p3a[1] - robot.p0a[1]) < DEGENERATE:
+        return f"robot.p0a={[v * 1e3 for v in robot.p0a]}: coincides with robot.p3a"
+    return None
+
+
+def check_geometry(robot: Robot, p1a: Point, p2a: Point) -> str | None:
+    """Why this pulley placement has no well-defined wire torque at the crouch, or None.
+
+    A pulley exactly on its joint axis makes the moment arm zero by construction, and coinciding
+    consecutive points leave e_i^b undefined (Eq. 1); both are reported, never simulated."""
+    for name, p, joint in (("P1a", p1a, robot.joints[0]), ("P2a", p2a, robot.joints[1])):
+        if math.hypot(p[0] - joint[0], p[1] - joint[1]) < DEGENERATE:
+            return f"pulley {name} lies on its joint axis"
+    try:
+        Wire(robot, p1a, p2a).state(robot.crouch)
+    except DegenerateGeometry as err:
+        return str(err)
+    return None

@@ -1,0 +1,49 @@
+"""Bad input on the command line: exit status 2 and one line naming the key, the value and the rule."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import pytest
+
+BAD = [
+    ("sim.dt=-0.001", "sim.dt"),
+    ("sim.dt=0", "sim.dt"),
+    ("sim.dt=abc", "sim.dt"),
+    ("sim.max_time=0", "sim.max_time"),
+    ("sim.friction=-1", "sim.friction"),
+    ("sim.restitution=1.5", "sim.restitution"),
+    ("actuator.tension=-5", "actuator.tension"),
+    ("robot.thigh.height=-113.75", "robot.thigh.height"),
+    ("robot.foot.mass=0", "robot.foot.mass"),
+    ("sim.foo=1", "sim.foo"),
+    ("tendon=nonsense", "tendon/nonsense"),
+    ("tendon.model=nonsense", "tendon.model"),
+]
+
+
+def run_jump(*args: str) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "pipeline.jump", *args], capture_output=True, text=True)
+
+
+@pytest.mark.parametrize(("override", "named"), BAD)
+def test_bad_value_exits_2_with_one_line(override, named):
+    result = run_jump(override)
+    assert result.returncode == 2, result.stderr
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error: ") and named in lines[0], result.stderr
+    assert "Traceback" not in result.stderr
+
+
+def test_wire_through_a_joint_is_bad_input_for_a_single_jump():
+    result = run_jump("design.x_h=0", "design.y_h=-125")
+    assert result.returncode == 2
+    assert "P1a lies on its joint axis" in result.stderr and len(result.stderr.strip().splitlines()) == 1
+
+
+def test_one_jump_prints_its_outcome_block():
+    result = run_jump("design=cluster2", "sim.max_time=1.0")
+    assert result.returncode == 0, result.stderr
+    for label in ("lift-off", "max heel / toe", "jump height", "landing", "wire travel", "energy budget"):
+        assert label in result.stdout

@@ -1,0 +1,140 @@
+"""One jump: determinism, early stopping, the energy audit and the stance/flight torque switch."""
+
+from __future__ import annotations
+
+import json
+import math
+import random
+import subprocess
+import sys
+
+import pytest
+
+from pipeline.config import DesignConfig
+from pipeline.jump import Jumper, simulate
+from pipeline.outcome import DEGENERATE, SUCCESS, Outcome
+from tests.conftest import jump_config
+
+CLUSTERS = {  # Table 2 means [mm]
+    1: DesignConfig(25.7, -102.5, -5.6, -217.85),
+    2: DesignConfig(13.4, -97.2, -5.5, -220.85),
+    3: DesignConfig(24.3, -97.3, 8.6, -223.75),
+    4: DesignConfig(14.0, -100.4, 11.7, -215.25),
+}
+
+
+def grid_sample(n: int, seed: int) -> list[DesignConfig]:
+    """Designs drawn from the paper's 1.5 mm grid (Section 3.1)."""
+    rng = random.Random(seed)
+    axis = [i * 1.5 for i in range(21)]
+    return [DesignConfig(rng.choice(axis), -125 + rng.choice(axis), -15 + rng.choice(axis),
+                         -238.75 + rng.choice(axis)) for _ in range(n)]
+
+
+def rows(outcomes: list[Outcome]) -> list[dict]:
+    return [o.as_row() for o in outcomes]
+
+
+def test_history_does_not_leak():
+    """A design's outcome is bit-identical whatever the client simulated before it."""
+    cfg = jump_config()
+    designs = [*CLUSTERS.values(), *grid_sample(4, seed=3)]
+    fresh = []
+    for d in designs:
+        fresh.append(simulate(cfg, d)[0].as_row())
+    jumper = Jumper(cfg)
+    try:
+        forward = [jumper.run(d)[0].as_row() for d in designs]
+        backward = [jumper.run(d)[0].as_row() for d in reversed(designs)]
+    finally:
+        jumper.close()
+    assert json.dumps(forward) == json.dumps(fresh)
+    assert json.dumps(backward[::-1]) == json.dumps(fresh)
+
+
+def test_deterministic_across_processes():
+    code = ("import json; from tests.conftest import jump_config; from pipeline.jump import simulate; "
+            "print(json.dumps(simulate(jump_config())[0].as_row()))")
+    runs = [subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+            for _ in range(2)]
+    here = json.dumps(simulate(jump_config())[0].as_row())
+    assert runs[0].strip().splitlines()[-1] == runs[1].strip().splitlines()[-1] == here
+
+
+def test_early_stop_agrees_with_full_length_runs():
+    """>= 100 designs over the paper's grid: stopping once decided changes no outcome."""
+    designs = grid_sample(100, seed=11) + list(CLUSTERS.values())
+    outcomes = {}
+    for early in (True, False):
+        jumper = Jumper(jump_config(f"sim.early_stop={early}"))
+        try:
+            outcomes[early] = [jumper.run(d)[0] for d in designs]
+        finally:
+            jumper.close()
+    categories = {o.category for o in outcomes[True]}
+    assert len(categories) >= 3, categories  # the sample must exercise several stop rules
+    for early, full in zip(outcomes[True], outcomes[False], strict=True):
+        assert full.steps == round(2.0 / 0.001) or full.category == "unstable" or full.stop_reason == "fell"
+        assert (early.category, early.lifted_off) == (full.category, full.lifted_off)
+        if early.lifted_off:
+            assert early.t_liftoff == full.t_liftoff
+            assert early.energy_excess == full.energy_excess
+        if early.category == SUCCESS:
+            assert early.height == full.height
+
+
+@pytest.mark.parametrize("cluster", sorted(CLUSTERS))
+def test_energy_within_wire_work_at_small_dt(cluster):
+    """At dt = 0.1 ms no cluster mean gains more than 2 % beyond T x shortening."""
+    outcome, _ = simulate(jump_config("sim.dt=0.0001"), CLUSTERS[cluster])
+    assert outcome.lifted_off
+    assert outcome.wire_work > 0.1  # the wire delivered real work (J), so the bound is meaningful
+    assert outcome.energy_excess <= 0.02 * outcome.wire_work
+
+
+def test_energy_audit_sees_non_conservative_torques():
+    """The audit is not a check that cannot fail: Eq. (1) with flipped sign is not -T dL/dtheta, so
+    the torques' work differs from T x shortening and the robot ends up with energy the wire never gave."""
+    outcome, _ = simulate(jump_config("tendon=eq1_flipped"), CLUSTERS[1])
+    assert outcome.energy_excess > 0.05 * outcome.wire_work
+    assert abs(outcome.tendon_work - outcome.wire_work) > 0.05 * outcome.wire_work
+
+
+def test_energy_never_exceeds_wire_work_on_grid_sample():
+    """Over a grid sample at the default dt and at dt/4, gains beyond the wire's work stay below 2 %
+    of it (what is left is dissipation in stops, impacts and friction: excess < 0)."""
+    for dt in (0.001, 0.00025):
+        jumper = Jumper(jump_config(f"sim.dt={dt}"))
+        try:
+            outcomes = [jumper.run(d)[0] for d in grid_sample(20, seed=7)]
+        finally:
+            jumper.close()
+        for o in outcomes:
+            if o.category != DEGENERATE:
+                assert o.energy_excess <= 0.02 * max(o.wire_work, 0.0) + 1e-3
+
+
+def test_tension_only_in_stance_and_within_stroke():
+    outcome, traj = simulate(jump_config(), CLUSTERS[1], record=True)
+    arrays = traj.arrays()
+    assert outcome.lifted_off
+    after = arrays["t"] >= outcome.t_liftoff
+    assert (arrays["tension"][after] == 0).all() and (arrays["tension"][~after] == 10.0).all()
+
+    stroke = 5.0  # mm, shorter than the ~30 mm the wire travels before lift-off
+    outcome, traj = simulate(jump_config("actuator.stroke_limit=true", f"actuator.stroke={stroke}"),
+                             CLUSTERS[1], record=True)
+    arrays = traj.arrays()
+    shortening = (arrays["wire_length"][0] - arrays["wire_length"]) * 1e3
+    pulling = arrays["tension"] > 0
+    assert pulling.any() and (~pulling).any()
+    assert (shortening[pulling] < stroke).all()
+    first_off = int((~pulling).argmax())
+    assert shortening[first_off] >= stroke
+    assert outcome.wire_work == pytest.approx(10.0 * stroke * 1e-3)
+
+
+def test_degenerate_design_is_an_outcome_not_a_crash():
+    outcome, _ = simulate(jump_config(), DesignConfig(0.0, -125.0, 3.0, -220.0))
+    assert outcome.category == DEGENERATE and "joint axis" in outcome.stop_reason
+    assert outcome.steps == 0 and math.isnan(outcome.height)
