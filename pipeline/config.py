@@ -98,6 +98,22 @@ class DesignConfig:
     y_k: float = MISSING
 
 
+class ExecutorKind(StrEnum):
+    local = "local"  # joblib's loky process pool on this machine
+    dask = "dask"  # joblib's dask backend inside a dask.distributed Client
+
+
+@dataclass
+class ExecutorConfig:
+    """Where the simulate stage's chunks run (see `pipeline.executor`)."""
+
+    kind: ExecutorKind = ExecutorKind.local
+    n_jobs: int = -1  # local: worker processes (-1 = all cores)
+    address: str | None = None  # dask: scheduler to attach to, e.g. tcp://host:8786; None = LocalCluster
+    n_workers: int = 2  # dask LocalCluster only
+    threads_per_worker: int = 1  # dask LocalCluster only
+
+
 @dataclass
 class JumpConfig:
     robot: RobotConfig = field(default_factory=RobotConfig)

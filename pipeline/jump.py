@@ -89,7 +89,6 @@ class Jumper:
         tol = out.contact_distance * MM
         threshold = out.height_threshold * MM
         settle_ke = 0.5 * robot.mass * out.settle_speed**2
-        unstable_ke = 0.5 * robot.mass * out.unstable_speed**2
         max_steps = round(sim.max_time / dt)
         timeout_steps = round(out.liftoff_timeout / dt)
         settle_steps = max(1, round(out.settle_time / dt))
@@ -109,10 +108,11 @@ class Jumper:
         work = 0.0
         lo_energy = (math.nan, math.nan, math.nan, math.nan)  # gain, spring, wire travel, work
         reason = "max_time"
+        max_rate = out.unstable_speed / robot.lengths[3]  # [rad/s] a foot tip faster than unstable_speed
+        frames = robot.frames(crouch)
         step = 0
         while step < max_steps:
             theta = (q[3], q[4], q[5])
-            frames = robot.frames(theta)
             tension = 0.0
             tau_w = (0.0, 0.0, 0.0)
             length = math.nan
@@ -125,43 +125,41 @@ class Jumper:
                 if length0 - length < stroke:
                     tension = tension_max
                     tau_w = torques(self.model, tension, c1, c2, c3)
-            tau = tuple(
-                tau_w[i] - kp * (theta[i] - crouch[i]) - kd * qd[3 + i] for i in range(3)
+            tau = (
+                tau_w[0] - kp * (theta[0] - crouch[0]) - kd * qd[3],
+                tau_w[1] - kp * (theta[1] - crouch[1]) - kd * qd[4],
+                tau_w[2] - kp * (theta[2] - crouch[2]) - kd * qd[5],
             )
             if traj is not None:
                 traj.t.append(step * dt)
                 traj.q.append(q)
                 traj.qd.append(qd)
                 traj.tension.append(tension)
-                traj.wire_length.append(length if stance else wire.length(theta))
+                traj.wire_length.append(length if stance else wire.length(theta, frames))
             eng.step(tau)
             step += 1
-            q_new, qd = eng.read()
-            work += sum(tau_w[i] * (q_new[3 + i] - theta[i]) for i in range(3))
-            q = q_new
+            q, qd = eng.read()
+            work += tau_w[0] * (q[3] - theta[0]) + tau_w[1] * (q[4] - theta[1]) + tau_w[2] * (q[5] - theta[2])
             contact = eng.contacts(tol)
             if traj is not None:
                 traj.foot_contact.append(contact.foot)
                 traj.body_contact.append(contact.body)
 
-            if not all(map(math.isfinite, q + qd)) or contact.depth > out.unstable_penetration * MM:
+            if (not all(map(math.isfinite, q + qd)) or contact.depth > out.unstable_penetration * MM
+                    or abs(qd[0]) > out.unstable_speed or abs(qd[1]) > out.unstable_speed
+                    or max(abs(qd[2]), abs(qd[3]), abs(qd[4]), abs(qd[5])) > max_rate):
                 unstable, reason = True, "unstable"
                 break
             frames = robot.frames((q[3], q[4], q[5]))
-            heel = robot.to_world(q, robot.point(frames, 3, heel0))[1]
-            toe = robot.to_world(q, robot.point(frames, 3, toe0))[1]
-            max_heel, max_toe = max(max_heel, heel), max(max_toe, toe)
-            kinetic, potential = robot.mechanical_energy(q, qd, g)
-            max_com = max(max_com, potential / (robot.mass * g))
-            if kinetic > unstable_ke:
-                unstable, reason = True, "unstable"
-                break
+            heel, toe, com = robot.heights(q, frames)
+            max_heel, max_toe, max_com = max(max_heel, heel), max(max_toe, toe), max(max_com, com)
             if contact.body:
                 fell, reason = True, "fell"
                 break
             if stance and not contact.foot:
                 stance, lifted, t_lo = False, True, step * dt
-                travel = length0 - wire.length((q[3], q[4], q[5]))
+                kinetic, potential = robot.mechanical_energy(q, qd, g)
+                travel = length0 - wire.length((q[3], q[4], q[5]), frames)
                 spring = 0.5 * kp * sum((q[3 + i] - crouch[i]) ** 2 for i in range(3))
                 lo_energy = (kinetic + potential - e0, spring, travel, work)
             elif lifted and not touched and contact.foot:
@@ -170,7 +168,7 @@ class Jumper:
                     reason = "touchdown_below_threshold"
                     break
             if touched:
-                calm = calm + 1 if (kinetic < settle_ke and contact.foot) else 0
+                calm = calm + 1 if (contact.foot and robot.mechanical_energy(q, qd, g)[0] < settle_ke) else 0
                 if calm >= settle_steps and not settled:
                     settled = True
                     if sim.early_stop:

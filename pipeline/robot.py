@@ -131,6 +131,14 @@ class Robot:
         heel = self.to_world((0.0, 0.0, psi), self.point(frames, 3, self.heel))
         return (-heel[0], -heel[1], psi, *theta)
 
+    def heights(self, q: tuple[float, ...], frames: list[tuple[Point, float]]) -> tuple[float, float, float]:
+        """World heights [m] of heel, toe and the centre of mass; the jump loop calls this every step."""
+        heel = self.to_world(q, self.point(frames, 3, self.heel))[1]
+        toe = self.to_world(q, self.point(frames, 3, self.toe))[1]
+        com = sum(link.mass * self.to_world(q, self.point(frames, k, link.com))[1]
+                  for k, link in enumerate(self.links)) / self.mass
+        return heel, toe, com
+
     # ----- energy ---------------------------------------------------------------------------
     def mechanical_energy(self, q: tuple[float, ...], qd: tuple[float, ...], gravity: float) -> tuple[float, float]:
         """(kinetic, gravitational potential) energy [J] of the robot's links at state (q, qd).

@@ -62,8 +62,8 @@ class Wire:
             c.append(cross((pts[i][0] - joint[0], pts[i][1] - joint[1]), (dx / seg, dy / seg)))
         return length, c[0], c[1], c[2]
 
-    def length(self, theta: tuple[float, float, float]) -> float:
-        return self.state(theta)[0]
+    def length(self, theta: tuple[float, float, float], frames: list[tuple[Point, float]] | None = None) -> float:
+        return self.state(theta, frames)[0]
 
 
 def torques(model: TendonModel, tension: float, c1: float, c2: float, c3: float) -> tuple[float, float, float]:
