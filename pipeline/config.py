@@ -124,8 +124,68 @@ class JumpConfig:
     design: DesignConfig = field(default_factory=DesignConfig)
 
 
+@dataclass
+class GridConfig:
+    """The swept box [mm] (Section 3.1) and its step; every axis runs lo, lo + step, ... <= hi."""
+
+    x_h: list[float] = MISSING
+    y_h: list[float] = MISSING
+    x_k: list[float] = MISSING
+    y_k: list[float] = MISSING
+    step: float = MISSING
+    max_designs: int = 5_000_000  # refuse grids larger than this before starting
+
+
+@dataclass
+class ClusterConfig:
+    """Ward's method on the successes (Section 3.2); cut by count or, if set, by distance [mm]."""
+
+    n_clusters: int = 5
+    distance_threshold: float | None = None
+    n_report: int = 4  # how many of the largest clusters the Table 2 comparison shows
+
+
+@dataclass
+class AnalyticConfig:
+    failure_sample: int = 200  # failures analysed beside the successes, for contrast
+    seed: int = 0
+
+
+@dataclass
+class StabilityConfig:
+    """Re-simulate every success plus as many random failures at dt / factor for each factor."""
+
+    factors: list[int] = field(default_factory=lambda: [2, 4])
+    max_designs: int = 4000  # cap on successes (and as many failures) re-simulated
+    seed: int = 0
+
+
+@dataclass
+class ReplayConfig:
+    """Which designs of a sweep get a Rerun recording in the run directory."""
+
+    enabled: bool = True
+    max_successes: int = 50  # every success up to this many (then the highest jumps)
+    failures_per_kind: int = 2  # fell, no_liftoff, too_low, ...
+    seed: int = 0
+
+
+@dataclass
+class PipelineConfig(JumpConfig):
+    grid: GridConfig = field(default_factory=GridConfig)
+    cluster: ClusterConfig = field(default_factory=ClusterConfig)
+    analytic: AnalyticConfig = field(default_factory=AnalyticConfig)
+    stability: StabilityConfig = field(default_factory=StabilityConfig)
+    replay: ReplayConfig = field(default_factory=ReplayConfig)
+    executor: ExecutorConfig = field(default_factory=ExecutorConfig)
+    chunk_size: int = 1000  # designs per cached simulation chunk
+    cache_dir: str = MISSING  # shared by all runs
+
+
 def register_schemas() -> None:
-    ConfigStore.instance().store(name="jump_schema", node=JumpConfig)
+    store = ConfigStore.instance()
+    store.store(name="jump_schema", node=JumpConfig)
+    store.store(name="pipeline_schema", node=PipelineConfig)
 
 
 class ConfigError(ValueError):
@@ -177,3 +237,25 @@ def validate(cfg: JumpConfig) -> None:
     _require(out.settle_time > 0, "outcome.settle_time", out.settle_time, "must be > 0")
     _require(out.unstable_speed > 0, "outcome.unstable_speed", out.unstable_speed, "must be > 0")
     _require(out.unstable_penetration > 0, "outcome.unstable_penetration", out.unstable_penetration, "must be > 0")
+    if isinstance(cfg, PipelineConfig):
+        validate_pipeline(cfg)
+
+
+def validate_pipeline(cfg: PipelineConfig) -> None:
+    grid = cfg.grid
+    _require(grid.step > 0, "grid.step", grid.step, "must be > 0")
+    n = 1
+    for axis in ("x_h", "y_h", "x_k", "y_k"):
+        bounds = list(getattr(grid, axis))
+        _require(len(bounds) == 2, f"grid.{axis}", bounds, "must be [lower, upper] in mm")
+        _require(bounds[0] <= bounds[1], f"grid.{axis}", bounds, "lower bound must not exceed the upper")
+        n *= int(math.floor((bounds[1] - bounds[0]) / grid.step + 1e-9)) + 1
+    _require(n <= grid.max_designs, "grid.step", grid.step,
+             f"gives {n:,} designs, more than grid.max_designs={grid.max_designs:,}")
+    _require(cfg.chunk_size >= 1, "chunk_size", cfg.chunk_size, "must be >= 1")
+    _require(cfg.cluster.n_clusters >= 1, "cluster.n_clusters", cfg.cluster.n_clusters, "must be >= 1")
+    dist = cfg.cluster.distance_threshold
+    _require(dist is None or dist > 0, "cluster.distance_threshold", dist, "must be > 0 or null")
+    _require(all(f >= 2 for f in cfg.stability.factors), "stability.factors", cfg.stability.factors,
+             "must be integers >= 2")
+    _require(cfg.executor.n_jobs != 0, "executor.n_jobs", cfg.executor.n_jobs, "must be >= 1 or negative")

@@ -211,7 +211,7 @@ class Jumper:
             touched_down=touched,
             t_touchdown=t_td,
             fell=fell,
-            landed_upright=touched and not fell,
+            landed_upright=touched and not fell and reason != "touchdown_below_threshold",
             t_end=step * dt,
             steps=step,
             wire_travel=travel / MM,

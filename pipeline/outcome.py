@@ -29,7 +29,7 @@ class Outcome:
     touched_down: bool
     t_touchdown: float  # [s]
     fell: bool
-    landed_upright: bool
+    landed_upright: bool  # touched down on the foot and did not fall (False if not observed)
     t_end: float  # [s] simulated time when the run stopped
     steps: int
     wire_travel: float  # [mm] wire shortening from the crouch to lift-off (or to the end)
@@ -71,7 +71,7 @@ def describe(outcome: Outcome, threshold: float) -> str:
         f"jump height     {o.height:.1f} mm = min(max heel, max toe); threshold {threshold:.0f} mm: "
         f"{'above' if o.height > threshold else 'not above'}",
         f"landing         {'touched down at ' + t(o.t_touchdown) if o.touched_down else 'no touch-down'}; "
-        f"landed upright: {'yes' if o.landed_upright else 'no'}; fell: {'yes' if o.fell else 'no'}",
+        f"landed upright: {_landing(o)}; fell: {'yes' if o.fell else 'no'}",
         f"wire travel     {o.wire_travel:.2f} mm shortening up to lift-off",
         f"energy budget   wire work T x shortening {o.wire_work * 1e3:.1f} mJ; gained by lift-off: "
         f"mechanical {o.energy_gain * 1e3:.1f} mJ + PD springs {o.spring_energy * 1e3:.1f} mJ",
@@ -80,6 +80,12 @@ def describe(outcome: Outcome, threshold: float) -> str:
         f"work of the applied torques {o.tendon_work * 1e3:.1f} mJ",
     ]
     return "\n".join(lines)
+
+
+def _landing(o: Outcome) -> str:
+    if o.stop_reason == "touchdown_below_threshold":
+        return "not observed (stopped at touch-down: too low whatever happens next)"
+    return "yes" if o.landed_upright else "no"
 
 
 def _percent(part: float, whole: float) -> str:

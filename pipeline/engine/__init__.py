@@ -46,4 +46,14 @@ def make_engine(robot: Robot, sim: SimConfig) -> Engine:
         from pipeline.engine.pybullet_engine import PyBulletEngine
 
         return PyBulletEngine(robot, sim)
-    raise EngineUnavailable(f"sim.engine={sim.engine}: unknown engine (known: pybullet)")
+    if sim.engine == "mujoco":
+        try:
+            import mujoco  # noqa: F401
+        except ImportError as err:
+            raise EngineUnavailable(
+                f"sim.engine=mujoco: the mujoco package is not installed ({err}); pip install .[mujoco]"
+            ) from err
+        from pipeline.engine.mujoco_engine import MuJoCoEngine
+
+        return MuJoCoEngine(robot, sim)
+    raise EngineUnavailable(f"sim.engine={sim.engine}: unknown engine (known: pybullet, mujoco)")

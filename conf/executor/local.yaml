@@ -1,0 +1,2 @@
+kind: local      # joblib's process pool on this machine
+n_jobs: -1       # all cores

@@ -1,0 +1,1 @@
+"""jumpwire: the tendon-driven jumping robot study as a config-driven, cached pipeline."""

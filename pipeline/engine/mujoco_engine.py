@@ -1,0 +1,260 @@
+"""MuJoCo engine for the planar robot, built from the `Robot` model as an MJCF string.
+
+Structure: the trunk body carries three joints at its centre of mass (slide x, slide z, hinge pitch:
+MuJoCo's planar pattern, so the sliders need no mass), then hip, knee and ankle hinges at the joint
+points; every hinge turns about (0, -1, 0), i.e. counter-clockwise in the world x-z plane, as
+`pipeline.robot` and the pybullet engine count angles. Masses, centres of mass and in-plane inertias
+come from `Robot` through `<inertial>` elements (nothing is recomputed from the boxes); the boxes only
+collide, with the ground plane and not with each other.
+
+Defaults that would distort this 100 g robot are replaced (see /work/shared/TOOL-NOTES.md): MuJoCo's
+soft constraints (`solref 0.02 1`) let the joint stops give by many degrees under the wire, so contacts
+and joint limits get a stiff `solref` (SOLREF_TIMECONST, clamped by MuJoCo to >= 2 dt) and a
+near-hard `solimp` (SOLIMP). MuJoCo has no restitution (a damping ratio of 1 means no bounce), so
+`sim.restitution` must be 0; there is no joint velocity clamp (`sim.max_joint_velocity` is unused)
+and the sliders are massless (`sim.slider_mass` is unused).
+
+State bookkeeping: `step` runs `mj_step2` (forces, constraint solve, integration) then `mj_step1`
+(kinematics and collision at the new state), which together are exactly `mj_step`; this way the
+contacts `contacts` reports belong to the state `read` returns, with no extra collision pass.
+
+The model also holds the wire as a spatial tendon through sites at P0a (trunk), P1a (thigh),
+P2a (shank) and P3a (foot): zero-radius pulleys, exactly the polyline of `pipeline.tendon`. It applies
+no force in the jump (the jump loop computes the wire torque in Python for every engine alike); it
+serves `wire_state` / `tendon_generalized_force`, an independent check of the numpy wire model.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from pipeline.config import ConfigError, SimConfig
+from pipeline.engine import State
+from pipeline.robot import Link, Point, Robot
+
+# ---- MuJoCo-only settings: OUR CHOICE, none of them is in the paper. The lead may move them into
+# SimConfig (`sim.mujoco_*`); until then they are fixed here. ------------------------------------
+# Integrator. "Euler" is MuJoCo's semi-implicit (symplectic) Euler; with no joint damping and no
+# actuators "implicitfast" integrates identically (it only differs in velocity-derivative terms);
+# "RK4" costs four force evaluations a step and is not better with contacts (measured, see report).
+INTEGRATOR = "implicitfast"
+# Constraint softness of contacts AND joint limits: solref = (time constant [s], damping ratio).
+# MuJoCo's default 0.02 lets the stops overshoot by many degrees; MuJoCo raises the time constant
+# to 2 * dt where it is smaller (mjENBL_REFSAFE), so at dt = 1 ms this is exactly the safe minimum.
+SOLREF_TIMECONST = 0.002
+SOLREF_DAMPRATIO = 1.0  # critical damping: no bounce off the ground or the stops
+# solimp = (d0, dwidth, width [m or rad], midpoint, power). MuJoCo's default (0.9, 0.95, 0.001) lets
+# 5-10 % of the force through as penetration; near-hard impedance keeps the stops within a fraction
+# of a degree.
+SOLIMP = (0.99, 0.999, 0.001, 0.5, 2.0)
+CONE = "pyramidal"  # MuJoCo's default friction cone approximation
+# Ground contacts are detected (listed in data.contact) up to this distance [m], but produce force only
+# when penetrating. MuJoCo >= 4 semantics (changelog "margin and gap"): geom `margin` inflates the
+# surface (force at dist < margin; ours is 0), `gap` is a force-free detection buffer beyond it, and both
+# are summed over the two geoms; the ground carries the whole gap. `contacts(tolerance)` widens it if
+# asked for a larger tolerance.
+DETECT_MARGIN = 0.001
+SOLVER_TOLERANCE = 1e-10  # Newton solver tolerance (MuJoCo's default 1e-8)
+
+LINK_BODIES = ("trunk", "thigh", "shank", "foot")
+JOINTS = ("slide_x", "slide_z", "pitch", "hip", "knee", "ankle")
+WIRE_SITES = ("p0a", "p1a", "p2a", "p3a")
+
+
+@dataclass(frozen=True)
+class MuJoCoContacts:
+    foot: bool
+    body: bool
+    depth: float
+
+
+def _f(v: float) -> str:
+    return repr(float(v))
+
+
+def _xz(p: Point, origin: Point) -> str:
+    """Sigma0 point p relative to a body frame origin, as an MJCF 'x y z' (Sigma0 Y -> world z)."""
+    return f"{_f(p[0] - origin[0])} 0 {_f(p[1] - origin[1])}"
+
+
+def _body_content(link: Link, origin: Point, friction: float) -> str:
+    inertia = _f(link.inertia)
+    parts = [f'<inertial pos="{_xz(link.com, origin)}" mass="{_f(link.mass)}" '
+             f'diaginertia="{inertia} {inertia} {inertia}"/>']
+    for (cx, cy), sx, sy in link.boxes:
+        parts.append(f'<geom class="robot" type="box" pos="{_xz((cx, cy), origin)}" '
+                     f'size="{_f(sx / 2)} {_f(link.depth / 2)} {_f(sy / 2)}" friction="{_f(friction)} 0 0"/>')
+    return "".join(parts)
+
+
+def robot_mjcf(robot: Robot, sim: SimConfig, p1a: Point | None = None, p2a: Point | None = None) -> str:
+    """MJCF of the planar robot on a ground plane. Body frames: the trunk's at its centre of mass,
+    thigh, shank and foot at their proximal joints, all axes aligned with Sigma0 (X, Y -> x, z).
+    The wire's pulley sites default to the hip and knee axes; move them with `set_pulleys`."""
+    trunk = robot.links[0]
+    origins = [trunk.com, *robot.joints]
+    p1a = robot.joints[0] if p1a is None else p1a
+    p2a = robot.joints[1] if p2a is None else p2a
+    wire_points = (robot.p0a, p1a, p2a, robot.p3a)
+    solref = f"{_f(SOLREF_TIMECONST)} {_f(SOLREF_DAMPRATIO)}"
+    solimp = " ".join(_f(v) for v in SOLIMP)
+    parts = [
+        '<mujoco model="jumpwire">',
+        '<compiler angle="radian" inertiafromgeom="false" autolimits="true"/>',
+        f'<option timestep="{_f(sim.dt)}" gravity="0 0 {_f(-sim.gravity)}" integrator="{INTEGRATOR}" '
+        f'cone="{CONE}" iterations="{int(sim.solver_iterations)}" tolerance="{_f(SOLVER_TOLERANCE)}"/>',
+        "<default>",
+        f'<joint damping="0" armature="0" frictionloss="0" solreflimit="{solref}" solimplimit="{solimp}"/>',
+        f'<geom solref="{solref}" solimp="{solimp}" condim="3" margin="0" gap="0"/>',
+        '<default class="robot"><geom contype="1" conaffinity="0"/></default>',
+        "</default>",
+        "<worldbody>",
+        f'<geom name="ground" type="plane" size="0 0 1" contype="0" conaffinity="1" '
+        f'friction="{_f(sim.friction)} 0 0" gap="{_f(DETECT_MARGIN)}"/>',
+        '<body name="trunk" pos="0 0 0">',
+        '<joint name="slide_x" type="slide" axis="1 0 0" limited="false"/>',
+        '<joint name="slide_z" type="slide" axis="0 0 1" limited="false"/>',
+        '<joint name="pitch" type="hinge" axis="0 -1 0" limited="false"/>',
+        _body_content(trunk, origins[0], sim.friction),
+        f'<site name="p0a" pos="{_xz(wire_points[0], origins[0])}"/>',
+    ]
+    for i, name in enumerate(("hip", "knee", "ankle")):
+        link, parent_origin, origin = robot.links[i + 1], origins[i], origins[i + 1]
+        lo, hi = robot.stop_lower[i], robot.stop_upper[i]
+        parts += [
+            f'<body name="{link.name}" pos="{_xz(origin, parent_origin)}">',
+            f'<joint name="{name}" type="hinge" axis="0 -1 0" limited="true" range="{_f(lo)} {_f(hi)}"/>',
+            _body_content(link, origin, sim.friction),
+            f'<site name="{WIRE_SITES[i + 1]}" pos="{_xz(wire_points[i + 1], origin)}"/>',
+        ]
+    parts += ["</body>"] * 4
+    parts += [
+        "</worldbody>",
+        '<tendon><spatial name="wire" limited="false" stiffness="0" damping="0">',
+        *(f'<site site="{s}"/>' for s in WIRE_SITES),
+        "</spatial></tendon>",
+        "</mujoco>",
+    ]
+    return "".join(parts)
+
+
+class MuJoCoEngine:
+    """One MjModel/MjData pair for the ground and the robot; reused across designs via `reset`."""
+
+    def __init__(self, robot: Robot, sim: SimConfig):
+        if sim.restitution != 0:
+            raise ConfigError(f"sim.restitution={sim.restitution}: the mujoco engine has no restitution (must be 0)")
+        self.robot = robot
+        self.sim = sim
+        self.xml = robot_mjcf(robot, sim)
+        self.model = mujoco.MjModel.from_xml_string(self.xml)
+        self.data = mujoco.MjData(self.model)
+        self._scratch = mujoco.MjData(self.model)  # for wire queries; never disturbs the simulation
+        m = self.model
+        self.ground = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "ground")
+        self.foot = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "foot")
+        self.bodies = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, n) for n in LINK_BODIES]
+        self.sites = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, n) for n in WIRE_SITES]
+        self._site_bodies = [m.site_bodyid[s] for s in self.sites]
+        self._site_origins = [robot.links[0].com, *robot.joints]
+        self._margin = DETECT_MARGIN
+        self._split = m.opt.integrator != mujoco.mjtIntegrator.mjINT_RK4
+        self.reset(robot.crouch_pose())
+
+    # ----- Engine protocol -------------------------------------------------------------------
+    def reset(self, q: State) -> None:
+        m, d = self.model, self.data
+        mujoco.mj_resetData(m, d)  # zero velocities, warm starts, applied forces, time
+        d.qpos[:] = q
+        if self._split:
+            mujoco.mj_step1(m, d)
+        else:
+            mujoco.mj_forward(m, d)
+
+    def read(self) -> tuple[State, State]:
+        d = self.data
+        return tuple(d.qpos.tolist()), tuple(d.qvel.tolist())
+
+    def step(self, torques: tuple[float, float, float]) -> None:
+        m, d = self.model, self.data
+        d.qfrc_applied[3:] = torques
+        if self._split:
+            mujoco.mj_step2(m, d)
+            mujoco.mj_step1(m, d)
+        else:  # RK4 cannot be split (mj_step2 falls back to Euler): step, then collide at the new state
+            mujoco.mj_step(m, d)
+            mujoco.mj_kinematics(m, d)
+            mujoco.mj_collision(m, d)
+
+    def contacts(self, tolerance: float) -> MuJoCoContacts:
+        m, d = self.model, self.data
+        if tolerance > self._margin:  # detect further out; contacts inside the gap stay forceless
+            self._margin = float(tolerance)
+            m.geom_gap[self.ground] = self._margin
+            mujoco.mj_setConst(m, d)  # body margins for the mid-phase filter (MuJoCo changelog)
+            if self._split:
+                mujoco.mj_step1(m, d)
+            else:
+                mujoco.mj_forward(m, d)
+        n = d.ncon
+        foot = body = False
+        depth = 0.0
+        if n:
+            con = d.contact
+            dist = con.dist[:n]
+            geoms = con.geom[:n]
+            for k in np.flatnonzero(dist <= tolerance):
+                g1, g2 = geoms[k]
+                other = g2 if g1 == self.ground else g1
+                if m.geom_bodyid[other] == self.foot:
+                    foot = True
+                else:
+                    body = True
+                depth = max(depth, -float(dist[k]))
+        return MuJoCoContacts(foot, body, depth)
+
+    def close(self) -> None:
+        pass
+
+    # ----- wire and checks ---------------------------------------------------------------------
+    def set_pulleys(self, p1a: Point, p2a: Point) -> None:
+        """Move the wire's pulley sites to a design's P1a (thigh) and P2a (shank), Sigma0 at theta = 0 [m]."""
+        for i, p in ((1, p1a), (2, p2a)):
+            origin = self._site_origins[i]
+            self.model.site_pos[self.sites[i]] = (p[0] - origin[0], 0.0, p[1] - origin[1])
+
+    def wire_state(self, q: State, p1a: Point, p2a: Point) -> tuple[float, np.ndarray]:
+        """MuJoCo's wire length [m] and its gradient dL/dq (nv = 6) at q, for pulleys P1a, P2a."""
+        self.set_pulleys(p1a, p2a)
+        d = self._scratch
+        d.qpos[:] = q
+        d.qvel[:] = 0.0
+        mujoco.mj_kinematics(self.model, d)
+        mujoco.mj_comPos(self.model, d)
+        mujoco.mj_tendon(self.model, d)
+        return float(d.ten_length[0]), np.array(d.ten_J[0], dtype=float)
+
+    def tendon_generalized_force(self, q: State, p1a: Point, p2a: Point, tension: float) -> np.ndarray:
+        """Generalised force of a wire under tension T at q: -T dL/dq over (x, z, psi, hip, knee, ankle)."""
+        return -tension * self.wire_state(q, p1a, p2a)[1]
+
+    def link_coms(self, q: State) -> list[Point]:
+        """World (x, z) of every link's centre of mass at q, from MuJoCo's kinematics."""
+        d = self._scratch
+        d.qpos[:] = q
+        mujoco.mj_kinematics(self.model, d)
+        return [(float(d.xipos[b][0]), float(d.xipos[b][2])) for b in self.bodies]
+
+    def kinetic_energy(self, q: State, qd: State) -> float:
+        """0.5 qd^T M(q) qd [J] from MuJoCo's mass matrix."""
+        m, d = self.model, self._scratch
+        d.qpos[:] = q
+        d.qvel[:] = qd
+        mujoco.mj_forward(m, d)
+        v = np.asarray(qd, dtype=float)
+        mv = np.zeros(m.nv)
+        mujoco.mj_mulM(m, d, mv, v)
+        return 0.5 * float(v @ mv)
