@@ -26,3 +26,4 @@ hydra:
       override_dirname:
         kv_sep: "="
         item_sep: ","
+        exclude_keys: [cache_dir, executor.address]

@@ -80,7 +80,7 @@ class Runner:
                 nonlocal wins
                 i = todo[j]
                 self.chunks.save(keys[i], table)
-                results[i] = table
+                results[i] = self.chunks.load(keys[i])  # as a re-run will see it: same dtypes, same hashes
                 wins += int((table["category"] == SUCCESS).sum())
                 bar.update(len(table))
                 bar.set_postfix(successes=wins)

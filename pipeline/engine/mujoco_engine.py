@@ -41,15 +41,22 @@ from pipeline.robot import Link, Point, Robot
 # actuators "implicitfast" integrates identically (it only differs in velocity-derivative terms);
 # "RK4" costs four force evaluations a step and is not better with contacts (measured, see report).
 INTEGRATOR = "implicitfast"
-# Constraint softness of contacts AND joint limits: solref = (time constant [s], damping ratio).
-# MuJoCo's default 0.02 lets the stops overshoot by many degrees; MuJoCo raises the time constant
-# to 2 * dt where it is smaller (mjENBL_REFSAFE), so at dt = 1 ms this is exactly the safe minimum.
-SOLREF_TIMECONST = 0.002
+# Constraint softness of contacts AND joint limits: solref = (time constant [s], damping ratio). MuJoCo's
+# default 0.02 s lets the stops overshoot by many degrees; a critically damped stop hit at speed v gives
+# by about 0.37 v tau (1.7 deg at 40 rad/s and tau = 2 ms). None = 2 * dt, the stiffest MuJoCo integrates
+# safely (it raises any smaller value to 2 dt, mjENBL_REFSAFE): 2 ms at dt = 1 ms, and the stops and the
+# ground become rigid as dt -> 0, as in pybullet. A float fixes the time constant for every dt.
+SOLREF_TIMECONST: float | None = None
 SOLREF_DAMPRATIO = 1.0  # critical damping: no bounce off the ground or the stops
 # solimp = (d0, dwidth, width [m or rad], midpoint, power). MuJoCo's default (0.9, 0.95, 0.001) lets
 # 5-10 % of the force through as penetration; near-hard impedance keeps the stops within a fraction
 # of a degree.
 SOLIMP = (0.99, 0.999, 0.001, 0.5, 2.0)
+# A limit constraint is active only while dist < margin; with margin 0 a joint starting exactly on its
+# stop (the crouch) is unconstrained for the first step and the wire drives it 0.4 deg through the stop.
+# This margin [rad] engages it from the start; its only other effect is to hold the joint this far
+# inside the stop (negligible).
+LIMIT_MARGIN = 1e-6
 CONE = "pyramidal"  # MuJoCo's default friction cone approximation
 # Ground contacts are detected (listed in data.contact) up to this distance [m], but produce force only
 # when penetrating. MuJoCo >= 4 semantics (changelog "margin and gap"): geom `margin` inflates the
@@ -69,6 +76,11 @@ class MuJoCoContacts:
     foot: bool
     body: bool
     depth: float
+
+
+def solref_timeconst(dt: float) -> float:
+    """The contact and joint-limit time constant [s] used at timestep dt."""
+    return 2.0 * dt if SOLREF_TIMECONST is None else max(SOLREF_TIMECONST, 2.0 * dt)
 
 
 def _f(v: float) -> str:
@@ -99,7 +111,7 @@ def robot_mjcf(robot: Robot, sim: SimConfig, p1a: Point | None = None, p2a: Poin
     p1a = robot.joints[0] if p1a is None else p1a
     p2a = robot.joints[1] if p2a is None else p2a
     wire_points = (robot.p0a, p1a, p2a, robot.p3a)
-    solref = f"{_f(SOLREF_TIMECONST)} {_f(SOLREF_DAMPRATIO)}"
+    solref = f"{_f(solref_timeconst(sim.dt))} {_f(SOLREF_DAMPRATIO)}"
     solimp = " ".join(_f(v) for v in SOLIMP)
     parts = [
         '<mujoco model="jumpwire">',
@@ -107,7 +119,8 @@ def robot_mjcf(robot: Robot, sim: SimConfig, p1a: Point | None = None, p2a: Poin
         f'<option timestep="{_f(sim.dt)}" gravity="0 0 {_f(-sim.gravity)}" integrator="{INTEGRATOR}" '
         f'cone="{CONE}" iterations="{int(sim.solver_iterations)}" tolerance="{_f(SOLVER_TOLERANCE)}"/>',
         "<default>",
-        f'<joint damping="0" armature="0" frictionloss="0" solreflimit="{solref}" solimplimit="{solimp}"/>',
+        f'<joint damping="0" armature="0" frictionloss="0" margin="{_f(LIMIT_MARGIN)}" solreflimit="{solref}" '
+        f'solimplimit="{solimp}"/>',
         f'<geom solref="{solref}" solimp="{solimp}" condim="3" margin="0" gap="0"/>',
         '<default class="robot"><geom contype="1" conaffinity="0"/></default>',
         "</default>",
@@ -158,9 +171,12 @@ class MuJoCoEngine:
         self.foot = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "foot")
         self.bodies = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, n) for n in LINK_BODIES]
         self.sites = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, n) for n in WIRE_SITES]
-        self._site_bodies = [m.site_bodyid[s] for s in self.sites]
         self._site_origins = [robot.links[0].com, *robot.joints]
+        # The pulley sites start on the joint axes, i.e. at their bodies' origins, which the compiler
+        # flags as "same frame" and kinematics then never reads site_pos again: clear the flag.
+        m.site_sameframe[self.sites] = 0
         self._margin = DETECT_MARGIN
+        self._geom_body = m.geom_bodyid.tolist()
         self._split = m.opt.integrator != mujoco.mjtIntegrator.mjINT_RK4
         self.reset(robot.crouch_pose())
 
@@ -194,7 +210,7 @@ class MuJoCoEngine:
         if tolerance > self._margin:  # detect further out; contacts inside the gap stay forceless
             self._margin = float(tolerance)
             m.geom_gap[self.ground] = self._margin
-            mujoco.mj_setConst(m, d)  # body margins for the mid-phase filter (MuJoCo changelog)
+            mujoco.mj_setConst(m, self._scratch)  # body margins for the mid-phase filter (changelog)
             if self._split:
                 mujoco.mj_step1(m, d)
             else:
@@ -204,16 +220,16 @@ class MuJoCoEngine:
         depth = 0.0
         if n:
             con = d.contact
-            dist = con.dist[:n]
-            geoms = con.geom[:n]
-            for k in np.flatnonzero(dist <= tolerance):
-                g1, g2 = geoms[k]
-                other = g2 if g1 == self.ground else g1
-                if m.geom_bodyid[other] == self.foot:
+            bodyid = self._geom_body
+            for dist, g1, g2 in zip(con.dist[:n].tolist(), con.geom1[:n].tolist(), con.geom2[:n].tolist(),
+                                    strict=True):
+                if dist > tolerance:
+                    continue
+                if bodyid[g2 if g1 == self.ground else g1] == self.foot:
                     foot = True
                 else:
                     body = True
-                depth = max(depth, -float(dist[k]))
+                depth = max(depth, -dist)
         return MuJoCoContacts(foot, body, depth)
 
     def close(self) -> None:
@@ -235,7 +251,17 @@ class MuJoCoEngine:
         mujoco.mj_kinematics(self.model, d)
         mujoco.mj_comPos(self.model, d)
         mujoco.mj_tendon(self.model, d)
-        return float(d.ten_length[0]), np.array(d.ten_J[0], dtype=float)
+        return float(d.ten_length[0]), self._tendon_jacobian(d)
+
+    def _tendon_jacobian(self, d: mujoco.MjData) -> np.ndarray:
+        """Row 0 of the tendon Jacobian, dense; MuJoCo >= 4 stores it sparse (CSR, model.ten_J_*)."""
+        m = self.model
+        if d.ten_J.ndim == 2:
+            return np.array(d.ten_J[0], dtype=float)
+        jac = np.zeros(m.nv)
+        adr, nnz = m.ten_J_rowadr[0], m.ten_J_rownnz[0]
+        jac[m.ten_J_colind[adr:adr + nnz]] = d.ten_J[adr:adr + nnz]
+        return jac
 
     def tendon_generalized_force(self, q: State, p1a: Point, p2a: Point, tension: float) -> np.ndarray:
         """Generalised force of a wire under tension T at q: -T dL/dq over (x, z, psi, hip, knee, ankle)."""

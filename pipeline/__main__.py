@@ -1,0 +1,25 @@
+"""`python -m pipeline [overrides]`: the whole study in the Hydra run directory."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from hydra.core.hydra_config import HydraConfig
+from omegaconf import DictConfig, OmegaConf
+
+from pipeline import cli
+from pipeline.config import PipelineConfig
+from pipeline.study import run_study
+
+
+def _task(dcfg: DictConfig) -> None:
+    cfg: PipelineConfig = OmegaConf.to_object(dcfg)
+    run_study(cfg, Path(HydraConfig.get().runtime.output_dir))
+
+
+def main() -> None:
+    cli.run("pipeline", _task)
+
+
+if __name__ == "__main__":
+    main()

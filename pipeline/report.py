@@ -1,0 +1,198 @@
+"""report.md: our numbers beside the paper's, with the settings and the numerical checks behind them."""
+
+from __future__ import annotations
+
+import math
+import time
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from pipeline import plots
+from pipeline.cache import atomic_write
+from pipeline.config import PipelineConfig
+from pipeline.jump import settings_line
+from pipeline.stages.grid import PARAMETERS
+
+PAPER_SOLUTIONS = 658  # Section 3.2
+PAPER_SIZES = {1: 273, 2: 165, 3: 126, 4: 93}  # Section 3.2
+PAPER_SD = {  # Table 2 standard deviations [mm]
+    1: (3.2, 4.6, 4.8, 4.3), 2: (4.5, 2.9, 3.5, 2.2), 3: (3.6, 2.5, 4.3, 2.3), 4: (5.9, 4.6, 3.0, 5.9),
+}
+
+
+def _md(table: pd.DataFrame, floatfmt: str = ".2f") -> str:
+    if table.empty:
+        return "_(none)_"
+    cols = list(table.columns)
+    lines = ["| " + " | ".join(map(str, cols)) + " |", "|" + "---|" * len(cols)]
+    for row in table.itertuples(index=False):
+        cells = [format(v, floatfmt) if isinstance(v, float) and not math.isnan(v) else
+                 ("-" if isinstance(v, float) else str(v)) for v in row]
+        lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def _paper_vs_ours(stats: pd.DataFrame, solutions: pd.DataFrame) -> pd.DataFrame:
+    rows = []
+    ours = stats[[f"{p}_mean" for p in PARAMETERS]].to_numpy() if len(stats) else np.empty((0, 4))
+    pts = solutions[list(PARAMETERS)].to_numpy() if len(solutions) else np.empty((0, 4))
+    for k, mean in plots.PAPER_MEANS.items():
+        m = np.array(mean)
+        row = {"paper cluster": k, "paper size": PAPER_SIZES[k],
+               "paper mean (x_h, y_h, x_k, y_k)": ", ".join(f"{v:g}" for v in mean),
+               "paper SD": ", ".join(f"{v:g}" for v in PAPER_SD[k])}
+        if len(ours):
+            d = np.linalg.norm(ours - m, axis=1)
+            j = int(d.argmin())
+            row["nearest our cluster"] = int(stats["cluster"].iloc[j])
+            row["its distance [mm]"] = float(d[j])
+        else:
+            row["nearest our cluster"], row["its distance [mm]"] = "-", math.nan
+        row["nearest our success [mm]"] = float(np.linalg.norm(pts - m, axis=1).min()) if len(pts) else math.nan
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def _ours_table2(stats: pd.DataFrame) -> pd.DataFrame:
+    if stats.empty:
+        return stats
+    out = pd.DataFrame({"cluster": stats["cluster"], "size": stats["size"]})
+    for p in PARAMETERS:
+        out[f"{p} M(SD)"] = [f"{m:.2f}({s:.2f})" for m, s in zip(stats[f"{p}_mean"], stats[f"{p}_sd"], strict=True)]
+    return out
+
+
+def _our_choices(cfg: PipelineConfig) -> pd.DataFrame:
+    s, o, r = cfg.sim, cfg.outcome, cfg.robot
+    rows = [
+        ("foot geometry", "60 mm axis, 15 mm thickness behind it; heel/toe = ground-side corners (README)"),
+        ("actuator placement", f"centre {list(r.actuator_center)} mm, rigid on the trunk, P0a at its lower face"),
+        ("joint stops (deg)", f"lower {list(r.stop_lower_deg)}, upper {list(r.stop_upper_deg)}"),
+        ("engine", s.engine), ("timestep", f"{s.dt * 1e3:g} ms"), ("max time", f"{s.max_time:g} s"),
+        ("gravity", f"{s.gravity:g} m/s^2"), ("friction mu", f"{s.friction:g}"),
+        ("restitution", f"{s.restitution:g}"), ("solver iterations", str(s.solver_iterations)),
+        ("joint velocity limit", f"{s.max_joint_velocity:g} rad/s"), ("planar slider mass", f"{s.slider_mass:g} kg"),
+        ("contact distance", f"{o.contact_distance:g} mm"), ("lift-off timeout", f"{o.liftoff_timeout:g} s"),
+        ("settled", f"RMS speed < {o.settle_speed:g} m/s for {o.settle_time:g} s"),
+        ("blow-up", f"> {o.unstable_speed:g} m/s or > {o.unstable_penetration:g} mm penetration"),
+        ("stroke limit", f"{'on' if cfg.actuator.stroke_limit else 'off'} ({cfg.actuator.stroke:g} mm)"),
+        ("clusters", f"Ward, cut at {cfg.cluster.distance_threshold or cfg.cluster.n_clusters} "
+                     f"({'distance' if cfg.cluster.distance_threshold else 'clusters'})"),
+    ]
+    return pd.DataFrame(rows, columns=["parameter the paper does not give", "our value"])
+
+
+def _stability_text(stability: pd.DataFrame, successes: int) -> str:
+    if stability.empty:
+        return "No design was re-simulated (the sample is empty)."
+    worst = stability["jaccard_success"].min()
+    lines = [_md(stability, ".3f"), ""]
+    if successes == 0:
+        lines.append("There are no successes at the base timestep, so the Jaccard index of success sets is "
+                     "trivially 1 where both are empty; the height columns are what moves.")
+    elif worst < 0.5:
+        lines.append(f"**The success set is not stable under a smaller timestep: its Jaccard index falls to "
+                     f"{worst:.2f}. Success at the default dt is to a large part numerical noise.**")
+    else:
+        lines.append(f"The success set keeps a Jaccard index of at least {worst:.2f} when dt shrinks.")
+    return "\n".join(lines)
+
+
+def write_report(out: Path, cfg: PipelineConfig, designs: pd.DataFrame, outcomes: pd.DataFrame,
+                 solutions: pd.DataFrame, labels: pd.DataFrame, stats: pd.DataFrame, analysed: pd.DataFrame,
+                 stability: pd.DataFrame, cluster_loci: dict, summary: dict, timings: dict, start: float) -> float:
+    """Write the plots and report.md; return the wall time of the whole run [s]."""
+    bounds = {p: (getattr(cfg.grid, p)[0] - 1, getattr(cfg.grid, p)[1] + 1) for p in PARAMETERS}
+    plots.pairwise_scatter(out / "pairwise.png", solutions, labels, bounds)
+    plots.height_map(out / "height.png", outcomes, cfg.outcome.height_threshold)
+    plots.energy_histogram(out / "energy.png", outcomes)
+    plots.loci_plot(out / "loci.png", solutions, labels, cluster_loci)
+
+    sim = outcomes[outcomes["category"] != "degenerate_geometry"]
+    excess = sim["energy_excess"] * 1e3
+    cats = outcomes["category"].value_counts().rename_axis("category").reset_index(name="designs")
+    ok = analysed[analysed["success"]]
+    bad = analysed[~analysed["success"]]
+
+    def q(s: pd.Series) -> str:
+        s = s.dropna()
+        return f"median {s.median():.3f}, 5-95 % [{s.quantile(.05):.3f}, {s.quantile(.95):.3f}]" if len(s) else "-"
+
+    wall = time.perf_counter() - start
+    text = f"""# jumpwire report
+
+Settings: {settings_line(cfg)}.
+Grid: {len(designs):,} designs (step {cfg.grid.step:g} mm). Wall time of this run: {wall:.1f} s
+(stages: {", ".join(f"{k} {v:.1f} s" for k, v in timings.items())}).
+
+## Paper vs. ours
+
+| | paper | ours |
+|---|---|---|
+| successful designs | {PAPER_SOLUTIONS} | {len(solutions)} |
+| four largest clusters | {", ".join(map(str, PAPER_SIZES.values()))} | {", ".join(map(str, stats["size"].tolist())) or "-"} |
+
+Our Table 2 (mean and sample SD [mm] of the {cfg.cluster.n_report} largest clusters):
+
+{_md(_ours_table2(stats))}
+
+Each of the paper's cluster means against ours:
+
+{_md(_paper_vs_ours(stats, solutions))}
+
+**Cut of the tree.** The paper does not say where it cut Ward's tree. Its four largest clusters hold
+273 + 165 + 126 + 93 = 657 of its 658 solutions, so it cut into at least five clusters with one nearly
+empty; we cut into `cluster.n_clusters` = {cfg.cluster.n_clusters} by default for the same reason
+(`cluster.distance_threshold` cuts by distance instead).
+
+## Outcomes over the grid
+
+{_md(cats)}
+
+![pairwise](pairwise.png)
+
+![height](height.png)
+
+## Section 4: the static model at the crouch
+
+For {len(ok)} successes and {len(bad)} sampled failures: the toe force (Fx, Fy) that best explains the
+wire torques through Eq. (2), K = -Fy/T, and how far that explanation is off.
+
+| | successes | failures |
+|---|---|---|
+| K | {q(ok["K"])} | {q(bad["K"])} |
+| abs(Fx)/abs(Fy) | {q(ok["fx_over_fy"])} | {q(bad["fx_over_fy"])} |
+| residual of tau = J^T R F [Nm] | {q(ok["force_residual"])} | {q(bad["force_residual"])} |
+| Eq. (4) relative residual | {q(ok["eq4_rel_residual"])} | {q(bad["eq4_rel_residual"])} |
+
+The crouch posture is the same for every design; its centre of mass lies
+{summary["com_ahead_of_toe_mm"]:.1f} mm ahead of the paper's toe (negative: behind it), so the condition
+of Section 4 that the CoM projects onto the toe is {"met" if abs(summary["com_ahead_of_toe_mm"]) < 5 else "NOT met"}
+by the paper's own crouch angles with Table 1's masses.
+
+![loci](loci.png)
+
+## Numerical honesty
+
+Energy audit (gain + PD springs - T x shortening, at lift-off; > 0 means energy from nowhere):
+median {excess.median():.1f} mJ, max {excess.max():.1f} mJ, {(excess > 10).sum():,} of {len(excess):,} designs
+above +10 mJ. A negative excess is dissipation (inelastic stops, impacts, friction).
+
+![energy](energy.png)
+
+Stability of the outcome under a smaller timestep (every success, up to {cfg.stability.max_designs}, plus as
+many random failures, re-simulated at dt / factor):
+
+{_stability_text(stability, len(solutions))}
+
+## Parameters the paper does not give
+
+{_md(_our_choices(cfg))}
+
+Files: `outcomes.parquet` (every design), `successes.csv/.parquet` (with cluster labels),
+`table2.csv/.parquet`, `analytic.csv/.parquet`, `stability.csv/.parquet`, `summary.json`.
+"""
+    atomic_write(out / "report.md", lambda tmp: tmp.write_text(text))
+    return wall

@@ -1,0 +1,32 @@
+"""Stage: how the outcome moves when the timestep shrinks (successes + as many random failures)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+from pipeline.outcome import SUCCESS
+
+
+def jaccard(a: set, b: set) -> float:
+    return len(a & b) / len(a | b) if a | b else 1.0
+
+
+def compare(base: pd.DataFrame, finer: pd.DataFrame, threshold: float, factor: int) -> dict:
+    """Outcome changes between the base run and the same designs at dt / factor."""
+    merged = base.merge(finer, on="design_id", suffixes=("", "_fine"))
+    ok, ok_fine = merged["category"] == SUCCESS, merged["category_fine"] == SUCCESS
+    high, high_fine = merged["height"] > threshold, merged["height_fine"] > threshold
+    ids = merged["design_id"].to_numpy()
+    dh = (merged["height_fine"] - merged["height"]).dropna()
+    return {
+        "factor": factor,
+        "designs": len(merged),
+        "outcome_changed": float((merged["category"] != merged["category_fine"]).mean()) if len(merged) else np.nan,
+        "successes_base": int(ok.sum()),
+        "successes_fine": int(ok_fine.sum()),
+        "jaccard_success": jaccard(set(ids[ok]), set(ids[ok_fine])),
+        "jaccard_height": jaccard(set(ids[high]), set(ids[high_fine])),
+        "height_change_median_mm": float(dh.median()) if len(dh) else np.nan,
+        "height_change_abs_p95_mm": float(dh.abs().quantile(0.95)) if len(dh) else np.nan,
+    }

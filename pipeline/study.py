@@ -1,0 +1,92 @@
+"""The whole study as one DAG: grid -> simulate -> filter -> cluster -> analytic -> stability -> report."""
+
+from __future__ import annotations
+
+import json
+import time
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from pipeline.cache import atomic_write
+from pipeline.config import PipelineConfig, TendonModel
+from pipeline.plots import PAPER_MEANS
+from pipeline.report import write_report
+from pipeline.robot import build_robot
+from pipeline.runner import Runner, jump_slice, sample_failures
+from pipeline.stages.analytic import analyse, com_offset_from_toe, loci
+from pipeline.stages.cluster import cluster, table2
+from pipeline.stages.filter import successes
+from pipeline.stages.grid import PARAMETERS, make_grid
+from pipeline.stages.stability import compare
+
+DESIGN_COLUMNS = ["design_id", *PARAMETERS]
+
+
+def write_table(out: Path, name: str, table: pd.DataFrame, csv: bool = True) -> None:
+    atomic_write(out / f"{name}.parquet", lambda tmp: table.to_parquet(tmp, index=False))
+    if csv:
+        atomic_write(out / f"{name}.csv", lambda tmp: table.to_csv(tmp, index=False))
+
+
+def run_study(cfg: PipelineConfig, out: Path, log=print) -> dict:
+    """Run (or reuse) every stage and write tables, plots and report.md into `out`."""
+    start = time.perf_counter()
+    out.mkdir(parents=True, exist_ok=True)
+    runner = Runner(cfg.cache_dir, cfg.executor, cfg.chunk_size, log)
+    threshold = cfg.outcome.height_threshold
+
+    designs = runner.stage("grid", make_grid, cfg.grid)
+    log(f"[grid] {len(designs):,} designs")
+    outcomes = runner.simulate("simulate", jump_slice(cfg), designs)
+    solutions = runner.stage("filter", successes, outcomes, threshold)
+    log(f"[filter] {len(solutions):,} successes")
+    labels = runner.stage("cluster", cluster, cfg.cluster, solutions)
+    stats = table2(solutions, labels, cfg.cluster.n_report)
+
+    robot = build_robot(cfg.robot)
+    model = TendonModel(cfg.tendon.model)
+    contrast = sample_failures(outcomes, cfg.analytic.failure_sample, cfg.analytic.seed)
+    analysed = runner.stage("analytic", analyse, robot, model, cfg.actuator.tension,
+                            pd.concat([solutions[DESIGN_COLUMNS], contrast[DESIGN_COLUMNS]], ignore_index=True))
+    analysed["success"] = analysed["design_id"].isin(solutions["design_id"])
+    cluster_k = analysed.merge(labels, on="design_id").groupby("cluster")["K"].mean()
+    cluster_loci = {}
+    for label, k in cluster_k.items():
+        if label <= cfg.cluster.n_report and np.isfinite(k):
+            row = stats[stats["cluster"] == label].iloc[0]
+            cluster_loci[int(label)] = loci(robot, model, float(k), (row["x_k_mean"], row["y_k_mean"]))
+
+    stable = []
+    picked = solutions.iloc[: cfg.stability.max_designs]
+    sample = pd.concat([picked, sample_failures(outcomes, len(picked), cfg.stability.seed)], ignore_index=True)
+    if len(sample):
+        for factor in cfg.stability.factors:
+            finer = runner.simulate(f"stability dt/{factor}", jump_slice(cfg, cfg.sim.dt / factor),
+                                    sample[DESIGN_COLUMNS])
+            stable.append(compare(sample, finer, threshold, factor))
+    stability = pd.DataFrame(stable)
+
+    write_table(out, "outcomes", outcomes, csv=False)
+    write_table(out, "successes", solutions.merge(labels, on="design_id", how="left"))
+    write_table(out, "table2", stats)
+    write_table(out, "analytic", analysed)
+    write_table(out, "stability", stability)
+    summary = {
+        "designs": len(designs),
+        "successes": len(solutions),
+        "categories": outcomes["category"].value_counts().to_dict(),
+        "cluster_sizes": labels["cluster"].value_counts().sort_index().tolist(),
+        "engine": cfg.sim.engine,
+        "dt": cfg.sim.dt,
+        "tendon": model.value,
+        "stability": stable,
+        "com_ahead_of_toe_mm": com_offset_from_toe(robot),
+        "paper_means": PAPER_MEANS,
+    }
+    summary["wall_time_s"] = write_report(out, cfg, designs, outcomes, solutions, labels, stats, analysed,
+                                          stability, cluster_loci, summary, runner.timings, start)
+    atomic_write(out / "summary.json", lambda tmp: tmp.write_text(json.dumps(summary, indent=2, default=str)))
+    log(f"[report] {out / 'report.md'}  ({summary['wall_time_s']:.1f} s in all)")
+    return summary
