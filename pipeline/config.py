@@ -63,9 +63,44 @@ class TendonConfig:
     model: TendonModel = TendonModel.wire
 
 
+class EngineName(StrEnum):
+    pybullet = "pybullet"
+    mujoco = "mujoco"
+    ode = "ode"
+
+
+@dataclass
+class MujocoConfig:
+    """MuJoCo-only settings (conf/sim/mujoco.yaml explains each); ignored by the other engines."""
+
+    integrator: str = "implicitfast"
+    solref_timeconst: float | None = None  # [s] None = 2 dt, the stiffest MuJoCo integrates safely
+    solref_dampratio: float = 1.0
+    solimp: list[float] = field(default_factory=lambda: [0.99, 0.999, 0.001, 0.5, 2.0])
+    limit_margin: float = 1e-6  # [rad]
+    cone: str = "pyramidal"
+    detect_margin: float = 0.001  # [m]
+    solver_tolerance: float = 1e-10
+
+
+@dataclass
+class OdeConfig:
+    """ODE-only settings (conf/sim/ode.yaml explains each); ignored by the other engines."""
+
+    erp: float = 0.2  # world ERP: hinges and the planar joint
+    cfm: float = 1e-9  # world CFM [m/N, rad/(N m)]
+    stop_erp: float = 0.2  # hinge joint stops
+    stop_cfm: float = 1e-9
+    contact_erp: float = 0.2  # ground contacts
+    contact_cfm: float = 1e-9
+    contact_surface_layer: float = 0.0  # [m] penetration left uncorrected
+    max_contacts: int = 4  # per box and step (a box on a plane gives at most 4)
+    bounce_vel: float = 0.01  # [m/s] only with sim.restitution > 0: slower impacts do not bounce
+
+
 @dataclass
 class SimConfig:
-    engine: str = "pybullet"
+    engine: EngineName = EngineName.pybullet
     dt: float = MISSING  # [s]
     max_time: float = MISSING  # [s]
     gravity: float = MISSING  # [m/s^2]
@@ -75,6 +110,8 @@ class SimConfig:
     max_joint_velocity: float = MISSING  # [rad/s]
     slider_mass: float = MISSING  # [kg]
     early_stop: bool = True
+    mujoco: MujocoConfig = field(default_factory=MujocoConfig)
+    ode: OdeConfig = field(default_factory=OdeConfig)
 
 
 @dataclass
@@ -229,6 +266,8 @@ def validate(cfg: JumpConfig) -> None:
     _require(sim.solver_iterations >= 1, "sim.solver_iterations", sim.solver_iterations, "must be >= 1")
     _require(sim.max_joint_velocity > 0, "sim.max_joint_velocity", sim.max_joint_velocity, "must be > 0")
     _require(sim.slider_mass > 0, "sim.slider_mass", sim.slider_mass, "must be > 0")
+    _require(sim.engine != EngineName.mujoco or sim.restitution == 0, "sim.restitution", sim.restitution,
+             "must be 0 with sim.engine=mujoco (MuJoCo has no restitution)")
     out = cfg.outcome
     _require(out.height_threshold >= 0, "outcome.height_threshold", out.height_threshold, "must be >= 0")
     _require(out.contact_distance >= 0, "outcome.contact_distance", out.contact_distance, "must be >= 0")

@@ -12,7 +12,7 @@ from __future__ import annotations
 import contextlib
 import sys
 import warnings
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Generator, Iterator, Sequence
 from typing import Any, Generic, TypeVar
 
 import joblib
@@ -61,7 +61,7 @@ def map_chunks(fn: Callable[[T], R], chunks: Sequence[T], cfg: ExecutorConfig,
     an exception in `on_result`, or Ctrl-C, stops the pool without waiting for the remaining chunks.
     """
     results: dict[int, R] = {}
-    with contextlib.closing(_stream(fn, chunks, cfg)) as stream:  # close now, in this thread, on any error
+    with _closing(_stream(fn, chunks, cfg)) as stream:
         for index, result in stream:
             results[index] = result
             if on_result is not None:
@@ -69,7 +69,8 @@ def map_chunks(fn: Callable[[T], R], chunks: Sequence[T], cfg: ExecutorConfig,
     return [results[i] for i in range(len(chunks))]
 
 
-def _stream(fn: Callable[[T], R], chunks: Sequence[T], cfg: ExecutorConfig) -> Iterator[tuple[int, R]]:
+def _stream(fn: Callable[[T], R], chunks: Sequence[T], cfg: ExecutorConfig
+            ) -> Generator[tuple[int, R], None, None]:
     if not chunks:
         return
     if ExecutorKind(cfg.kind) is ExecutorKind.local:
@@ -88,14 +89,21 @@ def _stream(fn: Callable[[T], R], chunks: Sequence[T], cfg: ExecutorConfig) -> I
 
 def _parallel(calls: list, n_jobs: int, backend: str | None, pre_dispatch: str) -> Iterator[tuple[int, Any]]:
     # batch_size=1: chunks are already coarse (seconds each); auto-batching would only delay on_result.
-    gen = joblib.Parallel(n_jobs=n_jobs, backend=backend, return_as="generator_unordered", batch_size=1,
-                          pre_dispatch=pre_dispatch)(calls)
+    return joblib.Parallel(n_jobs=n_jobs, backend=backend, return_as="generator_unordered", batch_size=1,
+                           pre_dispatch=pre_dispatch)(calls)
+
+
+@contextlib.contextmanager
+def _closing(stream: Generator[tuple[int, R], None, None]) -> Iterator[Iterator[tuple[int, R]]]:
+    """Close the stream now, in this thread, on any exit: joblib then aborts the pending chunks instead
+    of draining them. Its warning that it cancelled them is intended here (the caller sees its own
+    error), so it is silenced. Ctrl-C while joblib waits is handled by joblib itself."""
     try:
-        yield from gen
-    finally:  # on an error in on_result: abort the pool instead of draining it (joblib handles Ctrl-C)
-        with warnings.catch_warnings():  # "N tasks ... cancelled": intended, the caller sees its own error
+        yield stream
+    finally:
+        with warnings.catch_warnings():
             warnings.filterwarnings("ignore", message=".*tasks? which were still being processed", category=UserWarning)
-            gen.close()
+            stream.close()
 
 
 @contextlib.contextmanager
@@ -112,9 +120,9 @@ def _dask_client(cfg: ExecutorConfig) -> Iterator[Any]:
         if cfg.address:
             client = stack.enter_context(Client(cfg.address))
         else:
-            cluster = stack.enter_context(LocalCluster(  # ":0": any free port, so two sweeps never collide
-                n_workers=cfg.n_workers, threads_per_worker=cfg.threads_per_worker, processes=True,
-                dashboard_address=":0"))
+            cluster = stack.enter_context(LocalCluster(  # loopback only; port 0: two sweeps never collide
+                n_workers=cfg.n_workers, threads_per_worker=cfg.threads_per_worker, processes=True, host="127.0.0.1",
+                dashboard_address="127.0.0.1:0"))
             client = stack.enter_context(Client(cluster))
         print(f"dask dashboard: {_dashboard_link(client)}", file=sys.stderr)
         yield client

@@ -1,9 +1,10 @@
 """A stick-figure filmstrip of one jump as a PNG (matplotlib, Agg canvas; no pyplot state).
 
-`filmstrip_png` draws `frames` evenly spaced states of a recorded Trajectory side by side, all at the
-same scale: each link's Table 1 box(es) as an outline in the sagittal plane (x forward, z up, mm), the
-wire P0a-P1a-P2a-P3a (orange while it pulls, grey once slack), the pulleys as dots, heel and toe as
-small markers, the ground line, and the simulated time of each frame.
+`filmstrip_png` draws `frames` evenly spaced states of a recorded Trajectory side by side, from the
+crouch to the state after the last step (`pipeline.replay.trajectory_states`), all at the same scale:
+each link's Table 1 box(es) as an outline in the sagittal plane (x forward, z up, mm), the wire
+P0a-P1a-P2a-P3a (orange while it pulls, grey once slack), the pulleys as dots, heel and toe as small
+markers, the ground line, and the simulated time of each frame.
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ from matplotlib.figure import Figure
 from matplotlib.patches import Polygon
 
 from pipeline.jump import Trajectory
+from pipeline.replay import trajectory_states
 from pipeline.robot import LINKS, MM, Robot
 from pipeline.tendon import Wire
 
@@ -45,13 +47,13 @@ def filmstrip_png(path: Path, robot: Robot, wire: Wire, traj: Trajectory, title:
     """Write the filmstrip of `traj` (from `simulate(..., record=True)` with this robot and wire) to
     `path` atomically (`<path>.tmp`, then rename) and return `path`."""
     path = Path(path)
-    n = len(traj.t)
-    if n == 0:
+    if len(traj.t) == 0:
         raise ValueError("empty trajectory: nothing to draw")
-    rows = frame_indices(n, frames)
+    times, states, taut = trajectory_states(traj)
+    rows = frame_indices(len(times), frames)
     drawn = []
     for r in rows:
-        q = tuple(float(v) for v in traj.q[r])
+        q = tuple(float(v) for v in states[r])
         f = robot.frames((q[3], q[4], q[5]))
         pts = np.asarray([robot.to_world(q, p) for p in wire.points(f)]) / MM
         heel = np.asarray(robot.to_world(q, robot.point(f, 3, robot.heel))) / MM
@@ -71,15 +73,14 @@ def filmstrip_png(path: Path, robot: Robot, wire: Wire, traj: Trajectory, title:
         for name, corners in boxes:
             ax.add_patch(Polygon(corners, closed=True, facecolor=LINK_COLORS[name], edgecolor="k", lw=0.6,
                                  alpha=0.85, zorder=2))
-        taut = traj.tension[r] > 0
-        ax.plot(pts[:, 0], pts[:, 1], "-", color=TAUT if taut else SLACK, lw=1.6, zorder=3)
+        ax.plot(pts[:, 0], pts[:, 1], "-", color=TAUT if taut[r] else SLACK, lw=1.6, zorder=3)
         ax.plot(pts[:, 0], pts[:, 1], "o", color="k", ms=2.5, zorder=4)
         ax.plot(*heel, "v", color="#b05000", ms=3.5, zorder=4)
         ax.plot(*toe, "v", color="#0050b0", ms=3.5, zorder=4)
         ax.set_xlim(x_lo, x_hi)
         ax.set_ylim(z_lo, z_hi)
         ax.set_aspect("equal")
-        ax.set_title(f"t = {traj.t[r] * 1e3:.0f} ms", fontsize=8)
+        ax.set_title(f"t = {times[r] * 1e3:.0f} ms", fontsize=8)
         ax.tick_params(labelsize=6)
         ax.set_xlabel("x [mm]", fontsize=7)
     axes[0].set_ylabel("z [mm]", fontsize=7)

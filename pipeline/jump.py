@@ -41,8 +41,9 @@ from pipeline.tendon import DegenerateGeometry, Wire, check_fixed_points, check_
 
 @dataclass
 class Trajectory:
-    """Per-step state of one jump, for replay and plots: t [s], q, qd (n x 6), tension [N],
-    wire length [m], foot/body contact flags."""
+    """Per-step state of one jump, for replay and plots. Row k: t [s], q, qd (n x 6), tension [N] and
+    wire length [m] at the start of step k; foot/body contact flags found by step k, i.e. of the state
+    at t + dt. `q_end`, `qd_end` are the state after the last step, at `t_end`."""
 
     t: list[float] = field(default_factory=list)
     q: list[tuple] = field(default_factory=list)
@@ -51,6 +52,9 @@ class Trajectory:
     wire_length: list[float] = field(default_factory=list)
     foot_contact: list[bool] = field(default_factory=list)
     body_contact: list[bool] = field(default_factory=list)
+    t_end: float = 0.0
+    q_end: tuple = ()
+    qd_end: tuple = ()
 
     def arrays(self) -> dict[str, np.ndarray]:
         return {name: np.asarray(getattr(self, name)) for name in self.__dataclass_fields__}
@@ -92,7 +96,6 @@ class Jumper:
         max_steps = round(sim.max_time / dt)
         timeout_steps = round(out.liftoff_timeout / dt)
         settle_steps = max(1, round(out.settle_time / dt))
-        heel0, toe0 = robot.heel, robot.toe
 
         q0 = robot.crouch_pose()
         eng.reset(q0)
@@ -108,8 +111,9 @@ class Jumper:
         work = 0.0
         lo_energy = (math.nan, math.nan, math.nan, math.nan)  # gain, spring, wire travel, work
         reason = "max_time"
-        max_rate = out.unstable_speed / robot.lengths[3]  # [rad/s] a foot tip faster than unstable_speed
-        frames = robot.frames(crouch)
+        max_speed, max_depth = out.unstable_speed, out.unstable_penetration * MM
+        max_rate = max_speed / robot.lengths[3]  # [rad/s] a foot tip faster than unstable_speed
+        pose = robot.pose(crouch)
         step = 0
         while step < max_steps:
             theta = (q[3], q[4], q[5])
@@ -118,7 +122,7 @@ class Jumper:
             length = math.nan
             if stance:
                 try:
-                    length, c1, c2, c3 = wire.state(theta, frames)
+                    length, c1, c2, c3 = wire.state(theta, pose)
                 except DegenerateGeometry:
                     unstable, reason = True, "degenerate_wire_in_motion"
                     break
@@ -135,7 +139,7 @@ class Jumper:
                 traj.q.append(q)
                 traj.qd.append(qd)
                 traj.tension.append(tension)
-                traj.wire_length.append(length if stance else wire.length(theta, frames))
+                traj.wire_length.append(length if stance else wire.length(theta, pose))
             eng.step(tau)
             step += 1
             q, qd = eng.read()
@@ -145,13 +149,14 @@ class Jumper:
                 traj.foot_contact.append(contact.foot)
                 traj.body_contact.append(contact.body)
 
-            if (not all(map(math.isfinite, q + qd)) or contact.depth > out.unstable_penetration * MM
-                    or abs(qd[0]) > out.unstable_speed or abs(qd[1]) > out.unstable_speed
+            # NaN and inf survive the sums; so one isfinite covers all twelve numbers
+            if (not math.isfinite(sum(q) + sum(qd)) or contact.depth > max_depth
+                    or abs(qd[0]) > max_speed or abs(qd[1]) > max_speed
                     or max(abs(qd[2]), abs(qd[3]), abs(qd[4]), abs(qd[5])) > max_rate):
                 unstable, reason = True, "unstable"
                 break
-            frames = robot.frames((q[3], q[4], q[5]))
-            heel, toe, com = robot.heights(q, frames)
+            pose = robot.pose((q[3], q[4], q[5]))
+            heel, toe, com = robot.heights(q, pose)
             max_heel, max_toe, max_com = max(max_heel, heel), max(max_toe, toe), max(max_com, com)
             if contact.body:
                 fell, reason = True, "fell"
@@ -159,7 +164,7 @@ class Jumper:
             if stance and not contact.foot:
                 stance, lifted, t_lo = False, True, step * dt
                 kinetic, potential = robot.mechanical_energy(q, qd, g)
-                travel = length0 - wire.length((q[3], q[4], q[5]), frames)
+                travel = length0 - wire.length((q[3], q[4], q[5]), pose)
                 spring = 0.5 * kp * sum((q[3 + i] - crouch[i]) ** 2 for i in range(3))
                 lo_energy = (kinetic + potential - e0, spring, travel, work)
             elif lifted and not touched and contact.foot:
@@ -178,6 +183,8 @@ class Jumper:
                 reason = "no_liftoff_timeout"
                 break
 
+        if traj is not None:
+            traj.t_end, traj.q_end, traj.qd_end = step * dt, q, qd
         gain, spring, travel, lo_work = lo_energy
         if not lifted:  # the budget up to the end of stance is still informative
             kinetic, potential = robot.mechanical_energy(q, qd, g)

@@ -4,12 +4,18 @@ Open either with `rerun file.rrd` (`python -m pipeline.view` opens the newest ov
 written to `<name>.rrd.tmp` and renamed into place, so a reader never sees half a recording. Whole
 trajectories go out column-wise (`send_columns` with a `TimeColumn`), one chunk per entity.
 
-Jump recording (`write_jump_recording`), timeline `sim_time` (simulated seconds). Row k of the
-Trajectory is the state *before* step k, at t = k dt. The 3D world is in metres: x forward, z up,
-y the out-of-plane depth (the robot moves in the x-z plane; y = 0 is its mid-plane).
+Jump recording (`write_jump_recording`), timeline `sim_time` (simulated seconds). A run of n steps
+has n + 1 states (`trajectory_states`): the Trajectory's rows, row k the state *before* step k at
+t = k dt (the crouch first), and the state after the last step (`q_end` at `t_end`). State k + 1 is
+the state after step k, the one the outcome rules (maxima, contacts) look at. The 3D world is in
+metres: x forward, z up, y the out-of-plane depth (the robot moves in the x-z plane; y = 0 is its
+mid-plane).
 
 - `world/ground`              static thin box whose top face is z = 0
 - `world/threshold`           static line at the jump-height threshold (200 mm), for reference
+- (the wire, the wire points, the CoM, the contact markers and the threshold line lie in the plane
+  y = -(depth/2 + 3 mm), just in front of the links as the default camera sees them, so that the solid
+  boxes do not hide them)
 - `world/robot/{trunk,thigh,shank,foot}`
                               the link's Table 1 box(es), `link.depth` deep (the trunk's entity also
                               holds the actuator box), placed by a Transform3D (translation and
@@ -26,19 +32,23 @@ y the out-of-plane depth (the robot moves in the x-z plane; y = 0 is its mid-pla
 - `world/com`                 the whole robot's centre of mass
 - `world/contact/body`        red "body contact" marker at the lowest corner of trunk, actuator, thigh and
                               shank when one of them touches the ground (a fall ends the run)
-- `plots/height`              [mm] heel, toe and CoM height and the threshold, one row per step
-- `plots/joint_angles`        [deg] hip, knee, ankle (theta1..3) and the trunk's lean psi, one row per step
-- `plots/wire/tension`        [N] the tension applied during each step, one row per step
-- `plots/wire/travel`         [mm] wire shortening from the crouch, (L0 - L) * 1000, one row per step
-- `plots/contact`             0/1 foot and body contact as reported after each step, i.e. at t + dt (rows
-                              where a flag changes, plus the first and the last; drawn as steps)
+- `plots/height`              [mm] heel, toe and CoM height and the threshold, one row per state (n + 1):
+                              its maxima over the run are the outcome's max_heel, max_toe, max_com
+- `plots/joint_angles`        [deg] hip, knee, ankle (theta1..3) and the trunk's lean psi, one row per state
+- `plots/wire/tension`        [N] the tension applied during each step, one row per step (at its start)
+- `plots/wire/travel`         [mm] wire shortening from the crouch, (L0 - L) * 1000, one row per state
+- `plots/contact`             0/1 foot and body contact as reported by step k, i.e. of state k + 1 at
+                              t + dt (rows where a flag changes, plus the first and the last; drawn as steps)
 - `info/jump`                 markdown: the design, the settings and `pipeline.outcome.describe(...)`
 
-3D geometry is logged every `geometry_period` of simulated time (2 ms by default: every second step
-at dt = 1 ms; the last state always); the plots hold every step. Contact flags describe the state after
-step k, which the Trajectory stores only up to step n - 1: the last step's flags are drawn on the last
-stored pose. About 190 bytes per step plus 180 per 3D frame: ~140 KB for a 400-step jump, ~750 KB for
-2000 steps (2 s at dt = 1 ms, the longest run at the default `sim.max_time`).
+3D geometry is logged every `geometry_period` of simulated time (2 ms by default: every second state
+at dt = 1 ms), at the final state, and at every state where a contact marker appears, moves or goes
+(so a marker is always drawn on the pose it was found at); the plots hold every state. The wire is
+orange in a state from which a step pulls; the final state counts as pulling if the last step pulled
+and left the foot on the ground. A run that ends in a blow-up (non-finite final state) is drawn up to
+its last finite state, the Trajectory's last row. Size: ~170 KB fixed (blueprint, per-entity headers)
+plus ~150 bytes per step, i.e. ~250 KB for a 400-step jump and ~470 KB for 2000 steps (2 s at
+dt = 1 ms, the longest run at the default `sim.max_time`); ~640 KB for 4000 steps at dt = 0.5 ms.
 
 Overview recording (`write_overview_recording`), timeline `y_k_index` (sequence). Every design is a
 point at (x_h, y_h, x_k) in millimetres; y_k, the fourth coordinate, is the timeline: index i holds
@@ -57,7 +67,9 @@ view never shows a stale slice. A second 3D view (infinite visible time range) s
 
 from __future__ import annotations
 
+import hashlib
 import os
+import uuid
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
@@ -70,11 +82,12 @@ from pipeline.config import DesignConfig
 from pipeline.jump import Trajectory
 from pipeline.outcome import CATEGORIES, SUCCESS, Outcome, describe
 from pipeline.robot import LINKS, MM, Point, Robot
-from pipeline.tendon import Wire
+from pipeline.tendon import DegenerateGeometry, Wire
 
 APP_ID = "jumpwire"
 GEOMETRY_PERIOD = 2e-3  # [s] simulated time between logged 3D frames (OUR CHOICE: display only)
 CONTACT_MARK = 1e-3  # [m] foot corners this close to the ground are drawn as contact points (display only)
+OVERLAY_GAP = 3e-3  # [m] wire, pulleys, CoM and contacts are drawn this far in front of the links' front face
 HEIGHT_SERIES = ("heel", "toe", "CoM", "threshold")
 ANGLE_SERIES = ("hip theta1", "knee theta2", "ankle theta3", "trunk psi")
 CONTACT_SERIES = ("foot", "body")
@@ -128,10 +141,10 @@ def kinematics(robot: Robot, wire: Wire, qs: Sequence[Sequence[float]]) -> dict[
     return out
 
 
-def _xz(points: np.ndarray) -> np.ndarray:
-    """(..., 2) world (x, z) -> (..., 3) world (x, 0, z)."""
+def _xz(points: np.ndarray, y: float = 0.0) -> np.ndarray:
+    """(..., 2) world (x, z) -> (..., 3) world (x, y, z)."""
     points = np.asarray(points, dtype=float)
-    return np.stack([points[..., 0], np.zeros(points.shape[:-1]), points[..., 1]], axis=-1)
+    return np.stack([points[..., 0], np.full(points.shape[:-1], y), points[..., 1]], axis=-1)
 
 
 def _quat_xz(angle: np.ndarray) -> np.ndarray:
@@ -142,10 +155,10 @@ def _quat_xz(angle: np.ndarray) -> np.ndarray:
     return np.stack([zero, -np.sin(half), zero, np.cos(half)], axis=-1)
 
 
-def _local(robot: Robot, k: int, p: Point) -> tuple[float, float, float]:
-    """Link k's body-fixed point p (Sigma0 at theta = 0) in that link's frame, as (x, 0, z)."""
+def _local(robot: Robot, k: int, p: Point, y: float = 0.0) -> tuple[float, float, float]:
+    """Link k's body-fixed point p (Sigma0 at theta = 0) in that link's frame, as (x, y, z)."""
     ref = (0.0, 0.0) if k == 0 else robot.joints[k - 1]
-    return (p[0] - ref[0], 0.0, p[1] - ref[1])
+    return (p[0] - ref[0], y, p[1] - ref[1])
 
 
 def _changes(values: np.ndarray) -> np.ndarray:
@@ -230,8 +243,25 @@ def jump_blueprint() -> rrb.Blueprint:
     )
 
 
-def jump_recording_id(design: DesignConfig) -> str:
-    return f"jump_x_h={design.x_h:g}_y_h={design.y_h:g}_x_k={design.x_k:g}_y_k={design.y_k:g}"
+def jump_recording_id(design: DesignConfig, settings: str) -> str:
+    """Deterministic, and distinct per design and settings: the viewer merges files that share an id."""
+    d = design
+    return str(uuid.uuid5(uuid.NAMESPACE_URL, f"jumpwire/jump/{d.x_h!r}/{d.y_h!r}/{d.x_k!r}/{d.y_k!r}/{settings}"))
+
+
+def trajectory_states(traj: Trajectory) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(times (m,) [s], q (m, 6), taut (m,)) of every state of a recorded run: the n rows of `traj` (state k,
+    before step k) followed by the state after the last step (`q_end` at `t_end`), m = n + 1; m = n when
+    the final state is missing or not finite (a blow-up). `taut`: a step pulls from this state (tension > 0);
+    for the final state, whether the last step pulled and left the foot on the ground."""
+    t = np.asarray(traj.t, dtype=float)
+    q = np.asarray(traj.q, dtype=float).reshape(len(t), -1)
+    taut = np.asarray(traj.tension, dtype=float) > 0
+    end = np.asarray(traj.q_end, dtype=float)
+    if len(t) and end.shape == (q.shape[1],) and np.isfinite(end).all():
+        last = bool(taut[-1] and traj.foot_contact[-1]) if len(traj.foot_contact) == len(t) else False
+        return np.r_[t, float(traj.t_end)], np.vstack([q, end]), np.r_[taut, last]
+    return t, q, taut
 
 
 def write_jump_recording(path: Path, jumper_robot: Robot, wire: Wire, traj: Trajectory, outcome: Outcome,
@@ -242,21 +272,35 @@ def write_jump_recording(path: Path, jumper_robot: Robot, wire: Wire, traj: Traj
     `traj` comes from `simulate(cfg, design, record=True)` with this robot and wire; `settings` is
     `pipeline.jump.settings_line(cfg)`; `threshold_mm` is `cfg.outcome.height_threshold`."""
     robot = jumper_robot
-    t = np.asarray(traj.t, dtype=float)
-    n = len(t)
+    n = len(traj.t)
     if n == 0:
         raise ValueError("empty trajectory: nothing to replay")
-    dt = float(t[1] - t[0]) if n > 1 else float(outcome.t_end) or 1e-3
-    qs = np.asarray(traj.q, dtype=float)
+    t, qs, taut = trajectory_states(traj)  # m = n + 1 states (n after a blow-up)
+    m = len(t)
+    dt = float(t[1] - t[0]) if m > 1 else float(outcome.t_end) or 1e-3
     geo = kinematics(robot, wire, qs)
     tension = np.asarray(traj.tension, dtype=float)
-    travel = (wire.length(robot.crouch) - np.asarray(traj.wire_length, dtype=float)) / MM
     foot_contact = np.asarray(traj.foot_contact, dtype=bool)
     body_contact = np.asarray(traj.body_contact, dtype=bool)
-    after = np.minimum(np.arange(n) + 1, n - 1)  # stored pose closest to the state after step k
-    t_after = t + dt
+    length = np.asarray(traj.wire_length, dtype=float)
+    if m > n:
+        try:
+            final = wire.length((qs[-1, 3], qs[-1, 4], qs[-1, 5]))
+        except DegenerateGeometry:
+            final = np.nan
+        length = np.r_[length, final]
+    travel = (wire.length(robot.crouch) - length) / MM
+    after = np.minimum(np.arange(n) + 1, m - 1)  # the state each step's contact flags describe
+    t_after = t[1:] if m > n else t + dt  # [s] the time of the state each step's flags describe
+
+    # contact markers: foot-box corners on the ground while the foot touches, the body's lowest corner
+    heights = geo["foot_corners"][after, :, 1]
+    on = foot_contact[:, None] & (heights <= np.maximum(CONTACT_MARK, heights.min(axis=1, keepdims=True)))
+    foot_change, body_change = _changes(on), _changes(body_contact)
     stride = max(1, round(geometry_period / dt))
-    rows = np.unique(np.r_[np.arange(0, n, stride), n - 1])
+    rows = np.unique(np.r_[np.arange(0, m, stride), m - 1, after[foot_change], after[body_change]])
+
+    front = -max(link.depth for link in robot.links) / 2 - OVERLAY_GAP  # the viewer's side of the links
 
     def fill(rec: rr.RecordingStream) -> None:
         at_rows = [rr.TimeColumn("sim_time", duration=t[rows])]
@@ -267,7 +311,7 @@ def write_jump_recording(path: Path, jumper_robot: Robot, wire: Wire, traj: Traj
                                            half_sizes=[((x_hi - x_lo) / 2, 0.1, 0.0025)], colors=[(120, 100, 80)],
                                            fill_mode="solid"), static=True)
         z = threshold_mm * MM
-        rec.log("world/threshold", rr.LineStrips3D([[(x_lo, 0.0, z), (x_hi, 0.0, z)]], colors=[(200, 60, 60)],
+        rec.log("world/threshold", rr.LineStrips3D([[(x_lo, front, z), (x_hi, front, z)]], colors=[(200, 60, 60)],
                                                    radii=[0.0008], labels=[f"threshold {threshold_mm:g} mm"]),
                 static=True)
         rec.log("info/jump", rr.TextDocument(jump_markdown(design, settings, outcome, threshold_mm),
@@ -282,45 +326,44 @@ def write_jump_recording(path: Path, jumper_robot: Robot, wire: Wire, traj: Traj
                                        colors=[LINK_COLORS[name]], fill_mode="solid"), static=True)
             rec.send_columns(entity, indexes=at_rows, columns=rr.Transform3D.columns(
                 translation=_xz(geo["link_origin"][rows, k]), quaternion=_quat_xz(geo["link_angle"][rows, k])))
-            rec.log(f"{entity}/P{k}a", rr.Points3D([_local(robot, k, wire_ends[k])], radii=[0.004],
+            rec.log(f"{entity}/P{k}a", rr.Points3D([_local(robot, k, wire_ends[k], front)], radii=[0.004],
                                                    colors=[(30, 30, 30)], labels=[f"P{k}a"]), static=True)
 
-        rec.send_columns("world/wire", indexes=at_rows, columns=rr.LineStrips3D.columns(strips=_xz(geo["wire"][rows])))
-        taut = tension[rows] > 0
-        change = _changes(taut)
+        rec.send_columns("world/wire", indexes=at_rows,
+                         columns=rr.LineStrips3D.columns(strips=_xz(geo["wire"][rows], front)))
+        change = _changes(taut[rows])
         rec.send_columns("world/wire", indexes=[rr.TimeColumn("sim_time", duration=t[rows][change])],
-                         columns=rr.LineStrips3D.columns(colors=[TAUT if v else SLACK for v in taut[change]],
-                                                                         radii=np.full(len(change), 0.0012)))
+                         columns=rr.LineStrips3D.columns(colors=[TAUT if v else SLACK for v in taut[rows][change]],
+                                                         radii=np.full(len(change), 0.0012)))
         rec.log("world/com", rr.Points3D.from_fields(radii=[0.006], colors=[(0, 0, 0)], labels=["CoM"]), static=True)
-        rec.send_columns("world/com", indexes=at_rows, columns=rr.Points3D.columns(positions=_xz(geo["com"][rows])))
+        rec.send_columns("world/com", indexes=at_rows,
+                         columns=rr.Points3D.columns(positions=_xz(geo["com"][rows], front)))
 
-        # contact markers, logged at t + dt whenever they change
-        foot_local = np.asarray([_local(robot, 3, c) for c in box_corners(*robot.links[3].boxes[0])])
-        heights = geo["foot_corners"][after, :, 1]
-        on = foot_contact[:, None] & (heights <= np.maximum(CONTACT_MARK, heights.min(axis=1, keepdims=True)))
-        change = _changes(on)
+        # contact markers, logged at the state they describe (t + dt) whenever they change
+        foot_local = np.asarray([_local(robot, 3, c, front) for c in box_corners(*robot.links[3].boxes[0])])
         rec.log("world/robot/foot/contact", rr.Points3D.from_fields(radii=[0.005], colors=[(40, 200, 60)]),
                 static=True)
-        rec.send_columns("world/robot/foot/contact", indexes=[rr.TimeColumn("sim_time", duration=t_after[change])],
+        rec.send_columns("world/robot/foot/contact",
+                         indexes=[rr.TimeColumn("sim_time", duration=t_after[foot_change])],
                          columns=rr.Points3D.columns(positions=np.concatenate(
-                             [foot_local[on[k]] for k in change]).reshape(-1, 3)).partition(on[change].sum(axis=1)))
-        change = _changes(body_contact)
+                             [foot_local[on[k]] for k in foot_change]).reshape(-1, 3))
+                         .partition(on[foot_change].sum(axis=1)))
         rec.log("world/contact/body", rr.Points3D.from_fields(radii=[0.012], colors=[(230, 20, 20)],
                                                               labels=["body contact"]), static=True)
-        rec.send_columns("world/contact/body", indexes=[rr.TimeColumn("sim_time", duration=t_after[change])],
+        rec.send_columns("world/contact/body", indexes=[rr.TimeColumn("sim_time", duration=t_after[body_change])],
                          columns=rr.Points3D.columns(positions=_xz(np.asarray(
-                             [geo["body_low"][after[k]] for k in change if body_contact[k]]).reshape(-1, 2)))
-                         .partition(body_contact[change].astype(int)))
+                             [geo["body_low"][after[k]] for k in body_change if body_contact[k]]).reshape(-1, 2),
+                             front)).partition(body_contact[body_change].astype(int)))
 
         # plots
         _series_style(rec, "plots/height", HEIGHT_SERIES, [(200, 120, 30), (40, 120, 200), (60, 60, 60), (200, 60, 60)])
         _scalars(rec, "plots/height", t, np.column_stack(
-            [geo["heel"][:, 1] / MM, geo["toe"][:, 1] / MM, geo["com"][:, 1] / MM, np.full(n, float(threshold_mm))]))
+            [geo["heel"][:, 1] / MM, geo["toe"][:, 1] / MM, geo["com"][:, 1] / MM, np.full(m, float(threshold_mm))]))
         _series_style(rec, "plots/joint_angles", ANGLE_SERIES,
                       [(230, 25, 75), (60, 180, 75), (0, 130, 200), (120, 120, 120)])
         _scalars(rec, "plots/joint_angles", t, np.degrees(qs[:, [3, 4, 5, 2]]))
         _series_style(rec, "plots/wire/tension", ["tension"], [TAUT])
-        _scalars(rec, "plots/wire/tension", t, tension)
+        _scalars(rec, "plots/wire/tension", t[:n], tension)
         _series_style(rec, "plots/wire/travel", ["travel L0 - L"], [(120, 60, 160)])
         _scalars(rec, "plots/wire/travel", t, travel)
         flags = np.column_stack([foot_contact, body_contact]).astype(float)
@@ -330,7 +373,7 @@ def write_jump_recording(path: Path, jumper_robot: Robot, wire: Wire, traj: Traj
         _scalars(rec, "plots/contact", t_after[change], flags[change])
 
     name = f"jump ({design.x_h:g}, {design.y_h:g}, {design.x_k:g}, {design.y_k:g}) mm: {outcome.category}"
-    return _write(path, jump_recording_id(design), name, jump_blueprint(), fill)
+    return _write(path, jump_recording_id(design, settings), name, jump_blueprint(), fill)
 
 
 # ----- a whole sweep ------------------------------------------------------------------------------
@@ -357,12 +400,16 @@ def write_overview_recording(path: Path, outcomes: pd.DataFrame,
     """Write the sweep's design-space overview (entities: module docstring) atomically to `path`.
 
     `outcomes`: one row per design with x_h, y_h, x_k, y_k [mm] and `category`, optionally `cluster`
-    (int, -1 for non-successes). `labels`: cluster labels aligned with `outcomes.index` (-1 or NaN for
-    none); when given they are used instead of the `cluster` column. `paper_means`: Table 2's cluster
+    (int, -1 for non-successes). `labels`: cluster labels, used instead of the `cluster` column when given;
+    matched on the `outcomes` column named like their index (e.g. `design_id`), else on `outcomes.index`;
+    designs without a label (missing, -1 or NaN) belong to no cluster. `paper_means`: Table 2's cluster
     number -> (x_h, y_h, x_k, y_k) [mm]."""
     cluster = None
     if labels is not None:
-        cluster = pd.Series(labels).reindex(outcomes.index).to_numpy(dtype=float)
+        labels = pd.Series(labels)
+        key = labels.index.name
+        keys = outcomes[key] if key is not None and key in outcomes.columns else outcomes.index
+        cluster = labels.reindex(keys).to_numpy(dtype=float)
     elif "cluster" in outcomes.columns:
         cluster = outcomes["cluster"].to_numpy(dtype=float)
     if cluster is not None:
@@ -378,23 +425,24 @@ def write_overview_recording(path: Path, outcomes: pd.DataFrame,
     def fill(rec: rr.RecordingStream) -> None:
         seq = [rr.TimeColumn("y_k_index", sequence=np.arange(m))]
 
-        def points(entity: str, mask: np.ndarray, color: tuple[int, int, int], radius: float) -> None:
-            rec.log(entity, rr.Points3D.from_fields(colors=[color], radii=[radius]), static=True)
+        def points(entity: str, mask: np.ndarray, color: tuple[int, int, int], ui_radius: float) -> None:
+            rec.log(entity, rr.Points3D.from_fields(colors=[color], radii=rr.Radius.ui_points([ui_radius])),
+                    static=True)
             order = np.argsort(index[mask], kind="stable")
             rec.send_columns(entity, indexes=seq, columns=rr.Points3D.columns(
                 positions=pos[mask][order].reshape(-1, 3)).partition(np.bincount(index[mask], minlength=m)))
 
         for cat in ordered:
-            points(f"designs/{cat}", category == cat, CATEGORY_COLORS.get(cat, (0, 0, 0)), 0.6)
+            points(f"designs/{cat}", category == cat, CATEGORY_COLORS.get(cat, (0, 0, 0)), 3.0)
         if cluster is not None:
             success = category == SUCCESS
             for c in sorted(set(cluster[success & (cluster >= 0)].tolist())):
-                points(f"clusters/cluster_{c}", success & (cluster == c), CLUSTER_COLORS[c % len(CLUSTER_COLORS)], 0.8)
+                points(f"clusters/cluster_{c}", success & (cluster == c), CLUSTER_COLORS[c % len(CLUSTER_COLORS)], 4.0)
         for i, mean in sorted(paper_means.items()):
             x_h, y_h, x_k, y_k = (float(v) for v in mean)
-            rec.log(f"paper/cluster_{i}", rr.Points3D([(x_h, y_h, x_k)], radii=[1.5], colors=[(0, 0, 0)],
-                                                      labels=[f"paper cluster {i} (y_k {y_k:g} mm)"],
-                                                      show_labels=True), static=True)
+            marker = rr.Points3D([(x_h, y_h, x_k)], radii=rr.Radius.ui_points([8.0]), colors=[(0, 0, 0)],
+                                 labels=[f"paper cluster {i} (y_k {y_k:g} mm)"], show_labels=True)
+            rec.log(f"paper/cluster_{i}", marker, static=True)
         if m:
             lo = pos.min(axis=0)
             span = np.maximum(pos.max(axis=0) - lo, 1.0)
@@ -409,5 +457,7 @@ def write_overview_recording(path: Path, outcomes: pd.DataFrame,
             rec.send_columns("info/y_k", indexes=seq, columns=rr.TextDocument.columns(
                 text=texts, media_type=[rr.MediaType.MARKDOWN] * m))
 
-    return _write(path, f"overview_{len(outcomes)}_designs", f"jumpwire overview: {len(outcomes)} designs",
-                  overview_blueprint(), fill)
+    digest = hashlib.sha256(pd.util.hash_pandas_object(outcomes[["x_h", "y_h", "x_k", "y_k", "category"]],
+                                                       index=False).to_numpy().tobytes()).hexdigest()
+    return _write(path, str(uuid.uuid5(uuid.NAMESPACE_URL, f"jumpwire/overview/{digest}")),
+                  f"jumpwire overview: {len(outcomes)} designs", overview_blueprint(), fill)

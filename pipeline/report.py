@@ -100,9 +100,21 @@ def _stability_text(stability: pd.DataFrame, successes: int) -> str:
     return "\n".join(lines)
 
 
+def _replay_text(replays: pd.DataFrame) -> str:
+    if replays.empty:
+        return "No recordings were written (`replay.enabled=false`)."
+    films = "\n\n".join(f"![{r.reason}]({r.filmstrip})" for r in replays.itertuples() if r.filmstrip)
+    failed = int((~replays["reproduced"]).sum())
+    return (f"{len(replays)} Rerun recordings in `replay/` (open with `rerun replay/<file>.rrd`; the design space: "
+            f"`rerun overview.rrd`); {failed} of them did not reproduce the sweep's outcome row.\n\n"
+            f"{_md(replays[['design_id', 'reason', 'recording']])}\n\nCluster representatives (the success nearest "
+            f"each cluster mean):\n\n{films or '_(no clusters)_'}")
+
+
 def write_report(out: Path, cfg: PipelineConfig, designs: pd.DataFrame, outcomes: pd.DataFrame,
                  solutions: pd.DataFrame, labels: pd.DataFrame, stats: pd.DataFrame, analysed: pd.DataFrame,
-                 stability: pd.DataFrame, cluster_loci: dict, summary: dict, timings: dict, start: float) -> float:
+                 stability: pd.DataFrame, cluster_loci: dict, replays: pd.DataFrame, summary: dict, timings: dict,
+                 start: float) -> float:
     """Write the plots and report.md; return the wall time of the whole run [s]."""
     bounds = {p: (getattr(cfg.grid, p)[0] - 1, getattr(cfg.grid, p)[1] + 1) for p in PARAMETERS}
     plots.pairwise_scatter(out / "pairwise.png", solutions, labels, bounds)
@@ -120,6 +132,7 @@ def write_report(out: Path, cfg: PipelineConfig, designs: pd.DataFrame, outcomes
         s = s.dropna()
         return f"median {s.median():.3f}, 5-95 % [{s.quantile(.05):.3f}, {s.quantile(.95):.3f}]" if len(s) else "-"
 
+    our_sizes = ", ".join(map(str, stats["size"].tolist())) or "-"
     wall = time.perf_counter() - start
     text = f"""# jumpwire report
 
@@ -132,7 +145,7 @@ Grid: {len(designs):,} designs (step {cfg.grid.step:g} mm). Wall time of this ru
 | | paper | ours |
 |---|---|---|
 | successful designs | {PAPER_SOLUTIONS} | {len(solutions)} |
-| four largest clusters | {", ".join(map(str, PAPER_SIZES.values()))} | {", ".join(map(str, stats["size"].tolist())) or "-"} |
+| four largest clusters | {", ".join(map(str, PAPER_SIZES.values()))} | {our_sizes} |
 
 Our Table 2 (mean and sample SD [mm] of the {cfg.cluster.n_report} largest clusters):
 
@@ -186,6 +199,10 @@ Stability of the outcome under a smaller timestep (every success, up to {cfg.sta
 many random failures, re-simulated at dt / factor):
 
 {_stability_text(stability, len(solutions))}
+
+## Replays
+
+{_replay_text(replays)}
 
 ## Parameters the paper does not give
 

@@ -31,16 +31,12 @@ from pipeline.config import RobotConfig
 MM = 1e-3
 LINKS = ("trunk", "thigh", "shank", "foot")
 Point = tuple[float, float]
+Pose = tuple[tuple[complex, complex, complex, complex], tuple[complex, complex, complex, complex]]
 
 
 def rotate(p: Point, angle: float) -> Point:
     c, s = math.cos(angle), math.sin(angle)
     return (c * p[0] - s * p[1], s * p[0] + c * p[1])
-
-
-def cross(a: Point, b: Point) -> float:
-    """The paper's operator: (x1, y1) (x) (x2, y2) = x1 y2 - y1 x2."""
-    return a[0] * b[1] - a[1] * b[0]
 
 
 def _box_inertia(mass: float, a: float, b: float) -> float:
@@ -78,9 +74,47 @@ class Robot:
     kp: float
     kd: float
 
+    def __post_init__(self) -> None:
+        # Complex-number copies of the geometry for the per-step fast path (`pose`, `heights`).
+        refs = (0j, *(complex(*j) for j in self.joints))
+        mass = sum(link.mass for link in self.links)
+        object.__setattr__(self, "_refs", refs)
+        object.__setattr__(self, "_mass", mass)
+        object.__setattr__(self, "_com_terms", tuple(
+            (link.mass / mass, complex(*link.com) - refs[k]) for k, link in enumerate(self.links)))
+        object.__setattr__(self, "_heel_off", complex(*self.heel) - refs[3])
+        object.__setattr__(self, "_toe_off", complex(*self.toe) - refs[3])
+        object.__setattr__(self, "_trunk_com", complex(*self.links[0].com))
+
     @property
     def mass(self) -> float:
-        return sum(link.mass for link in self.links)
+        return self._mass
+
+    # ----- fast path: complex numbers, once per simulated step -----------------------------
+    def pose(self, theta: tuple[float, float, float]) -> Pose:
+        """(origins, rotations e^{i phi}) of the four link frames in Sigma0 as complex numbers."""
+        r1 = complex(math.cos(theta[0]), math.sin(theta[0]))
+        r2 = r1 * complex(math.cos(theta[1]), math.sin(theta[1]))
+        r3 = r2 * complex(math.cos(theta[2]), math.sin(theta[2]))
+        _, hip, knee0, ankle0 = self._refs
+        knee = hip + r1 * (knee0 - hip)
+        ankle = knee + r2 * (ankle0 - knee0)
+        return (0j, hip, knee, ankle), (1 + 0j, r1, r2, r3)
+
+    def body_point(self, pose: Pose, link: int, p0: complex) -> complex:
+        """Sigma0 position (complex) of the body-fixed point at p0 (complex, Sigma0) when theta = 0."""
+        return pose[0][link] + pose[1][link] * (p0 - self._refs[link])
+
+    def heights(self, q: tuple[float, ...], pose: Pose) -> tuple[float, float, float]:
+        """World heights [m] of heel, toe and the centre of mass; the jump loop calls this every step."""
+        origins, rots = pose
+        turn = complex(math.cos(q[2]), math.sin(q[2]))
+        heel = origins[3] + rots[3] * self._heel_off
+        toe = origins[3] + rots[3] * self._toe_off
+        com = sum(share * (origins[k] + rots[k] * off) for k, (share, off) in enumerate(self._com_terms))
+        base = -self._trunk_com
+        return (q[1] + (turn * (heel + base)).imag, q[1] + (turn * (toe + base)).imag,
+                q[1] + (turn * (com + base)).imag)
 
     # ----- kinematics in Sigma0 -------------------------------------------------------------
     def frames(self, theta: tuple[float, float, float]) -> list[tuple[Point, float]]:
@@ -130,14 +164,6 @@ class Robot:
         frames = self.frames(theta)
         heel = self.to_world((0.0, 0.0, psi), self.point(frames, 3, self.heel))
         return (-heel[0], -heel[1], psi, *theta)
-
-    def heights(self, q: tuple[float, ...], frames: list[tuple[Point, float]]) -> tuple[float, float, float]:
-        """World heights [m] of heel, toe and the centre of mass; the jump loop calls this every step."""
-        heel = self.to_world(q, self.point(frames, 3, self.heel))[1]
-        toe = self.to_world(q, self.point(frames, 3, self.toe))[1]
-        com = sum(link.mass * self.to_world(q, self.point(frames, k, link.com))[1]
-                  for k, link in enumerate(self.links)) / self.mass
-        return heel, toe, com
 
     # ----- energy ---------------------------------------------------------------------------
     def mechanical_energy(self, q: tuple[float, ...], qd: tuple[float, ...], gravity: float) -> tuple[float, float]:

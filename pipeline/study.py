@@ -12,9 +12,11 @@ import pandas as pd
 from pipeline.cache import atomic_write
 from pipeline.config import PipelineConfig, TendonModel
 from pipeline.plots import PAPER_MEANS
+from pipeline.replay import write_overview_recording
 from pipeline.report import write_report
 from pipeline.robot import build_robot
 from pipeline.runner import Runner, jump_slice, sample_failures
+from pipeline.stages import recordings
 from pipeline.stages.analytic import analyse, com_offset_from_toe, loci
 from pipeline.stages.cluster import cluster, table2
 from pipeline.stages.filter import successes
@@ -68,7 +70,16 @@ def run_study(cfg: PipelineConfig, out: Path, log=print) -> dict:
             stable.append(compare(sample, finer, threshold, factor))
     stability = pd.DataFrame(stable)
 
+    replays = pd.DataFrame()
+    if cfg.replay.enabled:
+        picks = recordings.select(outcomes, labels, stats, cfg.replay)
+        replays = recordings.write(out, jump_slice(cfg), outcomes, picks, log)
+        overview = outcomes[DESIGN_COLUMNS + ["category", "height"]]
+        write_overview_recording(out / "overview.rrd", overview, PAPER_MEANS, labels.set_index("design_id")["cluster"])
+        log(f"[replay] {len(replays)} recordings in {out / 'replay'}, overview {out / 'overview.rrd'}")
+
     write_table(out, "outcomes", outcomes, csv=False)
+    write_table(out, "replays", replays)
     write_table(out, "successes", solutions.merge(labels, on="design_id", how="left"))
     write_table(out, "table2", stats)
     write_table(out, "analytic", analysed)
@@ -86,7 +97,7 @@ def run_study(cfg: PipelineConfig, out: Path, log=print) -> dict:
         "paper_means": PAPER_MEANS,
     }
     summary["wall_time_s"] = write_report(out, cfg, designs, outcomes, solutions, labels, stats, analysed,
-                                          stability, cluster_loci, summary, runner.timings, start)
+                                          stability, cluster_loci, replays, summary, runner.timings, start)
     atomic_write(out / "summary.json", lambda tmp: tmp.write_text(json.dumps(summary, indent=2, default=str)))
     log(f"[report] {out / 'report.md'}  ({summary['wall_time_s']:.1f} s in all)")
     return summary

@@ -21,7 +21,7 @@ import math
 from dataclasses import dataclass
 
 from pipeline.config import TendonModel
-from pipeline.robot import Point, Robot, cross
+from pipeline.robot import Point, Pose, Robot
 
 DEGENERATE = 1e-9  # [m] two wire points closer than this, or a pulley on a joint axis
 
@@ -38,32 +38,39 @@ class Wire:
     p1a: Point  # on the thigh
     p2a: Point  # on the shank
 
+    def __post_init__(self) -> None:
+        r = self.robot
+        object.__setattr__(self, "_p0a", complex(*r.p0a))
+        object.__setattr__(self, "_p1a", complex(*self.p1a))
+        object.__setattr__(self, "_p2a", complex(*self.p2a))
+        object.__setattr__(self, "_p3a", complex(*r.p3a))
+
     def points(self, frames: list[tuple[Point, float]]) -> tuple[Point, Point, Point, Point]:
         """P0a..P3a in Sigma0 for the link frames of `Robot.frames`."""
         r = self.robot
         return (r.p0a, r.point(frames, 1, self.p1a), r.point(frames, 2, self.p2a), r.point(frames, 3, r.p3a))
 
-    def state(self, theta: tuple[float, float, float], frames: list[tuple[Point, float]] | None = None
-              ) -> tuple[float, float, float, float]:
-        """(L, c1, c2, c3) at joint angles theta (pass `frames` if already computed); raises
+    def state(self, theta: tuple[float, float, float], pose: Pose | None = None) -> tuple[float, float, float, float]:
+        """(L, c1, c2, c3) at joint angles theta (pass `Robot.pose(theta)` if already computed); raises
         DegenerateGeometry where e_i^b is undefined."""
-        if frames is None:
-            frames = self.robot.frames(theta)
-        pts = self.points(frames)
+        r = self.robot
+        origins, _ = pose = pose if pose is not None else r.pose(theta)
+        pts = (self._p0a, r.body_point(pose, 1, self._p1a), r.body_point(pose, 2, self._p2a),
+               r.body_point(pose, 3, self._p3a))
         length = 0.0
-        c = []
+        c = [0.0, 0.0, 0.0]
         for i in (1, 2, 3):
-            dx, dy = pts[i - 1][0] - pts[i][0], pts[i - 1][1] - pts[i][1]
-            seg = math.hypot(dx, dy)
+            d = pts[i - 1] - pts[i]
+            seg = abs(d)
             if seg < DEGENERATE:
                 raise DegenerateGeometry(f"wire points P{i - 1}a and P{i}a coincide")
             length += seg
-            joint = frames[i][0]
-            c.append(cross((pts[i][0] - joint[0], pts[i][1] - joint[1]), (dx / seg, dy / seg)))
+            # (p_i^a - p_i) (x) e_i^b = Im(conj(a) b) for a = p_i^a - p_i, b = e_i^b
+            c[i - 1] = ((pts[i] - origins[i]).conjugate() * d).imag / seg
         return length, c[0], c[1], c[2]
 
-    def length(self, theta: tuple[float, float, float], frames: list[tuple[Point, float]] | None = None) -> float:
-        return self.state(theta, frames)[0]
+    def length(self, theta: tuple[float, float, float], pose: Pose | None = None) -> float:
+        return self.state(theta, pose)[0]
 
 
 def torques(model: TendonModel, tension: float, c1: float, c2: float, c3: float) -> tuple[float, float, float]:

@@ -38,7 +38,10 @@ def rows(outcomes: list[Outcome]) -> list[dict]:
 def test_history_does_not_leak():
     """A design's outcome is bit-identical whatever the client simulated before it."""
     cfg = jump_config()
-    designs = [*CLUSTERS.values(), *grid_sample(4, seed=3)]
+    # two designs that never lift off, back to back: they sit on the same contact points for 0.5 s,
+    # which is what a surviving contact manifold would carry over
+    resting = [DesignConfig(15.0, -125.0, -15.0, -238.75), DesignConfig(15.0, -125.0, 15.0, -238.75)]
+    designs = [*CLUSTERS.values(), *grid_sample(4, seed=3), *resting]
     fresh = []
     for d in designs:
         fresh.append(simulate(cfg, d)[0].as_row())
@@ -48,6 +51,7 @@ def test_history_does_not_leak():
         backward = [jumper.run(d)[0].as_row() for d in reversed(designs)]
     finally:
         jumper.close()
+    assert [row["category"] for row in fresh[-2:]] == ["no_liftoff", "no_liftoff"]
     assert json.dumps(forward) == json.dumps(fresh)
     assert json.dumps(backward[::-1]) == json.dumps(fresh)
 

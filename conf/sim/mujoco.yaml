@@ -1,6 +1,5 @@
 # Engine and integration settings for MuJoCo (`sim=mujoco`). None of these numbers is in the paper:
-# all are OUR CHOICE. The same keys as sim/pybullet.yaml; MuJoCo-only settings (integrator, solref,
-# solimp, friction cone, contact detection margin) are constants in pipeline/engine/mujoco_engine.py.
+# all are OUR CHOICE. The same keys as sim/pybullet.yaml, plus the MuJoCo-only block `mujoco`.
 engine: mujoco
 dt: 0.001             # [s] as for pybullet; MuJoCo raises the stiff contact/limit time constant to >= 2 dt
 max_time: 2.0         # [s] hard end of a simulated jump
@@ -11,3 +10,20 @@ solver_iterations: 100  # MuJoCo's Newton solver iterations (its default is 100)
 max_joint_velocity: 1000.0  # [rad/s] unused: MuJoCo does not clamp joint velocities
 slider_mass: 1.0e-6   # [kg] unused: the x, z sliders and the pitch hinge sit in the trunk body, massless
 early_stop: true      # stop as soon as the outcome is decided (see pipeline/jump.py)
+mujoco:
+  # "Euler" is MuJoCo's semi-implicit Euler; with no joint damping "implicitfast" integrates identically;
+  # "RK4" costs four force evaluations a step and was further from the 0.1 ms result at 1 ms (measured).
+  integrator: implicitfast
+  # Contacts AND joint limits: solref = (time constant [s], damping ratio). MuJoCo's default 0.02 s lets
+  # the stops overshoot by many degrees; null = 2 dt, the stiffest MuJoCo integrates safely, so stops and
+  # ground become rigid as dt -> 0 as in pybullet. A number fixes it (raised to >= 2 dt).
+  solref_timeconst: null
+  solref_dampratio: 1.0          # critical damping: no bounce off the ground or the stops
+  # solimp = (d0, dwidth, width, midpoint, power): near-hard, the default lets 5-10 % through as penetration
+  solimp: [0.99, 0.999, 0.001, 0.5, 2.0]
+  # [rad] a limit constraint is active only while dist < margin; with 0 a joint starting on its stop (the
+  # crouch) is unconstrained for one step and the wire drives it 0.4 deg through.
+  limit_margin: 1.0e-6
+  cone: pyramidal                # MuJoCo's default friction cone approximation
+  detect_margin: 0.001           # [m] ground contacts listed within this distance, force only on contact
+  solver_tolerance: 1.0e-10      # Newton solver tolerance (MuJoCo's default 1e-8)

@@ -9,8 +9,8 @@ collide, with the ground plane and not with each other.
 
 Defaults that would distort this 100 g robot are replaced (see /work/shared/TOOL-NOTES.md): MuJoCo's
 soft constraints (`solref 0.02 1`) let the joint stops give by many degrees under the wire, so contacts
-and joint limits get a stiff `solref` (SOLREF_TIMECONST, clamped by MuJoCo to >= 2 dt) and a
-near-hard `solimp` (SOLIMP). MuJoCo has no restitution (a damping ratio of 1 means no bounce), so
+and joint limits get a stiff `solref` (sim.mujoco.solref_timeconst, clamped by MuJoCo to >= 2 dt) and a
+near-hard `solimp` (sim.mujoco.solimp). MuJoCo has no restitution (a damping ratio of 1 means no bounce), so
 `sim.restitution` must be 0; there is no joint velocity clamp (`sim.max_joint_velocity` is unused)
 and the sliders are massless (`sim.slider_mass` is unused).
 
@@ -35,39 +35,14 @@ from pipeline.config import ConfigError, SimConfig
 from pipeline.engine import State
 from pipeline.robot import Link, Point, Robot
 
-# ---- MuJoCo-only settings: OUR CHOICE, none of them is in the paper. The lead may move them into
-# SimConfig (`sim.mujoco_*`); until then they are fixed here. ------------------------------------
-# Integrator. "Euler" is MuJoCo's semi-implicit (symplectic) Euler; with no joint damping and no
-# actuators "implicitfast" integrates identically (it only differs in velocity-derivative terms);
-# "RK4" costs four force evaluations a step and is not better with contacts (measured, see report).
-INTEGRATOR = "implicitfast"
-# Constraint softness of contacts AND joint limits: solref = (time constant [s], damping ratio). MuJoCo's
-# default 0.02 s lets the stops overshoot by many degrees; a critically damped stop hit at speed v gives
-# by about 0.37 v tau (1.7 deg at 40 rad/s and tau = 2 ms). None = 2 * dt, the stiffest MuJoCo integrates
-# safely (it raises any smaller value to 2 dt, mjENBL_REFSAFE): 2 ms at dt = 1 ms, and the stops and the
-# ground become rigid as dt -> 0, as in pybullet. A float fixes the time constant for every dt.
-SOLREF_TIMECONST: float | None = None
-SOLREF_DAMPRATIO = 1.0  # critical damping: no bounce off the ground or the stops
-# solimp = (d0, dwidth, width [m or rad], midpoint, power). MuJoCo's default (0.9, 0.95, 0.001) lets
-# 5-10 % of the force through as penetration; near-hard impedance keeps the stops within a fraction
-# of a degree.
-SOLIMP = (0.99, 0.999, 0.001, 0.5, 2.0)
-# A limit constraint is active only while dist < margin; with margin 0 a joint starting exactly on its
-# stop (the crouch) is unconstrained for the first step and the wire drives it 0.4 deg through the stop.
-# This margin [rad] engages it from the start; its only other effect is to hold the joint this far
-# inside the stop (negligible).
-LIMIT_MARGIN = 1e-6
-CONE = "pyramidal"  # MuJoCo's default friction cone approximation
-# Ground contacts are detected (listed in data.contact) up to this distance [m], but produce force only
-# when penetrating. MuJoCo >= 4 semantics (changelog "margin and gap"): geom `margin` inflates the
-# surface (force at dist < margin; ours is 0), `gap` is a force-free detection buffer beyond it, and both
-# are summed over the two geoms; the ground carries the whole gap. `contacts(tolerance)` widens it if
-# asked for a larger tolerance.
-DETECT_MARGIN = 0.001
-SOLVER_TOLERANCE = 1e-10  # Newton solver tolerance (MuJoCo's default 1e-8)
+# MuJoCo-only settings live in `sim.mujoco` (conf/sim/mujoco.yaml explains each choice).
+# MuJoCo 4 redefined the geom attributes (changelog "margin and gap"): `margin` inflates the surface
+# (force at dist < margin), `gap` is a force-free detection buffer beyond it, both summed over the two
+# geoms; so the ground gets gap = detect_margin, margin 0. MuJoCo 3 detected at dist < margin and pushed
+# at dist < margin - gap (max over the geoms): there margin = gap = detect_margin.
+MUJOCO_4 = int(mujoco.__version__.split(".")[0]) >= 4
 
 LINK_BODIES = ("trunk", "thigh", "shank", "foot")
-JOINTS = ("slide_x", "slide_z", "pitch", "hip", "knee", "ankle")
 WIRE_SITES = ("p0a", "p1a", "p2a", "p3a")
 
 
@@ -78,9 +53,15 @@ class MuJoCoContacts:
     depth: float
 
 
-def solref_timeconst(dt: float) -> float:
-    """The contact and joint-limit time constant [s] used at timestep dt."""
-    return 2.0 * dt if SOLREF_TIMECONST is None else max(SOLREF_TIMECONST, 2.0 * dt)
+def solref_timeconst(sim: SimConfig) -> float:
+    """The contact and joint-limit time constant [s] used at timestep sim.dt."""
+    tc = sim.mujoco.solref_timeconst
+    return 2.0 * sim.dt if tc is None else max(tc, 2.0 * sim.dt)
+
+
+def _ground_buffer(distance: float) -> str:
+    """The ground's margin/gap attributes: contacts detected within `distance`, force only on contact."""
+    return f'margin="0" gap="{_f(distance)}"' if MUJOCO_4 else f'margin="{_f(distance)}" gap="{_f(distance)}"'
 
 
 def _f(v: float) -> str:
@@ -111,22 +92,23 @@ def robot_mjcf(robot: Robot, sim: SimConfig, p1a: Point | None = None, p2a: Poin
     p1a = robot.joints[0] if p1a is None else p1a
     p2a = robot.joints[1] if p2a is None else p2a
     wire_points = (robot.p0a, p1a, p2a, robot.p3a)
-    solref = f"{_f(solref_timeconst(sim.dt))} {_f(SOLREF_DAMPRATIO)}"
-    solimp = " ".join(_f(v) for v in SOLIMP)
+    solref = f"{_f(solref_timeconst(sim))} {_f(sim.mujoco.solref_dampratio)}"
+    solimp = " ".join(_f(v) for v in sim.mujoco.solimp)
     parts = [
         '<mujoco model="jumpwire">',
         '<compiler angle="radian" inertiafromgeom="false" autolimits="true"/>',
-        f'<option timestep="{_f(sim.dt)}" gravity="0 0 {_f(-sim.gravity)}" integrator="{INTEGRATOR}" '
-        f'cone="{CONE}" iterations="{int(sim.solver_iterations)}" tolerance="{_f(SOLVER_TOLERANCE)}"/>',
+        f'<option timestep="{_f(sim.dt)}" gravity="0 0 {_f(-sim.gravity)}" integrator="{sim.mujoco.integrator}" '
+        f'cone="{sim.mujoco.cone}" iterations="{int(sim.solver_iterations)}" '
+        f'tolerance="{_f(sim.mujoco.solver_tolerance)}"/>',
         "<default>",
-        f'<joint damping="0" armature="0" frictionloss="0" margin="{_f(LIMIT_MARGIN)}" solreflimit="{solref}" '
-        f'solimplimit="{solimp}"/>',
+        f'<joint damping="0" armature="0" frictionloss="0" margin="{_f(sim.mujoco.limit_margin)}" '
+        f'solreflimit="{solref}" solimplimit="{solimp}"/>',
         f'<geom solref="{solref}" solimp="{solimp}" condim="3" margin="0" gap="0"/>',
         '<default class="robot"><geom contype="1" conaffinity="0"/></default>',
         "</default>",
         "<worldbody>",
         f'<geom name="ground" type="plane" size="0 0 1" contype="0" conaffinity="1" '
-        f'friction="{_f(sim.friction)} 0 0" gap="{_f(DETECT_MARGIN)}"/>',
+        f'friction="{_f(sim.friction)} 0 0" {_ground_buffer(sim.mujoco.detect_margin)}/>',
         '<body name="trunk" pos="0 0 0">',
         '<joint name="slide_x" type="slide" axis="1 0 0" limited="false"/>',
         '<joint name="slide_z" type="slide" axis="0 0 1" limited="false"/>',
@@ -175,7 +157,7 @@ class MuJoCoEngine:
         # The pulley sites start on the joint axes, i.e. at their bodies' origins, which the compiler
         # flags as "same frame" and kinematics then never reads site_pos again: clear the flag.
         m.site_sameframe[self.sites] = 0
-        self._margin = DETECT_MARGIN
+        self._margin = sim.mujoco.detect_margin
         self._geom_body = m.geom_bodyid.tolist()
         self._split = m.opt.integrator != mujoco.mjtIntegrator.mjINT_RK4
         self.reset(robot.crouch_pose())
@@ -210,6 +192,8 @@ class MuJoCoEngine:
         if tolerance > self._margin:  # detect further out; contacts inside the gap stay forceless
             self._margin = float(tolerance)
             m.geom_gap[self.ground] = self._margin
+            if not MUJOCO_4:
+                m.geom_margin[self.ground] = self._margin
             mujoco.mj_setConst(m, self._scratch)  # body margins for the mid-phase filter (changelog)
             if self._split:
                 mujoco.mj_step1(m, d)

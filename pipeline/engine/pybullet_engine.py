@@ -51,6 +51,9 @@ class PyBulletContacts:
     depth: float
 
 
+NO_CONTACT = PyBulletContacts(False, False, 0.0)
+
+
 def _inertial(mass: float, inertia: float, xyz: tuple[float, float, float]) -> str:
     x, y, z = xyz
     return (
@@ -153,15 +156,20 @@ class PyBulletEngine:
         )
 
     def reset(self, q: State) -> None:
-        # Resetting every joint (position and velocity) is enough for a design's result to be
-        # independent of the designs simulated before it on this client, bit for bit
-        # (tests/test_jump.py::test_history_does_not_leak); a rebuild would cost ~8 ms per design.
+        # Resetting the joints is not enough: a contact manifold that survives from the previous
+        # design (same crouch, same contact points) warm-starts the solver with its old impulses.
+        # Lifting the robot far off the ground and running the broadphase once frees that pair, so
+        # a design's result does not depend on what this client simulated before
+        # (tests/test_jump.py::test_history_does_not_leak); a full rebuild would cost ~8 ms a design.
+        c = self.client
+        pb.resetJointState(self.body, 1, q[1] + 100.0, 0.0, physicsClientId=c)
+        pb.performCollisionDetection(physicsClientId=c)
         for j, value in enumerate(q):
-            pb.resetJointState(self.body, j, value, 0.0, physicsClientId=self.client)
+            pb.resetJointState(self.body, j, value, 0.0, physicsClientId=c)
 
     def read(self) -> tuple[State, State]:
         states = pb.getJointStates(self.body, self.joints, physicsClientId=self.client)
-        return tuple(s[0] for s in states), tuple(s[1] for s in states)
+        return tuple([s[0] for s in states]), tuple([s[1] for s in states])
 
     def step(self, torques: tuple[float, float, float]) -> None:
         pb.setJointMotorControlArray(
@@ -170,17 +178,20 @@ class PyBulletEngine:
         pb.stepSimulation(physicsClientId=self.client)
 
     def contacts(self, tolerance: float) -> PyBulletContacts:
+        points = pb.getContactPoints(self.body, self.ground, physicsClientId=self.client)
+        if not points:  # in flight: the common case, keep it cheap
+            return NO_CONTACT
         foot = body = False
         depth = 0.0
-        for point in pb.getContactPoints(self.body, self.ground, physicsClientId=self.client):
+        for point in points:
             distance = point[8]
-            if distance > tolerance:
-                continue
-            depth = max(depth, -distance)
-            if point[3] == FOOT:
-                foot = True
-            else:
-                body = True
+            if distance <= tolerance:
+                if -distance > depth:
+                    depth = -distance
+                if point[3] == FOOT:
+                    foot = True
+                else:
+                    body = True
         return PyBulletContacts(foot, body, depth)
 
     def close(self) -> None:

@@ -7,6 +7,8 @@ milliseconds, a design about ten.
 
 from __future__ import annotations
 
+import threading
+
 import joblib
 import pandas as pd
 
@@ -15,17 +17,17 @@ from pipeline.jump import Jumper
 from pipeline.outcome import Outcome
 from pipeline.stages.grid import PARAMETERS
 
-_jumpers: dict[str, Jumper] = {}
+_local = threading.local()  # one client per thread: dask workers may run several threads
 
 
 def _jumper(cfg: JumpConfig) -> Jumper:
     key = joblib.hash(cfg)
-    if key not in _jumpers:
-        for old in _jumpers.values():
-            old.close()
-        _jumpers.clear()
-        _jumpers[key] = Jumper(cfg)
-    return _jumpers[key]
+    cached = getattr(_local, "jumper", None)
+    if cached is None or cached[0] != key:
+        if cached is not None:
+            cached[1].close()
+        _local.jumper = (key, Jumper(cfg))
+    return _local.jumper[1]
 
 
 def simulate_chunk(cfg: JumpConfig, designs: pd.DataFrame) -> pd.DataFrame:

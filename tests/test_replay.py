@@ -1,0 +1,333 @@
+"""Rerun recordings, the filmstrip and the viewer launcher: read back what was written and check it against
+the simulation it came from."""
+
+from __future__ import annotations
+
+import os
+import time
+from collections import defaultdict
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+from PIL import Image
+from rerun.chunk import RrdReader
+
+from pipeline import view
+from pipeline.filmstrip import filmstrip_png, frame_indices
+from pipeline.jump import design_points, settings_line, simulate
+from pipeline.outcome import FELL, TOO_LOW
+from pipeline.replay import (
+    GEOMETRY_PERIOD,
+    TAUT,
+    jump_recording_id,
+    kinematics,
+    write_jump_recording,
+    write_overview_recording,
+)
+from pipeline.robot import LINKS, MM, build_robot
+from pipeline.tendon import Wire
+from tests.conftest import jump_config
+
+MB = 1_000_000
+
+
+class Jump:
+    """One simulated design and its recording, read back."""
+
+    def __init__(self, path: Path, *overrides: str):
+        self.cfg = jump_config(*overrides)
+        self.outcome, self.traj = simulate(self.cfg, record=True)
+        self.robot = build_robot(self.cfg.robot)
+        self.wire = Wire(self.robot, *design_points(self.cfg.design))
+        self.path = write_jump_recording(path, self.robot, self.wire, self.traj, self.outcome, self.cfg.design,
+                                         settings_line(self.cfg), self.cfg.outcome.height_threshold)
+        self.reader = RrdReader(self.path)
+        self.chunks = defaultdict(list)
+        for chunk in self.reader.stream().to_chunks():
+            self.chunks[chunk.entity_path].append(chunk)
+
+    def static(self, entity: str, component: str) -> list:
+        values = [c.to_record_batch().column(component).to_pylist()[-1] for c in self.chunks[entity]
+                  if c.is_static and component in c.to_record_batch().schema.names]
+        assert len(values) == 1, (entity, component)
+        return values[0]
+
+    def temporal(self, entity: str, component: str) -> tuple[np.ndarray, list]:
+        """(sim_time [s], one list of instances per row) of `component`, over all temporal chunks."""
+        times, rows = [], []
+        for c in self.chunks[entity]:
+            batch = c.to_record_batch()
+            if c.is_static or component not in batch.schema.names:
+                continue
+            times.extend(batch.column("sim_time").cast("int64").to_pylist())
+            rows.extend(batch.column(component).to_pylist())
+        order = np.argsort(times, kind="stable")
+        return np.asarray(times, dtype=float)[order] * 1e-9, [rows[i] for i in order]
+
+
+@pytest.fixture(scope="module")
+def jump(tmp_path_factory) -> Jump:
+    """The default design (the paper's Cluster 1 mean): lifts off, too low, stops at touch-down."""
+    return Jump(tmp_path_factory.mktemp("jump") / "cluster1.rrd")
+
+
+@pytest.fixture(scope="module")
+def fall(tmp_path_factory) -> Jump:
+    """Cluster 4's mean under the wire model falls (the trunk or a leg link touches the ground)."""
+    return Jump(tmp_path_factory.mktemp("fall") / "cluster4.rrd", "design=cluster4")
+
+
+def rotate(quat: list[float], v: np.ndarray) -> np.ndarray:
+    x, y, z, w = quat
+    u = np.array([x, y, z])
+    return v + 2 * np.cross(u, np.cross(u, v) + w * v)
+
+
+def test_file_store_and_entities(jump):
+    assert jump.outcome.category == TOO_LOW and jump.outcome.lifted_off  # the scenario the other tests assume
+    assert jump.path.exists() and not jump.path.with_suffix(".rrd.tmp").exists()
+    assert jump.path.stat().st_size < MB
+    (store,) = jump.reader.recordings()
+    assert store.application_id == "jumpwire"
+    settings = settings_line(jump.cfg)
+    assert store.recording_id == jump_recording_id(jump.cfg.design, settings)  # deterministic ...
+    assert jump_recording_id(jump.cfg.design, settings + " ") != store.recording_id  # ... and not shared
+    assert len(jump.reader.blueprints()) == 1
+    expected = {"/world/ground", "/world/threshold", "/world/wire", "/world/com", "/world/contact/body",
+                "/world/robot/foot/contact", "/plots/height", "/plots/joint_angles", "/plots/wire/tension",
+                "/plots/wire/travel", "/plots/contact", "/info/jump"}
+    expected |= {f"/world/robot/{name}" for name in LINKS}
+    expected |= {f"/world/robot/{name}/P{k}a" for k, name in enumerate(LINKS)}
+    assert expected <= set(jump.chunks)
+    text = jump.static("/info/jump", "TextDocument:text")[0]
+    assert jump.outcome.category in text and "x_h (thigh pulley P1a) | 25.7" in text and "dt 1 ms" in text
+
+
+def test_series_have_one_row_per_step(jump):
+    n = jump.outcome.steps
+    assert len(jump.traj.t) == n
+    for entity, width in (("/plots/height", 4), ("/plots/joint_angles", 4), ("/plots/wire/tension", 1),
+                          ("/plots/wire/travel", 1)):
+        times, rows = jump.temporal(entity, "Scalars:scalars")
+        assert len(rows) == n, entity
+        assert {len(r) for r in rows} == {width}, entity
+        np.testing.assert_allclose(times, jump.traj.t, atol=1e-9)
+    _, tension = jump.temporal("/plots/wire/tension", "Scalars:scalars")
+    assert [r[0] for r in tension] == jump.traj.tension
+    _, angles = jump.temporal("/plots/joint_angles", "Scalars:scalars")
+    np.testing.assert_allclose(np.radians(angles), np.asarray(jump.traj.q)[:, [3, 4, 5, 2]], rtol=1e-12)
+
+
+def test_logged_heights_match_the_outcome(jump):
+    """The Trajectory's rows are the states *before* each step (the crouch first); the outcome's maxima run over
+    the states *after* each step. Both share every state but the crouch (heel and toe at 0) and the final
+    post-step state, which the Trajectory does not store. The maxima therefore agree exactly unless the maximum
+    is reached in that very last step; in any case they differ by at most one step's motion."""
+    _, rows = jump.temporal("/plots/height", "Scalars:scalars")
+    heights = np.asarray(rows)
+    o = jump.outcome
+    for col, reported in ((0, o.max_heel), (1, o.max_toe), (2, o.max_com)):
+        series = heights[:, col]
+        one_step = np.abs(np.diff(series)).max()
+        assert reported - one_step <= series.max() <= reported + 1e-9
+    # This run stops at touch-down, long after the apex: exact agreement.
+    assert heights[:, 0].max() == pytest.approx(o.max_heel, abs=1e-9)
+    assert heights[:, 1].max() == pytest.approx(o.max_toe, abs=1e-9)
+    assert heights[:, 2].max() == pytest.approx(o.max_com, abs=1e-9)
+    assert min(heights[:, 0].max(), heights[:, 1].max()) == pytest.approx(o.height, abs=1e-9)
+    assert set(heights[:, 3]) == {jump.cfg.outcome.height_threshold}
+    assert abs(heights[0, 0]) < 1e-6 and abs(heights[0, 1]) < 1e-6  # the crouch: foot flat on the ground
+
+
+def test_wire_travel_and_colour(jump):
+    times, travel = jump.temporal("/plots/wire/travel", "Scalars:scalars")
+    lift = round(jump.outcome.t_liftoff / jump.cfg.sim.dt)  # the first state with the foot off the ground
+    assert times[lift] == pytest.approx(jump.outcome.t_liftoff)
+    assert travel[0][0] == pytest.approx(0.0, abs=1e-9)
+    assert travel[lift][0] == pytest.approx(jump.outcome.wire_travel, abs=1e-9)
+    colour_times, colours = jump.temporal("/world/wire", "LineStrips3D:colors")
+    taut = int.from_bytes(bytes([*TAUT, 255]), "big")
+    assert colours[0] == [taut] and colours[-1] != [taut] and len(colours) == 2  # pulls in stance, slack after
+    assert colour_times[1] == pytest.approx(jump.outcome.t_liftoff, abs=GEOMETRY_PERIOD)
+
+
+def test_link_poses_carry_the_wire_points(jump):
+    """The links' transforms applied to the link-fixed P0a..P3a give the wire strip's points at every logged
+    frame, and the foot box stands flat on the ground at t = 0: the 3D scene is the simulated robot."""
+    n = len(jump.traj.t)
+    frames = len(np.unique(np.r_[np.arange(0, n, round(GEOMETRY_PERIOD / jump.cfg.sim.dt)), n - 1]))
+    t_strip, strips = jump.temporal("/world/wire", "LineStrips3D:strips")
+    assert len(strips) == frames < n
+    for k, name in enumerate(LINKS):
+        entity = f"/world/robot/{name}"
+        t_tr, translation = jump.temporal(entity, "Transform3D:translation")
+        _, quaternion = jump.temporal(entity, "Transform3D:quaternion")
+        np.testing.assert_array_equal(t_tr, t_strip)
+        local = np.asarray(jump.static(f"{entity}/P{k}a", "Points3D:positions")[0])
+        for row in range(frames):
+            world = np.asarray(translation[row][0]) + rotate(quaternion[row][0], local)
+            np.testing.assert_allclose(world, strips[row][0][k], atol=2e-6)
+    _, translation = jump.temporal("/world/robot/foot", "Transform3D:translation")
+    _, quaternion = jump.temporal("/world/robot/foot", "Transform3D:quaternion")
+    centre = np.asarray(jump.static("/world/robot/foot", "Boxes3D:centers")[0])
+    half = np.asarray(jump.static("/world/robot/foot", "Boxes3D:half_sizes")[0])
+    corners = [np.asarray(translation[0][0]) + rotate(quaternion[0][0], centre + half * np.array([sx, 0, sz]))
+               for sx in (-1, 1) for sz in (-1, 1)]
+    z = sorted(c[2] for c in corners)
+    assert z[0] == pytest.approx(0.0, abs=1e-6) and z[1] == pytest.approx(0.0, abs=1e-6)
+    assert z[2] == pytest.approx(jump.robot.links[3].boxes[0][1], abs=1e-6)  # 15 mm thick, flat
+
+
+def test_contact_markers(jump, fall):
+    times, foot = jump.temporal("/world/robot/foot/contact", "Points3D:positions")
+    assert len(foot[0]) == 2 and times[0] == pytest.approx(jump.cfg.sim.dt)  # heel and toe, after step 1
+    off = [t for t, pts in zip(times, foot, strict=True) if not pts]
+    assert off and off[0] == pytest.approx(jump.outcome.t_liftoff)
+    assert foot[-1]  # ends at touch-down
+    _, body = jump.temporal("/world/contact/body", "Points3D:positions")
+    assert all(not pts for pts in body)
+
+    assert fall.outcome.category == FELL
+    times, body = fall.temporal("/world/contact/body", "Points3D:positions")
+    assert not body[0] and len(body[-1]) == 1 and times[-1] == pytest.approx(fall.outcome.t_end)
+    assert abs(body[-1][0][2]) < jump.cfg.outcome.contact_distance * MM + 1e-3
+    times, flags = fall.temporal("/plots/contact", "Scalars:scalars")
+    assert flags[-1][1] == 1.0 and times[-1] == pytest.approx(fall.outcome.t_end)
+    assert fall.static("/world/contact/body", "Points3D:labels") == ["body contact"]
+
+
+def test_longest_run_stays_under_a_megabyte(tmp_path):
+    """2000 steps: the whole `sim.max_time` at the default dt."""
+    long = Jump(tmp_path / "long.rrd", "sim.early_stop=false")
+    assert long.outcome.steps == round(long.cfg.sim.max_time / long.cfg.sim.dt) == 2000
+    assert len(long.temporal("/plots/height", "Scalars:scalars")[1]) == 2000
+    assert long.path.stat().st_size < MB
+
+
+def test_recording_is_replaced_atomically(jump, tmp_path):
+    path = tmp_path / "again.rrd"
+    path.write_bytes(b"stale")
+    j = jump
+    write_jump_recording(path, j.robot, j.wire, j.traj, j.outcome, j.cfg.design, "s", 200.0)
+    assert path.read_bytes()[:4] != b"stal" and path.stat().st_size > 10_000
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["again.rrd"]
+
+
+def test_kinematics_match_the_robot(jump):
+    geo = kinematics(jump.robot, jump.wire, jump.traj.q[:3])
+    q = jump.traj.q[0]
+    frames = jump.robot.frames(q[3:])
+    heel = jump.robot.to_world(q, jump.robot.point(frames, 3, jump.robot.heel))
+    assert geo["heel"][0] == pytest.approx(heel)
+    energy = jump.robot.mechanical_energy(q, jump.traj.qd[0], jump.cfg.sim.gravity)[1]
+    assert geo["com"][0][1] == pytest.approx(energy / (jump.robot.mass * jump.cfg.sim.gravity))
+
+
+# ----- overview -------------------------------------------------------------------------------------------
+def overview_frame() -> pd.DataFrame:
+    rows = [  # x_h, y_h, x_k, y_k, category, cluster
+        (0.0, -125.0, -15.0, -238.75, "degenerate_geometry", -1),
+        (1.5, -125.0, -15.0, -238.75, "too_low", -1),
+        (3.0, -120.0, -10.0, -238.75, "success", 1),
+        (4.5, -110.0, -10.0, -237.25, "success", 1),
+        (6.0, -110.0, -5.0, -237.25, "success", 2),
+        (7.5, -100.0, 0.0, -235.75, "fell", -1),
+        (9.0, -100.0, 5.0, -235.75, "fell", -1),
+    ]
+    df = pd.DataFrame(rows, columns=["x_h", "y_h", "x_k", "y_k", "category", "cluster"])
+    df["design_id"] = np.arange(10, 10 + len(df))
+    df["height"] = np.linspace(0, 300, len(df))
+    return df
+
+
+def read_points(path: Path, entity: str, timeline: str = "y_k_index") -> tuple[list[int], list[list]]:
+    index, rows = [], []
+    for chunk in RrdReader(path).stream().to_chunks():
+        batch = chunk.to_record_batch()
+        if chunk.entity_path == entity and not chunk.is_static and "Points3D:positions" in batch.schema.names:
+            index.extend(batch.column(timeline).to_pylist())
+            rows.extend(batch.column("Points3D:positions").to_pylist())
+    return index, rows
+
+
+def test_overview_points_per_category(tmp_path):
+    df = overview_frame()
+    means = {1: (25.7, -102.5, -5.6, -217.85), 2: (13.4, -97.2, -5.5, -220.85)}
+    path = write_overview_recording(tmp_path / "overview.rrd", df, means, None)
+    assert path.exists() and not path.with_suffix(".rrd.tmp").exists()
+    entities = {c.entity_path for c in RrdReader(path).stream().to_chunks()}
+    assert {"/designs/success", "/designs/fell", "/designs/too_low", "/designs/degenerate_geometry",
+            "/clusters/cluster_1", "/clusters/cluster_2", "/paper/cluster_1", "/paper/cluster_2", "/axes",
+            "/info/y_k"} <= entities
+    assert not any(e.startswith(("/designs/no_liftoff", "/designs/unstable", "/clusters/cluster_-1"))
+                   for e in entities)
+    y_values = sorted(df["y_k"].unique())
+    for cat, group in df.groupby("category"):
+        index, rows = read_points(path, f"/designs/{cat}")
+        assert index == list(range(len(y_values)))  # a row at every slice, empty or not
+        assert sum(len(r) for r in rows) == len(group)
+        for i, y in enumerate(y_values):
+            expect = group[group["y_k"] == y][["x_h", "y_h", "x_k"]].to_numpy().tolist()
+            assert sorted(rows[i]) == sorted(expect), (cat, y)
+    for c, size in ((1, 2), (2, 1)):
+        _, rows = read_points(path, f"/clusters/cluster_{c}")
+        assert sum(len(r) for r in rows) == size
+
+
+def test_overview_labels_by_design_id(tmp_path):
+    df = overview_frame().drop(columns="cluster")
+    labels = pd.Series([7, 7, 8], index=pd.Index([12, 13, 14], name="design_id"), name="cluster")
+    path = write_overview_recording(tmp_path / "overview.rrd", df, {}, labels)
+    _, rows7 = read_points(path, "/clusters/cluster_7")
+    _, rows8 = read_points(path, "/clusters/cluster_8")
+    assert sorted(p for r in rows7 for p in r) == [[3.0, -120.0, -10.0], [4.5, -110.0, -10.0]]
+    assert [p for r in rows8 for p in r] == [[6.0, -110.0, -5.0]]
+
+
+# ----- filmstrip ------------------------------------------------------------------------------------------
+def test_filmstrip_png(jump, tmp_path):
+    path = filmstrip_png(tmp_path / "strip.png", jump.robot, jump.wire, jump.traj, "cluster 1", frames=6)
+    assert path.exists() and sorted(p.name for p in tmp_path.iterdir()) == ["strip.png"]
+    with Image.open(path) as img:
+        assert img.format == "PNG"
+        width, height = img.size
+        pixels = np.asarray(img.convert("RGB")).reshape(-1, 3).astype(int)
+    assert width > 2 * height and 600 < width < 3000 and 150 < height < 1000
+    orange = np.abs(pixels - np.array([255, 120, 20])).sum(axis=1) < 40  # the taut wire of the crouch frames
+    assert orange.sum() > 50
+    assert len(np.unique(pixels, axis=0)) > 50  # drawn, not blank
+    assert list(frame_indices(len(jump.traj.t), 6)) == [0, 76, 152, 229, 305, 381]
+    assert list(frame_indices(3, 8)) == [0, 1, 2]
+
+
+# ----- viewer launcher ------------------------------------------------------------------------------------
+def test_view_finds_newest_overview_and_fails_cleanly(tmp_path, monkeypatch, capsys):
+    old, new = tmp_path / "a" / "overview.rrd", tmp_path / "b" / "c" / "overview.rrd"
+    for p in (old, new):
+        p.parent.mkdir(parents=True)
+        p.write_bytes(b"x")
+    now = time.time()
+    os.utime(old, (now, now))
+    os.utime(new, (now - 100, now - 100))
+    assert view.find_recording(str(tmp_path)) == old
+    assert view.main([str(tmp_path / "missing")]) == 2
+    assert capsys.readouterr().err.count("\n") == 1
+    assert view.main([str(tmp_path / "b" / "c" / "nothing-here")]) == 2
+    capsys.readouterr()
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    monkeypatch.setattr(view.sys, "platform", "linux")
+    assert view.main([str(tmp_path)]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("error: no display") and err.count("\n") == 1 and str(old) in err
+
+
+def test_no_empty_trajectory(jump, tmp_path):
+    from pipeline.jump import Trajectory
+
+    with pytest.raises(ValueError, match="empty"):
+        write_jump_recording(tmp_path / "x.rrd", jump.robot, jump.wire, Trajectory(), jump.outcome, jump.cfg.design,
+                             "", 200.0)
+    assert not list(tmp_path.iterdir())
