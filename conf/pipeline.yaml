@@ -15,6 +15,9 @@ chunk_size: 1000                       # designs per cached chunk: ~5 s of work,
 cache_dir: ${oc.env:JUMPWIRE_CACHE,.cache/jumpwire}   # shared by every run (relative to the cwd)
 
 hydra:
+  callbacks:
+    summary:
+      _target_: pipeline.multirun.MultirunSummary   # multirun: summary.csv across the jobs
   run:
     dir: outputs/${now:%Y-%m-%d}/${now:%H-%M-%S}_${hydra.job.override_dirname}
   sweep:

@@ -91,6 +91,7 @@ class OdeConfig:
     cfm: float = 1e-9  # world CFM [m/N, rad/(N m)]
     stop_erp: float = 0.2  # hinge joint stops
     stop_cfm: float = 1e-9
+    stop_margin: float = 1e-6  # [rad] ODE's stops sit this far inside robot.stop_lower/upper
     contact_erp: float = 0.2  # ground contacts
     contact_cfm: float = 1e-9
     contact_surface_layer: float = 0.0  # [m] penetration left uncorrected

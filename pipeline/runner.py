@@ -12,7 +12,7 @@ import functools
 import sys
 import time
 from collections.abc import Callable
-from dataclasses import replace
+from dataclasses import asdict, replace
 from pathlib import Path
 from typing import Any
 
@@ -26,6 +26,16 @@ from pipeline.config import DesignConfig, ExecutorConfig, JumpConfig, PipelineCo
 from pipeline.executor import map_chunks
 from pipeline.outcome import SUCCESS
 from pipeline.stages.simulate import simulate_chunk
+
+
+def simulation_key(cfg: JumpConfig) -> dict:
+    """The config as a simulation depends on it: the other engines' settings blocks left out, so
+    tuning MuJoCo does not invalidate pybullet results."""
+    data = asdict(cfg)
+    for engine in ("mujoco", "ode"):
+        if cfg.sim.engine != engine:
+            data["sim"].pop(engine, None)
+    return data
 
 
 def _run_stage(version: str, fn: Callable[..., Any], *args: Any) -> Any:
@@ -66,7 +76,7 @@ class Runner:
         version = code_version("pipeline.stages.simulate", cfg.sim.engine)
         n = len(designs)
         parts = [designs.iloc[i:i + self.chunk_size] for i in range(0, n, self.chunk_size)]
-        keys = [joblib.hash((version, cfg, part.to_numpy())) for part in parts]
+        keys = [joblib.hash((version, simulation_key(cfg), part.to_numpy())) for part in parts]
         results: list[pd.DataFrame | None] = [self.chunks.load(k) for k in keys]
         todo = [i for i, r in enumerate(results) if r is None]
         done = n - sum(len(parts[i]) for i in todo)

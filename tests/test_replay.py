@@ -17,12 +17,14 @@ from rerun.chunk import RrdReader
 from pipeline import view
 from pipeline.filmstrip import filmstrip_png, frame_indices
 from pipeline.jump import design_points, settings_line, simulate
-from pipeline.outcome import FELL, TOO_LOW
+from pipeline.outcome import FELL, SUCCESS, TOO_LOW
 from pipeline.replay import (
+    CONTACT_MARK,
     GEOMETRY_PERIOD,
     TAUT,
     jump_recording_id,
     kinematics,
+    trajectory_states,
     write_jump_recording,
     write_overview_recording,
 )
@@ -79,6 +81,20 @@ def fall(tmp_path_factory) -> Jump:
     return Jump(tmp_path_factory.mktemp("fall") / "cluster4.rrd", "design=cluster4")
 
 
+SUCCESS_DESIGN = ("design.x_h=30", "design.y_h=-95", "design.x_k=-15", "design.y_k=-208.75")  # on the smoke grid
+
+
+@pytest.fixture(scope="module")
+def win(tmp_path_factory) -> Jump:
+    """A design of the smoke grid that succeeds at the defaults: lifts off above 200 mm, lands, settles."""
+    return Jump(tmp_path_factory.mktemp("win") / "success.rrd", *SUCCESS_DESIGN)
+
+
+def state_times(j: Jump) -> np.ndarray:
+    """The n + 1 state times: the Trajectory's rows and the final post-step state at t_end."""
+    return np.r_[j.traj.t, j.traj.t_end]
+
+
 def rotate(quat: list[float], v: np.ndarray) -> np.ndarray:
     x, y, z, w = quat
     u = np.array([x, y, z])
@@ -105,40 +121,49 @@ def test_file_store_and_entities(jump):
     assert jump.outcome.category in text and "x_h (thigh pulley P1a) | 25.7" in text and "dt 1 ms" in text
 
 
-def test_series_have_one_row_per_step(jump):
+def test_trajectory_states_end_with_the_post_step_state(jump, fall):
+    for j in (jump, fall):
+        t, q, taut = trajectory_states(j.traj)
+        n = j.outcome.steps
+        assert len(j.traj.t) == n and len(t) == len(q) == len(taut) == n + 1
+        assert t[-1] == j.traj.t_end == j.outcome.t_end
+        assert tuple(q[-1]) == j.traj.q_end and tuple(q[0]) == j.traj.q[0]
+        assert list(taut[:n]) == [v > 0 for v in j.traj.tension] and not taut[-1]  # slack: lifted off
+
+
+def test_series_have_one_row_per_state(jump):
     n = jump.outcome.steps
-    assert len(jump.traj.t) == n
-    for entity, width in (("/plots/height", 4), ("/plots/joint_angles", 4), ("/plots/wire/tension", 1),
-                          ("/plots/wire/travel", 1)):
+    for entity, width in (("/plots/height", 4), ("/plots/joint_angles", 4), ("/plots/wire/travel", 1)):
         times, rows = jump.temporal(entity, "Scalars:scalars")
-        assert len(rows) == n, entity
+        assert len(rows) == n + 1, entity
         assert {len(r) for r in rows} == {width}, entity
-        np.testing.assert_allclose(times, jump.traj.t, atol=1e-9)
-    _, tension = jump.temporal("/plots/wire/tension", "Scalars:scalars")
+        np.testing.assert_allclose(times, state_times(jump), atol=1e-9)
+    times, tension = jump.temporal("/plots/wire/tension", "Scalars:scalars")  # per step, at its start
+    np.testing.assert_allclose(times, jump.traj.t, atol=1e-9)
     assert [r[0] for r in tension] == jump.traj.tension
     _, angles = jump.temporal("/plots/joint_angles", "Scalars:scalars")
-    np.testing.assert_allclose(np.radians(angles), np.asarray(jump.traj.q)[:, [3, 4, 5, 2]], rtol=1e-12)
+    states = np.vstack([jump.traj.q, jump.traj.q_end])
+    np.testing.assert_allclose(np.radians(angles), states[:, [3, 4, 5, 2]], rtol=1e-12)
 
 
-def test_logged_heights_match_the_outcome(jump):
-    """The Trajectory's rows are the states *before* each step (the crouch first); the outcome's maxima run over
-    the states *after* each step. Both share every state but the crouch (heel and toe at 0) and the final
-    post-step state, which the Trajectory does not store. The maxima therefore agree exactly unless the maximum
-    is reached in that very last step; in any case they differ by at most one step's motion."""
-    _, rows = jump.temporal("/plots/height", "Scalars:scalars")
+@pytest.mark.parametrize("name, category", [("jump", TOO_LOW), ("fall", FELL), ("win", SUCCESS)])
+def test_logged_heights_match_the_outcome(name, category, request):
+    """The recording holds every state the outcome's maxima run over (the states after each step, the last
+    one included) plus the crouch, where heel and toe are on the ground: the logged maxima are the outcome's
+    max_heel, max_toe and max_com exactly, and their minimum is the jump height."""
+    j = request.getfixturevalue(name)
+    assert j.outcome.category == category
+    _, rows = j.temporal("/plots/height", "Scalars:scalars")
     heights = np.asarray(rows)
-    o = jump.outcome
-    for col, reported in ((0, o.max_heel), (1, o.max_toe), (2, o.max_com)):
-        series = heights[:, col]
-        one_step = np.abs(np.diff(series)).max()
-        assert reported - one_step <= series.max() <= reported + 1e-9
-    # This run stops at touch-down, long after the apex: exact agreement.
-    assert heights[:, 0].max() == pytest.approx(o.max_heel, abs=1e-9)
-    assert heights[:, 1].max() == pytest.approx(o.max_toe, abs=1e-9)
-    assert heights[:, 2].max() == pytest.approx(o.max_com, abs=1e-9)
-    assert min(heights[:, 0].max(), heights[:, 1].max()) == pytest.approx(o.height, abs=1e-9)
-    assert set(heights[:, 3]) == {jump.cfg.outcome.height_threshold}
+    o = j.outcome
+    assert len(heights) == o.steps + 1
+    assert abs(heights[:, 0].max() - o.max_heel) <= 1e-9
+    assert abs(heights[:, 1].max() - o.max_toe) <= 1e-9
+    assert abs(heights[:, 2].max() - o.max_com) <= 1e-9
+    assert abs(min(heights[:, 0].max(), heights[:, 1].max()) - o.height) <= 1e-9
+    assert set(heights[:, 3]) == {j.cfg.outcome.height_threshold}
     assert abs(heights[0, 0]) < 1e-6 and abs(heights[0, 1]) < 1e-6  # the crouch: foot flat on the ground
+    assert (o.height > j.cfg.outcome.height_threshold) == (category != TOO_LOW)
 
 
 def test_wire_travel_and_colour(jump):
@@ -157,9 +182,15 @@ def test_link_poses_carry_the_wire_points(jump):
     """The links' transforms applied to the link-fixed P0a..P3a give the wire strip's points at every logged
     frame, and the foot box stands flat on the ground at t = 0: the 3D scene is the simulated robot."""
     n = len(jump.traj.t)
-    frames = len(np.unique(np.r_[np.arange(0, n, round(GEOMETRY_PERIOD / jump.cfg.sim.dt)), n - 1]))
+    states = state_times(jump)
     t_strip, strips = jump.temporal("/world/wire", "LineStrips3D:strips")
-    assert len(strips) == frames < n
+    periodic = states[np.arange(0, n + 1, round(GEOMETRY_PERIOD / jump.cfg.sim.dt))]
+    contact_times = np.r_[jump.temporal("/world/robot/foot/contact", "Points3D:positions")[0],
+                          jump.temporal("/world/contact/body", "Points3D:positions")[0]]
+    expected = np.unique(np.r_[periodic, states[-1], contact_times].round(9))
+    np.testing.assert_allclose(t_strip, expected, atol=1e-9)  # every 2 ms, the final state, contact changes
+    frames = len(strips)
+    assert frames < n and t_strip[-1] == pytest.approx(jump.outcome.t_end, abs=1e-12)
     for k, name in enumerate(LINKS):
         entity = f"/world/robot/{name}"
         t_tr, translation = jump.temporal(entity, "Transform3D:translation")
@@ -180,21 +211,53 @@ def test_link_poses_carry_the_wire_points(jump):
     assert z[2] == pytest.approx(jump.robot.links[3].boxes[0][1], abs=1e-6)  # 15 mm thick, flat
 
 
-def test_contact_markers(jump, fall):
-    times, foot = jump.temporal("/world/robot/foot/contact", "Points3D:positions")
-    assert len(foot[0]) == 2 and times[0] == pytest.approx(jump.cfg.sim.dt)  # heel and toe, after step 1
-    off = [t for t, pts in zip(times, foot, strict=True) if not pts]
-    assert off and off[0] == pytest.approx(jump.outcome.t_liftoff)
-    assert foot[-1]  # ends at touch-down
-    _, body = jump.temporal("/world/contact/body", "Points3D:positions")
-    assert all(not pts for pts in body)
+def pose_at(j: Jump, link: str, at: float) -> tuple[np.ndarray, list[float]]:
+    """The link's logged (translation, quaternion) at exactly `at`: a contact marker has its own frame."""
+    times, translation = j.temporal(f"/world/robot/{link}", "Transform3D:translation")
+    _, quaternion = j.temporal(f"/world/robot/{link}", "Transform3D:quaternion")
+    (row,) = np.flatnonzero(np.abs(times - at) < 1e-9)
+    return np.asarray(translation[row][0]), quaternion[row][0]
+
+
+def box_corners_world(j: Jump, link: str, at: float) -> np.ndarray:
+    """World (x, z) corners of the link's boxes at `at`, from the logged boxes and transform."""
+    origin, quat = pose_at(j, link, at)
+    centres = j.static(f"/world/robot/{link}", "Boxes3D:centers")
+    halves = j.static(f"/world/robot/{link}", "Boxes3D:half_sizes")
+    return np.asarray([origin + rotate(quat, np.asarray(c) + np.asarray(h) * np.array([sx, 0, sz]))
+                       for c, h in zip(centres, halves, strict=True) for sx in (-1, 1) for sz in (-1, 1)])[:, [0, 2]]
+
+
+def test_contact_markers(jump, fall, win):
+    dt = jump.cfg.sim.dt
+    for j in (jump, win):
+        times, foot = j.temporal("/world/robot/foot/contact", "Points3D:positions")
+        assert len(foot[0]) == 2 and times[0] == pytest.approx(dt)  # heel and toe, after step 1
+        off = [t for t, pts in zip(times, foot, strict=True) if not pts]
+        assert off and off[0] == pytest.approx(j.outcome.t_liftoff)
+        assert foot[-1]  # ends on the foot: touch-down (too_low) or landed (success)
+        on = [t for t, pts in zip(times, foot, strict=True) if pts and t > j.outcome.t_liftoff]
+        assert on[0] == pytest.approx(j.outcome.t_touchdown)
+        _, body = j.temporal("/world/contact/body", "Points3D:positions")
+        assert all(not pts for pts in body)
+        # every marker sits on the foot corner it names, at the pose of the state it was found in: on the ground
+        for at, pts in zip(times, foot, strict=True):
+            origin, quat = pose_at(j, "foot", at)
+            for p in pts:
+                z = (origin + rotate(quat, np.asarray(p)))[2]
+                assert -j.cfg.outcome.unstable_penetration * MM < z <= CONTACT_MARK + 1e-12, (at, z)
+    assert win.outcome.landed_upright
 
     assert fall.outcome.category == FELL
     times, body = fall.temporal("/world/contact/body", "Points3D:positions")
-    assert not body[0] and len(body[-1]) == 1 and times[-1] == pytest.approx(fall.outcome.t_end)
-    assert abs(body[-1][0][2]) < jump.cfg.outcome.contact_distance * MM + 1e-3
+    assert not body[0] and len(body[-1]) == 1 and times[-1] == pytest.approx(fall.outcome.t_end, abs=1e-12)
+    marker = np.asarray(body[-1][0])
+    assert abs(marker[2]) < jump.cfg.outcome.contact_distance * MM + 1e-3
+    # the marker is the lowest corner of trunk (with actuator), thigh and shank in the final, fallen pose
+    corners = np.vstack([box_corners_world(fall, link, times[-1]) for link in ("trunk", "thigh", "shank")])
+    np.testing.assert_allclose(marker[[0, 2]], corners[corners[:, 1].argmin()], atol=1e-9)
     times, flags = fall.temporal("/plots/contact", "Scalars:scalars")
-    assert flags[-1][1] == 1.0 and times[-1] == pytest.approx(fall.outcome.t_end)
+    assert flags[-1][1] == 1.0 and times[-1] == pytest.approx(fall.outcome.t_end, abs=1e-12)
     assert fall.static("/world/contact/body", "Points3D:labels") == ["body contact"]
 
 
@@ -202,7 +265,7 @@ def test_longest_run_stays_under_a_megabyte(tmp_path):
     """2000 steps: the whole `sim.max_time` at the default dt."""
     long = Jump(tmp_path / "long.rrd", "sim.early_stop=false")
     assert long.outcome.steps == round(long.cfg.sim.max_time / long.cfg.sim.dt) == 2000
-    assert len(long.temporal("/plots/height", "Scalars:scalars")[1]) == 2000
+    assert len(long.temporal("/plots/height", "Scalars:scalars")[1]) == 2001  # every state, the last included
     assert long.path.stat().st_size < MB
 
 
@@ -298,7 +361,7 @@ def test_filmstrip_png(jump, tmp_path):
     orange = np.abs(pixels - np.array([255, 120, 20])).sum(axis=1) < 40  # the taut wire of the crouch frames
     assert orange.sum() > 50
     assert len(np.unique(pixels, axis=0)) > 50  # drawn, not blank
-    assert list(frame_indices(len(jump.traj.t), 6)) == [0, 76, 152, 229, 305, 381]
+    assert list(frame_indices(len(jump.traj.t) + 1, 6)) == [0, 76, 153, 229, 306, 382]  # crouch .. final state
     assert list(frame_indices(3, 8)) == [0, 1, 2]
 
 
@@ -331,3 +394,31 @@ def test_no_empty_trajectory(jump, tmp_path):
         write_jump_recording(tmp_path / "x.rrd", jump.robot, jump.wire, Trajectory(), jump.outcome, jump.cfg.design,
                              "", 200.0)
     assert not list(tmp_path.iterdir())
+
+
+def test_view_default_is_the_newest_overview_of_outputs_and_multirun(tmp_path, monkeypatch, capsys):
+    """`make view`: the newest overview.rrd below ./outputs and ./multirun (Hydra's run and sweep dirs), else
+    below the repository's; none at all is one error line."""
+    work, repo = tmp_path / "work", tmp_path / "repo"
+    run = work / "outputs" / "2026-01-01" / "10-00-00_grid=smoke" / "overview.rrd"
+    sweep = work / "multirun" / "2026-01-02" / "09-00-00" / "0_grid=smoke" / "overview.rrd"
+    repo_run = repo / "outputs" / "x" / "overview.rrd"
+    for p in (run, sweep, repo_run):
+        p.parent.mkdir(parents=True)
+        p.write_bytes(b"x")
+    (sweep.parent / "overview.rrd.tmp").write_bytes(b"half")  # a recording still being written is no candidate
+    now = time.time()
+    os.utime(run, (now - 50, now - 50))
+    os.utime(sweep, (now - 10, now - 10))
+    os.utime(repo_run, (now, now))  # newer, but the working directory's runs come first
+    monkeypatch.chdir(work)
+    monkeypatch.setattr(view, "REPO", repo)
+    assert view.find_recording(None).resolve() == sweep.resolve()
+    os.utime(run, (now, now))
+    assert view.find_recording(None).resolve() == run.resolve()
+    monkeypatch.chdir(tmp_path)  # no outputs/ or multirun/ here: the repository's
+    assert view.find_recording(None) == repo_run
+    repo_run.unlink()
+    assert view.main([]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("error: no overview.rrd under outputs/ or multirun/ or ") and err.count("\n") == 1

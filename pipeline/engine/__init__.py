@@ -56,4 +56,9 @@ def make_engine(robot: Robot, sim: SimConfig) -> Engine:
         from pipeline.engine.mujoco_engine import MuJoCoEngine
 
         return MuJoCoEngine(robot, sim)
-    raise EngineUnavailable(f"sim.engine={sim.engine}: unknown engine (known: pybullet, mujoco)")
+    if sim.engine == "ode":
+        from pipeline.engine.ode_engine import OdeEngine, load_ode
+
+        load_ode()  # raises EngineUnavailable with the install line if ODE's bindings are missing
+        return OdeEngine(robot, sim)
+    raise EngineUnavailable(f"sim.engine={sim.engine}: unknown engine (known: pybullet, mujoco, ode)")

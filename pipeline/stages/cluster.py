@@ -45,4 +45,5 @@ def table2(solutions: pd.DataFrame, labels: pd.DataFrame, n_report: int) -> pd.D
             row[f"{p}_mean"] = group[p].mean()
             row[f"{p}_sd"] = group[p].std(ddof=1) if len(group) > 1 else 0.0
         rows.append(row)
-    return pd.DataFrame(rows)
+    columns = ["cluster", "size", *(f"{p}_{s}" for p in PARAMETERS for s in ("mean", "sd"))]
+    return pd.DataFrame(rows, columns=columns)

@@ -1,0 +1,133 @@
+"""Replay on demand: a real (smoke-grid) sweep, then `pipeline.replay_design` on its run directory."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pandas as pd
+import pytest
+from rerun.chunk import RrdReader
+
+from pipeline.config import DesignConfig
+from pipeline.jump import settings_line
+from pipeline.outcome import DEGENERATE, FELL, SUCCESS, TOO_LOW
+from pipeline.replay import jump_recording_id
+from pipeline.replay_design import ReplayInputError, load_config, main, replay_design
+from pipeline.runner import jump_slice
+from pipeline.stages.grid import PARAMETERS
+
+REPO = Path(__file__).resolve().parent.parent
+
+
+@pytest.fixture(scope="module")
+def sweep(tmp_path_factory) -> tuple[Path, pd.DataFrame]:
+    """`python -m pipeline grid=smoke` (81 designs, ~10 s) into a fresh run directory and cache."""
+    tmp = tmp_path_factory.mktemp("sweep")
+    cmd = [sys.executable, "-m", "pipeline", "grid=smoke", f"cache_dir={tmp}/cache", f"hydra.run.dir={tmp}/run",
+           "replay.enabled=false"]
+    done = subprocess.run(cmd, cwd=tmp, capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr[-3000:]
+    run = tmp / "run"
+    assert (run / ".hydra" / "config.yaml").is_file()
+    return run, pd.read_parquet(run / "outcomes.parquet")
+
+
+def first(table: pd.DataFrame, category: str) -> int:
+    ids = table.loc[table["category"] == category, "design_id"]
+    assert len(ids), f"the smoke grid has no {category} design"
+    return int(ids.iloc[0])
+
+
+@pytest.mark.parametrize("category", [SUCCESS, FELL, TOO_LOW])
+def test_replay_reproduces_the_sweep(sweep, category):
+    run, table = sweep
+    design_id = first(table, category)
+    path, diff = replay_design(run, design_id, None)
+    assert diff == {}
+    assert path == run / "replay" / f"design_{design_id}.rrd" and path.is_file()
+    assert not path.with_suffix(".rrd.tmp").exists()
+    # the file reads back as this design's recording under the sweep's settings
+    row = table[table["design_id"] == design_id].iloc[0]
+    design = DesignConfig(*(float(row[p]) for p in PARAMETERS))
+    reader = RrdReader(path)
+    (store,) = reader.recordings()
+    assert store.recording_id == jump_recording_id(design, settings_line(jump_slice(load_config(run))))
+    chunks = list(reader.stream().to_chunks())
+    text = [c.to_record_batch().column("TextDocument:text").to_pylist()[0][0] for c in chunks
+            if c.entity_path == "/info/jump" and "TextDocument:text" in c.to_record_batch().schema.names]
+    assert len(text) == 1 and f"# Jump: {category}" in text[0]
+    steps = [len(c.to_record_batch()) for c in chunks if c.entity_path == "/plots/height" and not c.is_static]
+    assert sum(steps) == int(row["steps"]) + 1  # every state, the crouch and the final one included
+
+
+def test_command_line_and_out(sweep, tmp_path, capsys):
+    run, table = sweep
+    design_id = first(table, SUCCESS)
+    out = tmp_path / "mine" / "win.rrd"
+    assert main([str(run), str(design_id), "--out", str(out)]) == 0
+    printed = capsys.readouterr().out
+    assert out.is_file() and str(out) in printed and "outcome matches the sweep's table" in printed
+    assert "success" in printed
+
+
+def test_mismatch_is_reported_with_exit_1(sweep, tmp_path, capsys):
+    """A table that the replay cannot reproduce (here: doctored) names each differing field, exit 1."""
+    run, table = sweep
+    fake = tmp_path / "run"
+    (fake / ".hydra").mkdir(parents=True)
+    (fake / ".hydra" / "config.yaml").write_text((run / ".hydra" / "config.yaml").read_text())
+    design_id = first(table, TOO_LOW)
+    doctored = table.copy()
+    at = doctored["design_id"] == design_id
+    doctored.loc[at, "height"] += 1e-9
+    doctored.loc[at, "steps"] += 1
+    doctored.to_parquet(fake / "outcomes.parquet", index=False)
+    path, diff = replay_design(fake, design_id, None)
+    assert set(diff) == {"height", "steps"} and path.is_file()
+    assert diff["steps"][0] == diff["steps"][1] + 1
+    assert main([str(fake), str(design_id)]) == 1
+    printed = capsys.readouterr().out
+    assert "outcome differs from the sweep's table in 2 field(s)" in printed
+    assert "  height: table " in printed and "  steps: table " in printed
+
+
+def test_bad_input_is_one_line_and_exit_2(sweep, tmp_path, capsys):
+    run, table = sweep
+    (tmp_path / "empty").mkdir()
+    unknown = int(table["design_id"].max()) + 1
+    cases = [
+        ([str(tmp_path / "nowhere"), "1"], "no such run directory"),
+        ([str(tmp_path / "empty"), "1"], "no saved config"),
+        ([str(run), str(unknown)], f"design_id={unknown}: not in"),
+        ([str(run), str(first(table, DEGENERATE))], "not simulated: nothing to replay"),
+        ([str(run), "1", "--out", str(tmp_path / "x.txt")], "must end in .rrd"),
+        ([str(run), "seven"], "invalid int value"),
+        ([str(run)], "required"),
+    ]
+    for argv, message in cases:
+        try:
+            status = main(argv)
+        except SystemExit as stop:  # argparse's own errors exit
+            status = stop.code
+        err = capsys.readouterr().err
+        assert status == 2, argv
+        assert err.startswith("error: ") and err.count("\n") == 1 and message in err, (argv, err)
+    with pytest.raises(ReplayInputError):
+        replay_design(run, unknown, None)
+    assert not (run / "replay").exists() or not any((run / "replay").glob(f"design_{unknown}*"))
+
+
+def test_command_line_as_a_process(sweep, tmp_path):
+    """The real entry point: the bad-input line on stderr and status 2; a good run, status 0."""
+    run, table = sweep
+    bad = subprocess.run([sys.executable, "-m", "pipeline.replay_design", str(tmp_path / "nowhere"), "3"],
+                         capture_output=True, text=True, cwd=REPO, timeout=120)
+    lines = [line for line in bad.stderr.splitlines() if not line.startswith("pybullet build time")]
+    assert bad.returncode == 2 and len(lines) == 1 and lines[0].startswith("error: ")
+    good = subprocess.run([sys.executable, "-m", "pipeline.replay_design", str(run), str(first(table, FELL)),
+                           "--out", str(tmp_path / "fell.rrd")], capture_output=True, text=True, cwd=REPO,
+                          timeout=120)
+    assert good.returncode == 0, good.stderr
+    assert "outcome matches the sweep's table" in good.stdout and (tmp_path / "fell.rrd").is_file()
