@@ -31,8 +31,9 @@ smoke: $(STAMP)
 	$(PY) -m pipeline grid=smoke
 
 bench: $(STAMP)
-	$(PY) benchmarks/step_cost.py
-	$(PY) benchmarks/convergence.py
+	PYTHONPATH=. $(PY) benchmarks/step_cost.py
+	PYTHONPATH=. $(PY) benchmarks/sweep_speed.py
+	PYTHONPATH=. $(PY) benchmarks/convergence.py
 
 view: $(STAMP)
 	$(PY) -m pipeline.view

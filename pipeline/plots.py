@@ -13,14 +13,8 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
 from pipeline.cache import atomic_write  # noqa: E402
+from pipeline.paper import CLUSTER_MEANS as PAPER_MEANS  # noqa: E402
 from pipeline.stages.grid import PARAMETERS  # noqa: E402
-
-PAPER_MEANS = {  # Table 2 [mm]
-    1: (25.7, -102.5, -5.6, -217.85),
-    2: (13.4, -97.2, -5.5, -220.85),
-    3: (24.3, -97.3, 8.6, -223.75),
-    4: (14.0, -100.4, 11.7, -215.25),
-}
 
 
 def _save(fig, path: Path) -> Path:

@@ -9,17 +9,11 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from pipeline import plots
+from pipeline import paper, plots
 from pipeline.cache import atomic_write
 from pipeline.config import PipelineConfig
 from pipeline.jump import settings_line
 from pipeline.stages.grid import PARAMETERS
-
-PAPER_SOLUTIONS = 658  # Section 3.2
-PAPER_SIZES = {1: 273, 2: 165, 3: 126, 4: 93}  # Section 3.2
-PAPER_SD = {  # Table 2 standard deviations [mm]
-    1: (3.2, 4.6, 4.8, 4.3), 2: (4.5, 2.9, 3.5, 2.2), 3: (3.6, 2.5, 4.3, 2.3), 4: (5.9, 4.6, 3.0, 5.9),
-}
 
 
 def _md(table: pd.DataFrame, floatfmt: str = ".2f") -> str:
@@ -38,11 +32,11 @@ def _paper_vs_ours(stats: pd.DataFrame, solutions: pd.DataFrame) -> pd.DataFrame
     rows = []
     ours = stats[[f"{p}_mean" for p in PARAMETERS]].to_numpy() if len(stats) else np.empty((0, 4))
     pts = solutions[list(PARAMETERS)].to_numpy() if len(solutions) else np.empty((0, 4))
-    for k, mean in plots.PAPER_MEANS.items():
+    for k, mean in paper.CLUSTER_MEANS.items():
         m = np.array(mean)
-        row = {"paper cluster": k, "paper size": PAPER_SIZES[k],
+        row = {"paper cluster": k, "paper size": paper.CLUSTER_SIZES[k],
                "paper mean (x_h, y_h, x_k, y_k)": ", ".join(f"{v:g}" for v in mean),
-               "paper SD": ", ".join(f"{v:g}" for v in PAPER_SD[k])}
+               "paper SD": ", ".join(f"{v:g}" for v in paper.CLUSTER_SDS[k])}
         if len(ours):
             d = np.linalg.norm(ours - m, axis=1)
             j = int(d.argmin())
@@ -144,8 +138,8 @@ Grid: {len(designs):,} designs (step {cfg.grid.step:g} mm). Wall time of this ru
 
 | | paper | ours |
 |---|---|---|
-| successful designs | {PAPER_SOLUTIONS} | {len(solutions)} |
-| four largest clusters | {", ".join(map(str, PAPER_SIZES.values()))} | {our_sizes} |
+| successful designs | {paper.SOLUTIONS} | {len(solutions)} |
+| four largest clusters | {", ".join(map(str, paper.CLUSTER_SIZES.values()))} | {our_sizes} |
 
 Our Table 2 (mean and sample SD [mm] of the {cfg.cluster.n_report} largest clusters):
 

@@ -11,7 +11,7 @@ import pandas as pd
 
 from pipeline.cache import atomic_write
 from pipeline.config import PipelineConfig, TendonModel
-from pipeline.plots import PAPER_MEANS
+from pipeline.paper import CLUSTER_MEANS as PAPER_MEANS
 from pipeline.replay import write_overview_recording
 from pipeline.report import write_report
 from pipeline.robot import build_robot

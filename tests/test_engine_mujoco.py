@@ -19,13 +19,7 @@ from pipeline.jump import Jumper, design_points, simulate  # noqa: E402
 from pipeline.robot import MM, build_robot  # noqa: E402
 from pipeline.tendon import Wire, torques  # noqa: E402
 from tests.conftest import jump_config  # noqa: E402
-
-CLUSTERS = {  # Table 2 means [mm]
-    1: DesignConfig(25.7, -102.5, -5.6, -217.85),
-    2: DesignConfig(13.4, -97.2, -5.5, -220.85),
-    3: DesignConfig(24.3, -97.3, 8.6, -223.75),
-    4: DesignConfig(14.0, -100.4, 11.7, -215.25),
-}
+from tests.test_jump import CLUSTERS  # noqa: E402
 
 
 @pytest.fixture(scope="module")

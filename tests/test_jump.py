@@ -13,14 +13,10 @@ import pytest
 from pipeline.config import DesignConfig
 from pipeline.jump import Jumper, simulate
 from pipeline.outcome import DEGENERATE, SUCCESS, Outcome
+from pipeline.paper import CLUSTER_MEANS
 from tests.conftest import jump_config
 
-CLUSTERS = {  # Table 2 means [mm]
-    1: DesignConfig(25.7, -102.5, -5.6, -217.85),
-    2: DesignConfig(13.4, -97.2, -5.5, -220.85),
-    3: DesignConfig(24.3, -97.3, 8.6, -223.75),
-    4: DesignConfig(14.0, -100.4, 11.7, -215.25),
-}
+CLUSTERS = {k: DesignConfig(*mean) for k, mean in CLUSTER_MEANS.items()}  # Table 2 means
 
 
 def grid_sample(n: int, seed: int) -> list[DesignConfig]:
