@@ -93,7 +93,7 @@ def _rays(origin: np.ndarray, reference: np.ndarray, target: float) -> list[np.n
 
 
 def loci(robot: Robot, model: TendonModel, k: float, p2a_design: tuple[float, float],
-         length: float = 0.06) -> dict[str, list[np.ndarray]]:
+         length: float = 0.2) -> dict[str, list[np.ndarray]]:
     """Segments (2 x 2 arrays, design-plane mm) of the P2a locus for this K, and the P1a points that
     meet rows 1-2 given the cluster's P2a. Computed at the crouch, mapped back to theta = 0."""
     vertical = np.linalg.solve(model_matrix(model), toe_jacobian_force_map(robot)[:, 1])
