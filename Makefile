@@ -4,7 +4,7 @@ VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: install test test-slow reproduce demo smoke bench view lint clean
+.PHONY: install test test-slow reproduce demo smoke engines bench view lint clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -29,6 +29,9 @@ demo: $(STAMP)
 
 smoke: $(STAMP)
 	$(PY) -m pipeline grid=smoke
+
+engines: $(STAMP)
+	$(PY) -m pipeline.compare grid=coarse
 
 bench: $(STAMP)
 	PYTHONPATH=. $(PY) benchmarks/step_cost.py

@@ -209,6 +209,14 @@ class ReplayConfig:
 
 
 @dataclass
+class CompareConfig:
+    """`python -m pipeline.compare`: the same grid in several engines and timesteps."""
+
+    engines: list[EngineName] = field(default_factory=lambda: [EngineName.pybullet, EngineName.mujoco, EngineName.ode])
+    dts: list[float] = field(default_factory=lambda: [0.001, 0.0005])  # [s]
+
+
+@dataclass
 class PipelineConfig(JumpConfig):
     grid: GridConfig = field(default_factory=GridConfig)
     cluster: ClusterConfig = field(default_factory=ClusterConfig)
@@ -216,6 +224,7 @@ class PipelineConfig(JumpConfig):
     stability: StabilityConfig = field(default_factory=StabilityConfig)
     replay: ReplayConfig = field(default_factory=ReplayConfig)
     executor: ExecutorConfig = field(default_factory=ExecutorConfig)
+    compare: CompareConfig = field(default_factory=CompareConfig)
     chunk_size: int = 1000  # designs per cached simulation chunk
     cache_dir: str = MISSING  # shared by all runs
 

@@ -1,0 +1,37 @@
+"""The cross-engine comparison: metrics that must hold by construction, and a real smoke run."""
+
+from __future__ import annotations
+
+import pandas as pd
+from omegaconf import OmegaConf
+
+from pipeline.cli import compose_config
+from pipeline.compare import engine_sim, pair_metrics, run_compare
+
+
+def test_identical_tables_agree_completely_and_shifted_heights_show():
+    table = pd.DataFrame({"design_id": range(6), "category": ["success", "fell", "too_low"] * 2,
+                          "height": [250.0, 230.0, 120.0, 260.0, 210.0, 90.0]})
+    same = pair_metrics(table, table, 200.0)
+    assert same["outcome_agrees"] == same["jaccard_success"] == same["jaccard_height_gt_threshold"] == 1.0
+    assert same["height_median_diff_mm"] == 0.0
+    lower = table.assign(height=table["height"] - 40.0, category="too_low")
+    moved = pair_metrics(table, lower, 200.0)
+    assert moved["height_median_diff_mm"] == -40.0 and moved["jaccard_success"] == 0.0
+    assert moved["outcome_agrees"] == 2 / 6
+
+
+def test_engine_settings_come_from_each_engines_yaml():
+    assert str(engine_sim("mujoco", 0.0005).engine) == "mujoco" and engine_sim("mujoco", 0.0005).dt == 0.0005
+    assert str(engine_sim("pybullet", 0.001).engine) == "pybullet"
+
+
+def test_smoke_grid_in_two_engines(tmp_path):
+    cfg = OmegaConf.to_object(compose_config("pipeline", [
+        "grid=smoke", f"cache_dir={tmp_path / 'cache'}", "executor.n_jobs=1",
+        "compare.engines=[pybullet,mujoco]", "compare.dts=[0.001]"]))
+    pairs = run_compare(cfg, tmp_path / "run", log=lambda _: None)
+    assert len(pairs) == 1 and pairs["designs"].iloc[0] == 81 - 17  # degenerate designs left out
+    assert 0.5 < pairs["outcome_agrees"].iloc[0] <= 1.0
+    text = (tmp_path / "run" / "engines.md").read_text()
+    assert "Which conclusions hold in every engine" in text and (tmp_path / "run" / "disagreement_dt1ms.png").exists()
