@@ -4,7 +4,7 @@ VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: install test test-slow reproduce demo smoke engines bench view lint clean
+.PHONY: system-deps install test test-slow reproduce demo smoke engines bench view lint clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -14,7 +14,14 @@ $(STAMP): pyproject.toml
 
 install: $(STAMP)
 
-test: $(STAMP)
+# ODE (the paper's engine) has no PyPI wheel: Debian's python3-pyode, importable from CPython 3.11.
+system-deps:
+	@dpkg -s python3-pyode >/dev/null 2>&1 || { \
+	  if [ "$$(id -u)" = 0 ]; then \
+	    apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends python3-pyode; \
+	  else echo "ODE tests need Debian's python3-pyode: sudo apt-get install python3-pyode" >&2; exit 1; fi; }
+
+test: $(STAMP) system-deps
 	$(PY) -m ruff check .
 	$(PY) -m pytest -q
 

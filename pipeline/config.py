@@ -87,9 +87,9 @@ class MujocoConfig:
 class OdeConfig:
     """ODE-only settings (conf/sim/ode.yaml explains each); ignored by the other engines."""
 
-    erp: float = 0.2  # world ERP: hinges and the planar joint
-    cfm: float = 1e-9  # world CFM [m/N, rad/(N m)]
-    stop_erp: float = 0.2  # hinge joint stops
+    erp: float = 0.2  # world ERP: hinges and the Plane2D joint (ODE's default)
+    cfm: float = 1e-9  # world CFM (ODE's default 1e-5 is for single precision)
+    stop_erp: float = 0.2  # hip, knee, ankle stops
     stop_cfm: float = 1e-9
     stop_margin: float = 1e-6  # [rad] ODE's stops sit this far inside robot.stop_lower/upper
     contact_erp: float = 0.2  # ground contacts

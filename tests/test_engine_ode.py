@@ -6,13 +6,14 @@ from __future__ import annotations
 import json
 import math
 import random
+import re
 import subprocess
 import sys
 
 import numpy as np
 import pytest
 
-from pipeline.config import DesignConfig
+from pipeline.config import ConfigError, DesignConfig
 from pipeline.engine import EngineUnavailable, make_engine
 from pipeline.engine.ode_engine import MISSING_ODE, OdeEngine
 from pipeline.jump import Jumper, simulate
@@ -60,6 +61,14 @@ def test_missing_ode_says_how_to_install(ocfg, monkeypatch):
     with pytest.raises(EngineUnavailable) as err:
         make_engine(build_robot(ocfg.robot), ocfg.sim)
     assert str(err.value) == MISSING_ODE and "apt-get install python3-pyode" in MISSING_ODE
+
+
+@pytest.mark.parametrize("override", ["sim.ode.erp=0", "sim.ode.contact_erp=1.5", "sim.ode.cfm=-1e-9",
+                                      "sim.ode.max_contacts=0", "sim.ode.stop_margin=0.1"])
+def test_bad_ode_settings_are_rejected(override):
+    cfg = jump_config("sim=ode", override)
+    with pytest.raises(ConfigError, match=re.escape(override.split("=")[0] + "=")):
+        OdeEngine(build_robot(cfg.robot), cfg.sim)
 
 
 def test_kinematics_and_kinetic_energy_match_robot_model(engine, ocfg):

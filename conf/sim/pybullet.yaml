@@ -1,7 +1,7 @@
 # Engine and integration settings. None of these numbers is in the paper: all are OUR CHOICE,
 # and the report lists them beside every result.
 engine: pybullet
-dt: 0.001             # [s] chosen by the convergence check, README "Timestep" (benchmarks/convergence.py)
+dt: 0.001             # [s] the largest step whose heights are within ~5 % of dt -> 0 (README "Timestep", benchmarks/convergence.py); 2 ms breaks the push-off
 max_time: 2.0         # [s] hard end of a simulated jump
 gravity: 9.81         # [m/s^2]
 friction: 0.8         # Coulomb mu between links and ground (the ground is 1.0; Bullet multiplies)

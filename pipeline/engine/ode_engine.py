@@ -11,11 +11,14 @@ nothing is recomputed from the boxes). The boxes are geoms with offsets on their
 
 Joints: a Plane2D joint on the trunk (it zeroes the out-of-plane velocities; ODE's ERP corrects its
 z drift but nothing corrects the out-of-plane rotation, "left to the application" in ODE's plane2d.cpp:
-with no out-of-plane force here that drift is round-off, < 1e-17 after 2 s, tests/test_engine_ode.py);
+with no out-of-plane force here that drift is round-off, ~1e-18 after 2 s, tests/test_engine_ode.py);
 hip, knee and ankle hinges built at theta = 0 (ODE's zero angle is the pose at `setAxis`), attached
 (parent, child) with axis (0, 0, -1): ODE measures body1 relative to body2, so with the axis reversed its
 angle, rate and `addTorque` are exactly theta, theta' and the joint torque on the child (+) and the
-parent (-). Stops: ParamLoStop/ParamHiStop = robot.stop_lower/stop_upper, stiffness sim.ode.stop_erp/cfm.
+parent (-). Stops: ParamLoStop/ParamHiStop = robot.stop_lower/stop_upper moved inside by sim.ode.stop_margin
+(1e-6 rad: ODE enforces a stop only from the step the angle reaches it, and in the crouch, on three stops,
+round-off leaves the angles 1e-14 inside), stiffness sim.ode.stop_erp/cfm. Like contacts, a stop is caught
+only once passed: a joint hitting it at w rad/s overshoots by up to w dt for a step (2 deg at 1 ms, 47 rad/s).
 
 Contacts: the ground is an ODE plane; only robot-ground pairs collide (as in the other engines), so
 rather than a space and a Python near-callback, `step` calls `ode.collide(box, ground)` for each box whose
@@ -23,9 +26,9 @@ bounding box reaches the ground, and makes a contact joint (group emptied after 
 Coulomb friction mu = sim.friction on a pyramid (ContactApprox1) along x only (mu2 = 0: ODE's second
 friction direction is z, out of the plane, held by the Plane2D joint anyway), softness sim.ode.contact_erp
 / contact_cfm, bounce sim.restitution (ContactBounce, only if > 0). `dWorldStep` (`world.step`, ODE's direct
-"big matrix" LCP solver) is used: exact for these few rows, and unlike `quickStep` free of random
-constraint reordering, so results are bit-identical whatever ran before. sim.solver_iterations,
-sim.max_joint_velocity and sim.slider_mass are unused.
+"big matrix" LCP solver) is used: exact for these few rows, and unlike `quickStep` (which reorders its rows
+with ODE's global random generator) free of hidden state, so results are bit-identical whatever ran
+before. sim.solver_iterations, sim.max_joint_velocity and sim.slider_mass are unused.
 
 `contacts(tolerance)`: ODE reports contact points only for penetrating geoms, so the tolerance is
 measured on the geoms' axis-aligned bounding boxes instead: for a box, ODE's AABB bottom is exactly its
@@ -44,7 +47,7 @@ import sys
 from dataclasses import dataclass
 from types import ModuleType
 
-from pipeline.config import SimConfig
+from pipeline.config import ConfigError, SimConfig
 from pipeline.engine import EngineUnavailable, State
 from pipeline.robot import Robot
 
@@ -73,6 +76,20 @@ def load_ode() -> ModuleType:
     return ode
 
 
+def check_ode_config(sim: SimConfig) -> None:
+    """Reject sim.ode values ODE cannot use, with one ConfigError line naming the key."""
+    cfg = sim.ode
+    rules = [(f"sim.ode.{key}", getattr(cfg, key), 0 < getattr(cfg, key) <= 1, "must be in (0, 1]")
+             for key in ("erp", "stop_erp", "contact_erp")]
+    rules += [(f"sim.ode.{key}", getattr(cfg, key), getattr(cfg, key) >= 0, "must be >= 0")
+              for key in ("cfm", "stop_cfm", "contact_cfm", "contact_surface_layer", "bounce_vel")]
+    rules += [("sim.ode.stop_margin", cfg.stop_margin, 0 <= cfg.stop_margin <= 1e-3, "must be in [0, 1e-3] rad"),
+              ("sim.ode.max_contacts", cfg.max_contacts, cfg.max_contacts >= 1, "must be >= 1")]
+    for key, value, ok, rule in rules:
+        if not ok:
+            raise ConfigError(f"{key}={value}: {rule}")
+
+
 @dataclass(frozen=True)
 class OdeContacts:
     foot: bool
@@ -89,6 +106,7 @@ class OdeEngine:
     """One ODE world holding the ground and the robot; reused across designs via `reset`."""
 
     def __init__(self, robot: Robot, sim: SimConfig):
+        check_ode_config(sim)
         ode = self._ode = load_ode()
         self.robot = robot
         self.sim = sim
