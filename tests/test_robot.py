@@ -1,4 +1,5 @@
-"""Geometry of Section 2 / Table 1 and the planar kinematics every engine shares."""
+"""Geometry of Section 2 / Table 1 and the planar kinematics every engine shares (each engine's agreement
+with it: tests/test_engines.py)."""
 
 from __future__ import annotations
 
@@ -7,7 +8,6 @@ import random
 
 import pytest
 
-from pipeline.engine.pybullet_engine import PyBulletEngine, pb
 from pipeline.robot import Robot
 
 
@@ -41,31 +41,6 @@ def test_crouch_stands_flat_on_the_foot(robot: Robot):
     for j in range(1, 4):
         assert robot.to_world(q, frames[j][0])[1] > 0
     assert robot.to_world(q, frames[3][0])[1] == pytest.approx(0.015)
-
-
-def test_kinematics_and_energy_agree_with_pybullet(cfg, robot: Robot):
-    """Our CoM positions and kinetic energy equal Bullet's for random states."""
-    engine = PyBulletEngine(robot, cfg.sim)
-    rng = random.Random(1)
-    try:
-        for _ in range(5):
-            q = [rng.uniform(-1, 1), rng.uniform(0, 1), rng.uniform(-3, 3),
-                 rng.uniform(0, 2), rng.uniform(-1.7, 0), rng.uniform(0, 2.4)]
-            qd = [rng.uniform(-2, 2) for _ in range(6)]
-            for j in range(6):
-                pb.resetJointState(engine.body, j, q[j], qd[j], physicsClientId=engine.client)
-            frames = robot.frames(q[3:])
-            kinetic = 0.0
-            for k, link in enumerate(robot.links):
-                state = pb.getLinkState(engine.body, 2 + k, computeLinkVelocity=1,
-                                        computeForwardKinematics=1, physicsClientId=engine.client)
-                ours = robot.to_world(q, robot.point(frames, k, link.com))
-                assert ours == pytest.approx((state[0][0], state[0][2]), abs=1e-12)
-                v, w = state[6], state[7]
-                kinetic += 0.5 * link.mass * sum(c * c for c in v) + 0.5 * link.inertia * w[1] ** 2
-            assert robot.mechanical_energy(q, qd, 9.81)[0] == pytest.approx(kinetic, rel=1e-9)
-    finally:
-        engine.close()
 
 
 def test_positive_joint_angle_is_counter_clockwise(robot: Robot):

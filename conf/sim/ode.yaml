@@ -29,7 +29,7 @@ ode:
   # drives the ankle 0.4 deg through in the first step. 1e-6 rad (6e-5 deg) removes that.
   stop_margin: 1.0e-6
   # [m] OUR CHOICE 0: ODE's surface layer lets contacts sink this deep uncorrected (anti-jitter); the foot
-  # rests still without it (CoM < 1e-7 m in 1 s, tests/test_engine_ode.py), so ground stays where it is.
+  # rests still without it (CoM < 1e-7 m in 1 s, tests/test_engines.py), so ground stays where it is.
   contact_surface_layer: 0.0
   max_contacts: 4     # per box and step: a box on a plane yields at most its 4 lowest corners anyway
   bounce_vel: 0.01    # [m/s] only with restitution > 0: impacts slower than this do not bounce (ODE's bounce_vel)
