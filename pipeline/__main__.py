@@ -8,17 +8,28 @@ from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, OmegaConf
 
 from pipeline import cli
-from pipeline.config import PipelineConfig
-from pipeline.study import run_study
+from pipeline.config import ConfigError, PipelineConfig
+
+
+def check_inputs(cfg: PipelineConfig) -> None:
+    """Reject fixed wire points (P0a, P3a) that make every design of the grid degenerate."""
+    from pipeline.robot import build_robot
+    from pipeline.tendon import check_fixed_points
+
+    problem = check_fixed_points(build_robot(cfg.robot))
+    if problem is not None:
+        raise ConfigError(problem)
 
 
 def _task(dcfg: DictConfig) -> None:
+    from pipeline.study import run_study  # imported here: bad input is reported before this costly import
+
     cfg: PipelineConfig = OmegaConf.to_object(dcfg)
     run_study(cfg, Path(HydraConfig.get().runtime.output_dir))
 
 
 def main() -> None:
-    cli.run("pipeline", _task)
+    cli.run("pipeline", _task, check_inputs)
 
 
 if __name__ == "__main__":

@@ -5,9 +5,16 @@ joblib.Memory keys a function on its own source and arguments, not on the helper
 module it imports, transitively (the config schema and the CLI excepted: config values enter the key
 as data), plus the versions of the engines' libraries. It goes into every key.
 
+The sources hashed are those of the code this process runs: every file of the package is read once,
+when this module is imported (at start-up, with the rest of the package), not when a stage first asks
+for its version hours later, after someone may have edited the checkout. Worker processes import the
+simulation code when they start, so `changed_sources` tells the runner when a file it hashed differs
+on disk now: results computed from then on could come from either version and are not stored.
+
 Simulated chunks are stored by the client as Parquet files (workers may be remote and share no disk
-with it), written to a temporary file and renamed, so a killed run leaves no half-written entry; a
-file that does not read back (truncated, corrupted) counts as missing and is recomputed.
+with it), with a CRC per data page, written to a temporary file and renamed, so a killed run leaves no
+half-written entry; a file that does not read back (truncated, corrupted) counts as missing and is
+recomputed.
 """
 
 from __future__ import annotations
@@ -18,7 +25,9 @@ import functools
 import importlib.metadata
 import importlib.util
 import os
+import subprocess
 import tempfile
+from collections.abc import Callable
 from pathlib import Path
 
 import joblib
@@ -28,10 +37,44 @@ NOT_CODE = {"pipeline", "pipeline.config", "pipeline.cli"}
 ENGINE_PREFIX = "pipeline.engine."  # engine modules count only when selected (`engine=`)
 LIBRARIES = ("pybullet", "mujoco", "numpy", "scikit-learn")
 
+Stamp = tuple[int, int] | None  # (mtime_ns, size) of a file, None if it is gone
 
-def _imports(path: Path, package: str) -> set[str]:
+
+def _stamp(path: Path) -> Stamp:
+    try:
+        st = path.stat()
+    except OSError:
+        return None
+    return st.st_mtime_ns, st.st_size
+
+
+def _snapshot(package: Path) -> dict[Path, tuple[str, Stamp]]:
+    files = {}
+    for path in package.rglob("*.py"):
+        stamp = _stamp(path)  # before reading: a write in between shows up as a change later
+        with contextlib.suppress(OSError, UnicodeDecodeError):
+            files[path.resolve()] = (path.read_text(), stamp)
+    return files
+
+
+# The package's sources as this process loaded them (read at import, i.e. at start-up).
+_LOADED = _snapshot(Path(__file__).resolve().parent)
+# What each code_version hashed: (module, engine) -> [(path, text, stamp)].
+_HASHED: dict[tuple[str, str | None], list[tuple[Path, str, Stamp]]] = {}
+
+
+def _read(path: Path) -> tuple[str, Stamp]:
+    """The source as loaded at start-up; files outside the package (or new ones) as they are now."""
+    loaded = _LOADED.get(path.resolve())
+    if loaded is not None:
+        return loaded
+    stamp = _stamp(path)
+    return path.read_text(), stamp
+
+
+def _imports(source: str, package: str) -> set[str]:
     found = set()
-    for node in ast.walk(ast.parse(path.read_text())):
+    for node in ast.walk(ast.parse(source)):
         if isinstance(node, ast.ImportFrom) and node.module and node.module.startswith(package):
             found.add(node.module)
             found.update(f"{node.module}.{alias.name}" for alias in node.names)
@@ -49,12 +92,20 @@ def _source(module: str) -> Path | None:
     return Path(spec.origin) if spec and spec.origin and spec.origin.endswith(".py") else None
 
 
+def _debian_version(packages: str) -> str:
+    try:
+        return subprocess.run(["dpkg-query", "-W", "-f=${Package}=${Version};", *packages.split()],
+                              capture_output=True, text=True, timeout=10).stdout
+    except (OSError, subprocess.SubprocessError):
+        return "unknown"
+
+
 @functools.cache
 def code_version(module: str, engine: str | None = None) -> str:
     """Hash of `module`'s source, its transitive pipeline imports and the engines' library versions;
     of the engine modules only `pipeline.engine.<engine>_engine` counts."""
     selected = f"{ENGINE_PREFIX}{engine}_engine" if engine else None
-    seen, todo, parts = set(), [module] + ([selected] if selected else []), []
+    seen, todo, parts, hashed = set(), [module] + ([selected] if selected else []), [], []
     while todo:
         name = todo.pop()
         if name in seen or name in NOT_CODE:
@@ -65,13 +116,38 @@ def code_version(module: str, engine: str | None = None) -> str:
         path = _source(name)
         if path is None:
             continue
-        parts.append((name, path.read_text()))
-        todo.extend(_imports(path, "pipeline"))
+        text, stamp = _read(path)
+        parts.append((name, text))
+        hashed.append((path, text, stamp))
+        todo.extend(_imports(text, "pipeline"))
     versions = []
+    if engine == "ode":  # Debian's package, invisible to importlib.metadata
+        versions.append(("ode", _debian_version("python3-pyode libode8")))
     for lib in LIBRARIES:
         with contextlib.suppress(importlib.metadata.PackageNotFoundError):
             versions.append((lib, importlib.metadata.version(lib)))
+    _HASHED[(module, engine)] = hashed
     return joblib.hash((sorted(parts), versions))
+
+
+def changed_sources(module: str, engine: str | None = None) -> list[str]:
+    """The files `code_version(module, engine)` hashed whose content on disk differs now (a stat per
+    file; the file is read again only if its size or time changed)."""
+    code_version(module, engine)
+    changed = []
+    for k, (path, text, stamp) in enumerate(_HASHED[(module, engine)]):
+        now = _stamp(path)
+        if now == stamp:
+            continue
+        try:
+            same = now is not None and path.read_text() == text
+        except (OSError, UnicodeDecodeError):
+            same = False
+        if same:  # touched, not changed: remember the new stamp
+            _HASHED[(module, engine)][k] = (path, text, now)
+        else:
+            changed.append(str(path))
+    return changed
 
 
 def atomic_write(path: Path, write) -> Path:
@@ -89,10 +165,15 @@ def atomic_write(path: Path, write) -> Path:
 
 
 class ChunkStore:
-    """Outcome tables of simulated chunks, one Parquet file per chunk key."""
+    """Outcome tables of simulated chunks, one Parquet file per chunk key.
 
-    def __init__(self, root: Path):
+    Every data page carries a CRC32 that is verified on reading, so a flipped bit is an unreadable
+    file, not a wrong number. Concurrent writers of one key each rename a complete file into place
+    (the last one wins; they hold the same table)."""
+
+    def __init__(self, root: Path, log: Callable[[str], None] | None = None):
         self.root = Path(root)
+        self.log = log
 
     def path(self, key: str) -> Path:
         return self.root / key[:2] / f"{key}.parquet"
@@ -102,9 +183,16 @@ class ChunkStore:
         if not path.exists():
             return None
         try:
-            return pd.read_parquet(path)
-        except Exception:  # truncated or corrupted: recompute, never trust it
+            return pd.read_parquet(path, page_checksum_verification=True)
+        except Exception as err:  # truncated or corrupted: recompute, never trust it
+            if self.log is not None:
+                self.log(f"[cache] unreadable chunk {path} ({type(err).__name__}: {_first_line(err)}): recomputing")
             return None
 
     def save(self, key: str, table: pd.DataFrame) -> None:
-        atomic_write(self.path(key), lambda tmp: table.to_parquet(tmp, index=False))
+        atomic_write(self.path(key), lambda tmp: table.to_parquet(tmp, index=False, write_page_checksum=True))
+
+
+def _first_line(err: BaseException) -> str:
+    text = str(err).strip()
+    return text.splitlines()[0][:200] if text else ""

@@ -10,6 +10,7 @@ combination of a multirun sweep) and validates the result; anything wrong is rep
 from __future__ import annotations
 
 import itertools
+import math
 import sys
 from collections.abc import Callable
 from pathlib import Path
@@ -42,7 +43,11 @@ def one_line(err: BaseException) -> str:
     if not lines:
         return type(err).__name__
     key = next((line.split(":", 1)[1].strip() for line in lines if line.startswith("full_key:")), "")
-    reason = next((line for line in lines if line.startswith(("Key '", "Value '"))), lines[0])
+    cause = [line.strip() for line in str(err.__cause__ or "").splitlines() if line.strip()]
+    reason = next((line for line in lines if line.startswith(("Key '", "Value '"))), cause[0] if cause else lines[0])
+    merging = "Error merging override "
+    if lines[0].startswith(merging):  # names the override as typed: key and value
+        key = lines[0][len(merging):]
     if "Available options" in str(err):
         after = lines[lines.index(next(x for x in lines if x.startswith("Available options"))) + 1:]
         choices = [x for x in itertools.takewhile(lambda x: not x.startswith("Config search path"), after)]
@@ -64,7 +69,8 @@ def _user_overrides(args: list[str]) -> list[str]:
 
 
 def _combinations(overrides: list[str]) -> list[list[str]]:
-    """Expand sweep overrides (a=1,2) into the plain override lists Hydra's multirun will run."""
+    """Expand sweep overrides (a=1,2) into the plain override lists Hydra's multirun will run (all of
+    them up to MAX_CHECKED_COMBINATIONS, else a set that holds every swept value at least once)."""
     try:
         parsed = OverridesParser.create().parse_overrides(overrides)
     except Exception as err:  # hydra raises its own OverrideParseException
@@ -76,8 +82,16 @@ def _combinations(overrides: list[str]) -> list[list[str]]:
             choices.append([f"{key}={value}" for value in override.sweep_string_iterator()])
         else:
             choices.append([text])
-    combos = [list(c) for c in itertools.product(*choices)] if choices else [[]]
-    return combos[:MAX_CHECKED_COMBINATIONS]
+    if not choices:
+        return [[]]
+    if math.prod(len(c) for c in choices) <= MAX_CHECKED_COMBINATIONS:
+        return [list(c) for c in itertools.product(*choices)]
+    # Too many to compose each: every value of every sweep at least once, the others at their first value.
+    first = [c[0] for c in choices]
+    combos = [first]
+    for k, values in enumerate(choices):
+        combos.extend(first[:k] + [value] + first[k + 1:] for value in values[1:])
+    return combos
 
 
 def compose_config(config_name: str, overrides: list[str]) -> DictConfig:

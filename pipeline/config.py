@@ -291,20 +291,34 @@ def validate(cfg: JumpConfig) -> None:
 
 
 def validate_pipeline(cfg: PipelineConfig) -> None:
+    """The sweep's rules: a grid that exists and fits (checked before anything runs), sane stage settings."""
     grid = cfg.grid
-    _require(grid.step > 0, "grid.step", grid.step, "must be > 0")
+    _require(math.isfinite(grid.step) and grid.step > 0, "grid.step", grid.step, "must be > 0 (mm)")
+    _require(grid.max_designs >= 1, "grid.max_designs", grid.max_designs, "must be >= 1")
     n = 1
     for axis in ("x_h", "y_h", "x_k", "y_k"):
         bounds = list(getattr(grid, axis))
         _require(len(bounds) == 2, f"grid.{axis}", bounds, "must be [lower, upper] in mm")
+        _require(all(math.isfinite(b) for b in bounds), f"grid.{axis}", bounds, "bounds must be finite")
         _require(bounds[0] <= bounds[1], f"grid.{axis}", bounds, "lower bound must not exceed the upper")
         n *= int(math.floor((bounds[1] - bounds[0]) / grid.step + 1e-9)) + 1
     _require(n <= grid.max_designs, "grid.step", grid.step,
              f"gives {n:,} designs, more than grid.max_designs={grid.max_designs:,}")
     _require(cfg.chunk_size >= 1, "chunk_size", cfg.chunk_size, "must be >= 1")
+    _require(bool(str(cfg.cache_dir).strip()), "cache_dir", cfg.cache_dir, "must be a directory path")
     _require(cfg.cluster.n_clusters >= 1, "cluster.n_clusters", cfg.cluster.n_clusters, "must be >= 1")
+    _require(cfg.cluster.n_report >= 1, "cluster.n_report", cfg.cluster.n_report, "must be >= 1")
     dist = cfg.cluster.distance_threshold
-    _require(dist is None or dist > 0, "cluster.distance_threshold", dist, "must be > 0 or null")
+    _require(dist is None or (math.isfinite(dist) and dist > 0), "cluster.distance_threshold", dist,
+             "must be > 0 or null")
+    _require(cfg.analytic.failure_sample >= 0, "analytic.failure_sample", cfg.analytic.failure_sample, "must be >= 0")
     _require(all(f >= 2 for f in cfg.stability.factors), "stability.factors", cfg.stability.factors,
              "must be integers >= 2")
-    _require(cfg.executor.n_jobs != 0, "executor.n_jobs", cfg.executor.n_jobs, "must be >= 1 or negative")
+    _require(cfg.stability.max_designs >= 0, "stability.max_designs", cfg.stability.max_designs, "must be >= 0")
+    _require(cfg.replay.max_successes >= 0, "replay.max_successes", cfg.replay.max_successes, "must be >= 0")
+    _require(cfg.replay.failures_per_kind >= 0, "replay.failures_per_kind", cfg.replay.failures_per_kind,
+             "must be >= 0")
+    ex = cfg.executor
+    _require(ex.n_jobs != 0, "executor.n_jobs", ex.n_jobs, "must be >= 1 or negative")
+    _require(ex.n_workers >= 1, "executor.n_workers", ex.n_workers, "must be >= 1")
+    _require(ex.threads_per_worker >= 1, "executor.threads_per_worker", ex.threads_per_worker, "must be >= 1")

@@ -1,18 +1,27 @@
 """Where the simulate stage's chunks run: joblib's loky pool here, or a dask.distributed cluster.
 
-One call, `map_chunks`, for both, so the stages never change with the executor. Both paths go through
-`joblib.Parallel`: locally with the loky backend, on dask through joblib's dask backend. Results stream
-back unordered, so `on_result` (cache write, progress bar) runs in the client as soon as any chunk
-finishes, and an interrupted sweep keeps every chunk it already wrote. dask is imported lazily: the
-local path works without the `dask` extra.
+One call, `map_chunks`, for both, so the stages never change with the executor. Locally the chunks go
+through `joblib.Parallel` with the loky backend; on dask they are submitted to the Client one future
+per chunk. Results stream back unordered, so `on_result` (cache write, progress bar) runs in the client
+as soon as any chunk finishes, and an interrupted sweep keeps every chunk it already wrote. dask is
+imported lazily: the local path works without the `dask` extra.
+
+A worker process that dies (a segfault in the C extension, the OOM killer) is reported as
+`WorkerCrashed`, saying which tasks it can be blamed on, after every result that did arrive was
+passed to `on_result`; what to retry is the caller's decision (`pipeline.runner`).
 """
 
 from __future__ import annotations
 
 import contextlib
+import os
 import sys
+import tempfile
+import uuid
 import warnings
 from collections.abc import Callable, Generator, Iterator, Sequence
+from concurrent.futures.process import BrokenProcessPool
+from pathlib import Path
 from typing import Any, Generic, TypeVar
 
 import joblib
@@ -22,20 +31,46 @@ from pipeline.config import ExecutorConfig, ExecutorKind
 T = TypeVar("T")
 R = TypeVar("R")
 
+# On our own LocalCluster a task that was running on two workers that died is given up (KilledWorker),
+# as the local pool gives up after two deaths; an attached cluster keeps its scheduler's setting.
+DASK_ALLOWED_FAILURES = 1
+
+
+class WorkerCrashed(RuntimeError):
+    """A worker process died before some tasks finished (their results are lost, the others arrived).
+
+    `deaths`: task index -> worker deaths that task certainly caused (it ran alone on the pool; on dask,
+    it was the only task and dask counted them before giving up on it, KilledWorker). `suspects`: tasks
+    that were running (or, on dask, queued) on a worker that died beside other tasks, so any of them may
+    have caused it; run them one at a time to find out.
+    """
+
+    def __init__(self, reason: str, deaths: dict[int, int] | None = None, suspects: set[int] | None = None):
+        super().__init__(reason)
+        self.reason = reason
+        self.deaths = dict(deaths or {})
+        self.suspects = set(suspects or ())
+
 
 def _indexed(index: int, fn: Callable[[T], R], chunk: T) -> tuple[int, R]:
     """Tag a result with its chunk index: results arrive in completion order, not chunk order."""
     return index, fn(chunk)
 
 
-class _Task(Generic[T, R]):
-    """fn and chunk, shipped inside the task itself.
+def _tracked(marks: str, index: int, fn: Callable[[T], R], chunk: T) -> tuple[int, R]:
+    """`_indexed`, leaving a file named after the task in `marks` while it runs: after a worker died,
+    the files left over name the tasks that were running (loky workers share the client's disk)."""
+    mark = Path(marks) / str(index)
+    with contextlib.suppress(OSError):  # the client gave up on this map and removed the directory
+        mark.write_text(str(os.getpid()))
+    result = fn(chunk)
+    mark.unlink(missing_ok=True)
+    return index, result
 
-    joblib's dask backend scatters every weak-referenceable argument over 1 kB (a DataFrame slice, an
-    array) to ONE worker; scattered data has no recipe, so when that worker dies the task that needs
-    it is cancelled ("lost scattered data") and the whole map fails. This slotted class has no
-    `__weakref__`, so it is never scattered, and dask can rerun a dead worker's task anywhere.
-    """
+
+class _Task(Generic[T, R]):
+    """fn and chunk, shipped inside the task itself: one small self-contained task per chunk that dask
+    can rerun on any worker when the one running it dies (no scattered data that dies with a worker)."""
 
     __slots__ = ("fn", "chunk")
 
@@ -51,7 +86,7 @@ def _indexed_task(index: int, task: _Task[T, R]) -> tuple[int, R]:
 
 
 def map_chunks(fn: Callable[[T], R], chunks: Sequence[T], cfg: ExecutorConfig,
-               on_result: Callable[[int, R], None] | None = None) -> list[R]:
+               on_result: Callable[[int, R], None] | None = None, isolate: bool = False) -> list[R]:
     """Run fn(chunk) for every chunk, in parallel; call on_result(index, result) in the CLIENT process as
     each chunk finishes (any order: the caller writes its cache and advances a progress bar there);
     return the results in chunk order.
@@ -59,9 +94,13 @@ def map_chunks(fn: Callable[[T], R], chunks: Sequence[T], cfg: ExecutorConfig,
     `fn` must be a picklable top-level function (or a partial of one): it runs in worker processes,
     possibly on other machines. Its exceptions reach the caller with their original type and message;
     an exception in `on_result`, or Ctrl-C, stops the pool without waiting for the remaining chunks.
+    A dying worker raises `WorkerCrashed` once the results that did arrive went through `on_result`.
+
+    A single chunk, or `n_jobs=1`, runs in this process (no start-up cost, plain tracebacks, pdb works),
+    where a segfault takes the caller with it; `isolate=True` sends a single chunk to the pool too.
     """
     results: dict[int, R] = {}
-    with _closing(_stream(fn, chunks, cfg)) as stream:
+    with _closing(_stream(fn, chunks, cfg, isolate)) as stream:
         for index, result in stream:
             results[index] = result
             if on_result is not None:
@@ -69,28 +108,69 @@ def map_chunks(fn: Callable[[T], R], chunks: Sequence[T], cfg: ExecutorConfig,
     return [results[i] for i in range(len(chunks))]
 
 
-def _stream(fn: Callable[[T], R], chunks: Sequence[T], cfg: ExecutorConfig
+def _stream(fn: Callable[[T], R], chunks: Sequence[T], cfg: ExecutorConfig, isolate: bool
             ) -> Generator[tuple[int, R], None, None]:
     if not chunks:
         return
     if ExecutorKind(cfg.kind) is ExecutorKind.local:
-        if cfg.n_jobs == 1 or len(chunks) == 1:  # no pool: no start-up cost, plain tracebacks, pdb works
+        if cfg.n_jobs == 1 or (len(chunks) == 1 and not isolate):
             yield from (_indexed(i, fn, chunk) for i, chunk in enumerate(chunks))
         else:
-            yield from _parallel([joblib.delayed(_indexed)(i, fn, c) for i, c in enumerate(chunks)],
-                                 n_jobs=cfg.n_jobs, backend="loky", pre_dispatch="2*n_jobs")
+            yield from _loky(fn, chunks, cfg.n_jobs)
         return
-    with _dask_client(cfg) as client, joblib.parallel_config(backend="dask", client=client):
-        # n_jobs=-1: every thread of the cluster. pre_dispatch="all": the scheduler holds every chunk
-        # (a few hundred small tasks), so workers that join mid-sweep get work at once.
-        yield from _parallel([joblib.delayed(_indexed_task)(i, _Task(fn, c)) for i, c in enumerate(chunks)],
-                             n_jobs=-1, backend=None, pre_dispatch="all")
+    yield from _dask(fn, chunks, cfg)
 
 
-def _parallel(calls: list, n_jobs: int, backend: str | None, pre_dispatch: str) -> Iterator[tuple[int, Any]]:
-    # batch_size=1: chunks are already coarse (seconds each); auto-batching would only delay on_result.
-    return joblib.Parallel(n_jobs=n_jobs, backend=backend, return_as="generator_unordered", batch_size=1,
-                           pre_dispatch=pre_dispatch)(calls)
+def _loky(fn: Callable[[T], R], chunks: Sequence[T], n_jobs: int) -> Generator[tuple[int, R], None, None]:
+    with tempfile.TemporaryDirectory(prefix="jumpwire-running-", ignore_cleanup_errors=True) as marks:
+        calls = [joblib.delayed(_tracked)(marks, i, fn, c) for i, c in enumerate(chunks)]
+        # batch_size=1: chunks are already coarse (seconds each); auto-batching would only delay on_result.
+        parallel = joblib.Parallel(n_jobs=n_jobs, backend="loky", return_as="generator_unordered", batch_size=1,
+                                   pre_dispatch="2*n_jobs")
+        try:
+            yield from parallel(calls)
+        except BrokenProcessPool as err:  # loky's TerminatedWorkerError is one
+            running = {int(name) for name in os.listdir(marks) if name.isdigit()}
+            codes = next((line.split("are", 1)[-1].strip() for line in str(err).splitlines() if "exit codes" in line),
+                         "")
+            reason = f"{type(err).__name__}, exit codes {codes}" if codes else _first_line(err)
+            if len(running) == 1:
+                raise WorkerCrashed(reason, deaths={running.pop(): 1}) from err
+            if not running and len(chunks) == 1:  # died before or after its mark: still the only task
+                raise WorkerCrashed(reason, deaths={0: 1}) from err
+            raise WorkerCrashed(reason, suspects=running) from err
+
+
+def _first_line(err: BaseException) -> str:
+    text = str(err).strip()
+    return text.splitlines()[0] if text else type(err).__name__
+
+
+def _dask(fn: Callable[[T], R], chunks: Sequence[T], cfg: ExecutorConfig) -> Generator[tuple[int, R], None, None]:
+    from distributed import KilledWorker, as_completed
+
+    with _dask_client(cfg) as client:
+        run = uuid.uuid4().hex
+        # Every chunk at once: the scheduler holds them all (a few hundred small tasks), so workers that
+        # join mid-sweep get work at once.
+        futures = {client.submit(_indexed_task, i, _Task(fn, c), key=f"jumpwire-chunk-{i}-{run}", pure=False): i
+                   for i, c in enumerate(chunks)}
+        deaths: dict[int, int] = {}
+        try:
+            for future in as_completed(futures):
+                if future.status == "error" and isinstance(future.exception(), KilledWorker):
+                    killed = future.exception()
+                    deaths[futures[future]] = getattr(killed, "allowed_failures", DASK_ALLOWED_FAILURES) + 1
+                    continue
+                yield future.result()  # re-raises the task's own exception
+        finally:
+            client.cancel(list(futures))
+        if deaths:
+            reason = f"KilledWorker: dask gave up on {len(deaths)} task(s) whose workers died"
+            if len(chunks) == 1:
+                raise WorkerCrashed(reason, deaths=deaths)
+            # dask also blames the tasks merely queued on a dying worker: only a task alone is certain.
+            raise WorkerCrashed(reason, suspects=set(deaths))
 
 
 @contextlib.contextmanager
@@ -113,6 +193,7 @@ def _dask_client(cfg: ExecutorConfig) -> Iterator[Any]:
     Closing our Client releases its futures, so an interrupted sweep stops occupying a shared cluster.
     """
     try:
+        import dask
         from dask.distributed import Client, LocalCluster
     except ImportError as e:
         raise ImportError("executor.kind=dask needs dask.distributed: pip install .[dask]") from e
@@ -120,9 +201,10 @@ def _dask_client(cfg: ExecutorConfig) -> Iterator[Any]:
         if cfg.address:
             client = stack.enter_context(Client(cfg.address))
         else:
-            cluster = stack.enter_context(LocalCluster(  # loopback only; port 0: two sweeps never collide
-                n_workers=cfg.n_workers, threads_per_worker=cfg.threads_per_worker, processes=True, host="127.0.0.1",
-                dashboard_address="127.0.0.1:0"))
+            with dask.config.set({"distributed.scheduler.allowed-failures": DASK_ALLOWED_FAILURES}):
+                cluster = stack.enter_context(LocalCluster(  # loopback only; port 0: two sweeps never collide
+                    n_workers=cfg.n_workers, threads_per_worker=cfg.threads_per_worker, processes=True,
+                    host="127.0.0.1", dashboard_address="127.0.0.1:0"))
             client = stack.enter_context(Client(cluster))
         print(f"dask dashboard: {_dashboard_link(client)}", file=sys.stderr)
         yield client

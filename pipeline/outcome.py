@@ -13,7 +13,8 @@ TOO_LOW = "too_low"  # lifted off, jump height <= threshold
 FELL = "fell"  # high enough, but trunk, thigh or shank touched the ground
 UNFINISHED = "unfinished"  # high enough, but still in the air at max_time
 SUCCESS = "success"  # lift-off, height > threshold, landed on the foot and did not fall
-CATEGORIES = (DEGENERATE, UNSTABLE, NO_LIFTOFF, TOO_LOW, FELL, UNFINISHED, SUCCESS)
+ENGINE_CRASH = "engine_crash"  # the design crashed its worker process twice (set by the runner, not simulated)
+CATEGORIES = (DEGENERATE, UNSTABLE, NO_LIFTOFF, TOO_LOW, FELL, UNFINISHED, SUCCESS, ENGINE_CRASH)
 
 
 @dataclass

@@ -94,6 +94,25 @@ def _stability_text(stability: pd.DataFrame, successes: int) -> str:
     return "\n".join(lines)
 
 
+def _loci_text(cluster_loci: dict, cfg: PipelineConfig) -> str:
+    """Say whether the Eq. (4) loci reach the swept box at all (a plot that shows nothing needs words)."""
+    if not cluster_loci:
+        return "No cluster, no loci."
+    box = {p: getattr(cfg.grid, p) for p in PARAMETERS}
+    lines = []
+    for label, locus in cluster_loci.items():
+        inside_p2a = any(
+            box["x_k"][0] <= x <= box["x_k"][1] and box["y_k"][0] <= y <= box["y_k"][1]
+            for seg in locus["p2a"] for x, y in (seg[0] + f * (seg[1] - seg[0]) for f in np.linspace(0, 1, 200)))
+        inside_p1a = any(box["x_h"][0] <= x <= box["x_h"][1] and box["y_h"][0] <= y <= box["y_h"][1]
+                         for x, y in locus["p1a"])
+        lines.append(f"| {label} | {len(locus['p2a'])} | {'yes' if inside_p2a else 'no'} | {len(locus['p1a'])} | "
+                     f"{'yes' if inside_p1a else 'no'} |")
+    return ("Loci for each cluster's mean K under the configured torque model (rays of P2a, points of P1a):\n\n"
+            "| cluster | P2a rays | a ray crosses the (x_k, y_k) box | P1a points | one lies in the (x_h, y_h) box |\n"
+            "|---|---|---|---|---|\n" + "\n".join(lines))
+
+
 def _replay_text(replays: pd.DataFrame) -> str:
     if replays.empty:
         return "No recordings were written (`replay.enabled=false`)."
@@ -180,6 +199,8 @@ of Section 4 that the CoM projects onto the toe is {"met" if abs(summary["com_ah
 by the paper's own crouch angles with Table 1's masses.
 
 ![loci](loci.png)
+
+{_loci_text(cluster_loci, cfg)}
 
 ## Numerical honesty
 

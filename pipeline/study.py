@@ -24,10 +24,11 @@ from pipeline.stages.grid import PARAMETERS, make_grid
 from pipeline.stages.stability import compare
 
 DESIGN_COLUMNS = ["design_id", *PARAMETERS]
+STABILITY_CHUNK = 25  # small chunks: the few hundred re-simulated designs spread over every worker
 
 
 def write_table(out: Path, name: str, table: pd.DataFrame, csv: bool = True) -> None:
-    atomic_write(out / f"{name}.parquet", lambda tmp: table.to_parquet(tmp, index=False))
+    atomic_write(out / f"{name}.parquet", lambda tmp: table.to_parquet(tmp, index=False, compression="zstd"))
     if csv:
         atomic_write(out / f"{name}.csv", lambda tmp: table.to_csv(tmp, index=False))
 
@@ -66,14 +67,19 @@ def run_study(cfg: PipelineConfig, out: Path, log=print) -> dict:
     if len(sample):
         for factor in cfg.stability.factors:
             finer = runner.simulate(f"stability dt/{factor}", jump_slice(cfg, cfg.sim.dt / factor),
-                                    sample[DESIGN_COLUMNS])
+                                    sample[DESIGN_COLUMNS], chunk_size=STABILITY_CHUNK)
             stable.append(compare(sample, finer, threshold, factor))
     stability = pd.DataFrame(stable)
 
     replays = pd.DataFrame()
     if cfg.replay.enabled:
         picks = recordings.select(outcomes, labels, stats, cfg.replay)
-        replays = recordings.write(out, jump_slice(cfg), outcomes, picks, log)
+        rows = outcomes[outcomes["design_id"].isin(picks["design_id"])]
+        replays, files = runner.stage("replay", recordings.render, jump_slice(cfg), rows, picks)
+        for name, data in files.items():
+            atomic_write(out / name, lambda tmp, data=data: tmp.write_bytes(data))
+        if not replays["reproduced"].all():
+            log(f"[replay] WARNING: {int((~replays['reproduced']).sum())} replays did not reproduce their sweep row")
         overview = outcomes[DESIGN_COLUMNS + ["category", "height"]]
         write_overview_recording(out / "overview.rrd", overview, PAPER_MEANS, labels.set_index("design_id")["cluster"])
         log(f"[replay] {len(replays)} recordings in {out / 'replay'}, overview {out / 'overview.rrd'}")

@@ -9,6 +9,7 @@ reproduce the sweep's outcome row exactly (simulations are deterministic), which
 from __future__ import annotations
 
 import math
+import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -17,7 +18,7 @@ import pandas as pd
 from pipeline.config import DesignConfig, JumpConfig, ReplayConfig
 from pipeline.filmstrip import filmstrip_png
 from pipeline.jump import Jumper, design_points, settings_line
-from pipeline.outcome import DEGENERATE, SUCCESS, Outcome
+from pipeline.outcome import DEGENERATE, ENGINE_CRASH, SUCCESS, Outcome
 from pipeline.replay import write_jump_recording
 from pipeline.stages.grid import PARAMETERS
 from pipeline.tendon import Wire
@@ -36,7 +37,7 @@ def select(outcomes: pd.DataFrame, labels: pd.DataFrame, stats: pd.DataFrame, cf
         picks.append((int(group["design_id"].iloc[nearest]), f"cluster_{row.cluster}"))
     rng = np.random.default_rng(cfg.seed)
     for category, group in outcomes.groupby("category", sort=True):
-        if category in (SUCCESS, DEGENERATE):
+        if category in (SUCCESS, DEGENERATE, ENGINE_CRASH):  # never simulated / would crash this process
             continue
         ids = group["design_id"].to_numpy()
         chosen = rng.choice(ids, min(cfg.failures_per_kind, len(ids)), replace=False)
@@ -48,31 +49,36 @@ def _same(a: dict, b: dict) -> bool:
     return all(a[k] == b[k] or (isinstance(a[k], float) and math.isnan(a[k]) and math.isnan(b[k])) for k in a)
 
 
-def write(out: Path, cfg: JumpConfig, outcomes: pd.DataFrame, picks: pd.DataFrame, log=print) -> pd.DataFrame:
-    """Write replay/<reason>_design_<id>.rrd (and a filmstrip PNG per cluster representative)."""
+def render(cfg: JumpConfig, rows: pd.DataFrame, picks: pd.DataFrame) -> tuple[pd.DataFrame, dict[str, bytes]]:
+    """Re-simulate the picked designs (`rows`: their outcome rows) and render their recordings and
+    filmstrips; returns the table of replays and the files' bytes by relative path, so that the runner
+    can cache them and a re-run only writes them out."""
     jumper = Jumper(cfg)
     settings, threshold = settings_line(cfg), cfg.outcome.height_threshold
-    table = outcomes.set_index("design_id")
-    rows = []
-    try:
-        for pick in picks.itertuples(index=False):
-            row = table.loc[pick.design_id]
-            design = DesignConfig(*(float(row[p]) for p in PARAMETERS))
-            outcome, traj = jumper.run(design, record=True)
-            expected = {k: row[k].item() if hasattr(row[k], "item") else row[k] for k in Outcome.columns()}
-            matches = _same(outcome.as_row(), expected)
-            if not matches:
-                log(f"[replay] WARNING: design {pick.design_id} did not reproduce its sweep outcome")
-            wire = Wire(jumper.robot, *design_points(design))
-            path = write_jump_recording(out / "replay" / f"{pick.reason}_design_{pick.design_id}.rrd", jumper.robot,
-                                        wire, traj, outcome, design, settings, threshold)
-            film = None
-            if pick.reason.startswith("cluster_"):
-                film = filmstrip_png(out / f"filmstrip_{pick.reason}.png", jumper.robot, wire, traj,
-                                     f"{pick.reason}: design {pick.design_id} {tuple(design.__dict__.values())} mm, "
-                                     f"{outcome.category}, height {outcome.height:.0f} mm")
-            rows.append({"design_id": pick.design_id, "reason": pick.reason, "recording": str(path.relative_to(out)),
-                         "filmstrip": str(film.relative_to(out)) if film else "", "reproduced": matches})
-    finally:
-        jumper.close()
-    return pd.DataFrame(rows, columns=["design_id", "reason", "recording", "filmstrip", "reproduced"])
+    table = rows.set_index("design_id")
+    entries, files = [], {}
+    with tempfile.TemporaryDirectory() as tmp:
+        out = Path(tmp)
+        try:
+            for pick in picks.itertuples(index=False):
+                row = table.loc[pick.design_id]
+                design = DesignConfig(*(float(row[p]) for p in PARAMETERS))
+                outcome, traj = jumper.run(design, record=True)
+                expected = {k: row[k].item() if hasattr(row[k], "item") else row[k] for k in Outcome.columns()}
+                wire = Wire(jumper.robot, *design_points(design))
+                name = f"replay/{pick.reason}_design_{pick.design_id}.rrd"
+                write_jump_recording(out / name, jumper.robot, wire, traj, outcome, design, settings, threshold)
+                film = ""
+                if pick.reason.startswith("cluster_"):
+                    film = f"filmstrip_{pick.reason}.png"
+                    filmstrip_png(out / film, jumper.robot, wire, traj,
+                                  f"{pick.reason}: design {pick.design_id} {tuple(design.__dict__.values())} mm, "
+                                  f"{outcome.category}, height {outcome.height:.0f} mm")
+                entries.append({"design_id": pick.design_id, "reason": pick.reason, "recording": name,
+                                "filmstrip": film, "reproduced": _same(outcome.as_row(), expected)})
+        finally:
+            jumper.close()
+        for path in out.rglob("*"):
+            if path.is_file():
+                files[str(path.relative_to(out))] = path.read_bytes()
+    return pd.DataFrame(entries, columns=["design_id", "reason", "recording", "filmstrip", "reproduced"]), files
