@@ -26,7 +26,8 @@ from omegaconf import DictConfig, OmegaConf  # noqa: E402
 from pipeline import cli, paper  # noqa: E402
 from pipeline.cache import atomic_write  # noqa: E402
 from pipeline.cli import CONF_DIR  # noqa: E402
-from pipeline.config import DesignConfig, PipelineConfig, SimConfig  # noqa: E402
+from pipeline.config import DesignConfig, JumpConfig, PipelineConfig, SimConfig  # noqa: E402
+from pipeline.engine import EngineUnavailable  # noqa: E402
 from pipeline.jump import Jumper  # noqa: E402
 from pipeline.outcome import DEGENERATE, SUCCESS  # noqa: E402
 from pipeline.report import _md  # noqa: E402
@@ -39,6 +40,27 @@ def engine_sim(engine: str, dt: float) -> SimConfig:
     """`conf/sim/<engine>.yaml` on the typed schema, with dt replaced."""
     merged = OmegaConf.merge(OmegaConf.structured(SimConfig), OmegaConf.load(Path(CONF_DIR) / "sim" / f"{engine}.yaml"))
     return replace(OmegaConf.to_object(merged), dt=dt)
+
+
+def paper_means_in_engines(cfg: JumpConfig, engines: list[str], dts: list[float]) -> pd.DataFrame:
+    """The paper's four Table 2 cluster means simulated in every engine at every dt (each engine with its own
+    `conf/sim/<engine>.yaml`); an engine that cannot be loaded here is listed as unavailable."""
+    rows = []
+    for engine, dt in itertools.product(engines, dts):
+        try:
+            jumper = Jumper(replace(cfg, sim=engine_sim(engine, dt)))
+        except EngineUnavailable as err:
+            rows.append({"engine": engine, "dt_ms": dt * 1e3, "paper cluster": 0, "category": f"unavailable: {err}"})
+            continue
+        try:
+            for k, mean in paper.CLUSTER_MEANS.items():
+                o = jumper.run(DesignConfig(*mean))[0]
+                rows.append({"engine": engine, "dt_ms": dt * 1e3, "paper cluster": k, "category": o.category,
+                             "height_mm": o.height, "t_liftoff_ms": o.t_liftoff * 1e3,
+                             "energy_excess_mJ": o.energy_excess * 1e3})
+        finally:
+            jumper.close()
+    return pd.DataFrame(rows)
 
 
 def pair_metrics(a: pd.DataFrame, b: pd.DataFrame, threshold: float) -> dict:
@@ -81,17 +103,11 @@ def run_compare(cfg: PipelineConfig, out: Path, log=print) -> pd.DataFrame:
     runner = Runner(cfg.cache_dir, cfg.executor, cfg.chunk_size, log)
     designs = make_grid(cfg.grid)
     threshold = cfg.outcome.height_threshold
-    tables, means = {}, []
+    tables = {}
     for engine, dt in itertools.product(cfg.compare.engines, cfg.compare.dts):
         jcfg = replace(jump_slice(cfg), sim=engine_sim(str(engine), dt))
         tables[(str(engine), dt)] = runner.simulate(f"{engine} dt={dt * 1e3:g} ms", jcfg, designs)
-        jumper = Jumper(jcfg)
-        for k, mean in paper.CLUSTER_MEANS.items():
-            o = jumper.run(DesignConfig(*mean))[0]
-            means.append({"engine": str(engine), "dt_ms": dt * 1e3, "paper cluster": k, "category": o.category,
-                          "height_mm": o.height, "t_liftoff_ms": o.t_liftoff * 1e3,
-                          "energy_excess_mJ": o.energy_excess * 1e3})
-        jumper.close()
+    means_table = paper_means_in_engines(jump_slice(cfg), [str(e) for e in cfg.compare.engines], cfg.compare.dts)
     rows = []
     for dt in cfg.compare.dts:
         for a, b in itertools.combinations([str(e) for e in cfg.compare.engines], 2):
@@ -103,7 +119,6 @@ def run_compare(cfg: PipelineConfig, out: Path, log=print) -> pd.DataFrame:
             rows.append({"dt_ms": f"{d1 * 1e3:g} vs {d2 * 1e3:g}", "engine_a": str(engine), "engine_b": str(engine),
                          **pair_metrics(tables[(str(engine), d1)], tables[(str(engine), d2)], threshold)})
     pairs_all = pd.DataFrame(rows)
-    means_table = pd.DataFrame(means)
     atomic_write(out / "engines.csv", lambda tmp: pairs_all.to_csv(tmp, index=False))
     atomic_write(out / "engines_paper_means.csv", lambda tmp: means_table.to_csv(tmp, index=False))
     reference = str(cfg.compare.engines[0])

@@ -113,6 +113,20 @@ def _loci_text(cluster_loci: dict, cfg: PipelineConfig) -> str:
             "|---|---|---|---|---|\n" + "\n".join(lines))
 
 
+def _engines_text(across: pd.DataFrame, engine: str) -> str:
+    """Which conclusions hold in every engine: the paper's cluster means are cheap to run everywhere; the
+    grid-wide comparison is `python -m pipeline.compare` (`make engines`)."""
+    ran = across[~across["category"].str.startswith("unavailable")]
+    fails = ran.groupby("engine")["category"].apply(lambda c: (c != "success").all())
+    verdict = ("in every engine" if fails.all() else
+               f"only in {', '.join(fails[fails].index)}" if fails.any() else "in no engine")
+    return (f"The paper's four Table 2 cluster means at this dt in each engine:\n\n{_md(across, '.1f')}\n\n"
+            f"\"None of the paper's cluster means is a success\" holds {verdict}. This report's grid results come "
+            f"from one engine ({engine}); `make engines` "
+            f"(`python -m pipeline.compare grid=coarse`) runs a whole grid in every engine and states which grid-wide "
+            f"conclusions (success set, heights) hold in all of them.")
+
+
 def _replay_text(replays: pd.DataFrame) -> str:
     if replays.empty:
         return "No recordings were written (`replay.enabled=false`)."
@@ -126,8 +140,8 @@ def _replay_text(replays: pd.DataFrame) -> str:
 
 def write_report(out: Path, cfg: PipelineConfig, designs: pd.DataFrame, outcomes: pd.DataFrame,
                  solutions: pd.DataFrame, labels: pd.DataFrame, stats: pd.DataFrame, analysed: pd.DataFrame,
-                 stability: pd.DataFrame, cluster_loci: dict, replays: pd.DataFrame, summary: dict, timings: dict,
-                 start: float) -> float:
+                 stability: pd.DataFrame, cluster_loci: dict, replays: pd.DataFrame, across: pd.DataFrame,
+                 summary: dict, timings: dict, start: float) -> float:
     """Write the plots and report.md; return the wall time of the whole run [s]."""
     bounds = {p: (getattr(cfg.grid, p)[0] - 1, getattr(cfg.grid, p)[1] + 1) for p in PARAMETERS}
     plots.pairwise_scatter(out / "pairwise.png", solutions, labels, bounds)
@@ -214,6 +228,10 @@ Stability of the outcome under a smaller timestep (every success, up to {cfg.sta
 many random failures, re-simulated at dt / factor):
 
 {_stability_text(stability, len(solutions))}
+
+## Across engines
+
+{_engines_text(across, str(cfg.sim.engine))}
 
 ## Replays
 

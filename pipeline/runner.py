@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import functools
 import io
+import pickle
 import sys
 import time
 from collections import Counter
@@ -61,8 +62,10 @@ def simulation_key(cfg: JumpConfig) -> dict:
 
 def _run_stage_checked(version: str, fn: Callable[..., Any], *args: Any) -> tuple[str, Any]:
     """What joblib.Memory caches: `version` is in the arguments, so code edits invalidate; the result
-    is stored with its hash, so a corrupted entry that still unpickles is caught on loading."""
-    result = fn(*args)
+    is stored with its hash, so a corrupted entry that still unpickles is caught on loading. The hash is
+    taken of the result as loading will see it (a pickle round trip consolidates pandas' blocks, which
+    changes joblib.hash of an unconsolidated DataFrame)."""
+    result = pickle.loads(pickle.dumps(fn(*args), protocol=pickle.HIGHEST_PROTOCOL))
     return joblib.hash(result), result
 
 

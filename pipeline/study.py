@@ -10,6 +10,7 @@ import numpy as np
 import pandas as pd
 
 from pipeline.cache import atomic_write
+from pipeline.compare import paper_means_in_engines
 from pipeline.config import PipelineConfig, TendonModel
 from pipeline.paper import CLUSTER_MEANS as PAPER_MEANS
 from pipeline.replay import write_overview_recording
@@ -84,7 +85,11 @@ def run_study(cfg: PipelineConfig, out: Path, log=print) -> dict:
         write_overview_recording(out / "overview.rrd", overview, PAPER_MEANS, labels.set_index("design_id")["cluster"])
         log(f"[replay] {len(replays)} recordings in {out / 'replay'}, overview {out / 'overview.rrd'}")
 
+    engines = [str(e) for e in cfg.compare.engines]
+    across = runner.stage("engines", paper_means_in_engines, jump_slice(cfg), engines, [cfg.sim.dt])
+
     write_table(out, "outcomes", outcomes, csv=False)
+    write_table(out, "paper_means_in_engines", across)
     write_table(out, "replays", replays)
     write_table(out, "successes", solutions.merge(labels, on="design_id", how="left"))
     write_table(out, "table2", stats)
@@ -103,7 +108,8 @@ def run_study(cfg: PipelineConfig, out: Path, log=print) -> dict:
         "paper_means": PAPER_MEANS,
     }
     summary["wall_time_s"] = write_report(out, cfg, designs, outcomes, solutions, labels, stats, analysed,
-                                          stability, cluster_loci, replays, summary, runner.timings, start)
+                                          stability, cluster_loci, replays, across, summary, runner.timings,
+                                          start)
     atomic_write(out / "summary.json", lambda tmp: tmp.write_text(json.dumps(summary, indent=2, default=str)))
     log(f"[report] {out / 'report.md'}  ({summary['wall_time_s']:.1f} s in all)")
     return summary

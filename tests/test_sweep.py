@@ -139,3 +139,19 @@ def test_multirun_gives_one_run_per_combination_and_a_summary(tmp_path):
     assert len(list(sweep.glob("*/report.md"))) == 2
     counts = summary[[c for c in summary.columns if c.startswith("n_")]].sum(axis=1)
     assert (counts == 81).all()
+
+
+def test_smoke_grid_same_table_and_cache_keys_on_local_and_dask(tmp_path):
+    """executor=local and a 2-worker dask LocalCluster on loopback: same outcome table, bit for bit, and the
+    same cache entries (keys do not depend on the executor)."""
+    from pipeline.runner import Runner, jump_slice
+
+    tables, keys = {}, {}
+    for kind in ("local", "dask"):
+        cfg = study_config(tmp_path, f"executor={kind}", "executor.n_workers=2")
+        cache = tmp_path / f"cache_{kind}"
+        runner = Runner(cache, cfg.executor, cfg.chunk_size, log=lambda _: None)
+        tables[kind] = runner.simulate("simulate", jump_slice(cfg), make_grid(cfg.grid))
+        keys[kind] = sorted(p.name for p in (cache / "chunks").glob("*/*.parquet"))
+    assert tables["local"].equals(tables["dask"])
+    assert keys["local"] == keys["dask"] and len(keys["local"]) == 5
