@@ -43,6 +43,7 @@ engines: $(STAMP)
 bench: $(STAMP)
 	PYTHONPATH=. $(PY) benchmarks/step_cost.py
 	PYTHONPATH=. $(PY) benchmarks/sweep_speed.py
+	PYTHONPATH=. $(PY) benchmarks/engine_cost.py
 	PYTHONPATH=. $(PY) benchmarks/convergence.py
 
 view: $(STAMP)
