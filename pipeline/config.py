@@ -191,10 +191,13 @@ class AnalyticConfig:
 
 @dataclass
 class StabilityConfig:
-    """Re-simulate every success plus as many random failures at dt / factor for each factor."""
+    """Re-simulate at dt / factor: every success, as many random failures, and the successes' grid
+    neighbours (successes are rare, so a random sample of failures almost never shows the designs that
+    *become* successes at a smaller dt; the neighbours are where they appear)."""
 
     factors: list[int] = field(default_factory=lambda: [2, 4])
     max_designs: int = 4000  # cap on successes (and as many failures) re-simulated
+    neighbourhood: int = 1  # grid steps around each success re-simulated too (0: none)
     seed: int = 0
 
 

@@ -84,13 +84,17 @@ def _stability_text(stability: pd.DataFrame, successes: int) -> str:
     worst = stability["jaccard_success"].min()
     lines = [_md(stability, ".3f"), ""]
     if successes == 0:
-        lines.append("There are no successes at the base timestep, so the Jaccard index of success sets is "
-                     "trivially 1 where both are empty; the height columns are what moves.")
+        lines.append("There are no successes at the base timestep; the height columns are what moves.")
     elif worst < 0.5:
         lines.append(f"**The success set is not stable under a smaller timestep: its Jaccard index falls to "
-                     f"{worst:.2f}. Success at the default dt is to a large part numerical noise.**")
+                     f"{worst:.2f} (successes lost and gained above). Which individual designs succeed at the default "
+                     f"dt is to a large part numerical noise; jump heights (the height columns) are robust.**")
     else:
         lines.append(f"The success set keeps a Jaccard index of at least {worst:.2f} when dt shrinks.")
+    lines.append("\nThe sample holds every success, as many random failures, and the successes' grid neighbours "
+                 "(`stability.neighbourhood` steps): new successes at a smaller dt appear next to the old ones, and a "
+                 "random sample of failures would almost never contain them. Designs further away that become "
+                 "successes are not seen; `make engines` compares whole grids.")
     return "\n".join(lines)
 
 
@@ -224,8 +228,7 @@ above +10 mJ. A negative excess is dissipation (inelastic stops, impacts, fricti
 
 ![energy](energy.png)
 
-Stability of the outcome under a smaller timestep (every success, up to {cfg.stability.max_designs}, plus as
-many random failures, re-simulated at dt / factor):
+Stability of the outcome under a smaller timestep (re-simulated at dt / factor):
 
 {_stability_text(stability, len(solutions))}
 

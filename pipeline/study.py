@@ -12,6 +12,7 @@ import pandas as pd
 from pipeline.cache import atomic_write
 from pipeline.compare import paper_means_in_engines
 from pipeline.config import PipelineConfig, TendonModel
+from pipeline.outcome import DEGENERATE
 from pipeline.paper import CLUSTER_MEANS as PAPER_MEANS
 from pipeline.replay import write_overview_recording
 from pipeline.report import write_report
@@ -22,7 +23,7 @@ from pipeline.stages.analytic import analyse, com_offset_from_toe, loci
 from pipeline.stages.cluster import cluster, table2
 from pipeline.stages.filter import successes
 from pipeline.stages.grid import PARAMETERS, make_grid
-from pipeline.stages.stability import compare
+from pipeline.stages.stability import compare, neighbours
 
 DESIGN_COLUMNS = ["design_id", *PARAMETERS]
 STABILITY_CHUNK = 25  # small chunks: the few hundred re-simulated designs spread over every worker
@@ -64,7 +65,11 @@ def run_study(cfg: PipelineConfig, out: Path, log=print) -> dict:
 
     stable = []
     picked = solutions.iloc[: cfg.stability.max_designs]
-    sample = pd.concat([picked, sample_failures(outcomes, len(picked), cfg.stability.seed)], ignore_index=True)
+    bounds = {p: list(getattr(cfg.grid, p)) for p in PARAMETERS}
+    around = neighbours(outcomes, picked, bounds, cfg.grid.step, cfg.stability.neighbourhood)
+    around = around[around["category"] != DEGENERATE]
+    sample = pd.concat([picked, sample_failures(outcomes, len(picked), cfg.stability.seed), around],
+                       ignore_index=True).drop_duplicates("design_id").sort_values("design_id")
     if len(sample):
         for factor in cfg.stability.factors:
             finer = runner.simulate(f"stability dt/{factor}", jump_slice(cfg, cfg.sim.dt / factor),

@@ -155,3 +155,20 @@ def test_smoke_grid_same_table_and_cache_keys_on_local_and_dask(tmp_path):
         keys[kind] = sorted(p.name for p in (cache / "chunks").glob("*/*.parquet"))
     assert tables["local"].equals(tables["dask"])
     assert keys["local"] == keys["dask"] and len(keys["local"]) == 5
+
+
+def test_stability_neighbours_are_the_grid_cells_around_each_success():
+    from pipeline.stages.stability import neighbours
+
+    grid = OmegaConf.to_object(compose_config("pipeline", ["grid=smoke"])).grid
+    designs = make_grid(grid)
+    bounds = {p: list(getattr(grid, p)) for p in PARAMETERS}
+    corner = designs[(designs["x_h"] == 30) & (designs["y_h"] == -95) & (designs["x_k"] == -15)
+                     & (designs["y_k"] == -208.75)]
+    around = neighbours(designs, corner, bounds, grid.step, 1)
+    assert len(around) == 2**4  # a corner of the box has one neighbour layer inward in each parameter
+    assert corner["design_id"].isin(around["design_id"]).all()
+    centre = designs[(designs["x_h"] == 15) & (designs["y_h"] == -110) & (designs["x_k"] == 0)
+                     & (designs["y_k"] == -223.75)]
+    assert len(neighbours(designs, centre, bounds, grid.step, 1)) == 3**4
+    assert neighbours(designs, centre, bounds, grid.step, 0).empty

@@ -6,10 +6,26 @@ import numpy as np
 import pandas as pd
 
 from pipeline.outcome import SUCCESS
+from pipeline.stages.grid import PARAMETERS
 
 
 def jaccard(a: set, b: set) -> float:
     return len(a & b) / len(a | b) if a | b else 1.0
+
+
+def neighbours(designs: pd.DataFrame, of: pd.DataFrame, bounds: dict[str, list[float]], step: float,
+               reach: int) -> pd.DataFrame:
+    """Designs of the grid within `reach` steps (in every parameter) of the designs `of`."""
+    if reach <= 0 or of.empty:
+        return designs.iloc[:0]
+    index = {p: np.rint((designs[p].to_numpy() - bounds[p][0]) / step).astype(int) for p in PARAMETERS}
+    wanted = set()
+    centres = np.column_stack([np.rint((of[p].to_numpy() - bounds[p][0]) / step).astype(int) for p in PARAMETERS])
+    offsets = np.array(np.meshgrid(*[np.arange(-reach, reach + 1)] * 4, indexing="ij")).reshape(4, -1).T
+    for centre in centres:
+        wanted.update(map(tuple, centre + offsets))
+    keys = list(zip(*(index[p] for p in PARAMETERS), strict=True))
+    return designs[[k in wanted for k in keys]]
 
 
 def compare(base: pd.DataFrame, finer: pd.DataFrame, threshold: float, factor: int) -> dict:
@@ -19,12 +35,15 @@ def compare(base: pd.DataFrame, finer: pd.DataFrame, threshold: float, factor: i
     high, high_fine = merged["height"] > threshold, merged["height_fine"] > threshold
     ids = merged["design_id"].to_numpy()
     dh = (merged["height_fine"] - merged["height"]).dropna()
+    base_ids, fine_ids = set(ids[ok]), set(ids[ok_fine])
     return {
         "factor": factor,
         "designs": len(merged),
         "outcome_changed": float((merged["category"] != merged["category_fine"]).mean()) if len(merged) else np.nan,
         "successes_base": int(ok.sum()),
         "successes_fine": int(ok_fine.sum()),
+        "lost": len(base_ids - fine_ids),
+        "gained": len(fine_ids - base_ids),
         "jaccard_success": jaccard(set(ids[ok]), set(ids[ok_fine])),
         "jaccard_height": jaccard(set(ids[high]), set(ids[high_fine])),
         "height_change_median_mm": float(dh.median()) if len(dh) else np.nan,
