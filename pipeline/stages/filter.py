@@ -1,10 +1,21 @@
-"""Stage 3: the successes of Section 3.1: lifted off, landed without falling, height > threshold."""
+"""Stage 3: the successes of Section 3.1: lifted off, landed without falling, height > threshold.
+
+The rule itself lives in one place, the outcome category (`pipeline.jump`: lift-off before the timeout,
+height > `outcome.height_threshold`, touched down on the foot, no fall); this stage selects by it and
+checks the table agrees with the rule's parts, so a disagreement can never pass silently.
+"""
 
 from __future__ import annotations
 
 import pandas as pd
 
+from pipeline.outcome import SUCCESS
+
 
 def successes(outcomes: pd.DataFrame, threshold_mm: float) -> pd.DataFrame:
-    mask = outcomes["lifted_off"] & outcomes["landed_upright"] & ~outcomes["fell"] & (outcomes["height"] > threshold_mm)
-    return outcomes.loc[mask.fillna(False).astype(bool)].reset_index(drop=True)
+    chosen = outcomes["category"] == SUCCESS
+    landed = outcomes["lifted_off"] & outcomes["landed_upright"] & ~outcomes["fell"]
+    parts = landed & (outcomes["height"] > threshold_mm)
+    if (chosen & ~parts).any():
+        raise ValueError("outcome table: a design is categorised success but breaks the success rule")
+    return outcomes.loc[chosen].reset_index(drop=True)
