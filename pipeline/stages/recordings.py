@@ -8,7 +8,6 @@ reproduce the sweep's outcome row exactly (simulations are deterministic), which
 
 from __future__ import annotations
 
-import math
 import tempfile
 from pathlib import Path
 
@@ -18,8 +17,9 @@ import pandas as pd
 from pipeline.config import DesignConfig, JumpConfig, ReplayConfig
 from pipeline.filmstrip import filmstrip_png
 from pipeline.jump import Jumper, design_points, settings_line
-from pipeline.outcome import DEGENERATE, ENGINE_CRASH, SUCCESS, Outcome
+from pipeline.outcome import DEGENERATE, ENGINE_CRASH, SUCCESS
 from pipeline.replay import write_jump_recording
+from pipeline.replay_design import differences
 from pipeline.stages.grid import PARAMETERS
 from pipeline.tendon import Wire
 
@@ -45,10 +45,6 @@ def select(outcomes: pd.DataFrame, labels: pd.DataFrame, stats: pd.DataFrame, cf
     return pd.DataFrame(picks, columns=["design_id", "reason"])
 
 
-def _same(a: dict, b: dict) -> bool:
-    return all(a[k] == b[k] or (isinstance(a[k], float) and math.isnan(a[k]) and math.isnan(b[k])) for k in a)
-
-
 def render(cfg: JumpConfig, rows: pd.DataFrame, picks: pd.DataFrame) -> tuple[pd.DataFrame, dict[str, bytes]]:
     """Re-simulate the picked designs (`rows`: their outcome rows) and render their recordings and
     filmstrips; returns the table of replays and the files' bytes by relative path, so that the runner
@@ -64,7 +60,6 @@ def render(cfg: JumpConfig, rows: pd.DataFrame, picks: pd.DataFrame) -> tuple[pd
                 row = table.loc[pick.design_id]
                 design = DesignConfig(*(float(row[p]) for p in PARAMETERS))
                 outcome, traj = jumper.run(design, record=True)
-                expected = {k: row[k].item() if hasattr(row[k], "item") else row[k] for k in Outcome.columns()}
                 wire = Wire(jumper.robot, *design_points(design))
                 name = f"replay/{pick.reason}_design_{pick.design_id}.rrd"
                 write_jump_recording(out / name, jumper.robot, wire, traj, outcome, design, settings, threshold)
@@ -75,7 +70,7 @@ def render(cfg: JumpConfig, rows: pd.DataFrame, picks: pd.DataFrame) -> tuple[pd
                                   f"{pick.reason}: design {pick.design_id} {tuple(design.__dict__.values())} mm, "
                                   f"{outcome.category}, height {outcome.height:.0f} mm")
                 entries.append({"design_id": pick.design_id, "reason": pick.reason, "recording": name,
-                                "filmstrip": film, "reproduced": _same(outcome.as_row(), expected)})
+                                "filmstrip": film, "reproduced": not differences(outcome, row)})
         finally:
             jumper.close()
         for path in out.rglob("*"):
