@@ -73,7 +73,7 @@ class EngineName(StrEnum):
 class MujocoConfig:
     """MuJoCo-only settings (conf/sim/mujoco.yaml explains each); ignored by the other engines."""
 
-    integrator: str = "implicitfast"
+    integrator: str = "Euler"
     solref_timeconst: float | None = None  # [s] None = 2 dt, the stiffest MuJoCo integrates safely
     solref_dampratio: float = 1.0
     solimp: list[float] = field(default_factory=lambda: [0.99, 0.999, 0.001, 0.5, 2.0])

@@ -4,13 +4,20 @@ Sequence (Section 3.1): the robot starts at rest in the crouch with the foot fla
 While the foot touches the ground the wire pulls with constant tension T (and the PD of Section 3.1
 acts); from the first step with the foot off the ground (lift-off) only the PD acts, for good.
 
-Outcome rules, all in `conf/outcome`. A fall (trunk, actuator, thigh or shank touching the ground)
-is terminal. The early-stop rules end a run only when the outcome can no longer change:
-fall; no lift-off by `liftoff_timeout`; touch-down with the jump height not above the threshold
-(the robot can only fall from then on, which does not change `too_low`); landed and settled (only
-the foot on the ground and the RMS link speed below `settle_speed` for `settle_time`); blow-up.
-With `sim.early_stop=false` the same rules classify a run that always lasts `max_time`;
-tests/test_jump.py checks that both agree.
+Two ways to step (both record into a `StepLog`; pipeline/rules.py then decides the outcome):
+- in Python, every engine and torque model: each step reads the state, computes the wire torque of
+  `tendon.model` and the PD, and applies them as joint torques;
+- natively, for `tendon=wire` on an engine that models the wire itself (`NativeWire`: MuJoCo's
+  spatial tendon with a constant-tension motor and position actuators for the PD): whole blocks of
+  steps run inside the engine, and the tension is switched off at lift-off by re-running the block.
+
+Outcome rules, all in `conf/outcome` (pipeline/rules.py has them in full). A fall (trunk, actuator,
+thigh or shank touching the ground) is terminal. The early-stop rules end a run only when the outcome
+can no longer change: fall; no lift-off by `liftoff_timeout`; touch-down with the jump height not above
+the threshold (the robot can only fall from then on, which does not change `too_low`); landed and
+settled (only the foot on the ground and the kinetic energy below that of the whole robot moving at
+`settle_speed`, for `settle_time`); blow-up. With `sim.early_stop=false` the same rules classify a run
+that always lasts `max_time`; tests/test_jump.py checks that both agree.
 """
 
 from __future__ import annotations
@@ -23,20 +30,16 @@ from omegaconf import DictConfig, OmegaConf
 
 from pipeline import cli
 from pipeline.config import ConfigError, DesignConfig, JumpConfig, TendonModel
-from pipeline.engine import Engine, make_engine
-from pipeline.outcome import (
-    DEGENERATE,
-    FELL,
-    NO_LIFTOFF,
-    SUCCESS,
-    TOO_LOW,
-    UNFINISHED,
-    UNSTABLE,
-    Outcome,
-    describe,
-)
+from pipeline.engine import Engine, NativeWire, make_engine
+from pipeline.outcome import DEGENERATE, Outcome, describe
 from pipeline.robot import MM, Robot, build_robot
+from pipeline.rules import Rules, StepLog
 from pipeline.tendon import DegenerateGeometry, Wire, check_fixed_points, check_geometry, torques
+
+# Steps per block between looks at the rules. The Python loop ends a block itself at every state where
+# a rule may fire, so its blocks can be long; a native block cannot, and every step past a stop is waste.
+PYTHON_BLOCK = 250
+NATIVE_BLOCK = 48
 
 
 @dataclass
@@ -70,8 +73,10 @@ class Jumper:
     def __init__(self, cfg: JumpConfig, engine: Engine | None = None):
         self.cfg = cfg
         self.robot: Robot = build_robot(cfg.robot)
-        self.engine = engine if engine is not None else make_engine(self.robot, cfg.sim)
         self.model = TendonModel(cfg.tendon.model)
+        self.engine = engine if engine is not None else make_engine(self.robot, cfg.sim, self.model)
+        self.rules = Rules(self.robot, cfg)
+        self.log = StepLog(self.rules.max_steps)
 
     def close(self) -> None:
         self.engine.close()
@@ -84,151 +89,151 @@ class Jumper:
         return self._simulate(Wire(self.robot, p1a, p2a), record)
 
     def _simulate(self, wire: Wire, record: bool) -> tuple[Outcome, Trajectory | None]:
-        cfg, robot, eng = self.cfg, self.robot, self.engine
-        sim, out = cfg.sim, cfg.outcome
-        dt, g = sim.dt, sim.gravity
-        tension_max = cfg.actuator.tension
+        cfg, eng, rules, log = self.cfg, self.engine, self.rules, self.log
+        tension = cfg.actuator.tension
         stroke = cfg.actuator.stroke * MM if cfg.actuator.stroke_limit else math.inf
+        length0 = wire.length(self.robot.crouch)
+        eng.reset(self.robot.crouch_pose())
+        if isinstance(eng, NativeWire):
+            eng.set_pulleys(wire.p1a, wire.p2a)
+        log.start(*eng.read())
+        native = isinstance(eng, NativeWire)
+        while True:
+            since = log.n
+            end = min(since + (NATIVE_BLOCK if native else PYTHON_BLOCK), rules.max_steps)
+            if log.stance() and rules.early_stop and since < rules.timeout_steps:
+                end = min(end, rules.timeout_steps)  # the timeout rule looks at a block's last state
+            if native:
+                self._advance_native(length0, stroke, end)
+            else:
+                self._advance(wire, length0, stroke, end)
+            if rules.may_stop(log, since):
+                stop = rules.stop(log)
+                if stop is not None:
+                    break
+        outcome = rules.outcome(log, stop, wire.length, stroke, tension)
+        return outcome, (self._trajectory(wire, stop.k) if record else None)
+
+    def _advance(self, wire: Wire, length0: float, stroke: float, end: int) -> None:
+        """Steps up to state `end` with the wire torque of `self.model` computed here every step. Stops
+        early at a state where a rule may fire (a body contact, the foot touching down, a non-finite
+        state) or where the wire degenerates, so the rules never wait for a block's end."""
+        log, eng, robot, model = self.log, self.engine, self.robot, self.model
+        tension_max, tol = self.cfg.actuator.tension, self.rules.tolerance
         kp, kd, crouch = robot.kp, robot.kd, robot.crouch
-        tol = out.contact_distance * MM
-        threshold = out.height_threshold * MM
-        settle_ke = 0.5 * robot.mass * out.settle_speed**2
-        max_steps = round(sim.max_time / dt)
-        timeout_steps = round(out.liftoff_timeout / dt)
-        settle_steps = max(1, round(out.settle_time / dt))
-
-        q0 = robot.crouch_pose()
-        eng.reset(q0)
-        q, qd = eng.read()
-        length0 = wire.length(crouch)
-        e0 = sum(robot.mechanical_energy(q, qd, g))
-        traj = Trajectory() if record else None
-
-        stance, lifted, touched, fell, settled, unstable = True, False, False, False, False, False
-        t_lo = t_td = math.nan
-        max_heel = max_toe = max_com = -math.inf
-        calm = 0
-        work = 0.0
-        lo_energy = (math.nan, math.nan, math.nan, math.nan)  # gain, spring, wire travel, work
-        reason = "max_time"
-        max_speed, max_depth = out.unstable_speed, out.unstable_penetration * MM
-        max_rate = max_speed / robot.lengths[3]  # [rad/s] a foot tip faster than unstable_speed
-        pose = robot.pose(crouch)
-        step = 0
-        while step < max_steps:
+        k = log.n
+        q, qd = tuple(log.q[k]), tuple(log.qd[k])
+        work = float(log.work[k])
+        stance = log.stance()
+        pose = robot.pose((q[3], q[4], q[5])) if stance else None
+        landed = bool(log.foot[k]) and not stance
+        qs, qds, feet, bodies, depths, works, tensions = [], [], [], [], [], [], []
+        while k < end:
             theta = (q[3], q[4], q[5])
             tension = 0.0
             tau_w = (0.0, 0.0, 0.0)
-            length = math.nan
             if stance:
                 try:
                     length, c1, c2, c3 = wire.state(theta, pose)
                 except DegenerateGeometry:
-                    unstable, reason = True, "degenerate_wire_in_motion"
+                    log.broken = True
                     break
                 if length0 - length < stroke:
                     tension = tension_max
-                    tau_w = torques(self.model, tension, c1, c2, c3)
-            tau = (
+                    tau_w = torques(model, tension, c1, c2, c3)
+            eng.step((
                 tau_w[0] - kp * (theta[0] - crouch[0]) - kd * qd[3],
                 tau_w[1] - kp * (theta[1] - crouch[1]) - kd * qd[4],
                 tau_w[2] - kp * (theta[2] - crouch[2]) - kd * qd[5],
-            )
-            if traj is not None:
-                traj.t.append(step * dt)
-                traj.q.append(q)
-                traj.qd.append(qd)
-                traj.tension.append(tension)
-                traj.wire_length.append(length if stance else wire.length(theta, pose))
-            eng.step(tau)
-            step += 1
+            ))
+            k += 1
             q, qd = eng.read()
-            work += tau_w[0] * (q[3] - theta[0]) + tau_w[1] * (q[4] - theta[1]) + tau_w[2] * (q[5] - theta[2])
             contact = eng.contacts(tol)
-            if traj is not None:
-                traj.foot_contact.append(contact.foot)
-                traj.body_contact.append(contact.body)
+            work += tau_w[0] * (q[3] - theta[0]) + tau_w[1] * (q[4] - theta[1]) + tau_w[2] * (q[5] - theta[2])
+            qs.append(q)
+            qds.append(qd)
+            feet.append(contact.foot)
+            bodies.append(contact.body)
+            depths.append(contact.depth)
+            works.append(work)
+            tensions.append(tension)
+            if stance:
+                if contact.foot:
+                    pose = robot.pose((q[3], q[4], q[5]))
+                else:
+                    stance = False
+                    log.liftoff = k
+            elif contact.foot and not landed:
+                break  # a touch-down
+            landed = contact.foot
+            if contact.body or not math.isfinite(sum(q) + sum(qd)):
+                break
+        a, b = log.n + 1, k + 1
+        if b > a:
+            log.q[a:b], log.qd[a:b] = qs, qds
+            log.foot[a:b], log.body[a:b], log.depth[a:b], log.work[a:b] = feet, bodies, depths, works
+            log.tension[a - 1:b - 1] = tensions
+        log.n = k
 
-            # NaN and inf survive the sums; so one isfinite covers all twelve numbers
-            if (not math.isfinite(sum(q) + sum(qd)) or contact.depth > max_depth
-                    or abs(qd[0]) > max_speed or abs(qd[1]) > max_speed
-                    or max(abs(qd[2]), abs(qd[3]), abs(qd[4]), abs(qd[5])) > max_rate):
-                unstable, reason = True, "unstable"
+    def _advance_native(self, length0: float, stroke: float, end: int) -> None:
+        """Steps up to state `end` with the engine's own wire (a tendon under constant tension, see
+        `NativeWire`). The tension of a block is planned ahead (on in stance within the stroke, else
+        off) and the block re-run from its start until the plan agrees with the states it produced, so
+        the result is that of deciding the tension before every step. MuJoCo's tendon has no
+        degenerate-wire check: a zero-length segment simply pulls nowhere."""
+        log, eng = self.log, self.engine
+        tension_max, tol = self.cfg.actuator.tension, self.rules.tolerance
+        k0, m = log.n, end - log.n
+        start = eng.checkpoint()
+        plan = np.full(m, tension_max if log.stance() else 0.0)
+        while True:
+            block = eng.rollout(plan)
+            foot = block.foot_low[1:] <= tol
+            wanted = np.zeros(m)
+            if log.stance():
+                # the tension of step s is decided at state k0 + s: still on the ground, within the stroke
+                on_ground = np.concatenate(([True], np.logical_and.accumulate(foot[:-1])))
+                wanted[on_ground & (length0 - block.wire_length[:-1] < stroke)] = tension_max
+            differ = _first_index(wanted != plan)
+            if differ is None:
                 break
-            pose = robot.pose((q[3], q[4], q[5]))
-            heel, toe, com = robot.heights(q, pose)
-            max_heel, max_toe, max_com = max(max_heel, heel), max(max_toe, toe), max(max_com, com)
-            if contact.body:
-                fell, reason = True, "fell"
-                break
-            if stance and not contact.foot:
-                stance, lifted, t_lo = False, True, step * dt
-                kinetic, potential = robot.mechanical_energy(q, qd, g)
-                travel = length0 - wire.length((q[3], q[4], q[5]), pose)
-                spring = 0.5 * kp * sum((q[3 + i] - crouch[i]) ** 2 for i in range(3))
-                lo_energy = (kinetic + potential - e0, spring, travel, work)
-            elif lifted and not touched and contact.foot:
-                touched, t_td = True, step * dt
-                if sim.early_stop and min(max_heel, max_toe) <= threshold:
-                    reason = "touchdown_below_threshold"
-                    break
-            if touched:
-                calm = calm + 1 if (contact.foot and robot.mechanical_energy(q, qd, g)[0] < settle_ke) else 0
-                if calm >= settle_steps and not settled:
-                    settled = True
-                    if sim.early_stop:
-                        reason = "landed_settled"
-                        break
-            if sim.early_stop and not lifted and step >= timeout_steps:
-                reason = "no_liftoff_timeout"
-                break
+            plan[differ:] = wanted[differ]
+            eng.restore(start)
+        a, b = k0 + 1, end + 1
+        log.q[a:b], log.qd[a:b] = block.q, block.qd
+        log.foot[a:b], log.body[a:b] = foot, block.body_low[1:] <= tol
+        log.depth[a:b] = np.maximum(0.0, -np.minimum(block.foot_low[1:], block.body_low[1:]))
+        log.tension[k0:end] = plan
+        turn = np.diff(log.q[k0:b, 3:], axis=0)
+        log.work[a:b] = log.work[k0] + np.cumsum((block.wire_torque * turn).sum(axis=1))
+        if log.stance():
+            off = _first_index(~foot)
+            if off is not None:
+                log.liftoff = k0 + 1 + off
+        log.n = end
 
-        if traj is not None:
-            traj.t_end, traj.q_end, traj.qd_end = step * dt, q, qd
-        gain, spring, travel, lo_work = lo_energy
-        if not lifted:  # the budget up to the end of stance is still informative
-            kinetic, potential = robot.mechanical_energy(q, qd, g)
-            travel = length0 - wire.length((q[3], q[4], q[5]))
-            gain = kinetic + potential - e0
-            spring = 0.5 * kp * sum((q[3 + i] - crouch[i]) ** 2 for i in range(3))
-            lo_work = work
-        wire_work = tension_max * min(travel, stroke)
-        height = min(max_heel, max_toe)
-        if unstable:
-            category = UNSTABLE
-        elif not lifted or (t_lo > out.liftoff_timeout):
-            category = NO_LIFTOFF
-        elif height <= threshold:
-            category = TOO_LOW
-        elif fell:
-            category = FELL
-        elif not touched:
-            category = UNFINISHED
-        else:
-            category = SUCCESS
-        outcome = Outcome(
-            category=category,
-            stop_reason=reason,
-            lifted_off=lifted,
-            t_liftoff=t_lo,
-            max_heel=max_heel / MM,
-            max_toe=max_toe / MM,
-            height=height / MM,
-            max_com=max_com / MM,
-            touched_down=touched,
-            t_touchdown=t_td,
-            fell=fell,
-            landed_upright=touched and not fell and reason != "touchdown_below_threshold",
-            t_end=step * dt,
-            steps=step,
-            wire_travel=travel / MM,
-            wire_work=wire_work,
-            tendon_work=lo_work,
-            energy_gain=gain,
-            spring_energy=spring,
-            energy_excess=gain + spring - wire_work,
+    def _trajectory(self, wire: Wire, k: int) -> Trajectory:
+        """The recorded rows 0..k-1 and the final state k, in the layout replays expect."""
+        log, dt = self.log, self.cfg.sim.dt
+        q = [tuple(row) for row in log.q[:k + 1].tolist()]
+        qd = [tuple(row) for row in log.qd[:k + 1].tolist()]
+        return Trajectory(
+            t=[s * dt for s in range(k)],
+            q=q[:k],
+            qd=qd[:k],
+            tension=log.tension[:k].tolist(),
+            wire_length=[wire.length(row[3:]) for row in q[:k]],
+            foot_contact=log.foot[1:k + 1].tolist(),
+            body_contact=log.body[1:k + 1].tolist(),
+            t_end=k * dt,
+            q_end=q[k],
+            qd_end=qd[k],
         )
-        return outcome, traj
+
+
+def _first_index(flags: np.ndarray) -> int | None:
+    i = int(np.argmax(flags)) if len(flags) else 0
+    return i if len(flags) and flags[i] else None
 
 
 def simulate(cfg: JumpConfig, design: DesignConfig | None = None, record: bool = False

@@ -26,6 +26,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import numpy as np
+
 from pipeline.config import RobotConfig
 
 MM = 1e-3
@@ -75,7 +77,7 @@ class Robot:
     kd: float
 
     def __post_init__(self) -> None:
-        # Complex-number copies of the geometry for the per-step fast path (`pose`, `heights`).
+        # Complex-number copies of the geometry for `pose` (per step) and the trajectory arrays.
         refs = (0j, *(complex(*j) for j in self.joints))
         mass = sum(link.mass for link in self.links)
         object.__setattr__(self, "_refs", refs)
@@ -85,12 +87,16 @@ class Robot:
         object.__setattr__(self, "_heel_off", complex(*self.heel) - refs[3])
         object.__setattr__(self, "_toe_off", complex(*self.toe) - refs[3])
         object.__setattr__(self, "_trunk_com", complex(*self.links[0].com))
+        object.__setattr__(self, "_corners", tuple(
+            np.array([complex(cx + sx * a / 2, cy + sy * b / 2) - refs[k]
+                      for (cx, cy), sx, sy in link.boxes for a in (-1, 1) for b in (-1, 1)])
+            for k, link in enumerate(self.links)))
 
     @property
     def mass(self) -> float:
         return self._mass
 
-    # ----- fast path: complex numbers, once per simulated step -----------------------------
+    # ----- fast path: complex numbers, once per simulated step (the wire torque) --------------
     def pose(self, theta: tuple[float, float, float]) -> Pose:
         """(origins, rotations e^{i phi}) of the four link frames in Sigma0 as complex numbers."""
         r1 = complex(math.cos(theta[0]), math.sin(theta[0]))
@@ -105,16 +111,62 @@ class Robot:
         """Sigma0 position (complex) of the body-fixed point at p0 (complex, Sigma0) when theta = 0."""
         return pose[0][link] + pose[1][link] * (p0 - self._refs[link])
 
-    def heights(self, q: tuple[float, ...], pose: Pose) -> tuple[float, float, float]:
-        """World heights [m] of heel, toe and the centre of mass; the jump loop calls this every step."""
-        origins, rots = pose
-        turn = complex(math.cos(q[2]), math.sin(q[2]))
+    # ----- whole trajectories: numpy arrays of states, one row per step ---------------------------
+    def link_poses(self, theta: np.ndarray) -> Pose:
+        """`pose` for every row of theta (n x 3): origins and rotations as complex arrays."""
+        r1 = np.exp(1j * theta[:, 0])
+        r2 = r1 * np.exp(1j * theta[:, 1])
+        r3 = r2 * np.exp(1j * theta[:, 2])
+        _, hip, knee0, ankle0 = self._refs
+        knee = hip + r1 * (knee0 - hip)
+        ankle = knee + r2 * (ankle0 - knee0)
+        zero = np.zeros(len(theta), dtype=complex)
+        return (zero, zero + hip, knee, ankle), (zero + 1, r1, r2, r3)
+
+    def _world(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(turn, shift) with world = turn * p + shift for Sigma0 points p (complex; world x + i z)."""
+        turn = np.exp(1j * q[:, 2])
+        return turn, q[:, 0] + 1j * q[:, 1] - turn * self._trunk_com
+
+    def heights_of(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """World heights [m] of heel, toe and the centre of mass for every row of q (n x 6)."""
+        origins, rots = self.link_poses(q[:, 3:6])
+        turn, shift = self._world(q)
         heel = origins[3] + rots[3] * self._heel_off
         toe = origins[3] + rots[3] * self._toe_off
         com = sum(share * (origins[k] + rots[k] * off) for k, (share, off) in enumerate(self._com_terms))
-        base = -self._trunk_com
-        return (q[1] + (turn * (heel + base)).imag, q[1] + (turn * (toe + base)).imag,
-                q[1] + (turn * (com + base)).imag)
+        return (turn * heel + shift).imag, (turn * toe + shift).imag, (turn * com + shift).imag
+
+    def clearances(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Lowest point [m] of the foot and of the rest of the robot (trunk, actuator, thigh, shank)
+        above the ground, per row of q: a box's lowest point is one of its corners, so this is the
+        exact box-plane distance that an engine's contact query measures."""
+        origins, rots = self.link_poses(q[:, 3:6])
+        turn, shift = self._world(q)
+        lowest = [(turn * (origins[k] + rots[k] * corners[:, None]) + shift).imag.min(axis=0)
+                  for k, corners in enumerate(self._corners)]
+        return lowest[3], np.minimum(np.minimum(lowest[0], lowest[1]), lowest[2])
+
+    def energies(self, q: np.ndarray, qd: np.ndarray, gravity: float) -> tuple[np.ndarray, np.ndarray]:
+        """(kinetic, gravitational potential) energy [J] of the links for every row of (q, qd).
+
+        A point w on link k moves with w' = c' + sum_j omega_j i (w - A_j) (complex plane), where A_0 is
+        the trunk CoM (omega_0 = psi') and A_j the world position of joint j (omega_j = theta_j')."""
+        origins, rots = self.link_poses(q[:, 3:6])
+        turn, shift = self._world(q)
+        pivots = [q[:, 0] + 1j * q[:, 1]] + [turn * origins[j] + shift for j in (1, 2, 3)]
+        rates = qd[:, 2:6].T
+        velocity = qd[:, 0] + 1j * qd[:, 1]
+        kinetic = np.zeros(len(q))
+        potential = np.zeros(len(q))
+        omega = np.zeros(len(q))
+        for k, link in enumerate(self.links):
+            omega = omega + rates[k]
+            w = turn * (origins[k] + rots[k] * (complex(*link.com) - self._refs[k])) + shift
+            v = velocity + sum(rates[j] * 1j * (w - pivots[j]) for j in range(k + 1))
+            kinetic += 0.5 * link.mass * (v.real**2 + v.imag**2) + 0.5 * link.inertia * omega**2
+            potential += link.mass * gravity * w.imag
+        return kinetic, potential
 
     # ----- kinematics in Sigma0 -------------------------------------------------------------
     def frames(self, theta: tuple[float, float, float]) -> list[tuple[Point, float]]:
@@ -167,26 +219,9 @@ class Robot:
 
     # ----- energy ---------------------------------------------------------------------------
     def mechanical_energy(self, q: tuple[float, ...], qd: tuple[float, ...], gravity: float) -> tuple[float, float]:
-        """(kinetic, gravitational potential) energy [J] of the robot's links at state (q, qd).
-
-        A point w on link k moves with w' = c' + sum_j omega_j z x (w - A_j), where A_0 is the trunk
-        CoM (omega_0 = psi') and A_j the world position of joint j (omega_j = theta_j')."""
-        theta = (q[3], q[4], q[5])
-        frames = self.frames(theta)
-        pivots = [(q[0], q[1])] + [self.to_world(q, frames[j][0]) for j in (1, 2, 3)]
-        rates = (qd[2], qd[3], qd[4], qd[5])
-        kinetic = potential = 0.0
-        omega = 0.0
-        for k, link in enumerate(self.links):
-            omega += rates[k]
-            w = self.to_world(q, self.point(frames, k, link.com))
-            vx, vz = qd[0], qd[1]
-            for j in range(k + 1):
-                vx -= rates[j] * (w[1] - pivots[j][1])
-                vz += rates[j] * (w[0] - pivots[j][0])
-            kinetic += 0.5 * link.mass * (vx * vx + vz * vz) + 0.5 * link.inertia * omega * omega
-            potential += link.mass * gravity * w[1]
-        return kinetic, potential
+        """(kinetic, gravitational potential) energy [J] of the robot's links at one state (q, qd)."""
+        kinetic, potential = self.energies(np.array([q], dtype=float), np.array([qd], dtype=float), gravity)
+        return float(kinetic[0]), float(potential[0])
 
 
 def _vec(values: list[float] | tuple[float, ...]) -> Point:

@@ -11,9 +11,11 @@ max_joint_velocity: 1000.0  # [rad/s] unused: MuJoCo does not clamp joint veloci
 slider_mass: 1.0e-6   # [kg] unused: the x, z sliders and the pitch hinge sit in the trunk body, massless
 early_stop: true      # stop as soon as the outcome is decided (see pipeline/jump.py)
 mujoco:
-  # "Euler" is MuJoCo's semi-implicit Euler; with no joint damping "implicitfast" integrates identically;
+  # "Euler" is MuJoCo's semi-implicit Euler, as pybullet and ODE step. With tendon=wire the PD of Section
+  # 3.1 runs as MuJoCo position actuators, whose damping "implicitfast" would integrate implicitly (unlike
+  # the other engines); Euler applies it explicitly, exactly like the Python torques of the other models.
   # "RK4" costs four force evaluations a step and was further from the 0.1 ms result at 1 ms (measured).
-  integrator: implicitfast
+  integrator: Euler
   # Contacts AND joint limits: solref = (time constant [s], damping ratio). MuJoCo's default 0.02 s lets
   # the stops overshoot by many degrees; null = 2 dt, the stiffest MuJoCo integrates safely, so stops and
   # ground become rigid as dt -> 0 as in pybullet. A number fixes it (raised to >= 2 dt).

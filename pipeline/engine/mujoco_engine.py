@@ -30,9 +30,10 @@ from dataclasses import dataclass
 
 import mujoco
 import numpy as np
+from mujoco import rollout
 
 from pipeline.config import ConfigError, SimConfig
-from pipeline.engine import State
+from pipeline.engine import State, WireBlock
 from pipeline.robot import Link, Point, Robot
 
 # MuJoCo-only settings live in `sim.mujoco` (conf/sim/mujoco.yaml explains each choice).
@@ -43,6 +44,7 @@ from pipeline.robot import Link, Point, Robot
 MUJOCO_4 = int(mujoco.__version__.split(".")[0]) >= 4
 
 LINK_BODIES = ("trunk", "thigh", "shank", "foot")
+CORNERS = ((-1, -1), (-1, 1), (1, -1), (1, 1))
 WIRE_SITES = ("p0a", "p1a", "p2a", "p3a")
 
 
@@ -73,20 +75,34 @@ def _xz(p: Point, origin: Point) -> str:
     return f"{_f(p[0] - origin[0])} 0 {_f(p[1] - origin[1])}"
 
 
-def _body_content(link: Link, origin: Point, friction: float) -> str:
+def _body_content(link: Link, origin: Point, friction: float, corners: bool) -> str:
+    """Inertial and collision boxes of one link; with `corners`, a site at each in-plane box corner
+    (the lowest point of a box over a plane is always one of them)."""
     inertia = _f(link.inertia)
     parts = [f'<inertial pos="{_xz(link.com, origin)}" mass="{_f(link.mass)}" '
              f'diaginertia="{inertia} {inertia} {inertia}"/>']
-    for (cx, cy), sx, sy in link.boxes:
+    for b, ((cx, cy), sx, sy) in enumerate(link.boxes):
         parts.append(f'<geom class="robot" type="box" pos="{_xz((cx, cy), origin)}" '
                      f'size="{_f(sx / 2)} {_f(link.depth / 2)} {_f(sy / 2)}" friction="{_f(friction)} 0 0"/>')
+        if corners:
+            parts += [f'<site name="{link.name}_{b}_{j}" pos="{_xz((cx + a * sx / 2, cy + c * sy / 2), origin)}"/>'
+                      for j, (a, c) in enumerate(CORNERS)]
     return "".join(parts)
 
 
-def robot_mjcf(robot: Robot, sim: SimConfig, p1a: Point | None = None, p2a: Point | None = None) -> str:
+def _corner_sites(robot: Robot) -> list[str]:
+    return [f"{link.name}_{b}_{j}" for link in robot.links for b in range(len(link.boxes)) for j in range(4)]
+
+
+def robot_mjcf(robot: Robot, sim: SimConfig, p1a: Point | None = None, p2a: Point | None = None,
+               actuated: bool = False) -> str:
     """MJCF of the planar robot on a ground plane. Body frames: the trunk's at its centre of mass,
     thigh, shank and foot at their proximal joints, all axes aligned with Sigma0 (X, Y -> x, z).
-    The wire's pulley sites default to the hip and knee axes; move them with `set_pulleys`."""
+    The wire's pulley sites default to the hip and knee axes; move them with `set_pulleys`.
+    `actuated` adds a motor on the wire (control = -tension: a tendon force shortens it for negative
+    values), position actuators at hip, knee, ankle with the PD gains of Section 3.1 (control = the
+    crouch angles), and sensors: the wire's length, the actuator torque at each joint, and the world
+    position of every box corner."""
     trunk = robot.links[0]
     origins = [trunk.com, *robot.joints]
     p1a = robot.joints[0] if p1a is None else p1a
@@ -113,7 +129,7 @@ def robot_mjcf(robot: Robot, sim: SimConfig, p1a: Point | None = None, p2a: Poin
         '<joint name="slide_x" type="slide" axis="1 0 0" limited="false"/>',
         '<joint name="slide_z" type="slide" axis="0 0 1" limited="false"/>',
         '<joint name="pitch" type="hinge" axis="0 -1 0" limited="false"/>',
-        _body_content(trunk, origins[0], sim.friction),
+        _body_content(trunk, origins[0], sim.friction, actuated),
         f'<site name="p0a" pos="{_xz(wire_points[0], origins[0])}"/>',
     ]
     for i, name in enumerate(("hip", "knee", "ankle")):
@@ -122,7 +138,7 @@ def robot_mjcf(robot: Robot, sim: SimConfig, p1a: Point | None = None, p2a: Poin
         parts += [
             f'<body name="{link.name}" pos="{_xz(origin, parent_origin)}">',
             f'<joint name="{name}" type="hinge" axis="0 -1 0" limited="true" range="{_f(lo)} {_f(hi)}"/>',
-            _body_content(link, origin, sim.friction),
+            _body_content(link, origin, sim.friction, actuated),
             f'<site name="{WIRE_SITES[i + 1]}" pos="{_xz(wire_points[i + 1], origin)}"/>',
         ]
     parts += ["</body>"] * 4
@@ -131,20 +147,28 @@ def robot_mjcf(robot: Robot, sim: SimConfig, p1a: Point | None = None, p2a: Poin
         '<tendon><spatial name="wire" limited="false" stiffness="0" damping="0">',
         *(f'<site site="{s}"/>' for s in WIRE_SITES),
         "</spatial></tendon>",
-        "</mujoco>",
     ]
+    if actuated:
+        parts += ['<actuator><motor name="wire" tendon="wire" gear="1"/>',
+                  *(f'<position joint="{name}" kp="{_f(robot.kp)}" kv="{_f(robot.kd)}"/>'
+                    for name in ("hip", "knee", "ankle")),
+                  '</actuator><sensor><tendonpos tendon="wire"/>',
+                  *(f'<jointactuatorfrc joint="{name}"/>' for name in ("hip", "knee", "ankle")),
+                  *(f'<framepos objtype="site" objname="{name}"/>' for name in _corner_sites(robot)),
+                  "</sensor>"]
+    parts.append("</mujoco>")
     return "".join(parts)
 
 
 class MuJoCoEngine:
     """One MjModel/MjData pair for the ground and the robot; reused across designs via `reset`."""
 
-    def __init__(self, robot: Robot, sim: SimConfig):
+    def __init__(self, robot: Robot, sim: SimConfig, actuated: bool = False):
         if sim.restitution != 0:
             raise ConfigError(f"sim.restitution={sim.restitution}: the mujoco engine has no restitution (must be 0)")
         self.robot = robot
         self.sim = sim
-        self.xml = robot_mjcf(robot, sim)
+        self.xml = robot_mjcf(robot, sim, actuated=actuated)
         self.model = mujoco.MjModel.from_xml_string(self.xml)
         self.data = mujoco.MjData(self.model)
         self._scratch = mujoco.MjData(self.model)  # for wire queries; never disturbs the simulation
@@ -160,7 +184,7 @@ class MuJoCoEngine:
         self._margin = sim.mujoco.detect_margin
         self._geom_body = m.geom_bodyid.tolist()
         self._split = m.opt.integrator != mujoco.mjtIntegrator.mjINT_RK4
-        self.reset(robot.crouch_pose())
+        MuJoCoEngine.reset(self, robot.crouch_pose())
 
     # ----- Engine protocol -------------------------------------------------------------------
     def reset(self, q: State) -> None:
@@ -268,3 +292,79 @@ class MuJoCoEngine:
         mv = np.zeros(m.nv)
         mujoco.mj_mulM(m, d, mv, v)
         return 0.5 * float(v @ mv)
+
+
+class MuJoCoWireEngine(MuJoCoEngine):
+    """MuJoCo running the jump's wire and PD itself (`NativeWire`): the spatial tendon carries a motor
+    whose control is the tension, the PD of Section 3.1 are position actuators, and `rollout` steps
+    a whole block in C through `mujoco.rollout`. MuJoCo computes the same generalised force -T dL/dq
+    as the Python `wire` model (tests/test_engine_mujoco.py) and, with the `Euler` integrator, applies
+    actuator forces explicitly at the start of a step as the Python torques are; `implicitfast`
+    would integrate the PD's damping implicitly instead."""
+
+    def __init__(self, robot: Robot, sim: SimConfig):
+        super().__init__(robot, sim, actuated=True)
+        m = self.model
+        self._spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
+        size = mujoco.mj_stateSize(m, self._spec)
+        if size != 1 + m.nq + m.nv:  # time, qpos, qvel: no activations, mocap or plugins in this model
+            raise RuntimeError(f"unexpected MuJoCo physics state size {size}")
+        self._pool = rollout.Rollout(nthread=0)  # runs on the calling thread; workers are processes
+        self._crouch = np.array(robot.crouch)
+        sites = _corner_sites(robot)
+        self._foot_corners = [i for i, name in enumerate(sites) if name.startswith("foot_")]
+        self._body_corners = [i for i, name in enumerate(sites) if not name.startswith("foot_")]
+        self._begin = np.zeros((1, size))
+        self._warm = np.zeros((1, m.nv))
+        self.reset(robot.crouch_pose())
+
+    def reset(self, q: State) -> None:
+        super().reset(q)
+        mujoco.mj_getState(self.model, self.data, self._begin[0], self._spec)
+        self._warm[0] = self.data.qacc_warmstart
+
+    def step(self, torques: tuple[float, float, float]) -> None:
+        raise NotImplementedError("MuJoCoWireEngine steps through rollout(); use MuJoCoEngine for torques")
+
+    def rollout(self, tensions: np.ndarray) -> WireBlock:
+        m, d, n = self.model, self.data, len(tensions)
+        ctrl = np.empty((1, n, m.nu))
+        ctrl[0, :, 0] = -np.asarray(tensions)
+        ctrl[0, :, 1:] = self._crouch
+        state = np.empty((1, n, self._begin.shape[1]))
+        sensors = np.empty((1, n + 1, m.nsensordata))
+        self._pool.rollout([m], [d], self._begin, ctrl, control_spec=mujoco.mjtState.mjSTATE_CTRL.value,
+                           skip_checks=True, nstep=n, initial_warmstart=self._warm, state=state,
+                           sensordata=sensors[:, :n])
+        # MuJoCo evaluates sensors before integrating, so row s belongs to the state a step starts from;
+        # the position sensors of the block's final state take one more kinematics pass
+        mujoco.mj_kinematics(m, d)
+        mujoco.mj_comPos(m, d)
+        mujoco.mj_tendon(m, d)
+        mujoco.mj_sensorPos(m, d)
+        sensors[0, n] = d.sensordata
+        start_theta, start_rate = self._begin[0, 4:7].copy(), self._begin[0, 10:13].copy()
+        self._begin[0] = state[0, -1]
+        self._warm[0] = d.qacc_warmstart
+        q, qd, rows = state[0, :, 1:7], state[0, :, 7:13], sensors[0]
+        theta = np.vstack((start_theta, q[:-1, 3:]))
+        rate = np.vstack((start_rate, qd[:-1, 3:]))
+        pd = self.robot.kp * (self._crouch - theta) - self.robot.kd * rate
+        heights = rows[:, 4 + 2::3]  # z of every corner
+        return WireBlock(q, qd, rows[:, 0], rows[:n, 1:4] - pd, heights[:, self._foot_corners].min(axis=1),
+                         heights[:, self._body_corners].min(axis=1))
+
+    def checkpoint(self) -> tuple[np.ndarray, np.ndarray]:
+        return self._begin.copy(), self._warm.copy()
+
+    def restore(self, checkpoint: tuple[np.ndarray, np.ndarray]) -> None:
+        begin, warm = checkpoint
+        self._begin[:], self._warm[:] = begin, warm
+        mujoco.mj_setState(self.model, self.data, begin[0], self._spec)
+
+    def read(self) -> tuple[State, State]:
+        m = self.model
+        return (tuple(self._begin[0, 1:1 + m.nq].tolist()), tuple(self._begin[0, 1 + m.nq:].tolist()))
+
+    def close(self) -> None:
+        self._pool.close()
