@@ -81,6 +81,7 @@ class MujocoConfig:
     cone: str = "pyramidal"
     detect_margin: float = 0.001  # [m]
     solver_tolerance: float = 1e-10
+    warmstart: bool = False
 
 
 @dataclass

@@ -29,17 +29,18 @@ import numpy as np
 from omegaconf import DictConfig, OmegaConf
 
 from pipeline import cli
+from pipeline.batch import NativeBatch
 from pipeline.config import ConfigError, DesignConfig, JumpConfig, TendonModel
 from pipeline.engine import Engine, NativeWire, make_engine
 from pipeline.outcome import DEGENERATE, Outcome, describe
 from pipeline.robot import MM, Robot, build_robot
-from pipeline.rules import Rules, StepLog
+from pipeline.rules import Rules, StepLog, Stop
 from pipeline.tendon import DegenerateGeometry, Wire, check_fixed_points, check_geometry, torques
 
-# Steps per block between looks at the rules. The Python loop ends a block itself at every state where
-# a rule may fire, so its blocks can be long; a native block cannot, and every step past a stop is waste.
+# Steps per block between looks at the rules: the Python loop ends a block itself at every state where
+# a rule may fire, so its blocks can be long.
 PYTHON_BLOCK = 250
-NATIVE_BLOCK = 48
+NATIVE_SLOTS = 32  # designs side by side in an engine that runs the wire natively (pipeline/batch.py)
 
 
 @dataclass
@@ -74,7 +75,7 @@ class Jumper:
         self.cfg = cfg
         self.robot: Robot = build_robot(cfg.robot)
         self.model = TendonModel(cfg.tendon.model)
-        self.engine = engine if engine is not None else make_engine(self.robot, cfg.sim, self.model)
+        self.engine = engine if engine is not None else make_engine(self.robot, cfg.sim, self.model, NATIVE_SLOTS)
         self.rules = Rules(self.robot, cfg)
         self.log = StepLog(self.rules.max_steps)
 
@@ -82,37 +83,53 @@ class Jumper:
         self.engine.close()
 
     def run(self, design: DesignConfig, record: bool = False) -> tuple[Outcome, Trajectory | None]:
-        p1a, p2a = design_points(design)
-        reason = check_geometry(self.robot, p1a, p2a)
-        if reason is not None:
-            return Outcome.not_simulated(DEGENERATE, reason), None
-        return self._simulate(Wire(self.robot, p1a, p2a), record)
+        return self.run_many([design], record)[0]
 
-    def _simulate(self, wire: Wire, record: bool) -> tuple[Outcome, Trajectory | None]:
-        cfg, eng, rules, log = self.cfg, self.engine, self.rules, self.log
-        tension = cfg.actuator.tension
-        stroke = cfg.actuator.stroke * MM if cfg.actuator.stroke_limit else math.inf
+    def run_many(self, designs: list[DesignConfig], record: bool = False) -> list[tuple[Outcome, Trajectory | None]]:
+        """Outcome (and with `record` the trajectory) of each design, in order. An engine that runs the
+        wire natively simulates them side by side (pipeline/batch.py); results never depend on that."""
+        results: list[tuple[Outcome, Trajectory | None] | None] = [None] * len(designs)
+        wires, where = [], []
+        for i, design in enumerate(designs):
+            p1a, p2a = design_points(design)
+            reason = check_geometry(self.robot, p1a, p2a)
+            if reason is not None:
+                results[i] = (Outcome.not_simulated(DEGENERATE, reason), None)
+            else:
+                wires.append(Wire(self.robot, p1a, p2a))
+                where.append(i)
+
+        def finish(j: int, wire: Wire, log: StepLog, stop: Stop) -> None:
+            outcome = self.rules.outcome(log, stop, wire.length, self._stroke(), self.cfg.actuator.tension)
+            results[where[j]] = (outcome, self._trajectory(log, wire, stop.k) if record else None)
+
+        if isinstance(self.engine, NativeWire):
+            NativeBatch(self).simulate(wires, finish)
+        else:
+            for j, wire in enumerate(wires):
+                finish(j, wire, self.log, self._simulate(wire))
+        return results  # type: ignore[return-value]
+
+    def _stroke(self) -> float:
+        return self.cfg.actuator.stroke * MM if self.cfg.actuator.stroke_limit else math.inf
+
+    def _simulate(self, wire: Wire) -> Stop:
+        """Run one design in the Python loop, block by block, until a rule ends it."""
+        eng, rules, log = self.engine, self.rules, self.log
+        stroke = self._stroke()
         length0 = wire.length(self.robot.crouch)
         eng.reset(self.robot.crouch_pose())
-        if isinstance(eng, NativeWire):
-            eng.set_pulleys(wire.p1a, wire.p2a)
         log.start(*eng.read())
-        native = isinstance(eng, NativeWire)
         while True:
             since = log.n
-            end = min(since + (NATIVE_BLOCK if native else PYTHON_BLOCK), rules.max_steps)
+            end = min(since + PYTHON_BLOCK, rules.max_steps)
             if log.stance() and rules.early_stop and since < rules.timeout_steps:
                 end = min(end, rules.timeout_steps)  # the timeout rule looks at a block's last state
-            if native:
-                self._advance_native(length0, stroke, end)
-            else:
-                self._advance(wire, length0, stroke, end)
+            self._advance(wire, length0, stroke, end)
             if rules.may_stop(log, since):
                 stop = rules.stop(log)
                 if stop is not None:
-                    break
-        outcome = rules.outcome(log, stop, wire.length, stroke, tension)
-        return outcome, (self._trajectory(wire, stop.k) if record else None)
+                    return stop
 
     def _advance(self, wire: Wire, length0: float, stroke: float, end: int) -> None:
         """Steps up to state `end` with the wire torque of `self.model` computed here every step. Stops
@@ -168,53 +185,13 @@ class Jumper:
             landed = contact.foot
             if contact.body or not math.isfinite(sum(q) + sum(qd)):
                 break
-        a, b = log.n + 1, k + 1
-        if b > a:
-            log.q[a:b], log.qd[a:b] = qs, qds
-            log.foot[a:b], log.body[a:b], log.depth[a:b], log.work[a:b] = feet, bodies, depths, works
-            log.tension[a - 1:b - 1] = tensions
-        log.n = k
+        if qs:
+            q_rows, qd_rows, depth = np.array(qs), np.array(qds), np.array(depths)
+            log.write(q_rows, qd_rows, feet, bodies, depth, works, tensions, self.rules.derive(q_rows, qd_rows, depth))
 
-    def _advance_native(self, length0: float, stroke: float, end: int) -> None:
-        """Steps up to state `end` with the engine's own wire (a tendon under constant tension, see
-        `NativeWire`). The tension of a block is planned ahead (on in stance within the stroke, else
-        off) and the block re-run from its start until the plan agrees with the states it produced, so
-        the result is that of deciding the tension before every step. MuJoCo's tendon has no
-        degenerate-wire check: a zero-length segment simply pulls nowhere."""
-        log, eng = self.log, self.engine
-        tension_max, tol = self.cfg.actuator.tension, self.rules.tolerance
-        k0, m = log.n, end - log.n
-        start = eng.checkpoint()
-        plan = np.full(m, tension_max if log.stance() else 0.0)
-        while True:
-            block = eng.rollout(plan)
-            foot = block.foot_low[1:] <= tol
-            wanted = np.zeros(m)
-            if log.stance():
-                # the tension of step s is decided at state k0 + s: still on the ground, within the stroke
-                on_ground = np.concatenate(([True], np.logical_and.accumulate(foot[:-1])))
-                wanted[on_ground & (length0 - block.wire_length[:-1] < stroke)] = tension_max
-            differ = _first_index(wanted != plan)
-            if differ is None:
-                break
-            plan[differ:] = wanted[differ]
-            eng.restore(start)
-        a, b = k0 + 1, end + 1
-        log.q[a:b], log.qd[a:b] = block.q, block.qd
-        log.foot[a:b], log.body[a:b] = foot, block.body_low[1:] <= tol
-        log.depth[a:b] = np.maximum(0.0, -np.minimum(block.foot_low[1:], block.body_low[1:]))
-        log.tension[k0:end] = plan
-        turn = np.diff(log.q[k0:b, 3:], axis=0)
-        log.work[a:b] = log.work[k0] + np.cumsum((block.wire_torque * turn).sum(axis=1))
-        if log.stance():
-            off = _first_index(~foot)
-            if off is not None:
-                log.liftoff = k0 + 1 + off
-        log.n = end
-
-    def _trajectory(self, wire: Wire, k: int) -> Trajectory:
+    def _trajectory(self, log: StepLog, wire: Wire, k: int) -> Trajectory:
         """The recorded rows 0..k-1 and the final state k, in the layout replays expect."""
-        log, dt = self.log, self.cfg.sim.dt
+        dt = self.cfg.sim.dt
         q = [tuple(row) for row in log.q[:k + 1].tolist()]
         qd = [tuple(row) for row in log.qd[:k + 1].tolist()]
         return Trajectory(
@@ -229,11 +206,6 @@ class Jumper:
             q_end=q[k],
             qd_end=qd[k],
         )
-
-
-def _first_index(flags: np.ndarray) -> int | None:
-    i = int(np.argmax(flags)) if len(flags) else 0
-    return i if len(flags) and flags[i] else None
 
 
 def simulate(cfg: JumpConfig, design: DesignConfig | None = None, record: bool = False

@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -44,6 +45,15 @@ def rotate(p: Point, angle: float) -> Point:
 def _box_inertia(mass: float, a: float, b: float) -> float:
     """Moment of inertia of an a x b box about its centre, axis perpendicular to the plane."""
     return mass * (a * a + b * b) / 12.0
+
+
+class Placement(NamedTuple):
+    """Links placed in the world for n states: the world point of the body-fixed point p (Sigma0 at
+    theta = 0, complex x + i y) on link k is rot[:, k] * (p - joint_k) + shift[:, k] (complex x + i z),
+    joint_k being link k's frame origin (Sigma0's origin for the trunk, else its proximal joint)."""
+
+    rot: np.ndarray  # (n x 4) e^{i angle} of each link in the world
+    shift: np.ndarray  # (n x 4) world position of each link's frame origin
 
 
 @dataclass(frozen=True)
@@ -82,15 +92,22 @@ class Robot:
         mass = sum(link.mass for link in self.links)
         object.__setattr__(self, "_refs", refs)
         object.__setattr__(self, "_mass", mass)
-        object.__setattr__(self, "_com_terms", tuple(
-            (link.mass / mass, complex(*link.com) - refs[k]) for k, link in enumerate(self.links)))
         object.__setattr__(self, "_heel_off", complex(*self.heel) - refs[3])
         object.__setattr__(self, "_toe_off", complex(*self.toe) - refs[3])
         object.__setattr__(self, "_trunk_com", complex(*self.links[0].com))
-        object.__setattr__(self, "_corners", tuple(
-            np.array([complex(cx + sx * a / 2, cy + sy * b / 2) - refs[k]
-                      for (cx, cy), sx, sy in link.boxes for a in (-1, 1) for b in (-1, 1)])
-            for k, link in enumerate(self.links)))
+        corners = [(k, complex(cx + sx * a / 2, cy + sy * b / 2) - refs[k])
+                    for k, link in enumerate(self.links) for (cx, cy), sx, sy in link.boxes
+                    for a in (-1, 1) for b in (-1, 1)]
+        # the same geometry as arrays over the links, for `place` and the trajectory functions
+        object.__setattr__(self, "_corner_link", np.array([k for k, _ in corners]))
+        object.__setattr__(self, "_corner_offsets", np.array([c for _, c in corners]))
+        object.__setattr__(self, "_links_to_next", (refs[1], refs[2] - refs[1], refs[3] - refs[2]))
+        object.__setattr__(self, "_com_local", np.array([complex(*link.com) - refs[k]
+                                                         for k, link in enumerate(self.links)]))
+        object.__setattr__(self, "_masses", np.array([link.mass for link in self.links]))
+        object.__setattr__(self, "_inertias", np.array([link.inertia for link in self.links]))
+        object.__setattr__(self, "_shares", self._masses / mass)
+        object.__setattr__(self, "_com_offsets", self._com_local * self._shares)
 
     @property
     def mass(self) -> float:
@@ -112,61 +129,48 @@ class Robot:
         return pose[0][link] + pose[1][link] * (p0 - self._refs[link])
 
     # ----- whole trajectories: numpy arrays of states, one row per step ---------------------------
-    def link_poses(self, theta: np.ndarray) -> Pose:
-        """`pose` for every row of theta (n x 3): origins and rotations as complex arrays."""
-        r1 = np.exp(1j * theta[:, 0])
-        r2 = r1 * np.exp(1j * theta[:, 1])
-        r3 = r2 * np.exp(1j * theta[:, 2])
-        _, hip, knee0, ankle0 = self._refs
-        knee = hip + r1 * (knee0 - hip)
-        ankle = knee + r2 * (ankle0 - knee0)
-        zero = np.zeros(len(theta), dtype=complex)
-        return (zero, zero + hip, knee, ankle), (zero + 1, r1, r2, r3)
+    def place(self, q: np.ndarray) -> Placement:
+        """World placement of the four links for every row of q (n x 6)."""
+        angles = np.empty((len(q), 4))
+        angles[:, 0] = q[:, 2]
+        angles[:, 1:] = q[:, 2:3] + np.cumsum(q[:, 3:6], axis=1)
+        rot = np.exp(1j * angles)
+        shift = np.empty((len(q), 4), dtype=complex)
+        shift[:, 0] = q[:, 0] + 1j * q[:, 1] - rot[:, 0] * self._trunk_com
+        for k in (1, 2, 3):  # each frame origin is the previous link's joint
+            shift[:, k] = shift[:, k - 1] + rot[:, k - 1] * self._links_to_next[k - 1]
+        return Placement(rot, shift)
 
-    def _world(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(turn, shift) with world = turn * p + shift for Sigma0 points p (complex; world x + i z)."""
-        turn = np.exp(1j * q[:, 2])
-        return turn, q[:, 0] + 1j * q[:, 1] - turn * self._trunk_com
+    def heights_of(self, place: Placement) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """World heights [m] of heel, toe and the centre of mass per placed state."""
+        rot, shift = place
+        foot = rot[:, 3], shift[:, 3]
+        return ((foot[0] * self._heel_off + foot[1]).imag, (foot[0] * self._toe_off + foot[1]).imag,
+                (rot @ self._com_offsets + shift @ self._shares).imag)
 
-    def heights_of(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """World heights [m] of heel, toe and the centre of mass for every row of q (n x 6)."""
-        origins, rots = self.link_poses(q[:, 3:6])
-        turn, shift = self._world(q)
-        heel = origins[3] + rots[3] * self._heel_off
-        toe = origins[3] + rots[3] * self._toe_off
-        com = sum(share * (origins[k] + rots[k] * off) for k, (share, off) in enumerate(self._com_terms))
-        return (turn * heel + shift).imag, (turn * toe + shift).imag, (turn * com + shift).imag
-
-    def clearances(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def clearances(self, place: Placement) -> tuple[np.ndarray, np.ndarray]:
         """Lowest point [m] of the foot and of the rest of the robot (trunk, actuator, thigh, shank)
-        above the ground, per row of q: a box's lowest point is one of its corners, so this is the
-        exact box-plane distance that an engine's contact query measures."""
-        origins, rots = self.link_poses(q[:, 3:6])
-        turn, shift = self._world(q)
-        lowest = [(turn * (origins[k] + rots[k] * corners[:, None]) + shift).imag.min(axis=0)
-                  for k, corners in enumerate(self._corners)]
-        return lowest[3], np.minimum(np.minimum(lowest[0], lowest[1]), lowest[2])
+        above the ground, per placed state: a box's lowest point is one of its corners, so this is
+        the exact box-plane distance that an engine's contact query measures."""
+        rot, shift = place
+        z = (rot[:, self._corner_link] * self._corner_offsets + shift[:, self._corner_link]).imag
+        foot = self._corner_link == 3
+        return z[:, foot].min(axis=1), z[:, ~foot].min(axis=1)
 
-    def energies(self, q: np.ndarray, qd: np.ndarray, gravity: float) -> tuple[np.ndarray, np.ndarray]:
-        """(kinetic, gravitational potential) energy [J] of the links for every row of (q, qd).
+    def energies(self, place: Placement, qd: np.ndarray, gravity: float) -> tuple[np.ndarray, np.ndarray]:
+        """(kinetic, gravitational potential) energy [J] of the links per placed state and rates qd.
 
-        A point w on link k moves with w' = c' + sum_j omega_j i (w - A_j) (complex plane), where A_0 is
-        the trunk CoM (omega_0 = psi') and A_j the world position of joint j (omega_j = theta_j')."""
-        origins, rots = self.link_poses(q[:, 3:6])
-        turn, shift = self._world(q)
-        pivots = [q[:, 0] + 1j * q[:, 1]] + [turn * origins[j] + shift for j in (1, 2, 3)]
-        rates = qd[:, 2:6].T
-        velocity = qd[:, 0] + 1j * qd[:, 1]
-        kinetic = np.zeros(len(q))
-        potential = np.zeros(len(q))
-        omega = np.zeros(len(q))
-        for k, link in enumerate(self.links):
-            omega = omega + rates[k]
-            w = turn * (origins[k] + rots[k] * (complex(*link.com) - self._refs[k])) + shift
-            v = velocity + sum(rates[j] * 1j * (w - pivots[j]) for j in range(k + 1))
-            kinetic += 0.5 * link.mass * (v.real**2 + v.imag**2) + 0.5 * link.inertia * omega**2
-            potential += link.mass * gravity * w.imag
-        return kinetic, potential
+        A point w on link k moves with w' = c' + sum_{j <= k} omega_j i (w - A_j) (complex plane), where
+        A_0 is the trunk CoM (omega_0 = psi') and A_j the world position of joint j (omega_j = theta_j')."""
+        rot, shift = place
+        coms = rot * self._com_local + shift  # (n x 4) link centres of mass
+        pivots = shift.copy()
+        pivots[:, 0] = coms[:, 0]
+        spin = np.cumsum(qd[:, 2:6], axis=1)  # absolute angular rate of each link
+        moment = np.cumsum(qd[:, 2:6] * pivots, axis=1)
+        velocity = (qd[:, 0] + 1j * qd[:, 1])[:, None] + 1j * (coms * spin - moment)
+        kinetic = (velocity.real**2 + velocity.imag**2) @ (0.5 * self._masses) + spin**2 @ (0.5 * self._inertias)
+        return kinetic, coms.imag @ (gravity * self._masses)
 
     # ----- kinematics in Sigma0 -------------------------------------------------------------
     def frames(self, theta: tuple[float, float, float]) -> list[tuple[Point, float]]:
@@ -220,7 +224,8 @@ class Robot:
     # ----- energy ---------------------------------------------------------------------------
     def mechanical_energy(self, q: tuple[float, ...], qd: tuple[float, ...], gravity: float) -> tuple[float, float]:
         """(kinetic, gravitational potential) energy [J] of the robot's links at one state (q, qd)."""
-        kinetic, potential = self.energies(np.array([q], dtype=float), np.array([qd], dtype=float), gravity)
+        kinetic, potential = self.energies(self.place(np.array([q], dtype=float)), np.array([qd], dtype=float),
+                                           gravity)
         return float(kinetic[0]), float(potential[0])
 
 

@@ -16,21 +16,35 @@ run before `max_time`. A wire that degenerates in stance (no defined torque) end
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
 from pipeline.config import JumpConfig
 from pipeline.outcome import FELL, NO_LIFTOFF, SUCCESS, TOO_LOW, UNFINISHED, UNSTABLE, Outcome
-from pipeline.robot import MM, Robot
+from pipeline.robot import MM, Placement, Robot
+
+
+class Derived(NamedTuple):
+    """What the rules read of each state, computed for whole blocks at once (`Rules.derive`)."""
+
+    heel: np.ndarray  # [m] heights above the ground
+    toe: np.ndarray
+    com: np.ndarray
+    kinetic: np.ndarray  # [J]
+    potential: np.ndarray  # [J]
+    unstable: np.ndarray  # blown up: non-finite, absurd speed or penetration
 
 
 class StepLog:
     """Preallocated per-state arrays of one jump, reused across designs. Row k is the state after
     k steps (row 0: the crouch); foot/body/depth of row k are the contacts found at that state;
-    work[k] is the tendon work done in steps 1..k; tension[k] is the tension during step k + 1."""
+    work[k] is the tendon work done in steps 1..k; tension[k] is the tension during step k + 1;
+    the `Derived` fields are those of state k (rows 1..n)."""
 
     def __init__(self, max_steps: int):
         rows = max_steps + 1
@@ -41,7 +55,18 @@ class StepLog:
         self.depth = np.zeros(rows)
         self.work = np.zeros(rows)
         self.tension = np.zeros(rows)
+        self.derived = Derived(*(np.zeros(rows) for _ in range(5)), np.zeros(rows, dtype=bool))
         self.start((0.0,) * 6, (0.0,) * 6)
+
+    def write(self, q: np.ndarray, qd: np.ndarray, foot: np.ndarray, body: np.ndarray, depth: np.ndarray,
+              work: np.ndarray, tension: np.ndarray, derived: Derived) -> None:
+        """Append the states n+1..n+m of m steps (and the tensions of those steps)."""
+        a, b = self.n + 1, self.n + 1 + len(q)
+        self.q[a:b], self.qd[a:b], self.foot[a:b], self.body[a:b], self.depth[a:b] = q, qd, foot, body, depth
+        self.work[a:b], self.tension[a - 1:b - 1] = work, tension
+        for column, values in zip(self.derived, derived, strict=True):
+            column[a:b] = values
+        self.n = b - 1
 
     def start(self, q: tuple, qd: tuple) -> None:
         self.n = 0  # steps done
@@ -83,28 +108,41 @@ class Rules:
         self.max_rate = out.unstable_speed / robot.lengths[3]  # [rad/s] a foot tip faster than unstable_speed
         self.max_depth = out.unstable_penetration * MM
 
-    def _unstable(self, log: StepLog, a: int, b: int) -> np.ndarray:
-        q, qd = log.q[a:b], log.qd[a:b]
+    def derive(self, q: np.ndarray, qd: np.ndarray, depth: np.ndarray, place: Placement | None = None) -> Derived:
+        """The `Derived` fields of states (q, qd of any leading shape with a last axis of 6; `place`:
+        `Robot.place` of the flattened q, if already computed)."""
+        shape = q.shape[:-1]
+        place = self.robot.place(q.reshape(-1, 6)) if place is None else place
+        heel, toe, com = self.robot.heights_of(place)
+        kinetic, potential = self.robot.energies(place, qd.reshape(-1, 6), self.gravity)
         with np.errstate(invalid="ignore"):
-            return (~np.isfinite(q).all(axis=1) | ~np.isfinite(qd).all(axis=1)
-                    | (log.depth[a:b] > self.max_depth) | (np.abs(qd[:, :2]).max(axis=1) > self.max_speed)
-                    | (np.abs(qd[:, 2:]).max(axis=1) > self.max_rate))
+            unstable = (~np.isfinite(q).all(axis=-1) | ~np.isfinite(qd).all(axis=-1) | (depth > self.max_depth)
+                        | (np.abs(qd[..., :2]).max(axis=-1) > self.max_speed)
+                        | (np.abs(qd[..., 2:]).max(axis=-1) > self.max_rate))
+        return Derived(*(v.reshape(shape) for v in (heel, toe, com, kinetic, potential)), unstable)
 
     def may_stop(self, log: StepLog, since: int) -> bool:
         """Cheap test whether a rule can fire at a state in since+1..n; False means none can."""
-        a, n = since + 1, log.n + 1
-        lo = log.liftoff
-        return bool(log.broken or n - 1 >= self.max_steps or log.body[a:n].any()
-                    or (lo is not None and log.foot[max(a, lo + 1):n].any())
-                    or (self.early_stop and (lo is None or lo > self.timeout_steps) and n - 1 >= self.timeout_steps)
-                    or self._unstable(log, a, n).any())
+        a, b = since + 1, log.n + 1
+        return log.broken or bool(self.may_stop_rows(
+            log.foot[None, a:b], log.body[None, a:b], log.derived.unstable[None, a:b], np.array([a]),
+            np.array([-1 if log.liftoff is None else log.liftoff]), np.array([log.n]))[0])
+
+    def may_stop_rows(self, foot: np.ndarray, body: np.ndarray, unstable: np.ndarray, first: np.ndarray,
+                      liftoff: np.ndarray, n: np.ndarray) -> np.ndarray:
+        """`may_stop` for k runs at once: row i of the (k x m) arrays holds states first[i]..n[i] of run i,
+        liftoff[i] is its lift-off state (-1: none yet)."""
+        lo = liftoff[:, None]
+        touch = foot & (lo >= 0) & (first[:, None] + np.arange(foot.shape[1]) > lo)
+        timeout = self.early_stop & ((liftoff < 0) | (liftoff > self.timeout_steps)) & (n >= self.timeout_steps)
+        return (n >= self.max_steps) | body.any(axis=1) | touch.any(axis=1) | timeout | unstable.any(axis=1)
 
     def stop(self, log: StepLog) -> Stop | None:
         """The first state in 1..n at which a rule ends the run, or None if the run goes on."""
         n, lo = log.n, log.liftoff
         # candidates (state, precedence, reason); at equal states the earlier rule wins
         found: list[tuple[int, int, str]] = []
-        first = _first(self._unstable(log, 1, n + 1))
+        first = _first(log.derived.unstable[1:n + 1])
         if first is not None:
             found.append((first + 1, 0, "unstable"))
         first = _first(log.body[1:n + 1])
@@ -115,8 +153,8 @@ class Rules:
             first = _first(log.foot[lo + 1:n + 1])
             touchdown = None if first is None else lo + 1 + first
         if touchdown is not None and self.early_stop:
-            heel, toe, _ = self.robot.heights_of(log.q[1:touchdown + 1])
-            if min(heel.max(), toe.max()) <= self.threshold:
+            rows = slice(1, touchdown + 1)
+            if min(log.derived.heel[rows].max(), log.derived.toe[rows].max()) <= self.threshold:
                 found.append((touchdown, 2, "touchdown_below_threshold"))
             else:
                 settled = self._settled(log, touchdown, n)
@@ -137,12 +175,15 @@ class Rules:
                     lo if lo is not None and lo < cut else None,
                     touchdown if touchdown is not None and touchdown < cut else None)
 
+    @functools.lru_cache(maxsize=4)  # noqa: B019 (a few Rules per process; every run starts in the crouch)
+    def _energy(self, q: tuple, qd: tuple) -> float:
+        return sum(self.robot.mechanical_energy(q, qd, self.gravity))
+
     def _settled(self, log: StepLog, touchdown: int, n: int) -> int | None:
         """First state at which the foot alone has touched with little kinetic energy for settle_steps
         states in a row, counting from the touch-down on."""
         rows = slice(touchdown, n + 1)
-        kinetic, _ = self.robot.energies(log.q[rows], log.qd[rows], self.gravity)
-        calm = log.foot[rows] & (kinetic < self.settle_energy)
+        calm = log.foot[rows] & (log.derived.kinetic[rows] < self.settle_energy)
         m = self.settle_steps
         if calm.sum() < m:
             return None
@@ -156,14 +197,18 @@ class Rules:
         """The outcome row of a run cut at `stop`; `wire_length(theta)` gives the wire length [m]."""
         robot, k, lo = self.robot, stop.k, stop.liftoff
         last = k - 1 if stop.reason == "unstable" else k  # a blown-up state does not count
+        derived = log.derived
         if last >= 1:
-            heel, toe, com = (h.max() for h in robot.heights_of(log.q[1:last + 1]))
+            heel, toe, com = (float(h[1:last + 1].max()) for h in (derived.heel, derived.toe, derived.com))
         else:
             heel = toe = com = -math.inf
         lifted = lo is not None
         at = lo if lifted else k  # the energy budget at lift-off, else at the end
-        kinetic, potential = robot.mechanical_energy(tuple(log.q[at]), tuple(log.qd[at]), self.gravity)
-        e0 = sum(robot.mechanical_energy(tuple(log.q[0]), tuple(log.qd[0]), self.gravity))
+        if at > 0:
+            kinetic, potential = float(derived.kinetic[at]), float(derived.potential[at])
+        else:  # stopped before the first step (a wire degenerate at the start)
+            kinetic, potential = robot.mechanical_energy(tuple(log.q[0]), tuple(log.qd[0]), self.gravity)
+        e0 = self._energy(tuple(log.q[0]), tuple(log.qd[0]))
         travel = wire_length(robot.crouch) - wire_length(tuple(log.q[at, 3:]))
         spring = 0.5 * robot.kp * sum((log.q[at, 3 + i] - robot.crouch[i]) ** 2 for i in range(3))
         gain = kinetic + potential - e0

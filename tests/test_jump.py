@@ -114,15 +114,18 @@ def test_energy_never_exceeds_wire_work_on_grid_sample():
                 assert o.energy_excess <= 0.02 * max(o.wire_work, 0.0) + 1e-3
 
 
-def test_tension_only_in_stance_and_within_stroke():
-    outcome, traj = simulate(jump_config(), CLUSTERS[1], record=True)
+@pytest.mark.parametrize("sim", ["pybullet", "mujoco"])  # the Python loop, and MuJoCo's native wire
+def test_tension_only_in_stance_and_within_stroke(sim):
+    if sim == "mujoco":
+        pytest.importorskip("mujoco")
+    outcome, traj = simulate(jump_config(f"sim={sim}"), CLUSTERS[1], record=True)
     arrays = traj.arrays()
     assert outcome.lifted_off
     after = arrays["t"] >= outcome.t_liftoff
     assert (arrays["tension"][after] == 0).all() and (arrays["tension"][~after] == 10.0).all()
 
     stroke = 5.0  # mm, shorter than the ~30 mm the wire travels before lift-off
-    outcome, traj = simulate(jump_config("actuator.stroke_limit=true", f"actuator.stroke={stroke}"),
+    outcome, traj = simulate(jump_config(f"sim={sim}", "actuator.stroke_limit=true", f"actuator.stroke={stroke}"),
                              CLUSTERS[1], record=True)
     arrays = traj.arrays()
     shortening = (arrays["wire_length"][0] - arrays["wire_length"]) * 1e3

@@ -6,6 +6,7 @@ from __future__ import annotations
 import math
 import random
 
+import numpy as np
 import pytest
 
 from pipeline.robot import Robot
@@ -48,3 +49,53 @@ def test_positive_joint_angle_is_counter_clockwise(robot: Robot):
     frames = robot.frames((math.pi / 2, 0.0, 0.0))
     knee = robot.point(frames, 2, robot.joints[1])  # the knee is the shank frame's origin
     assert knee == pytest.approx((robot.lengths[1], -robot.lengths[0]))
+
+
+def _random_states(n: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
+    rng = np.random.default_rng(seed)
+    q = rng.uniform(-1.0, 1.0, size=(n, 6)) * (0.2, 0.3, 3.0, 1.5, 1.5, 1.5)
+    return q, rng.normal(size=(n, 6))
+
+
+def test_trajectory_kinematics_match_the_point_by_point_model(robot: Robot):
+    """`place` and what is computed from it (the rules' per-step quantities) against the plain
+    frames/point/to_world kinematics and a direct sum over link centres of mass."""
+    q, qd = _random_states(40, seed=3)
+    place = robot.place(q)
+    heel, toe, com = robot.heights_of(place)
+    foot_low, body_low = robot.clearances(place)
+    kinetic, potential = robot.energies(place, qd, 9.81)
+    for i in range(len(q)):
+        state = tuple(q[i])
+        frames = robot.frames(state[3:])
+        world = [[robot.to_world(state, robot.point(frames, k, p)) for p in points]
+                 for k, points in enumerate(_corners(link) for link in robot.links)]
+        assert heel[i] == pytest.approx(robot.to_world(state, robot.point(frames, 3, robot.heel))[1], abs=1e-12)
+        assert toe[i] == pytest.approx(robot.to_world(state, robot.point(frames, 3, robot.toe))[1], abs=1e-12)
+        coms = [robot.to_world(state, robot.point(frames, k, link.com)) for k, link in enumerate(robot.links)]
+        assert com[i] == pytest.approx(sum(link.mass * c[1] for link, c in zip(robot.links, coms, strict=True))
+                                       / robot.mass, abs=1e-12)
+        assert foot_low[i] == pytest.approx(min(p[1] for p in world[3]), abs=1e-12)
+        assert body_low[i] == pytest.approx(min(p[1] for k in (0, 1, 2) for p in world[k]), abs=1e-12)
+        assert potential[i] == pytest.approx(9.81 * sum(link.mass * c[1] for link, c in
+                                                        zip(robot.links, coms, strict=True)), abs=1e-12)
+        assert kinetic[i] == pytest.approx(_kinetic_by_differences(robot, q[i], qd[i]), rel=1e-6)
+
+
+def _corners(link) -> list[tuple[float, float]]:
+    return [(cx + a * sx / 2, cy + b * sy / 2) for (cx, cy), sx, sy in link.boxes for a in (-1, 1) for b in (-1, 1)]
+
+
+def _kinetic_by_differences(robot: Robot, q: np.ndarray, qd: np.ndarray, h: float = 1e-6) -> float:
+    """0.5 sum (m v^2 + I omega^2) with each link CoM's velocity from central differences along qd."""
+    def coms(s: np.ndarray) -> list[tuple[float, float]]:
+        frames = robot.frames(tuple(s[3:]))
+        return [robot.to_world(tuple(s), robot.point(frames, k, link.com)) for k, link in enumerate(robot.links)]
+
+    ahead, behind = coms(q + h * qd), coms(q - h * qd)
+    energy = 0.0
+    for k, link in enumerate(robot.links):
+        vx, vz = ((a - b) / (2 * h) for a, b in zip(ahead[k], behind[k], strict=True))
+        omega = qd[2] + sum(qd[3:3 + k])
+        energy += 0.5 * link.mass * (vx * vx + vz * vz) + 0.5 * link.inertia * omega**2
+    return energy

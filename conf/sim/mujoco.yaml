@@ -29,3 +29,7 @@ mujoco:
   cone: pyramidal                # MuJoCo's default friction cone approximation
   detect_margin: 0.001           # [m] ground contacts listed within this distance, force only on contact
   solver_tolerance: 1.0e-10      # Newton solver tolerance (MuJoCo's default 1e-8)
+  # The solver starts each step from the unconstrained acceleration, not from the last step's solution:
+  # a step then depends on (time, qpos, qvel) alone, so tendon=wire can run designs in batches and re-run
+  # blocks with results independent of either. Costs ~nothing at this tolerance (measured); true = MuJoCo's default.
+  warmstart: false

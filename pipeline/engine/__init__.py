@@ -40,43 +40,50 @@ class Engine(Protocol):
 
 
 class WireBlock(NamedTuple):
-    """A block of n steps run by a `NativeWire` engine from state k0. q, qd: states k0+1..k0+n
-    (n x 6); wire_length, foot_low, body_low: states k0..k0+n (n + 1): the wire's length [m] and the
-    lowest point of the foot and of the other links above the ground [m]; wire_torque: the wire's
-    joint torques applied in each step (n x 3) [Nm]."""
+    """n steps of k designs run by a `NativeWire` engine, each from its state k0. q, qd: states
+    k0+1..k0+n (k x n x 6); wire_length: states k0..k0+n-1 (k x n) [m]; wire_torque: the wire's
+    joint torques applied in each step (k x n x 3) [Nm]."""
 
     q: np.ndarray
     qd: np.ndarray
     wire_length: np.ndarray
     wire_torque: np.ndarray
-    foot_low: np.ndarray
-    body_low: np.ndarray
 
 
 @runtime_checkable
 class NativeWire(Protocol):
     """An engine that models the wire itself (a tendon through the four wire points under a
-    commanded tension) and the PD of Section 3.1, and runs many steps per call without Python."""
+    commanded tension) and the PD of Section 3.1, and runs many steps of up to `capacity` designs
+    ("slots") per call without Python. A slot's state is all its future depends on."""
 
-    def set_pulleys(self, p1a: Point, p2a: Point) -> None:
-        """Move the wire's pulleys to a design's P1a, P2a (Sigma0 at theta = 0) [m]."""
+    capacity: int
 
-    def rollout(self, tensions: np.ndarray) -> WireBlock:
-        """Advance len(tensions) steps, step s with wire tension tensions[s] [N]."""
+    def set_pulleys(self, p1a: Point, p2a: Point, slot: int = 0) -> None:
+        """Move the wire's pulleys of a slot to a design's P1a, P2a (Sigma0 at theta = 0) [m]."""
 
-    def checkpoint(self) -> object:
-        """Everything `restore` needs to continue from now exactly as if nothing had been run since."""
+    def start(self, q: State, slot: int = 0) -> None:
+        """Place a slot's robot at q, at rest."""
 
-    def restore(self, checkpoint: object) -> None: ...
+    def state(self, slot: int = 0) -> tuple[State, State]:
+        """A slot's (q, qd) now."""
+
+    def rollout(self, slots: list[int], tensions: np.ndarray) -> WireBlock:
+        """Advance the slots tensions.shape[1] steps, step s of slot slots[i] with wire tension
+        tensions[i, s] [N]."""
+
+    def checkpoint(self, slots: list[int]) -> np.ndarray:
+        """The slots' states, for `restore`."""
+
+    def restore(self, slots: list[int], checkpoint: np.ndarray) -> None: ...
 
 
 class EngineUnavailable(RuntimeError):
     """The engine's library is missing; the message says how to install it."""
 
 
-def make_engine(robot: Robot, sim: SimConfig, model: TendonModel | None = None) -> Engine:
+def make_engine(robot: Robot, sim: SimConfig, model: TendonModel | None = None, capacity: int = 1) -> Engine:
     """The engine `sim.engine`; for the energy-consistent `wire` model an engine that can run the wire
-    natively (MuJoCo) does so."""
+    natively (MuJoCo) does so, with room for `capacity` designs side by side."""
     if sim.engine == "pybullet":
         from pipeline.engine.pybullet_engine import PyBulletEngine
 
@@ -90,7 +97,9 @@ def make_engine(robot: Robot, sim: SimConfig, model: TendonModel | None = None) 
             ) from err
         from pipeline.engine.mujoco_engine import MuJoCoEngine, MuJoCoWireEngine
 
-        return MuJoCoWireEngine(robot, sim) if model is TendonModel.wire else MuJoCoEngine(robot, sim)
+        if model is TendonModel.wire:
+            return MuJoCoWireEngine(robot, sim, capacity)
+        return MuJoCoEngine(robot, sim)
     if sim.engine == "ode":
         from pipeline.engine.ode_engine import OdeEngine, load_ode
 

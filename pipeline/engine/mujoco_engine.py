@@ -26,6 +26,7 @@ serves `wire_state` / `tendon_generalized_force`, an independent check of the nu
 
 from __future__ import annotations
 
+import copy
 from dataclasses import dataclass
 
 import mujoco
@@ -44,7 +45,6 @@ from pipeline.robot import Link, Point, Robot
 MUJOCO_4 = int(mujoco.__version__.split(".")[0]) >= 4
 
 LINK_BODIES = ("trunk", "thigh", "shank", "foot")
-CORNERS = ((-1, -1), (-1, 1), (1, -1), (1, 1))
 WIRE_SITES = ("p0a", "p1a", "p2a", "p3a")
 
 
@@ -75,23 +75,14 @@ def _xz(p: Point, origin: Point) -> str:
     return f"{_f(p[0] - origin[0])} 0 {_f(p[1] - origin[1])}"
 
 
-def _body_content(link: Link, origin: Point, friction: float, corners: bool) -> str:
-    """Inertial and collision boxes of one link; with `corners`, a site at each in-plane box corner
-    (the lowest point of a box over a plane is always one of them)."""
+def _body_content(link: Link, origin: Point, friction: float) -> str:
     inertia = _f(link.inertia)
     parts = [f'<inertial pos="{_xz(link.com, origin)}" mass="{_f(link.mass)}" '
              f'diaginertia="{inertia} {inertia} {inertia}"/>']
-    for b, ((cx, cy), sx, sy) in enumerate(link.boxes):
+    for (cx, cy), sx, sy in link.boxes:
         parts.append(f'<geom class="robot" type="box" pos="{_xz((cx, cy), origin)}" '
                      f'size="{_f(sx / 2)} {_f(link.depth / 2)} {_f(sy / 2)}" friction="{_f(friction)} 0 0"/>')
-        if corners:
-            parts += [f'<site name="{link.name}_{b}_{j}" pos="{_xz((cx + a * sx / 2, cy + c * sy / 2), origin)}"/>'
-                      for j, (a, c) in enumerate(CORNERS)]
     return "".join(parts)
-
-
-def _corner_sites(robot: Robot) -> list[str]:
-    return [f"{link.name}_{b}_{j}" for link in robot.links for b in range(len(link.boxes)) for j in range(4)]
 
 
 def robot_mjcf(robot: Robot, sim: SimConfig, p1a: Point | None = None, p2a: Point | None = None,
@@ -101,8 +92,7 @@ def robot_mjcf(robot: Robot, sim: SimConfig, p1a: Point | None = None, p2a: Poin
     The wire's pulley sites default to the hip and knee axes; move them with `set_pulleys`.
     `actuated` adds a motor on the wire (control = -tension: a tendon force shortens it for negative
     values), position actuators at hip, knee, ankle with the PD gains of Section 3.1 (control = the
-    crouch angles), and sensors: the wire's length, the actuator torque at each joint, and the world
-    position of every box corner."""
+    crouch angles), and sensors for the wire's length and the actuator torque at each joint."""
     trunk = robot.links[0]
     origins = [trunk.com, *robot.joints]
     p1a = robot.joints[0] if p1a is None else p1a
@@ -115,7 +105,8 @@ def robot_mjcf(robot: Robot, sim: SimConfig, p1a: Point | None = None, p2a: Poin
         '<compiler angle="radian" inertiafromgeom="false" autolimits="true"/>',
         f'<option timestep="{_f(sim.dt)}" gravity="0 0 {_f(-sim.gravity)}" integrator="{sim.mujoco.integrator}" '
         f'cone="{sim.mujoco.cone}" iterations="{int(sim.solver_iterations)}" '
-        f'tolerance="{_f(sim.mujoco.solver_tolerance)}"/>',
+        f'tolerance="{_f(sim.mujoco.solver_tolerance)}">'
+        f'<flag warmstart="{"enable" if sim.mujoco.warmstart else "disable"}"/></option>',
         "<default>",
         f'<joint damping="0" armature="0" frictionloss="0" margin="{_f(sim.mujoco.limit_margin)}" '
         f'solreflimit="{solref}" solimplimit="{solimp}"/>',
@@ -129,7 +120,7 @@ def robot_mjcf(robot: Robot, sim: SimConfig, p1a: Point | None = None, p2a: Poin
         '<joint name="slide_x" type="slide" axis="1 0 0" limited="false"/>',
         '<joint name="slide_z" type="slide" axis="0 0 1" limited="false"/>',
         '<joint name="pitch" type="hinge" axis="0 -1 0" limited="false"/>',
-        _body_content(trunk, origins[0], sim.friction, actuated),
+        _body_content(trunk, origins[0], sim.friction),
         f'<site name="p0a" pos="{_xz(wire_points[0], origins[0])}"/>',
     ]
     for i, name in enumerate(("hip", "knee", "ankle")):
@@ -138,7 +129,7 @@ def robot_mjcf(robot: Robot, sim: SimConfig, p1a: Point | None = None, p2a: Poin
         parts += [
             f'<body name="{link.name}" pos="{_xz(origin, parent_origin)}">',
             f'<joint name="{name}" type="hinge" axis="0 -1 0" limited="true" range="{_f(lo)} {_f(hi)}"/>',
-            _body_content(link, origin, sim.friction, actuated),
+            _body_content(link, origin, sim.friction),
             f'<site name="{WIRE_SITES[i + 1]}" pos="{_xz(wire_points[i + 1], origin)}"/>',
         ]
     parts += ["</body>"] * 4
@@ -154,7 +145,6 @@ def robot_mjcf(robot: Robot, sim: SimConfig, p1a: Point | None = None, p2a: Poin
                     for name in ("hip", "knee", "ankle")),
                   '</actuator><sensor><tendonpos tendon="wire"/>',
                   *(f'<jointactuatorfrc joint="{name}"/>' for name in ("hip", "knee", "ankle")),
-                  *(f'<framepos objtype="site" objname="{name}"/>' for name in _corner_sites(robot)),
                   "</sensor>"]
     parts.append("</mujoco>")
     return "".join(parts)
@@ -297,12 +287,18 @@ class MuJoCoEngine:
 class MuJoCoWireEngine(MuJoCoEngine):
     """MuJoCo running the jump's wire and PD itself (`NativeWire`): the spatial tendon carries a motor
     whose control is the tension, the PD of Section 3.1 are position actuators, and `rollout` steps
-    a whole block in C through `mujoco.rollout`. MuJoCo computes the same generalised force -T dL/dq
-    as the Python `wire` model (tests/test_engine_mujoco.py) and, with the `Euler` integrator, applies
-    actuator forces explicitly at the start of a step as the Python torques are; `implicitfast`
-    would integrate the PD's damping implicitly instead."""
+    blocks of many designs at once in C through `mujoco.rollout`, one model copy per slot (designs
+    differ only in their pulley sites). MuJoCo computes the same generalised force -T dL/dq as the
+    Python `wire` model (tests/test_engine_mujoco.py) and, with the `Euler` integrator, applies
+    actuator forces explicitly at the start of a step as the Python torques are (`implicitfast`
+    would integrate the PD's damping implicitly). A slot's state is (time, qpos, qvel) only: with
+    the solver's warm start off (sim.mujoco.warmstart) that is all a step depends on, so a block
+    re-run from a checkpoint, or a design run beside others, gives the same numbers as any other."""
 
-    def __init__(self, robot: Robot, sim: SimConfig):
+    def __init__(self, robot: Robot, sim: SimConfig, capacity: int = 1):
+        if sim.mujoco.warmstart:
+            raise ConfigError("sim.mujoco.warmstart=true: tendon=wire runs designs side by side in MuJoCo and "
+                              "needs the warm start off, else results depend on the batch")
         super().__init__(robot, sim, actuated=True)
         m = self.model
         self._spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
@@ -311,60 +307,58 @@ class MuJoCoWireEngine(MuJoCoEngine):
             raise RuntimeError(f"unexpected MuJoCo physics state size {size}")
         self._pool = rollout.Rollout(nthread=0)  # runs on the calling thread; workers are processes
         self._crouch = np.array(robot.crouch)
-        sites = _corner_sites(robot)
-        self._foot_corners = [i for i, name in enumerate(sites) if name.startswith("foot_")]
-        self._body_corners = [i for i, name in enumerate(sites) if not name.startswith("foot_")]
-        self._begin = np.zeros((1, size))
-        self._warm = np.zeros((1, m.nv))
-        self.reset(robot.crouch_pose())
+        self.capacity = capacity
+        self._models = [m] + [copy.copy(m) for _ in range(capacity - 1)]
+        self._begin = np.zeros((capacity, size))
+
+    def set_pulleys(self, p1a: Point, p2a: Point, slot: int = 0) -> None:
+        model = self._models[slot]
+        for i, p in ((1, p1a), (2, p2a)):
+            origin = self._site_origins[i]
+            model.site_pos[self.sites[i]] = (p[0] - origin[0], 0.0, p[1] - origin[1])
+
+    def start(self, q: State, slot: int = 0) -> None:
+        self._begin[slot] = 0.0
+        self._begin[slot, 1:1 + self.model.nq] = q
+
+    def state(self, slot: int = 0) -> tuple[State, State]:
+        nq = self.model.nq
+        return tuple(self._begin[slot, 1:1 + nq].tolist()), tuple(self._begin[slot, 1 + nq:].tolist())
 
     def reset(self, q: State) -> None:
-        super().reset(q)
-        mujoco.mj_getState(self.model, self.data, self._begin[0], self._spec)
-        self._warm[0] = self.data.qacc_warmstart
+        self.start(q)
+
+    def read(self) -> tuple[State, State]:
+        return self.state()
 
     def step(self, torques: tuple[float, float, float]) -> None:
         raise NotImplementedError("MuJoCoWireEngine steps through rollout(); use MuJoCoEngine for torques")
 
-    def rollout(self, tensions: np.ndarray) -> WireBlock:
-        m, d, n = self.model, self.data, len(tensions)
-        ctrl = np.empty((1, n, m.nu))
-        ctrl[0, :, 0] = -np.asarray(tensions)
-        ctrl[0, :, 1:] = self._crouch
-        state = np.empty((1, n, self._begin.shape[1]))
-        sensors = np.empty((1, n + 1, m.nsensordata))
-        self._pool.rollout([m], [d], self._begin, ctrl, control_spec=mujoco.mjtState.mjSTATE_CTRL.value,
-                           skip_checks=True, nstep=n, initial_warmstart=self._warm, state=state,
-                           sensordata=sensors[:, :n])
-        # MuJoCo evaluates sensors before integrating, so row s belongs to the state a step starts from;
-        # the position sensors of the block's final state take one more kinematics pass
-        mujoco.mj_kinematics(m, d)
-        mujoco.mj_comPos(m, d)
-        mujoco.mj_tendon(m, d)
-        mujoco.mj_sensorPos(m, d)
-        sensors[0, n] = d.sensordata
-        start_theta, start_rate = self._begin[0, 4:7].copy(), self._begin[0, 10:13].copy()
-        self._begin[0] = state[0, -1]
-        self._warm[0] = d.qacc_warmstart
-        q, qd, rows = state[0, :, 1:7], state[0, :, 7:13], sensors[0]
-        theta = np.vstack((start_theta, q[:-1, 3:]))
-        rate = np.vstack((start_rate, qd[:-1, 3:]))
+    def rollout(self, slots: list[int], tensions: np.ndarray) -> WireBlock:
+        m, (k, n) = self.model, tensions.shape
+        ctrl = np.empty((k, n, m.nu))
+        ctrl[:, :, 0] = -tensions
+        ctrl[:, :, 1:] = self._crouch
+        state = np.empty((k, n, self._begin.shape[1]))
+        sensors = np.empty((k, n, m.nsensordata))
+        begin = self._begin[slots]
+        self._pool.rollout([self._models[s] for s in slots], [self.data], begin, ctrl,
+                           control_spec=mujoco.mjtState.mjSTATE_CTRL.value, skip_checks=True, nstep=n,
+                           initial_warmstart=None, state=state, sensordata=sensors)
+        self._begin[slots] = state[:, -1]
+        nq = m.nq
+        q, qd = state[:, :, 1:1 + nq], state[:, :, 1 + nq:]
+        # MuJoCo evaluates sensors before integrating: row s belongs to the state step s starts from
+        theta = np.concatenate((begin[:, None, 4:1 + nq], q[:, :-1, 3:]), axis=1)
+        rate = np.concatenate((begin[:, None, 4 + nq:], qd[:, :-1, 3:]), axis=1)
         pd = self.robot.kp * (self._crouch - theta) - self.robot.kd * rate
-        heights = rows[:, 4 + 2::3]  # z of every corner
-        return WireBlock(q, qd, rows[:, 0], rows[:n, 1:4] - pd, heights[:, self._foot_corners].min(axis=1),
-                         heights[:, self._body_corners].min(axis=1))
+        return WireBlock(q, qd, sensors[:, :, 0], sensors[:, :, 1:4] - pd)
 
-    def checkpoint(self) -> tuple[np.ndarray, np.ndarray]:
-        return self._begin.copy(), self._warm.copy()
+    def checkpoint(self, slots: list[int]) -> np.ndarray:
+        return self._begin[slots]
 
-    def restore(self, checkpoint: tuple[np.ndarray, np.ndarray]) -> None:
-        begin, warm = checkpoint
-        self._begin[:], self._warm[:] = begin, warm
-        mujoco.mj_setState(self.model, self.data, begin[0], self._spec)
-
-    def read(self) -> tuple[State, State]:
-        m = self.model
-        return (tuple(self._begin[0, 1:1 + m.nq].tolist()), tuple(self._begin[0, 1 + m.nq:].tolist()))
+    def restore(self, slots: list[int], checkpoint: np.ndarray) -> None:
+        self._begin[slots] = checkpoint
 
     def close(self) -> None:
         self._pool.close()

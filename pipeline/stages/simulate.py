@@ -1,8 +1,9 @@
 """Stage 2: the one-design simulation over a chunk of designs, as an outcome table.
 
-`simulate_chunk` is what a worker process runs. It keeps one `Jumper` (one pybullet client) per
-process and configuration, reused across the chunks the process receives: building a client costs
-milliseconds, a design about ten.
+`simulate_chunk` is what a worker process runs. It keeps one `Jumper` (one engine) per process and
+configuration, reused across the chunks the process receives: building an engine costs milliseconds,
+a design a few. A chunk goes to `Jumper.run_many` whole, so an engine that runs the wire natively
+simulates its designs side by side.
 """
 
 from __future__ import annotations
@@ -32,10 +33,7 @@ def _jumper(cfg: JumpConfig) -> Jumper:
 
 def simulate_chunk(cfg: JumpConfig, designs: pd.DataFrame) -> pd.DataFrame:
     """Outcome rows (every `Outcome` field) for the designs, keyed by design_id and coordinates."""
-    jumper = _jumper(cfg)
-    rows = []
-    for row in designs.itertuples(index=False):
-        design = DesignConfig(*(float(getattr(row, p)) for p in PARAMETERS))
-        rows.append(jumper.run(design)[0].as_row())
+    chunk = [DesignConfig(*(float(getattr(row, p)) for p in PARAMETERS)) for row in designs.itertuples(index=False)]
+    rows = [outcome.as_row() for outcome, _ in _jumper(cfg).run_many(chunk)]
     table = pd.DataFrame(rows, columns=Outcome.columns())
     return pd.concat([designs.reset_index(drop=True), table], axis=1)
