@@ -4,7 +4,9 @@ For each design of a grid sample, a proxy engine records the torques our jump lo
 loop then resets the same client and replays exactly those torques with one
 `setJointMotorControlArray` + `stepSimulation` per step (no state reads, no contacts, no Python
 physics). Both go through the same contact-rich push-off and the same flight, so the ratio is our
-overhead alone. Runs alternate design by design and are timed in process CPU time, so machine load hits both alike.
+overhead alone. A third loop adds only the two pybullet calls a closed loop cannot do without (one
+getJointStates, one getContactPoints per step): the floor any pybullet-Python jump loop stands on. Runs
+alternate design by design and are timed in process CPU time, so machine load hits all three alike.
 
     .venv/bin/python benchmarks/step_cost.py [n_designs]
 """
@@ -21,9 +23,9 @@ from tests.test_jump import grid_sample
 
 
 class RecordingEngine(PyBulletEngine):
-    def step(self, torques):
+    def advance(self, torques, tolerance):
         self.applied.append(torques)
-        super().step(torques)
+        return super().advance(torques, tolerance)
 
 
 def main(n: int) -> None:
@@ -32,9 +34,10 @@ def main(n: int) -> None:
     jumper.engine.close()
     engine = RecordingEngine(jumper.robot, cfg.sim)
     jumper.engine = engine
+    jumper._advance_step = engine.advance
     body, client, joints = engine.body, engine.client, engine.joints[SLIDERS:]
     q0 = jumper.robot.crouch_pose()
-    ours = bare = 0.0
+    ours = bare = floor = 0.0
     steps = 0
     for design in grid_sample(n, seed=2024):
         engine.applied = []
@@ -49,10 +52,20 @@ def main(n: int) -> None:
             pb.setJointMotorControlArray(body, joints, pb.TORQUE_CONTROL, forces=tau, physicsClientId=client)
             pb.stepSimulation(physicsClientId=client)
         bare += time.process_time() - start
+        start = time.process_time()
+        engine.reset(q0)
+        for tau in applied:
+            pb.setJointMotorControlArray(body, joints, pb.TORQUE_CONTROL, forces=tau, physicsClientId=client)
+            pb.stepSimulation(physicsClientId=client)
+            pb.getJointStates(body, engine.joints, physicsClientId=client)
+            pb.getContactPoints(body, engine.ground, physicsClientId=client)
+        floor += time.process_time() - start
     print(f"designs {n}, steps {steps} ({steps / n:.0f} per design), dt {cfg.sim.dt * 1e3:g} ms")
     print(f"ours  {ours / steps * 1e6:6.2f} us/step  {ours / n * 1e3:6.2f} ms/design")
     print(f"bare  {bare / steps * 1e6:6.2f} us/step  {bare / n * 1e3:6.2f} ms/design")
-    print(f"ratio ours/bare {ours / bare:.3f}  (Python overhead {100 * (ours / bare - 1):.0f} %)")
+    print(f"floor {floor / steps * 1e6:6.2f} us/step  (bare + the state read and contact query a closed loop needs)")
+    print(f"ratio ours/bare {ours / bare:.3f}  (Python overhead {100 * (ours / bare - 1):.0f} %); "
+          f"floor/bare {floor / bare:.3f}; ours/floor {ours / floor:.3f}")
 
 
 if __name__ == "__main__":

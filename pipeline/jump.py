@@ -78,6 +78,8 @@ class Jumper:
         self.engine = engine if engine is not None else make_engine(self.robot, cfg.sim, self.model, NATIVE_SLOTS)
         self.rules = Rules(self.robot, cfg)
         self.log = StepLog(self.rules.max_steps)
+        # an engine may fuse step, read and contacts into one call (pybullet: saves Python per step)
+        self._advance_step = getattr(self.engine, "advance", self._advance_step)
 
     def close(self) -> None:
         self.engine.close()
@@ -135,59 +137,68 @@ class Jumper:
         """Steps up to state `end` with the wire torque of `self.model` computed here every step. Stops
         early at a state where a rule may fire (a body contact, the foot touching down, a non-finite
         state) or where the wire degenerates, so the rules never wait for a block's end."""
-        log, eng, robot, model = self.log, self.engine, self.robot, self.model
+        log, robot, model = self.log, self.robot, self.model
+        advance = self._advance_step
         tension_max, tol = self.cfg.actuator.tension, self.rules.tolerance
-        kp, kd, crouch = robot.kp, robot.kd, robot.crouch
-        k = log.n
+        kp, kd, (c1, c2, c3) = robot.kp, robot.kd, robot.crouch
+        k0 = k = log.n
         q, qd = tuple(log.q[k]), tuple(log.qd[k])
         work = float(log.work[k])
-        stance = log.stance()
-        pose = robot.pose((q[3], q[4], q[5])) if stance else None
-        landed = bool(log.foot[k]) and not stance
-        qs, qds, feet, bodies, depths, works, tensions = [], [], [], [], [], [], []
-        while k < end:
-            theta = (q[3], q[4], q[5])
-            tension = 0.0
-            tau_w = (0.0, 0.0, 0.0)
-            if stance:
+        qs, qds, contacts, works, tensions = [], [], [], [], []
+        if log.stance():
+            pose = robot.pose((q[3], q[4], q[5]))
+            while k < end:  # push-off: the wire pulls while the foot is down and the stroke lasts
+                theta = (q[3], q[4], q[5])
                 try:
-                    length, c1, c2, c3 = wire.state(theta, pose)
+                    length, m1, m2, m3 = wire.state(theta, pose)
                 except DegenerateGeometry:
                     log.broken = True
                     break
-                if length0 - length < stroke:
-                    tension = tension_max
-                    tau_w = torques(model, tension, c1, c2, c3)
-            eng.step((
-                tau_w[0] - kp * (theta[0] - crouch[0]) - kd * qd[3],
-                tau_w[1] - kp * (theta[1] - crouch[1]) - kd * qd[4],
-                tau_w[2] - kp * (theta[2] - crouch[2]) - kd * qd[5],
-            ))
-            k += 1
-            q, qd = eng.read()
-            contact = eng.contacts(tol)
-            work += tau_w[0] * (q[3] - theta[0]) + tau_w[1] * (q[4] - theta[1]) + tau_w[2] * (q[5] - theta[2])
-            qs.append(q)
-            qds.append(qd)
-            feet.append(contact.foot)
-            bodies.append(contact.body)
-            depths.append(contact.depth)
-            works.append(work)
-            tensions.append(tension)
-            if stance:
-                if contact.foot:
-                    pose = robot.pose((q[3], q[4], q[5]))
-                else:
-                    stance = False
-                    log.liftoff = k
-            elif contact.foot and not landed:
-                break  # a touch-down
-            landed = contact.foot
-            if contact.body or not math.isfinite(sum(q) + sum(qd)):
-                break
+                tension = tension_max if length0 - length < stroke else 0.0
+                t1, t2, t3 = torques(model, tension, m1, m2, m3)
+                q, qd, foot, body, depth = advance((t1 - kp * (theta[0] - c1) - kd * qd[3],
+                                                    t2 - kp * (theta[1] - c2) - kd * qd[4],
+                                                    t3 - kp * (theta[2] - c3) - kd * qd[5]), tol)
+                k += 1
+                work += t1 * (q[3] - theta[0]) + t2 * (q[4] - theta[1]) + t3 * (q[5] - theta[2])
+                qs.append(q)
+                qds.append(qd)
+                contacts.append((foot, body, depth))
+                works.append(work)
+                tensions.append(tension)
+                if body or not foot or not math.isfinite(q[1] + qd[1]):
+                    if not foot and not body:
+                        log.liftoff = k
+                    break
+                pose = robot.pose((q[3], q[4], q[5]))
+        if not log.stance() and not log.broken:
+            landed = bool(log.foot[k0]) if k == k0 else False
+            while k < end:  # flight and landing: only the PD acts
+                q, qd, foot, body, depth = advance((-kp * (q[3] - c1) - kd * qd[3], -kp * (q[4] - c2) - kd * qd[4],
+                                                    -kp * (q[5] - c3) - kd * qd[5]), tol)
+                k += 1
+                qs.append(q)
+                qds.append(qd)
+                contacts.append((foot, body, depth))
+                if (foot and not landed) or body or not math.isfinite(q[1] + qd[1]):
+                    break  # a touch-down, a fall, a blow-up: let the rules look
+                landed = foot
         if qs:
-            q_rows, qd_rows, depth = np.array(qs), np.array(qds), np.array(depths)
-            log.write(q_rows, qd_rows, feet, bodies, depth, works, tensions, self.rules.derive(q_rows, qd_rows, depth))
+            n = len(qs)
+            works += [work] * (n - len(works))
+            tensions += [0.0] * (n - len(tensions))
+            q_rows, qd_rows = np.array(qs), np.array(qds)
+            foot_rows, body_rows, depth = (np.array(column) for column in zip(*contacts, strict=True))
+            log.write(q_rows, qd_rows, foot_rows, body_rows, depth, works, tensions,
+                      self.rules.derive(q_rows, qd_rows, depth))
+
+    def _advance_step(self, torques: tuple[float, float, float], tolerance: float) -> tuple:
+        """One step and what follows it: (q, qd, foot contact, body contact, depth)."""
+        eng = self.engine
+        eng.step(torques)
+        q, qd = eng.read()
+        contact = eng.contacts(tolerance)
+        return q, qd, contact.foot, contact.body, contact.depth
 
     def _trajectory(self, log: StepLog, wire: Wire, k: int) -> Trajectory:
         """The recorded rows 0..k-1 and the final state k, in the layout replays expect."""

@@ -151,6 +151,7 @@ class PyBulletEngine:
                 physicsClientId=c,
             )
         self.joints = list(range(6))
+        self._driven = self.joints[SLIDERS:]
         pb.setJointMotorControlArray(
             self.body, self.joints, pb.VELOCITY_CONTROL, forces=[0.0] * 6, physicsClientId=c
         )
@@ -177,10 +178,27 @@ class PyBulletEngine:
         )
         pb.stepSimulation(physicsClientId=self.client)
 
+    def advance(self, torques: tuple[float, float, float], tolerance: float) -> tuple:
+        """`step`, `read` and `contacts` in one call, as the jump loop uses them every step:
+        (q, qd, foot contact, body contact, depth)."""
+        c, robot = self.client, self.body
+        pb.setJointMotorControlArray(robot, self._driven, pb.TORQUE_CONTROL, forces=torques, physicsClientId=c)
+        pb.stepSimulation(physicsClientId=c)
+        s0, s1, s2, s3, s4, s5 = pb.getJointStates(robot, self.joints, physicsClientId=c)
+        q = (s0[0], s1[0], s2[0], s3[0], s4[0], s5[0])
+        qd = (s0[1], s1[1], s2[1], s3[1], s4[1], s5[1])
+        points = pb.getContactPoints(robot, self.ground, physicsClientId=c)
+        if not points:  # in flight: the common case, keep it cheap
+            return q, qd, False, False, 0.0
+        found = self._classify(points, tolerance)
+        return q, qd, found.foot, found.body, found.depth
+
     def contacts(self, tolerance: float) -> PyBulletContacts:
         points = pb.getContactPoints(self.body, self.ground, physicsClientId=self.client)
-        if not points:  # in flight: the common case, keep it cheap
-            return NO_CONTACT
+        return self._classify(points, tolerance) if points else NO_CONTACT
+
+    @staticmethod
+    def _classify(points: tuple, tolerance: float) -> PyBulletContacts:
         foot = body = False
         depth = 0.0
         for point in points:
