@@ -282,6 +282,9 @@ def validate(cfg: JumpConfig) -> None:
     _require(sim.slider_mass > 0, "sim.slider_mass", sim.slider_mass, "must be > 0")
     _require(sim.engine != EngineName.mujoco or sim.restitution == 0, "sim.restitution", sim.restitution,
              "must be 0 with sim.engine=mujoco (MuJoCo has no restitution)")
+    _require(sim.engine != EngineName.mujoco or not sim.mujoco.warmstart or cfg.tendon.model != TendonModel.wire,
+             "sim.mujoco.warmstart", sim.mujoco.warmstart, "must be false with tendon=wire: MuJoCo then runs designs "
+             "side by side, and a warm start would make results depend on the batch")
     out = cfg.outcome
     _require(out.height_threshold >= 0, "outcome.height_threshold", out.height_threshold, "must be >= 0")
     _require(out.contact_distance >= 0, "outcome.contact_distance", out.contact_distance, "must be >= 0")

@@ -20,6 +20,7 @@ BAD = [
     ("sim.foo=1", "sim.foo"),
     ("tendon=nonsense", "tendon/nonsense"),
     ("tendon.model=nonsense", "tendon.model"),
+    ("sim=mujoco sim.mujoco.warmstart=true", "sim.mujoco.warmstart"),  # the native wire batches designs
 ]
 
 
@@ -29,7 +30,7 @@ def run_jump(*args: str) -> subprocess.CompletedProcess:
 
 @pytest.mark.parametrize(("override", "named"), BAD)
 def test_bad_value_exits_2_with_one_line(override, named):
-    result = run_jump(override)
+    result = run_jump(*override.split())
     assert result.returncode == 2, result.stderr
     lines = result.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("error: ") and named in lines[0], result.stderr

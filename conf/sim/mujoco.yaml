@@ -31,5 +31,6 @@ mujoco:
   solver_tolerance: 1.0e-10      # Newton solver tolerance (MuJoCo's default 1e-8)
   # The solver starts each step from the unconstrained acceleration, not from the last step's solution:
   # a step then depends on (time, qpos, qvel) alone, so tendon=wire can run designs in batches and re-run
-  # blocks with results independent of either. Costs ~nothing at this tolerance (measured); true = MuJoCo's default.
+  # blocks with results independent of either. Costs nothing measurable: 6.7 us/step off, 6.9 on (64 designs
+  # x 350 steps through mujoco.rollout, 2026-12-12). true = MuJoCo's default, for tendon=eq1* only.
   warmstart: false

@@ -1,8 +1,10 @@
 """Physics engines behind one small interface, so the jump logic never names an engine.
 
 An engine holds one robot in the sagittal plane with generalised coordinates
-q = (x, z, psi, theta1, theta2, theta3) (see `pipeline.robot`). The jump loop resets it, reads the
-state, applies hip/knee/ankle torques for one step and asks which links touch the ground.
+q = (x, z, psi, theta1, theta2, theta3) (see `pipeline.robot`). The Python jump loop resets it, reads
+the state, applies hip/knee/ankle torques for one step and asks which links touch the ground; an engine
+may fuse those per-step calls into one `advance(torques, tolerance)` (pybullet does). An engine that
+models the wire itself (`NativeWire`, MuJoCo) instead runs whole blocks of steps for many designs.
 """
 
 from __future__ import annotations

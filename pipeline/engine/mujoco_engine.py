@@ -296,9 +296,8 @@ class MuJoCoWireEngine(MuJoCoEngine):
     re-run from a checkpoint, or a design run beside others, gives the same numbers as any other."""
 
     def __init__(self, robot: Robot, sim: SimConfig, capacity: int = 1):
-        if sim.mujoco.warmstart:
-            raise ConfigError("sim.mujoco.warmstart=true: tendon=wire runs designs side by side in MuJoCo and "
-                              "needs the warm start off, else results depend on the batch")
+        if sim.mujoco.warmstart:  # config.validate says so on the command line
+            raise ConfigError("sim.mujoco.warmstart=true: the native wire needs the warm start off")
         super().__init__(robot, sim, actuated=True)
         m = self.model
         self._spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
