@@ -146,7 +146,7 @@ class Robot:
         rot, shift = place
         foot = rot[:, 3], shift[:, 3]
         return ((foot[0] * self._heel_off + foot[1]).imag, (foot[0] * self._toe_off + foot[1]).imag,
-                (rot @ self._com_offsets + shift @ self._shares).imag)
+                (rot * self._com_offsets + shift * self._shares).sum(axis=1).imag)
 
     def clearances(self, place: Placement) -> tuple[np.ndarray, np.ndarray]:
         """Lowest point [m] of the foot and of the rest of the robot (trunk, actuator, thigh, shank)
@@ -169,8 +169,10 @@ class Robot:
         spin = np.cumsum(qd[:, 2:6], axis=1)  # absolute angular rate of each link
         moment = np.cumsum(qd[:, 2:6] * pivots, axis=1)
         velocity = (qd[:, 0] + 1j * qd[:, 1])[:, None] + 1j * (coms * spin - moment)
-        kinetic = (velocity.real**2 + velocity.imag**2) @ (0.5 * self._masses) + spin**2 @ (0.5 * self._inertias)
-        return kinetic, coms.imag @ (gravity * self._masses)
+        # elementwise products and sums, not matrix products: BLAS would spin up threads for these tiny
+        # shapes (one process then burned two cores for the work of one)
+        kinetic = ((velocity.real**2 + velocity.imag**2) * (0.5 * self._masses) + spin**2 * (0.5 * self._inertias))
+        return kinetic.sum(axis=1), (coms.imag * (gravity * self._masses)).sum(axis=1)
 
     # ----- kinematics in Sigma0 -------------------------------------------------------------
     def frames(self, theta: tuple[float, float, float]) -> list[tuple[Point, float]]:
