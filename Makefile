@@ -45,6 +45,7 @@ bench: $(STAMP)
 	PYTHONPATH=. $(PY) benchmarks/sweep_speed.py
 	PYTHONPATH=. $(PY) benchmarks/engine_cost.py
 	PYTHONPATH=. $(PY) benchmarks/convergence.py
+	PYTHONPATH=. $(PY) benchmarks/solver_iterations.py
 
 view: $(STAMP)
 	$(PY) -m pipeline.view

@@ -125,7 +125,7 @@ def run_compare(cfg: PipelineConfig, out: Path, log=print) -> pd.DataFrame:
     for dt in cfg.compare.dts:
         disagreement_plot(out / f"disagreement_dt{dt * 1e3:g}ms.png", tables, reference, dt)
 
-    counts = pd.DataFrame([{"engine": e, "dt_ms": d * 1e3, **t["category"].value_counts().to_dict()}
+    counts = pd.DataFrame([{"engine": e, "dt_ms": f"{d * 1e3:g}", **t["category"].value_counts().to_dict()}
                            for (e, d), t in tables.items()]).fillna(0)
     all_fail = means_table.groupby(["engine", "dt_ms"])["category"].apply(lambda c: (c != SUCCESS).all())
     succ = counts[SUCCESS] if SUCCESS in counts else pd.Series(0, index=counts.index)
