@@ -7,7 +7,7 @@ designs whose states contradict their plan re-run the block from its start with 
 until every plan agrees: the result is that of deciding the tension before every step. The rules
 of pipeline/rules.py then look at each design's log exactly as for the Python loop. Because a
 slot's state is all its future depends on, a design's result does not depend on its neighbours,
-on the block length or on the batch size (tests/test_engines.py checks this).
+on the block length or on the batch size (tests/test_native.py checks this).
 """
 
 from __future__ import annotations
