@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import sys
 
-from pipeline.jump import Jumper
+from pipeline.sim.jumper import Jumper
 from tests.conftest import jump_config
 from tests.test_jump import CLUSTERS, grid_sample
 

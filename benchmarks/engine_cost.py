@@ -12,8 +12,8 @@ from __future__ import annotations
 import sys
 import time
 
-from pipeline.engine.mujoco_engine import MuJoCoEngine
-from pipeline.jump import Jumper
+from pipeline.sim.engine.mujoco_engine import MuJoCoEngine
+from pipeline.sim.jumper import Jumper
 from tests.conftest import jump_config
 from tests.test_jump import grid_sample
 

@@ -11,7 +11,7 @@ import time
 
 import numpy as np
 
-from pipeline.jump import Jumper
+from pipeline.sim.jumper import Jumper
 from tests.conftest import jump_config
 from tests.test_jump import grid_sample
 

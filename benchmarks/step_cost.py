@@ -16,8 +16,8 @@ from __future__ import annotations
 import sys
 import time
 
-from pipeline.engine.pybullet_engine import SLIDERS, PyBulletEngine, pb
-from pipeline.jump import Jumper
+from pipeline.sim.engine.pybullet_engine import SLIDERS, PyBulletEngine, pb
+from pipeline.sim.jumper import Jumper
 from tests.conftest import jump_config
 from tests.test_jump import grid_sample
 

@@ -20,8 +20,8 @@ from joblib.externals.loky import get_reusable_executor
 from omegaconf import OmegaConf
 
 from pipeline.cli import compose_config
-from pipeline.runner import Runner, jump_slice
-from pipeline.stages.grid import make_grid
+from pipeline.study.runner import Runner, jump_slice
+from pipeline.study.stages.grid import make_grid
 
 
 def rate(cfg, designs) -> float:

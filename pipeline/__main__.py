@@ -13,8 +13,8 @@ from pipeline.config import ConfigError, PipelineConfig
 
 def check_inputs(cfg: PipelineConfig) -> None:
     """Reject fixed wire points (P0a, P3a) that make every design of the grid degenerate."""
-    from pipeline.robot import build_robot
-    from pipeline.tendon import check_fixed_points
+    from pipeline.model.robot import build_robot
+    from pipeline.model.tendon import check_fixed_points
 
     problem = check_fixed_points(build_robot(cfg.robot))
     if problem is not None:
@@ -22,7 +22,7 @@ def check_inputs(cfg: PipelineConfig) -> None:
 
 
 def _task(dcfg: DictConfig) -> None:
-    from pipeline.study import run_study  # imported here: bad input is reported before this costly import
+    from pipeline.study.dag import run_study  # imported here: bad input is reported before this costly import
 
     cfg: PipelineConfig = OmegaConf.to_object(dcfg)
     run_study(cfg, Path(HydraConfig.get().runtime.output_dir))

@@ -1,6 +1,6 @@
 """Typed configuration: the schema every YAML in `conf/` is merged onto.
 
-The YAML files speak the paper's units (mm, g, degrees); `pipeline.robot` converts them to SI once.
+The YAML files speak the paper's units (mm, g, degrees); `pipeline.model.robot` converts them to SI once.
 Registering these dataclasses with Hydra's ConfigStore makes a typo or a wrong type fail at start-up,
 before any simulation runs; `validate` adds the physical rules that types cannot express.
 """
@@ -16,7 +16,7 @@ from omegaconf import MISSING
 
 
 class TendonModel(StrEnum):
-    """Which joint torques the wire produces (see `pipeline.tendon`)."""
+    """Which joint torques the wire produces (see `pipeline.model.tendon`)."""
 
     wire = "wire"  # -T dL/dtheta: energy-consistent
     eq1 = "eq1"  # the paper's Eq. (1), literally, as relative-joint torques
@@ -144,7 +144,7 @@ class ExecutorKind(StrEnum):
 
 @dataclass
 class ExecutorConfig:
-    """Where the simulate stage's chunks run (see `pipeline.executor`)."""
+    """Where the simulate stage's chunks run (see `pipeline.study.executor`)."""
 
     kind: ExecutorKind = ExecutorKind.local
     n_jobs: int = -1  # local: worker processes (-1 = all cores)

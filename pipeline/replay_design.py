@@ -15,118 +15,10 @@ was not simulated): one line `error: ...` on stderr.
 from __future__ import annotations
 
 import argparse
-import math
 import sys
 from pathlib import Path
 
-import pandas as pd
-from omegaconf import OmegaConf
-from omegaconf.errors import OmegaConfBaseException
-
-from pipeline.cli import one_line
-from pipeline.config import ConfigError, DesignConfig, PipelineConfig, validate
-from pipeline.jump import Jumper, design_points, settings_line
-from pipeline.outcome import Outcome
-from pipeline.replay import write_jump_recording
-from pipeline.runner import jump_slice
-from pipeline.stages.grid import PARAMETERS
-from pipeline.tendon import Wire
-
-CONFIG = Path(".hydra") / "config.yaml"
-OUTCOMES = "outcomes.parquet"
-
-
-class ReplayInputError(ValueError):
-    """Input the user can fix (reported as one line, exit status 2)."""
-
-
-def load_config(run_dir: Path) -> PipelineConfig:
-    """The sweep's composed configuration, saved by Hydra in `run_dir/.hydra/config.yaml`, as typed
-    (and validated) `PipelineConfig`."""
-    run_dir = Path(run_dir)
-    if not run_dir.is_dir():
-        raise ReplayInputError(f"{run_dir}: no such run directory")
-    path = run_dir / CONFIG
-    if not path.is_file():
-        raise ReplayInputError(f"{path}: no saved config (is {run_dir} a `python -m pipeline` run directory?)")
-    try:
-        cfg = OmegaConf.to_object(OmegaConf.merge(OmegaConf.structured(PipelineConfig), OmegaConf.load(path)))
-    except (OmegaConfBaseException, ValueError) as err:  # yaml errors are ValueErrors too
-        raise ReplayInputError(f"{path}: {one_line(err)}") from err
-    try:
-        validate(cfg)
-    except ConfigError as err:
-        raise ReplayInputError(f"{path}: {err}") from err
-    return cfg
-
-
-def load_row(run_dir: Path, design_id: int) -> pd.Series:
-    """The design's row of the sweep's outcome table."""
-    path = Path(run_dir) / OUTCOMES
-    if not path.is_file():
-        raise ReplayInputError(f"{path}: no outcome table (did the sweep finish?)")
-    try:
-        table = pd.read_parquet(path, filters=[("design_id", "==", int(design_id))])
-    except Exception as err:  # pyarrow's errors: a broken file or no design_id column
-        raise ReplayInputError(f"{path}: cannot read design_id {design_id}: {one_line(err)}") from err
-    if table.empty:
-        raise ReplayInputError(f"design_id={design_id}: not in {path}")
-    if len(table) > 1:
-        raise ReplayInputError(f"design_id={design_id}: {len(table)} rows in {path}, expected one")
-    return table.iloc[0]
-
-
-def _plain(value: object) -> object:
-    return value.item() if hasattr(value, "item") else value
-
-
-def _same(a: object, b: object) -> bool:
-    both_nan = isinstance(a, float) and isinstance(b, float) and math.isnan(a) and math.isnan(b)
-    return both_nan or bool(a == b)
-
-
-def differences(fresh: Outcome, row: pd.Series) -> dict[str, tuple[object, object]]:
-    """{field: (table value, fresh value)} for every `Outcome` field that differs (exactly; NaN == NaN);
-    a field missing from the table differs too."""
-    diff = {}
-    for name, value in fresh.as_row().items():
-        expected = _plain(row[name]) if name in row.index else "<missing>"
-        if not _same(expected, value):
-            diff[name] = (expected, value)
-    return diff
-
-
-def replay_design(run_dir: Path, design_id: int, out: Path | None = None) -> tuple[Path, dict]:
-    """Re-simulate design `design_id` of the sweep in `run_dir` with its own config and write its
-    recording to `out` (default `run_dir/replay/design_<id>.rrd`).
-
-    Returns (recording path, differences): {field: (table value, replayed value)} of the `Outcome`
-    fields that differ from the sweep's row, empty when the replay reproduces it exactly. Raises
-    ReplayInputError (a ValueError) for bad input."""
-    path, diff, _, _ = _replay(Path(run_dir), design_id, out)
-    return path, diff
-
-
-def _replay(run_dir: Path, design_id: int, out: Path | None) -> tuple[Path, dict, Outcome, DesignConfig]:
-    cfg = load_config(run_dir)
-    row = load_row(run_dir, design_id)
-    if out is not None and Path(out).suffix != ".rrd":
-        raise ReplayInputError(f"--out={out}: must end in .rrd")
-    path = Path(out) if out is not None else run_dir / "replay" / f"design_{int(design_id)}.rrd"
-    design = DesignConfig(*(float(row[p]) for p in PARAMETERS))
-    jcfg = jump_slice(cfg)
-    jumper = Jumper(jcfg)
-    try:
-        outcome, traj = jumper.run(design, record=True)
-    finally:
-        jumper.close()
-    if traj is None:
-        raise ReplayInputError(f"design_id={design_id}: {outcome.category} ({outcome.stop_reason}), not simulated: "
-                               "nothing to replay")
-    wire = Wire(jumper.robot, *design_points(design))
-    written = write_jump_recording(path, jumper.robot, wire, traj, outcome, design, settings_line(jcfg),
-                                   jcfg.outcome.height_threshold)
-    return written, differences(outcome, row), outcome, design
+from pipeline.study.rundir import ReplayInputError, replay
 
 
 class _Parser(argparse.ArgumentParser):
@@ -145,7 +37,7 @@ def main(argv: list[str] | None = None) -> int:
                         help="where to write the recording (default RUN_DIR/replay/design_<id>.rrd)")
     args = parser.parse_args(argv)
     try:
-        path, diff, outcome, d = _replay(args.run_dir, args.design_id, args.out)
+        path, diff, outcome, d = replay(args.run_dir, args.design_id, args.out)
     except ReplayInputError as err:
         print(f"error: {err}", file=sys.stderr)
         return 2

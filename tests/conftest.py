@@ -7,7 +7,7 @@ from omegaconf import OmegaConf
 
 from pipeline.cli import compose_config
 from pipeline.config import JumpConfig
-from pipeline.robot import Robot, build_robot
+from pipeline.model.robot import Robot, build_robot
 
 
 def jump_config(*overrides: str) -> JumpConfig:

@@ -6,7 +6,7 @@ import pandas as pd
 from omegaconf import OmegaConf
 
 from pipeline.cli import compose_config
-from pipeline.compare import engine_sim, pair_metrics, run_compare
+from pipeline.study.engines import engine_sim, pair_metrics, run_compare
 
 
 def test_identical_tables_agree_completely_and_shifted_heights_show():

@@ -14,11 +14,11 @@ import pytest
 pytest.importorskip("mujoco")
 
 from pipeline.config import ConfigError, TendonModel  # noqa: E402
-from pipeline.engine import EngineUnavailable, make_engine  # noqa: E402
-from pipeline.engine.mujoco_engine import MuJoCoEngine  # noqa: E402
-from pipeline.jump import design_points  # noqa: E402
-from pipeline.robot import MM, build_robot  # noqa: E402
-from pipeline.tendon import Wire, torques  # noqa: E402
+from pipeline.model.robot import MM, build_robot  # noqa: E402
+from pipeline.model.tendon import Wire, torques  # noqa: E402
+from pipeline.sim.engine import EngineUnavailable, make_engine  # noqa: E402
+from pipeline.sim.engine.mujoco_engine import MuJoCoEngine  # noqa: E402
+from pipeline.sim.jumper import design_points  # noqa: E402
 from tests.conftest import jump_config  # noqa: E402
 from tests.test_engines import engine_fixture  # noqa: E402
 from tests.test_jump import CLUSTERS  # noqa: E402

@@ -11,10 +11,10 @@ import sys
 import pytest
 
 from pipeline.config import ConfigError
-from pipeline.engine import EngineUnavailable, make_engine
-from pipeline.engine.ode_engine import MISSING_ODE, OdeEngine
-from pipeline.jump import Jumper
-from pipeline.robot import build_robot
+from pipeline.model.robot import build_robot
+from pipeline.sim.engine import EngineUnavailable, make_engine
+from pipeline.sim.engine.ode_engine import MISSING_ODE, OdeEngine
+from pipeline.sim.jumper import Jumper
 from tests.conftest import jump_config
 from tests.test_engines import engine_fixture
 from tests.test_jump import CLUSTERS

@@ -15,10 +15,10 @@ import numpy as np
 import pytest
 
 from pipeline.config import DesignConfig
-from pipeline.engine import make_engine
-from pipeline.engine.pybullet_engine import pb
-from pipeline.jump import Jumper, simulate
-from pipeline.robot import build_robot
+from pipeline.model.robot import build_robot
+from pipeline.sim.engine import make_engine
+from pipeline.sim.engine.pybullet_engine import pb
+from pipeline.sim.jumper import Jumper, simulate
 from tests.conftest import jump_config
 from tests.test_jump import CLUSTERS
 
@@ -275,7 +275,7 @@ def test_deterministic_and_history_free(ecfg):
 def test_deterministic_across_processes(name, ecfg):
     """A fresh interpreter (importing the engine afresh; ODE via Debian's dist-packages if need be) gives
     the same row."""
-    code = ("import json; from tests.conftest import jump_config; from pipeline.jump import simulate; "
+    code = ("import json; from tests.conftest import jump_config; from pipeline.sim.jumper import simulate; "
             f"print(json.dumps(simulate(jump_config('sim={name}'))[0].as_row()))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert out.strip().splitlines()[-1] == json.dumps(simulate(ecfg)[0].as_row())

@@ -19,8 +19,8 @@ import pandas as pd
 import pytest
 
 from pipeline.config import DesignConfig, ExecutorConfig, ExecutorKind, JumpConfig
-from pipeline.executor import map_chunks
-from pipeline.jump import Jumper
+from pipeline.sim.jumper import Jumper
+from pipeline.study.executor import map_chunks
 from tests.conftest import jump_config
 
 try:
@@ -34,7 +34,7 @@ LOCAL1 = ExecutorConfig(kind=ExecutorKind.local, n_jobs=1)
 
 
 def make_chunks(n: int, size: int = 200) -> list[pd.DataFrame]:
-    """DataFrame chunks over 1 kB: exactly what joblib's dask backend would scatter (see pipeline.executor)."""
+    """DataFrame chunks over 1 kB: exactly what joblib's dask backend would scatter (see pipeline.study.executor)."""
     return [pd.DataFrame({"x": np.linspace(0.1, 3.0, size) + k}) for k in range(n)]
 
 

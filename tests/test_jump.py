@@ -11,9 +11,9 @@ import sys
 import pytest
 
 from pipeline.config import DesignConfig
-from pipeline.jump import Jumper, simulate
-from pipeline.outcome import DEGENERATE, SUCCESS, Outcome
-from pipeline.paper import CLUSTER_MEANS
+from pipeline.model.paper import CLUSTER_MEANS
+from pipeline.sim.jumper import Jumper, simulate
+from pipeline.sim.outcome import DEGENERATE, SUCCESS, Outcome
 from tests.conftest import jump_config
 
 CLUSTERS = {k: DesignConfig(*mean) for k, mean in CLUSTER_MEANS.items()}  # Table 2 means
@@ -53,7 +53,7 @@ def test_history_does_not_leak():
 
 
 def test_deterministic_across_processes():
-    code = ("import json; from tests.conftest import jump_config; from pipeline.jump import simulate; "
+    code = ("import json; from tests.conftest import jump_config; from pipeline.sim.jumper import simulate; "
             "print(json.dumps(simulate(jump_config())[0].as_row()))")
     runs = [subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
             for _ in range(2)]

@@ -8,14 +8,15 @@ import json
 
 import pytest
 
-from pipeline import batch, jump
-from pipeline.jump import Jumper
+from pipeline.sim import jumper as jump
+from pipeline.sim import native as batch
+from pipeline.sim.jumper import Jumper
 from tests.conftest import jump_config
 from tests.test_jump import CLUSTERS, grid_sample
 
 pytest.importorskip("mujoco")
 
-from pipeline.engine.mujoco_engine import MuJoCoEngine, MuJoCoWireEngine  # noqa: E402
+from pipeline.sim.engine.mujoco_engine import MuJoCoEngine, MuJoCoWireEngine  # noqa: E402
 
 DESIGNS = [*CLUSTERS.values(), *grid_sample(36, seed=11)]
 

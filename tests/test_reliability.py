@@ -18,8 +18,8 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
-from pipeline.outcome import ENGINE_CRASH
-from pipeline.stages.simulate import simulate_chunk
+from pipeline.sim.outcome import ENGINE_CRASH
+from pipeline.study.stages.simulate import simulate_chunk
 
 SMOKE = ["grid=smoke", "chunk_size=20", "executor.n_jobs=2", "replay.enabled=false", "stability.factors=[]"]
 BAD_DESIGN = 40  # the smoke grid's centre (a real simulation), first design of its third chunk
@@ -55,7 +55,7 @@ def study_config(cache: Path, *overrides: str):
 
 
 def run_study(cache: Path, out: Path, *overrides: str) -> list[str]:
-    from pipeline.study import run_study as study
+    from pipeline.study.dag import run_study as study
 
     lines: list[str] = []
     study(study_config(cache, *overrides), out, log=lines.append)
@@ -70,7 +70,7 @@ def cli(*args: str, cwd: Path) -> subprocess.CompletedProcess:
 @pytest.fixture
 def fresh_versions():
     """code_version is cached per process: forget what a test computed under patched sources."""
-    from pipeline.cache import code_version
+    from pipeline.study.cache import code_version
 
     code_version.cache_clear()
     yield
@@ -142,7 +142,7 @@ def test_multirun_check_covers_every_swept_value_beyond_the_cap(monkeypatch):
 # 2. Degenerate designs of the grid are outcomes, not errors.
 
 def test_degenerate_designs_are_outcomes(clean):
-    from pipeline.outcome import CATEGORIES, DEGENERATE
+    from pipeline.sim.outcome import CATEGORIES, DEGENERATE
 
     outcomes = pd.read_parquet(clean / "out" / "outcomes.parquet")
     assert len(outcomes) == 81 and outcomes["design_id"].is_unique
@@ -158,7 +158,7 @@ def test_degenerate_designs_are_outcomes(clean):
 # 3. The cache is never reused under other code.
 
 def test_code_version_follows_transitive_sources(tmp_path, monkeypatch, fresh_versions):
-    from pipeline import cache
+    from pipeline.study import cache
 
     files = {"pipeline.fake_stage": tmp_path / "stage.py", "pipeline.fake_helper": tmp_path / "helper.py",
              "pipeline.fake_unrelated": tmp_path / "unrelated.py"}
@@ -175,23 +175,23 @@ def test_code_version_follows_transitive_sources(tmp_path, monkeypatch, fresh_ve
     cache.code_version.cache_clear()
     assert cache.code_version("pipeline.fake_stage") != before
 
-    # The real simulate stage depends on pipeline.outcome (through pipeline.jump); clustering does not.
-    simulate, clustering = cache.code_version("pipeline.stages.simulate", "pybullet"), \
-        cache.code_version("pipeline.stages.cluster")
-    assert cache.code_version("pipeline.stages.simulate", "mujoco") != simulate
+    # The real simulate stage depends on pipeline.sim.outcome (through pipeline.jump); clustering does not.
+    simulate, clustering = cache.code_version("pipeline.study.stages.simulate", "pybullet"), \
+        cache.code_version("pipeline.study.stages.cluster")
+    assert cache.code_version("pipeline.study.stages.simulate", "mujoco") != simulate
     edited = tmp_path / "outcome.py"
-    edited.write_text(real("pipeline.outcome").read_text() + "\n# an edit\n")
-    files["pipeline.outcome"] = edited
+    edited.write_text(real("pipeline.sim.outcome").read_text() + "\n# an edit\n")
+    files["pipeline.sim.outcome"] = edited
     cache.code_version.cache_clear()
-    assert cache.code_version("pipeline.stages.simulate", "pybullet") != simulate
-    assert cache.code_version("pipeline.stages.cluster") == clustering
+    assert cache.code_version("pipeline.study.stages.simulate", "pybullet") != simulate
+    assert cache.code_version("pipeline.study.stages.cluster") == clustering
 
 
 def test_runner_keys_follow_code_version(clean, tmp_path, monkeypatch, fresh_versions):
     """Chunks and stage results stored under older code are not loaded."""
-    from pipeline import cache
-    from pipeline.runner import Runner, jump_slice
-    from pipeline.stages.grid import make_grid
+    from pipeline.study import cache
+    from pipeline.study.runner import Runner, jump_slice
+    from pipeline.study.stages.grid import make_grid
 
     cfg = study_config(tmp_path / "cache", "executor.n_jobs=1", "chunk_size=3")
     designs = pd.read_parquet(clean / "out" / "outcomes.parquet").iloc[:6][["design_id", "x_h", "y_h", "x_k", "y_k"]]
@@ -204,11 +204,11 @@ def test_runner_keys_follow_code_version(clean, tmp_path, monkeypatch, fresh_ver
     assert [x.split(" (")[0] for x in lines] == ["[simulate] computed 2 of 2 chunks, reused 0", "[grid] computed",
                                                  "[simulate] computed 0 of 2 chunks, reused 2", "[grid] reused"]
     real = cache._source
-    for module in ("pipeline.outcome", "pipeline.stages.grid"):
+    for module in ("pipeline.sim.outcome", "pipeline.study.stages.grid"):
         copy = tmp_path / f"{module}.py"
         copy.write_text(real(module).read_text() + "\n# a newer version\n")
     monkeypatch.setattr(cache, "_source", lambda name: tmp_path / f"{name}.py"
-                        if name in ("pipeline.outcome", "pipeline.stages.grid") else real(name))
+                        if name in ("pipeline.sim.outcome", "pipeline.study.stages.grid") else real(name))
     cache.code_version.cache_clear()
     lines.clear()
     again = runner.simulate("simulate", jump_slice(cfg), designs)
@@ -218,13 +218,13 @@ def test_runner_keys_follow_code_version(clean, tmp_path, monkeypatch, fresh_ver
 
 
 def test_sweep_stops_when_a_simulation_source_changes(clean, tmp_path, monkeypatch, fresh_versions):
-    from pipeline import cache
-    from pipeline.runner import Runner, SourceChanged, jump_slice
+    from pipeline.study import cache
+    from pipeline.study.runner import Runner, SourceChanged, jump_slice
 
     real = cache._source
     copy = tmp_path / "outcome.py"
-    copy.write_text(real("pipeline.outcome").read_text())
-    monkeypatch.setattr(cache, "_source", lambda name: copy if name == "pipeline.outcome" else real(name))
+    copy.write_text(real("pipeline.sim.outcome").read_text())
+    monkeypatch.setattr(cache, "_source", lambda name: copy if name == "pipeline.sim.outcome" else real(name))
     monkeypatch.setenv(EDITED, str(copy))
     cfg = study_config(tmp_path / "cache", "executor.n_jobs=1", "chunk_size=3")
     designs = pd.read_parquet(clean / "out" / "outcomes.parquet").iloc[:9][["design_id", "x_h", "y_h", "x_k", "y_k"]]
@@ -292,8 +292,8 @@ def test_corrupted_cache_entries_are_recomputed(clean, tmp_path):
 def test_crashing_worker_costs_a_retry_and_a_crashing_design_is_an_outcome(clean, tmp_path, monkeypatch):
     import numpy as np
 
-    from pipeline import runner
-    from pipeline.outcome import Outcome
+    from pipeline.sim.outcome import Outcome
+    from pipeline.study import runner
 
     monkeypatch.setattr(runner, "simulate_chunk", crashing_chunk)
     lines = run_study(tmp_path / "cache", tmp_path / "out")
@@ -338,7 +338,7 @@ def test_two_concurrent_sweeps_share_a_cache(clean, tmp_path):
 @pytest.mark.slow
 def test_crashing_dask_worker_costs_a_retry_and_a_crashing_design_is_an_outcome(clean, tmp_path):
     pytest.importorskip("distributed")
-    from pipeline.runner import Runner, jump_slice
+    from pipeline.study.runner import Runner, jump_slice
 
     cfg = study_config(tmp_path / "cache", "executor=dask", "executor.n_workers=2", "chunk_size=4")
     reference = pd.read_parquet(clean / "out" / "outcomes.parquet").iloc[36:48].reset_index(drop=True)

@@ -15,10 +15,12 @@ from PIL import Image
 from rerun.chunk import RrdReader
 
 from pipeline import view
-from pipeline.filmstrip import filmstrip_png, frame_indices
-from pipeline.jump import design_points, settings_line, simulate
-from pipeline.outcome import FELL, SUCCESS, TOO_LOW
-from pipeline.replay import (
+from pipeline.model.robot import LINKS, MM, build_robot
+from pipeline.model.tendon import Wire
+from pipeline.sim.jumper import design_points, settings_line, simulate
+from pipeline.sim.outcome import FELL, SUCCESS, TOO_LOW
+from pipeline.study.filmstrip import filmstrip_png, frame_indices
+from pipeline.study.replay import (
     CONTACT_MARK,
     GEOMETRY_PERIOD,
     TAUT,
@@ -28,8 +30,6 @@ from pipeline.replay import (
     write_jump_recording,
     write_overview_recording,
 )
-from pipeline.robot import LINKS, MM, build_robot
-from pipeline.tendon import Wire
 from tests.conftest import jump_config
 
 MB = 1_000_000
@@ -388,7 +388,7 @@ def test_view_finds_newest_overview_and_fails_cleanly(tmp_path, monkeypatch, cap
 
 
 def test_no_empty_trajectory(jump, tmp_path):
-    from pipeline.jump import Trajectory
+    from pipeline.sim.jumper import Trajectory
 
     with pytest.raises(ValueError, match="empty"):
         write_jump_recording(tmp_path / "x.rrd", jump.robot, jump.wire, Trajectory(), jump.outcome, jump.cfg.design,

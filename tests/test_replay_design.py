@@ -11,12 +11,13 @@ import pytest
 from rerun.chunk import RrdReader
 
 from pipeline.config import DesignConfig
-from pipeline.jump import settings_line
-from pipeline.outcome import DEGENERATE, FELL, SUCCESS, TOO_LOW
-from pipeline.replay import jump_recording_id
-from pipeline.replay_design import ReplayInputError, load_config, main, replay_design
-from pipeline.runner import jump_slice
-from pipeline.stages.grid import PARAMETERS
+from pipeline.replay_design import main
+from pipeline.sim.jumper import settings_line
+from pipeline.sim.outcome import DEGENERATE, FELL, SUCCESS, TOO_LOW
+from pipeline.study.replay import jump_recording_id
+from pipeline.study.rundir import ReplayInputError, load_config, replay_design
+from pipeline.study.runner import jump_slice
+from pipeline.study.stages.grid import PARAMETERS
 
 REPO = Path(__file__).resolve().parent.parent
 

@@ -9,7 +9,7 @@ import random
 import numpy as np
 import pytest
 
-from pipeline.robot import Robot
+from pipeline.model.robot import Robot
 
 
 def test_joint_positions_match_the_paper(robot: Robot):

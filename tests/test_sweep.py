@@ -16,9 +16,9 @@ from omegaconf import OmegaConf
 from sklearn.cluster import AgglomerativeClustering
 
 from pipeline.cli import compose_config
-from pipeline.stages.cluster import cluster, table2
-from pipeline.stages.grid import PARAMETERS, make_grid
-from pipeline.study import run_study
+from pipeline.study.dag import run_study
+from pipeline.study.stages.cluster import cluster, table2
+from pipeline.study.stages.grid import PARAMETERS, make_grid
 
 
 def study_config(tmp: Path, *overrides: str):
@@ -144,7 +144,7 @@ def test_multirun_gives_one_run_per_combination_and_a_summary(tmp_path):
 def test_smoke_grid_same_table_and_cache_keys_on_local_and_dask(tmp_path):
     """executor=local and a 2-worker dask LocalCluster on loopback: same outcome table, bit for bit, and the
     same cache entries (keys do not depend on the executor)."""
-    from pipeline.runner import Runner, jump_slice
+    from pipeline.study.runner import Runner, jump_slice
 
     tables, keys = {}, {}
     for kind in ("local", "dask"):
@@ -158,7 +158,7 @@ def test_smoke_grid_same_table_and_cache_keys_on_local_and_dask(tmp_path):
 
 
 def test_stability_neighbours_are_the_grid_cells_around_each_success():
-    from pipeline.stages.stability import neighbours
+    from pipeline.study.stages.stability import neighbours
 
     grid = OmegaConf.to_object(compose_config("pipeline", ["grid=smoke"])).grid
     designs = make_grid(grid)

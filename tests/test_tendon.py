@@ -7,8 +7,8 @@ import random
 import pytest
 
 from pipeline.config import TendonModel
-from pipeline.robot import MM, Robot
-from pipeline.tendon import Wire, check_fixed_points, check_geometry, torques
+from pipeline.model.robot import MM, Robot
+from pipeline.model.tendon import Wire, check_fixed_points, check_geometry, torques
 
 T = 10.0
 

@@ -34,7 +34,7 @@ import joblib
 import pandas as pd
 
 NOT_CODE = {"pipeline", "pipeline.config", "pipeline.cli"}
-ENGINE_PREFIX = "pipeline.engine."  # engine modules count only when selected (`engine=`)
+ENGINE_PREFIX = "pipeline.sim.engine."  # engine modules count only when selected (`engine=`)
 LIBRARIES = ("pybullet", "mujoco", "numpy", "scikit-learn")
 
 Stamp = tuple[int, int] | None  # (mtime_ns, size) of a file, None if it is gone
@@ -103,7 +103,7 @@ def _debian_version(packages: str) -> str:
 @functools.cache
 def code_version(module: str, engine: str | None = None) -> str:
     """Hash of `module`'s source, its transitive pipeline imports and the engines' library versions;
-    of the engine modules only `pipeline.engine.<engine>_engine` counts."""
+    of the engine modules only `pipeline.sim.engine.<engine>_engine` counts."""
     selected = f"{ENGINE_PREFIX}{engine}_engine" if engine else None
     seen, todo, parts, hashed = set(), [module] + ([selected] if selected else []), [], []
     while todo:

@@ -1,8 +1,8 @@
 """The cached DAG: each stage's result is keyed by its code version, its config slice and its inputs.
 
 Stages run in the client process through `joblib.Memory` (which hashes the arguments: config slices
-and input tables); simulations run as chunks through `pipeline.executor` and are stored per chunk by
-`pipeline.cache.ChunkStore`, so an interrupted sweep resumes with every finished chunk. Each stage
+and input tables); simulations run as chunks through `pipeline.study.executor` and are stored per chunk by
+`pipeline.study.cache.ChunkStore`, so an interrupted sweep resumes with every finished chunk. Each stage
 prints whether it was computed or reused.
 
 Faults lose nothing:
@@ -34,14 +34,14 @@ import numpy as np
 import pandas as pd
 from tqdm import tqdm
 
-from pipeline.cache import ChunkStore, changed_sources, code_version
 from pipeline.config import DesignConfig, ExecutorConfig, JumpConfig, PipelineConfig
-from pipeline.executor import WorkerCrashed, map_chunks
-from pipeline.outcome import ENGINE_CRASH, SUCCESS, Outcome
-from pipeline.stages import simulate as simulate_module
-from pipeline.stages.simulate import simulate_chunk
+from pipeline.sim.outcome import ENGINE_CRASH, SUCCESS, Outcome
+from pipeline.study.cache import ChunkStore, changed_sources, code_version
+from pipeline.study.executor import WorkerCrashed, map_chunks
+from pipeline.study.stages import simulate as simulate_module
+from pipeline.study.stages.simulate import simulate_chunk
 
-SIMULATE_MODULE = "pipeline.stages.simulate"
+SIMULATE_MODULE = "pipeline.study.stages.simulate"
 MAX_DEATHS = 2  # worker deaths a task may cause before it is split (chunk) or recorded (design)
 MAX_BLIND_CRASHES = 3  # crashes nobody can be blamed for before every task runs alone
 

@@ -3,7 +3,7 @@
 Structure: the trunk body carries three joints at its centre of mass (slide x, slide z, hinge pitch:
 MuJoCo's planar pattern, so the sliders need no mass), then hip, knee and ankle hinges at the joint
 points; every hinge turns about (0, -1, 0), i.e. counter-clockwise in the world x-z plane, as
-`pipeline.robot` and the pybullet engine count angles. Masses, centres of mass and in-plane inertias
+`pipeline.model.robot` and the pybullet engine count angles. Masses, centres of mass and in-plane inertias
 come from `Robot` through `<inertial>` elements (nothing is recomputed from the boxes); the boxes only
 collide, with the ground plane and not with each other.
 
@@ -19,7 +19,7 @@ State bookkeeping: `step` runs `mj_step2` (forces, constraint solve, integration
 contacts `contacts` reports belong to the state `read` returns, with no extra collision pass.
 
 The model also holds the wire as a spatial tendon through sites at P0a (trunk), P1a (thigh),
-P2a (shank) and P3a (foot): zero-radius pulleys, exactly the polyline of `pipeline.tendon`. It applies
+P2a (shank) and P3a (foot): zero-radius pulleys, exactly the polyline of `pipeline.model.tendon`. It applies
 no force in the jump (the jump loop computes the wire torque in Python for every engine alike); it
 serves `wire_state` / `tendon_generalized_force`, an independent check of the numpy wire model.
 """
@@ -34,8 +34,8 @@ import numpy as np
 from mujoco import rollout
 
 from pipeline.config import ConfigError, SimConfig
-from pipeline.engine import State, WireBlock
-from pipeline.robot import Link, Point, Robot
+from pipeline.model.robot import Link, Point, Robot
+from pipeline.sim.engine import State, WireBlock
 
 # MuJoCo-only settings live in `sim.mujoco` (conf/sim/mujoco.yaml explains each choice).
 # MuJoCo 4 redefined the geom attributes (changelog "margin and gap"): `margin` inflates the surface

@@ -1,7 +1,7 @@
 """A stick-figure filmstrip of one jump as a PNG (matplotlib, Agg canvas; no pyplot state).
 
 `filmstrip_png` draws `frames` evenly spaced states of a recorded Trajectory side by side, from the
-crouch to the state after the last step (`pipeline.replay.trajectory_states`), all at the same scale:
+crouch to the state after the last step (`pipeline.study.replay.trajectory_states`), all at the same scale:
 each link's Table 1 box(es) as an outline in the sagittal plane (x forward, z up, mm), the wire
 P0a-P1a-P2a-P3a (orange while it pulls, grey once slack), the pulleys as dots, heel and toe as small
 markers, the ground line, and the simulated time of each frame.
@@ -17,10 +17,10 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.patches import Polygon
 
-from pipeline.jump import Trajectory
-from pipeline.replay import trajectory_states
-from pipeline.robot import LINKS, MM, Robot
-from pipeline.tendon import Wire
+from pipeline.model.robot import LINKS, MM, Robot
+from pipeline.model.tendon import Wire
+from pipeline.sim.jumper import Trajectory
+from pipeline.study.replay import trajectory_states
 
 LINK_COLORS = {"trunk": "#5a6ea0", "thigh": "#4696c8", "shank": "#46b4a0", "foot": "#c8aa3c"}
 TAUT, SLACK = "#ff7814", "#969696"

@@ -18,8 +18,8 @@ import tempfile
 from dataclasses import dataclass
 
 from pipeline.config import SimConfig
-from pipeline.engine import State
-from pipeline.robot import Link, Robot
+from pipeline.model.robot import Link, Robot
+from pipeline.sim.engine import State
 
 
 @contextlib.contextmanager

@@ -39,7 +39,7 @@ mid-plane).
 - `plots/wire/travel`         [mm] wire shortening from the crouch, (L0 - L) * 1000, one row per state
 - `plots/contact`             0/1 foot and body contact as reported by step k, i.e. of state k + 1 at
                               t + dt (rows where a flag changes, plus the first and the last; drawn as steps)
-- `info/jump`                 markdown: the design, the settings and `pipeline.outcome.describe(...)`
+- `info/jump`                 markdown: the design, the settings and `pipeline.sim.outcome.describe(...)`
 
 3D geometry is logged every `geometry_period` of simulated time (2 ms by default: every second state
 at dt = 1 ms), at the final state, and at every state where a contact marker appears, moves or goes
@@ -56,7 +56,7 @@ the designs with the i-th smallest y_k (scrub it; `info/y_k` names the value and
 categories). Every entity has a row at every index (empty where it has no design), so the latest-at
 view never shows a stale slice. A second 3D view (infinite visible time range) shows all y_k at once.
 
-- `designs/<category>`        one entity per outcome category present (`pipeline.outcome.CATEGORIES`),
+- `designs/<category>`        one entity per outcome category present (`pipeline.sim.outcome.CATEGORIES`),
                               colour = category, so that categories can be toggled
 - `clusters/cluster_<c>`      the successes again, coloured by cluster label (when labels are given)
 - `paper/cluster_<i>`         static labelled markers at the paper's Table 2 cluster means (their y_k is
@@ -79,10 +79,10 @@ import rerun as rr
 import rerun.blueprint as rrb
 
 from pipeline.config import DesignConfig
-from pipeline.jump import Trajectory
-from pipeline.outcome import CATEGORIES, SUCCESS, Outcome, describe
-from pipeline.robot import LINKS, MM, Point, Robot
-from pipeline.tendon import DegenerateGeometry, Wire
+from pipeline.model.robot import LINKS, MM, Point, Robot
+from pipeline.model.tendon import DegenerateGeometry, Wire
+from pipeline.sim.jumper import Trajectory
+from pipeline.sim.outcome import CATEGORIES, SUCCESS, Outcome, describe
 
 APP_ID = "jumpwire"
 GEOMETRY_PERIOD = 2e-3  # [s] simulated time between logged 3D frames (OUR CHOICE: display only)
@@ -270,7 +270,7 @@ def write_jump_recording(path: Path, jumper_robot: Robot, wire: Wire, traj: Traj
     """Write one jump's replay (entities: module docstring) atomically to `path`; returns `path`.
 
     `traj` comes from `simulate(cfg, design, record=True)` with this robot and wire; `settings` is
-    `pipeline.jump.settings_line(cfg)`; `threshold_mm` is `cfg.outcome.height_threshold`."""
+    `pipeline.sim.jumper.settings_line(cfg)`; `threshold_mm` is `cfg.outcome.height_threshold`."""
     robot = jumper_robot
     n = len(traj.t)
     if n == 0:

@@ -10,7 +10,7 @@ import pandas as pd
 from hydra.experimental.callback import Callback
 from omegaconf import DictConfig
 
-from pipeline.cache import atomic_write
+from pipeline.study.cache import atomic_write
 
 COLUMNS = ("engine", "dt", "tendon", "designs", "successes", "cluster_sizes", "wall_time_s")
 

@@ -18,13 +18,13 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from pipeline.robot import MM, Placement
-from pipeline.rules import Derived, StepLog, Stop
+from pipeline.model.robot import MM, Placement
+from pipeline.sim.rules import Derived, StepLog, Stop
 
 if TYPE_CHECKING:
-    from pipeline.engine import NativeWire
-    from pipeline.jump import Jumper
-    from pipeline.tendon import Wire
+    from pipeline.model.tendon import Wire
+    from pipeline.sim.engine import NativeWire
+    from pipeline.sim.jumper import Jumper
 
 BLOCK = 48  # steps per engine call; a run's steps past its stop are waste, ~BLOCK / 2 on average
 

@@ -9,21 +9,21 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from pipeline.cache import atomic_write
-from pipeline.compare import paper_means_in_engines
 from pipeline.config import PipelineConfig, TendonModel
-from pipeline.outcome import DEGENERATE
-from pipeline.paper import CLUSTER_MEANS as PAPER_MEANS
-from pipeline.replay import write_overview_recording
-from pipeline.report import write_report
-from pipeline.robot import build_robot
-from pipeline.runner import Runner, jump_slice, sample_failures
-from pipeline.stages import recordings
-from pipeline.stages.analytic import analyse, com_offset_from_toe, loci
-from pipeline.stages.cluster import cluster, table2
-from pipeline.stages.filter import successes
-from pipeline.stages.grid import PARAMETERS, make_grid
-from pipeline.stages.stability import compare, neighbours
+from pipeline.model.paper import CLUSTER_MEANS as PAPER_MEANS
+from pipeline.model.robot import build_robot
+from pipeline.sim.outcome import DEGENERATE
+from pipeline.study.cache import atomic_write
+from pipeline.study.engines import paper_means_in_engines
+from pipeline.study.replay import write_overview_recording
+from pipeline.study.report import write_report
+from pipeline.study.runner import Runner, jump_slice, sample_failures
+from pipeline.study.stages import recordings
+from pipeline.study.stages.analytic import analyse, com_offset_from_toe, loci
+from pipeline.study.stages.cluster import cluster, table2
+from pipeline.study.stages.filter import successes
+from pipeline.study.stages.grid import PARAMETERS, make_grid
+from pipeline.study.stages.stability import compare, neighbours
 
 DESIGN_COLUMNS = ["design_id", *PARAMETERS]
 STABILITY_CHUNK = 25  # small chunks: the few hundred re-simulated designs spread over every worker

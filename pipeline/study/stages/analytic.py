@@ -1,7 +1,7 @@
 """Stage 5: Section 4's static model at the crouch, checked against the simulated designs.
 
 For a design, Eq. (3) gives L_i = (p_i^a - p_i) (x) e_i^b = c_i at the crouch, the torque model
-gives tau = T M c (M is the model's matrix, `pipeline.tendon.torques`), and Eq. (2) says
+gives tau = T M c (M is the model's matrix, `pipeline.model.tendon.torques`), and Eq. (2) says
 tau = J^T R (Fx, Fy) for a force on the paper's toe. Least squares gives the (Fx, Fy) that best
 explains tau (3 equations, 2 unknowns; the residual says how far no toe force explains it),
 K = -Fy / T and |Fx| / |Fy|. With Fx = 0, tau = Fy J^T R e_y, so a design that pushes straight down
@@ -17,9 +17,9 @@ import numpy as np
 import pandas as pd
 
 from pipeline.config import TendonModel
-from pipeline.robot import MM, Robot, rotate
-from pipeline.stages.grid import PARAMETERS
-from pipeline.tendon import Wire, check_geometry, torques
+from pipeline.model.robot import MM, Robot, rotate
+from pipeline.model.tendon import Wire, check_geometry, torques
+from pipeline.study.stages.grid import PARAMETERS
 
 
 def model_matrix(model: TendonModel) -> np.ndarray:

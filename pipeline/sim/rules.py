@@ -25,8 +25,8 @@ from typing import NamedTuple
 import numpy as np
 
 from pipeline.config import JumpConfig
-from pipeline.outcome import FELL, NO_LIFTOFF, SUCCESS, TOO_LOW, UNFINISHED, UNSTABLE, Outcome
-from pipeline.robot import MM, Placement, Robot
+from pipeline.model.robot import MM, Placement, Robot
+from pipeline.sim.outcome import FELL, NO_LIFTOFF, SUCCESS, TOO_LOW, UNFINISHED, UNSTABLE, Outcome
 
 
 class Derived(NamedTuple):

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import pandas as pd
 
-from pipeline.outcome import SUCCESS
+from pipeline.sim.outcome import SUCCESS
 
 
 def successes(outcomes: pd.DataFrame, threshold_mm: float) -> pd.DataFrame:

@@ -1,7 +1,7 @@
 """Physics engines behind one small interface, so the jump logic never names an engine.
 
 An engine holds one robot in the sagittal plane with generalised coordinates
-q = (x, z, psi, theta1, theta2, theta3) (see `pipeline.robot`). The Python jump loop resets it, reads
+q = (x, z, psi, theta1, theta2, theta3) (see `pipeline.model.robot`). The Python jump loop resets it, reads
 the state, applies hip/knee/ankle torques for one step and asks which links touch the ground; an engine
 may fuse those per-step calls into one `advance(torques, tolerance)` (pybullet does). An engine that
 models the wire itself (`NativeWire`, MuJoCo) instead runs whole blocks of steps for many designs.
@@ -14,7 +14,7 @@ from typing import NamedTuple, Protocol, runtime_checkable
 import numpy as np
 
 from pipeline.config import SimConfig, TendonModel
-from pipeline.robot import Point, Robot
+from pipeline.model.robot import Point, Robot
 
 State = tuple[float, float, float, float, float, float]
 
@@ -87,7 +87,7 @@ def make_engine(robot: Robot, sim: SimConfig, model: TendonModel | None = None, 
     """The engine `sim.engine`; for the energy-consistent `wire` model an engine that can run the wire
     natively (MuJoCo) does so, with room for `capacity` designs side by side."""
     if sim.engine == "pybullet":
-        from pipeline.engine.pybullet_engine import PyBulletEngine
+        from pipeline.sim.engine.pybullet_engine import PyBulletEngine
 
         return PyBulletEngine(robot, sim)
     if sim.engine == "mujoco":
@@ -97,13 +97,13 @@ def make_engine(robot: Robot, sim: SimConfig, model: TendonModel | None = None, 
             raise EngineUnavailable(
                 f"sim.engine=mujoco: the mujoco package is not installed ({err}); pip install .[mujoco]"
             ) from err
-        from pipeline.engine.mujoco_engine import MuJoCoEngine, MuJoCoWireEngine
+        from pipeline.sim.engine.mujoco_engine import MuJoCoEngine, MuJoCoWireEngine
 
         if model is TendonModel.wire:
             return MuJoCoWireEngine(robot, sim, capacity)
         return MuJoCoEngine(robot, sim)
     if sim.engine == "ode":
-        from pipeline.engine.ode_engine import OdeEngine, load_ode
+        from pipeline.sim.engine.ode_engine import OdeEngine, load_ode
 
         load_ode()  # raises EngineUnavailable with the install line if ODE's bindings are missing
         return OdeEngine(robot, sim)

@@ -21,7 +21,7 @@ import math
 from dataclasses import dataclass
 
 from pipeline.config import TendonModel
-from pipeline.robot import Point, Pose, Robot
+from pipeline.model.robot import Point, Pose, Robot
 
 DEGENERATE = 1e-9  # [m] two wire points closer than this, or a pulley on a joint axis
 

@@ -1,2 +1,2 @@
 """The study's stages: plain functions of (config slice, inputs) that know nothing of Hydra, caching
-or parallelism. `pipeline.runner` wires them into a cached DAG."""
+or parallelism. `pipeline.study.runner` wires them into a cached DAG."""

@@ -9,14 +9,15 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from pipeline import paper, plots
-from pipeline.cache import atomic_write
 from pipeline.config import PipelineConfig
-from pipeline.jump import settings_line
-from pipeline.stages.grid import PARAMETERS
+from pipeline.model import paper
+from pipeline.sim.jumper import settings_line
+from pipeline.study import plots
+from pipeline.study.cache import atomic_write
+from pipeline.study.stages.grid import PARAMETERS
 
 
-def _md(table: pd.DataFrame, floatfmt: str = ".2f") -> str:
+def markdown_table(table: pd.DataFrame, floatfmt: str = ".2f") -> str:
     if table.empty:
         return "_(none)_"
     cols = list(table.columns)
@@ -82,7 +83,7 @@ def _stability_text(stability: pd.DataFrame, successes: int) -> str:
     if stability.empty:
         return "No design was re-simulated (the sample is empty)."
     worst = stability["jaccard_success"].min()
-    lines = [_md(stability, ".3f"), ""]
+    lines = [markdown_table(stability, ".3f"), ""]
     if successes == 0:
         lines.append("There are no successes at the base timestep; the height columns are what moves.")
     elif worst < 0.5:
@@ -124,7 +125,7 @@ def _engines_text(across: pd.DataFrame, engine: str) -> str:
     fails = ran.groupby("engine")["category"].apply(lambda c: (c != "success").all())
     verdict = ("in every engine" if fails.all() else
                f"only in {', '.join(fails[fails].index)}" if fails.any() else "in no engine")
-    return (f"The paper's four Table 2 cluster means at this dt in each engine:\n\n{_md(across, '.1f')}\n\n"
+    return (f"The paper's four Table 2 cluster means at this dt in each engine:\n\n{markdown_table(across, '.1f')}\n\n"
             f"\"None of the paper's cluster means is a success\" holds {verdict}. This report's grid results come "
             f"from one engine ({engine}); `make engines` "
             f"(`python -m pipeline.compare grid=coarse`) runs a whole grid in every engine and states which grid-wide "
@@ -138,7 +139,8 @@ def _replay_text(replays: pd.DataFrame) -> str:
     failed = int((~replays["reproduced"]).sum())
     return (f"{len(replays)} Rerun recordings in `replay/` (open with `rerun replay/<file>.rrd`; the design space: "
             f"`rerun overview.rrd`); {failed} of them did not reproduce the sweep's outcome row.\n\n"
-            f"{_md(replays[['design_id', 'reason', 'recording']])}\n\nCluster representatives (the success nearest "
+            f"{markdown_table(replays[['design_id', 'reason', 'recording']])}\n\n"
+            "Cluster representatives (the success nearest "
             f"each cluster mean):\n\n{films or '_(no clusters)_'}")
 
 
@@ -180,11 +182,11 @@ Grid: {len(designs):,} designs (step {cfg.grid.step:g} mm). Wall time of this ru
 
 Our Table 2 (mean and sample SD [mm] of the {cfg.cluster.n_report} largest clusters):
 
-{_md(_ours_table2(stats))}
+{markdown_table(_ours_table2(stats))}
 
 Each of the paper's cluster means against ours:
 
-{_md(_paper_vs_ours(stats, solutions))}
+{markdown_table(_paper_vs_ours(stats, solutions))}
 
 **Cut of the tree.** The paper does not say where it cut Ward's tree. Its four largest clusters hold
 273 + 165 + 126 + 93 = 657 of its 658 solutions, so it cut into at least five clusters with one nearly
@@ -193,7 +195,7 @@ empty; we cut into `cluster.n_clusters` = {cfg.cluster.n_clusters} by default fo
 
 ## Outcomes over the grid
 
-{_md(cats)}
+{markdown_table(cats)}
 
 ![pairwise](pairwise.png)
 
@@ -242,7 +244,7 @@ Stability of the outcome under a smaller timestep (re-simulated at dt / factor):
 
 ## Parameters the paper does not give
 
-{_md(_our_choices(cfg))}
+{markdown_table(_our_choices(cfg))}
 
 Files: `outcomes.parquet` (every design), `successes.csv/.parquet` (with cluster labels),
 `table2.csv/.parquet`, `analytic.csv/.parquet`, `stability.csv/.parquet`, `summary.json`.

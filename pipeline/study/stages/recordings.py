@@ -15,13 +15,13 @@ import numpy as np
 import pandas as pd
 
 from pipeline.config import DesignConfig, JumpConfig, ReplayConfig
-from pipeline.filmstrip import filmstrip_png
-from pipeline.jump import Jumper, design_points, settings_line
-from pipeline.outcome import DEGENERATE, ENGINE_CRASH, SUCCESS
-from pipeline.replay import write_jump_recording
-from pipeline.replay_design import differences
-from pipeline.stages.grid import PARAMETERS
-from pipeline.tendon import Wire
+from pipeline.model.tendon import Wire
+from pipeline.sim.jumper import Jumper, design_points, settings_line
+from pipeline.sim.outcome import DEGENERATE, ENGINE_CRASH, SUCCESS
+from pipeline.study.filmstrip import filmstrip_png
+from pipeline.study.replay import write_jump_recording
+from pipeline.study.rundir import differences
+from pipeline.study.stages.grid import PARAMETERS
 
 
 def select(outcomes: pd.DataFrame, labels: pd.DataFrame, stats: pd.DataFrame, cfg: ReplayConfig) -> pd.DataFrame:

@@ -48,8 +48,8 @@ from dataclasses import dataclass
 from types import ModuleType
 
 from pipeline.config import ConfigError, SimConfig
-from pipeline.engine import EngineUnavailable, State
-from pipeline.robot import Robot
+from pipeline.model.robot import Robot
+from pipeline.sim.engine import EngineUnavailable, State
 
 DEBIAN_DIST_PACKAGES = "/usr/lib/python3/dist-packages"
 MISSING_ODE = "sim.engine=ode: needs ODE's Python bindings: apt-get install python3-pyode (Debian), see README"

@@ -8,7 +8,7 @@ imported lazily: the local path works without the `dask` extra.
 
 A worker process that dies (a segfault in the C extension, the OOM killer) is reported as
 `WorkerCrashed`, saying which tasks it can be blamed on, after every result that did arrive was
-passed to `on_result`; what to retry is the caller's decision (`pipeline.runner`).
+passed to `on_result`; what to retry is the caller's decision (`pipeline.study.runner`).
 """
 
 from __future__ import annotations

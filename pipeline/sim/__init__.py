@@ -1,0 +1,1 @@
+"""The simulation: run specifications, engines, stepping loops and the outcome rules."""
