@@ -14,6 +14,7 @@ import time
 
 from pipeline.sim.engine.mujoco_engine import MuJoCoEngine
 from pipeline.sim.jumper import Jumper
+from pipeline.sim.spec import run_spec
 from tests.conftest import jump_config
 from tests.test_jump import grid_sample
 
@@ -23,7 +24,7 @@ GROUP = 100
 def jumpers(dt: float) -> dict[str, Jumper]:
     out = {e: Jumper(jump_config(f"sim={e}", f"sim.dt={dt}")) for e in ("pybullet", "mujoco", "ode")}
     cfg = jump_config("sim=mujoco", f"sim.dt={dt}")
-    out["mujoco-python"] = Jumper(cfg, engine=MuJoCoEngine(out["mujoco"].robot, cfg.sim))
+    out["mujoco-python"] = Jumper(cfg, engine=MuJoCoEngine(run_spec(cfg).physics))
     return out
 
 

@@ -20,8 +20,9 @@ from joblib.externals.loky import get_reusable_executor
 from omegaconf import OmegaConf
 
 from pipeline.cli import compose_config
-from pipeline.study.runner import Runner, jump_slice
-from pipeline.study.stages.grid import make_grid
+from pipeline.config import jump_slice
+from pipeline.model.design import make_grid
+from pipeline.study.runner import Runner
 
 
 def rate(cfg, designs) -> float:

@@ -8,7 +8,7 @@ before any simulation runs; `validate` adds the physical rules that types cannot
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from enum import StrEnum
 
 from hydra.core.config_store import ConfigStore
@@ -233,6 +233,18 @@ class PipelineConfig(JumpConfig):
     cache_dir: str = MISSING  # shared by all runs
 
 
+def jump_slice(cfg: PipelineConfig, dt: float | None = None) -> JumpConfig:
+    """The part of the config a simulation depends on (not the single-jump `design`)."""
+    sim = cfg.sim if dt is None else replace(cfg.sim, dt=dt)
+    return JumpConfig(robot=cfg.robot, actuator=cfg.actuator, tendon=cfg.tendon, sim=sim, outcome=cfg.outcome,
+                      design=DesignConfig(0.0, 0.0, 0.0, 0.0))
+
+
+def axis_length(bounds: list[float], step: float) -> int:
+    """How many grid values lo, lo + step, ... <= hi an axis holds (tolerant of 1.5 mm round-off)."""
+    return int(math.floor((float(bounds[1]) - float(bounds[0])) / step + 1e-9)) + 1
+
+
 def register_schemas() -> None:
     store = ConfigStore.instance()
     store.store(name="jump_schema", node=JumpConfig)
@@ -308,7 +320,7 @@ def validate_pipeline(cfg: PipelineConfig) -> None:
         _require(len(bounds) == 2, f"grid.{axis}", bounds, "must be [lower, upper] in mm")
         _require(all(math.isfinite(b) for b in bounds), f"grid.{axis}", bounds, "bounds must be finite")
         _require(bounds[0] <= bounds[1], f"grid.{axis}", bounds, "lower bound must not exceed the upper")
-        n *= int(math.floor((bounds[1] - bounds[0]) / grid.step + 1e-9)) + 1
+        n *= axis_length(bounds, grid.step)
     _require(n <= grid.max_designs, "grid.step", grid.step,
              f"gives {n:,} designs, more than grid.max_designs={grid.max_designs:,}")
     _require(cfg.chunk_size >= 1, "chunk_size", cfg.chunk_size, "must be >= 1")

@@ -6,10 +6,12 @@ from omegaconf import DictConfig, OmegaConf
 
 from pipeline import cli
 from pipeline.config import ConfigError, JumpConfig
+from pipeline.model.design import design_points
 from pipeline.model.robot import build_robot
 from pipeline.model.tendon import check_fixed_points, check_geometry
-from pipeline.sim.jumper import design_points, settings_line, simulate
+from pipeline.sim.jumper import settings_line, simulate
 from pipeline.sim.outcome import describe
+from pipeline.sim.spec import run_spec
 
 
 def check_inputs(cfg: JumpConfig) -> None:
@@ -31,7 +33,7 @@ def _task(dcfg: DictConfig) -> None:
     outcome, _ = simulate(cfg)
     d = cfg.design
     print(f"design          x_h {d.x_h:g}, y_h {d.y_h:g}, x_k {d.x_k:g}, y_k {d.y_k:g} mm")
-    print(f"settings        {settings_line(cfg)}")
+    print(f"settings        {settings_line(run_spec(cfg))}")
     print(describe(outcome, cfg.outcome.height_threshold))
 
 

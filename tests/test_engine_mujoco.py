@@ -14,11 +14,12 @@ import pytest
 pytest.importorskip("mujoco")
 
 from pipeline.config import ConfigError, TendonModel  # noqa: E402
-from pipeline.model.robot import MM, build_robot  # noqa: E402
+from pipeline.model.design import design_points  # noqa: E402
+from pipeline.model.robot import MM  # noqa: E402
 from pipeline.model.tendon import Wire, torques  # noqa: E402
-from pipeline.sim.engine import EngineUnavailable, make_engine  # noqa: E402
+from pipeline.sim.engine import EngineUnavailable, torque_engine  # noqa: E402
 from pipeline.sim.engine.mujoco_engine import MuJoCoEngine  # noqa: E402
-from pipeline.sim.jumper import design_points  # noqa: E402
+from pipeline.sim.spec import run_spec  # noqa: E402
 from tests.conftest import jump_config  # noqa: E402
 from tests.test_engines import engine_fixture  # noqa: E402
 from tests.test_jump import CLUSTERS  # noqa: E402
@@ -26,7 +27,7 @@ from tests.test_jump import CLUSTERS  # noqa: E402
 engine = engine_fixture("mujoco")
 
 
-def test_make_engine_builds_mujoco(engine):
+def test_torque_engine_builds_mujoco(engine):
     assert isinstance(engine, MuJoCoEngine)
     assert engine.model.opt.timestep == 0.001
     assert math.isclose(float(engine.model.body_mass.sum()), engine.robot.mass, rel_tol=1e-12)
@@ -35,13 +36,13 @@ def test_make_engine_builds_mujoco(engine):
 def test_missing_mujoco_says_how_to_install(engine, monkeypatch):
     monkeypatch.setitem(sys.modules, "mujoco", None)  # makes `import mujoco` raise ImportError
     with pytest.raises(EngineUnavailable, match=r"pip install \.\[mujoco\]"):
-        make_engine(engine.robot, engine.sim)
+        torque_engine(engine.sim)
 
 
 def test_restitution_is_rejected():
     cfg = jump_config("sim=mujoco", "sim.restitution=0.5")
     with pytest.raises(ConfigError, match="sim.restitution"):
-        MuJoCoEngine(build_robot(cfg.robot), cfg.sim)
+        MuJoCoEngine(run_spec(cfg).physics)
 
 
 @pytest.mark.parametrize("cluster", sorted(CLUSTERS))

@@ -11,10 +11,10 @@ import sys
 import pytest
 
 from pipeline.config import ConfigError
-from pipeline.model.robot import build_robot
-from pipeline.sim.engine import EngineUnavailable, make_engine
+from pipeline.sim.engine import EngineUnavailable, torque_engine
 from pipeline.sim.engine.ode_engine import MISSING_ODE, OdeEngine
 from pipeline.sim.jumper import Jumper
+from pipeline.sim.spec import run_spec
 from tests.conftest import jump_config
 from tests.test_engines import engine_fixture
 from tests.test_jump import CLUSTERS
@@ -22,7 +22,7 @@ from tests.test_jump import CLUSTERS
 engine = engine_fixture("ode")
 
 
-def test_make_engine_builds_ode(engine):
+def test_torque_engine_builds_ode(engine):
     assert isinstance(engine, OdeEngine)
     assert engine.world.getGravity() == (0.0, -9.81, 0.0)
     masses = [body.getMass().mass for body in engine.bodies]
@@ -32,7 +32,7 @@ def test_make_engine_builds_ode(engine):
 def test_missing_ode_says_how_to_install(engine, monkeypatch):
     monkeypatch.setitem(sys.modules, "ode", None)  # makes `import ode` raise ImportError, also on the retry
     with pytest.raises(EngineUnavailable) as err:
-        make_engine(engine.robot, engine.sim)
+        torque_engine(engine.sim)
     assert str(err.value) == MISSING_ODE and "apt-get install python3-pyode" in MISSING_ODE
 
 
@@ -41,7 +41,7 @@ def test_missing_ode_says_how_to_install(engine, monkeypatch):
 def test_bad_ode_settings_are_rejected(override):
     cfg = jump_config("sim=ode", override)
     with pytest.raises(ConfigError, match=re.escape(override.split("=")[0] + "=")):
-        OdeEngine(build_robot(cfg.robot), cfg.sim)
+        OdeEngine(run_spec(cfg).physics)
 
 
 def test_stays_in_the_plane():

@@ -15,10 +15,10 @@ import numpy as np
 import pytest
 
 from pipeline.config import DesignConfig
-from pipeline.model.robot import build_robot
-from pipeline.sim.engine import make_engine
+from pipeline.sim.engine import torque_engine
 from pipeline.sim.engine.pybullet_engine import pb
 from pipeline.sim.jumper import Jumper, simulate
+from pipeline.sim.spec import run_spec
 from tests.conftest import jump_config
 from tests.test_jump import CLUSTERS
 
@@ -55,7 +55,7 @@ def ecfg(name):
 
 
 def _opened(cfg):
-    eng = make_engine(build_robot(cfg.robot), cfg.sim)
+    eng = torque_engine(run_spec(cfg).physics)
     yield eng
     eng.close()
 
@@ -127,9 +127,8 @@ def test_kinematics_and_kinetic_energy_match_robot_model(engine, name, ecfg):
         assert got_q == pytest.approx(q, abs=1e-12)
         assert got_qd == pytest.approx(qd, abs=1e-12)
         coms, kinetic = _coms_and_kinetic_energy(engine, name, q, qd)
-        frames = robot.frames(q[3:])
         for k, (got, link) in enumerate(zip(coms, robot.links, strict=True)):
-            assert math.dist(got, robot.to_world(q, robot.point(frames, k, link.com))) < 1e-12
+            assert math.dist(got, robot.world_point(q, k, link.com)) < 1e-12
         assert kinetic == pytest.approx(robot.mechanical_energy(q, qd, ecfg.sim.gravity)[0], rel=1e-9)
 
 
@@ -198,7 +197,7 @@ def test_contacts_body_and_depth(engine, name):
     """Upside down, the trunk's tip 0.2 mm into the ground: a body contact, not a foot contact."""
     robot = engine.robot
     q = (0.0, 0.0, math.pi, 0.0, 0.0, 0.0)
-    tip = min(robot.to_world(q, (dx, 0.0))[1] for dx in (-0.005, 0.005))
+    tip = min(robot.world_point(q, 0, (dx, 0.0))[1] for dx in (-0.005, 0.005))
     engine.reset((0.0, -tip - 0.0002, math.pi, 0.0, 0.0, 0.0))
     c = _contacts(engine, name, 0.0005)
     assert (c.foot, c.body) == (False, True)
@@ -206,8 +205,7 @@ def test_contacts_body_and_depth(engine, name):
 
 
 def _com(robot, q):
-    frames = robot.frames(tuple(q[3:]))
-    pts = [robot.to_world(tuple(q), robot.point(frames, k, link.com)) for k, link in enumerate(robot.links)]
+    pts = [robot.world_point(tuple(q), k, link.com) for k, link in enumerate(robot.links)]
     return np.array([sum(link.mass * p[i] for link, p in zip(robot.links, pts, strict=True)) for i in (0, 1)]
                     ) / robot.mass
 

@@ -1,4 +1,4 @@
-"""Designs run side by side in an engine that runs the wire itself (pipeline/batch.py, MuJoCo), and the
+"""Designs run side by side in an engine that runs the wire itself (pipeline/sim/native.py, MuJoCo), and the
 block-wise outcome rules (pipeline/rules.py): results must not depend on batching or block length, and
 the native wire must be the Python wire."""
 
@@ -8,9 +8,10 @@ import json
 
 import pytest
 
-from pipeline.sim import jumper as jump
-from pipeline.sim import native as batch
+from pipeline.sim import native as native_loop
+from pipeline.sim import python_loop
 from pipeline.sim.jumper import Jumper
+from pipeline.sim.spec import run_spec
 from tests.conftest import jump_config
 from tests.test_jump import CLUSTERS, grid_sample
 
@@ -49,7 +50,7 @@ def test_batched_equals_one_at_a_time(native, batched):
 def test_native_result_independent_of_block_length(native, batched, monkeypatch):
     """Short blocks put lift-off, touch-down and the stop in different blocks and force re-runs of the
     block that holds lift-off: the rows must not change at all."""
-    monkeypatch.setattr(batch, "BLOCK", 5)
+    monkeypatch.setattr(native_loop, "BLOCK", 5)
     assert _rows(native, DESIGNS) == batched
 
 
@@ -57,15 +58,15 @@ def test_python_loop_result_independent_of_block_length(monkeypatch):
     cfg = jump_config()
     designs = DESIGNS[:12]
     long_blocks = _rows(Jumper(cfg), designs)
-    monkeypatch.setattr(jump, "PYTHON_BLOCK", 3)
+    monkeypatch.setattr(python_loop, "BLOCK", 3)
     assert _rows(Jumper(cfg), designs) == long_blocks
 
 
 def test_native_wire_is_the_python_wire(native, batched):
     """MuJoCo's tendon motor and position actuators against the same MuJoCo model driven by the Python
     wire torques and PD: the same outcomes, to rounding."""
-    cfg = native.cfg
-    python = Jumper(cfg, engine=MuJoCoEngine(native.robot, cfg.sim))
+    cfg = jump_config("sim=mujoco")
+    python = Jumper(cfg, engine=MuJoCoEngine(run_spec(cfg).physics))
     categories = set()
     for row, design in zip(batched, DESIGNS, strict=True):
         a, b = json.loads(row), python.run(design)[0].as_row()

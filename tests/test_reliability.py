@@ -189,9 +189,10 @@ def test_code_version_follows_transitive_sources(tmp_path, monkeypatch, fresh_ve
 
 def test_runner_keys_follow_code_version(clean, tmp_path, monkeypatch, fresh_versions):
     """Chunks and stage results stored under older code are not loaded."""
+    from pipeline.config import jump_slice
+    from pipeline.model.design import make_grid
     from pipeline.study import cache
-    from pipeline.study.runner import Runner, jump_slice
-    from pipeline.study.stages.grid import make_grid
+    from pipeline.study.runner import Runner
 
     cfg = study_config(tmp_path / "cache", "executor.n_jobs=1", "chunk_size=3")
     designs = pd.read_parquet(clean / "out" / "outcomes.parquet").iloc[:6][["design_id", "x_h", "y_h", "x_k", "y_k"]]
@@ -204,11 +205,11 @@ def test_runner_keys_follow_code_version(clean, tmp_path, monkeypatch, fresh_ver
     assert [x.split(" (")[0] for x in lines] == ["[simulate] computed 2 of 2 chunks, reused 0", "[grid] computed",
                                                  "[simulate] computed 0 of 2 chunks, reused 2", "[grid] reused"]
     real = cache._source
-    for module in ("pipeline.sim.outcome", "pipeline.study.stages.grid"):
+    for module in ("pipeline.sim.outcome", "pipeline.model.design"):
         copy = tmp_path / f"{module}.py"
         copy.write_text(real(module).read_text() + "\n# a newer version\n")
     monkeypatch.setattr(cache, "_source", lambda name: tmp_path / f"{name}.py"
-                        if name in ("pipeline.sim.outcome", "pipeline.study.stages.grid") else real(name))
+                        if name in ("pipeline.sim.outcome", "pipeline.model.design") else real(name))
     cache.code_version.cache_clear()
     lines.clear()
     again = runner.simulate("simulate", jump_slice(cfg), designs)
@@ -218,8 +219,9 @@ def test_runner_keys_follow_code_version(clean, tmp_path, monkeypatch, fresh_ver
 
 
 def test_sweep_stops_when_a_simulation_source_changes(clean, tmp_path, monkeypatch, fresh_versions):
+    from pipeline.config import jump_slice
     from pipeline.study import cache
-    from pipeline.study.runner import Runner, SourceChanged, jump_slice
+    from pipeline.study.runner import Runner, SourceChanged
 
     real = cache._source
     copy = tmp_path / "outcome.py"
@@ -338,7 +340,8 @@ def test_two_concurrent_sweeps_share_a_cache(clean, tmp_path):
 @pytest.mark.slow
 def test_crashing_dask_worker_costs_a_retry_and_a_crashing_design_is_an_outcome(clean, tmp_path):
     pytest.importorskip("distributed")
-    from pipeline.study.runner import Runner, jump_slice
+    from pipeline.config import jump_slice
+    from pipeline.study.runner import Runner
 
     cfg = study_config(tmp_path / "cache", "executor=dask", "executor.n_workers=2", "chunk_size=4")
     reference = pd.read_parquet(clean / "out" / "outcomes.parquet").iloc[36:48].reset_index(drop=True)

@@ -15,10 +15,12 @@ from PIL import Image
 from rerun.chunk import RrdReader
 
 from pipeline import view
+from pipeline.model.design import design_points
 from pipeline.model.robot import LINKS, MM, build_robot
 from pipeline.model.tendon import Wire
-from pipeline.sim.jumper import design_points, settings_line, simulate
+from pipeline.sim.jumper import settings_line, simulate
 from pipeline.sim.outcome import FELL, SUCCESS, TOO_LOW
+from pipeline.sim.spec import run_spec
 from pipeline.study.filmstrip import filmstrip_png, frame_indices
 from pipeline.study.replay import (
     CONTACT_MARK,
@@ -44,7 +46,7 @@ class Jump:
         self.robot = build_robot(self.cfg.robot)
         self.wire = Wire(self.robot, *design_points(self.cfg.design))
         self.path = write_jump_recording(path, self.robot, self.wire, self.traj, self.outcome, self.cfg.design,
-                                         settings_line(self.cfg), self.cfg.outcome.height_threshold)
+                                         settings_line(run_spec(self.cfg)), self.cfg.outcome.height_threshold)
         self.reader = RrdReader(self.path)
         self.chunks = defaultdict(list)
         for chunk in self.reader.stream().to_chunks():
@@ -107,7 +109,7 @@ def test_file_store_and_entities(jump):
     assert jump.path.stat().st_size < MB
     (store,) = jump.reader.recordings()
     assert store.application_id == "jumpwire"
-    settings = settings_line(jump.cfg)
+    settings = settings_line(run_spec(jump.cfg))
     assert store.recording_id == jump_recording_id(jump.cfg.design, settings)  # deterministic ...
     assert jump_recording_id(jump.cfg.design, settings + " ") != store.recording_id  # ... and not shared
     assert len(jump.reader.blueprints()) == 1
@@ -281,8 +283,7 @@ def test_recording_is_replaced_atomically(jump, tmp_path):
 def test_kinematics_match_the_robot(jump):
     geo = kinematics(jump.robot, jump.wire, jump.traj.q[:3])
     q = jump.traj.q[0]
-    frames = jump.robot.frames(q[3:])
-    heel = jump.robot.to_world(q, jump.robot.point(frames, 3, jump.robot.heel))
+    heel = jump.robot.world_point(q, 3, jump.robot.heel)
     assert geo["heel"][0] == pytest.approx(heel)
     energy = jump.robot.mechanical_energy(q, jump.traj.qd[0], jump.cfg.sim.gravity)[1]
     assert geo["com"][0][1] == pytest.approx(energy / (jump.robot.mass * jump.cfg.sim.gravity))

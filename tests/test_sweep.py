@@ -16,9 +16,9 @@ from omegaconf import OmegaConf
 from sklearn.cluster import AgglomerativeClustering
 
 from pipeline.cli import compose_config
+from pipeline.model.design import PARAMETERS, make_grid
 from pipeline.study.dag import run_study
 from pipeline.study.stages.cluster import cluster, table2
-from pipeline.study.stages.grid import PARAMETERS, make_grid
 
 
 def study_config(tmp: Path, *overrides: str):
@@ -144,7 +144,8 @@ def test_multirun_gives_one_run_per_combination_and_a_summary(tmp_path):
 def test_smoke_grid_same_table_and_cache_keys_on_local_and_dask(tmp_path):
     """executor=local and a 2-worker dask LocalCluster on loopback: same outcome table, bit for bit, and the
     same cache entries (keys do not depend on the executor)."""
-    from pipeline.study.runner import Runner, jump_slice
+    from pipeline.config import jump_slice
+    from pipeline.study.runner import Runner
 
     tables, keys = {}, {}
     for kind in ("local", "dask"):

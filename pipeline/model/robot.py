@@ -37,7 +37,14 @@ Point = tuple[float, float]
 Pose = tuple[tuple[complex, complex, complex, complex], tuple[complex, complex, complex, complex]]
 
 
-def rotate(p: Point, angle: float) -> Point:
+def box_corners(centre: Point, sx: float, sy: float) -> list[Point]:
+    """The four corners of an axis-aligned sx x sy box (Sigma0 at theta = 0), counter-clockwise."""
+    cx, cy = centre
+    return [(cx - sx / 2, cy - sy / 2), (cx + sx / 2, cy - sy / 2), (cx + sx / 2, cy + sy / 2),
+            (cx - sx / 2, cy + sy / 2)]
+
+
+def _rotate(p: Point, angle: float) -> Point:
     c, s = math.cos(angle), math.sin(angle)
     return (c * p[0] - s * p[1], s * p[0] + c * p[1])
 
@@ -95,9 +102,8 @@ class Robot:
         object.__setattr__(self, "_heel_off", complex(*self.heel) - refs[3])
         object.__setattr__(self, "_toe_off", complex(*self.toe) - refs[3])
         object.__setattr__(self, "_trunk_com", complex(*self.links[0].com))
-        corners = [(k, complex(cx + sx * a / 2, cy + sy * b / 2) - refs[k])
-                    for k, link in enumerate(self.links) for (cx, cy), sx, sy in link.boxes
-                    for a in (-1, 1) for b in (-1, 1)]
+        corners = [(k, complex(*corner) - refs[k]) for k, link in enumerate(self.links) for box in link.boxes
+                   for corner in box_corners(*box)]
         # the same geometry as arrays over the links, for `place` and the trajectory functions
         object.__setattr__(self, "_corner_link", np.array([k for k, _ in corners]))
         object.__setattr__(self, "_corner_offsets", np.array([c for _, c in corners]))
@@ -113,47 +119,59 @@ class Robot:
     def mass(self) -> float:
         return self._mass
 
-    # ----- fast path: complex numbers, once per simulated step (the wire torque) --------------
-    def pose(self, theta: tuple[float, float, float]) -> Pose:
-        """(origins, rotations e^{i phi}) of the four link frames in Sigma0 as complex numbers."""
-        r1 = complex(math.cos(theta[0]), math.sin(theta[0]))
-        r2 = r1 * complex(math.cos(theta[1]), math.sin(theta[1]))
-        r3 = r2 * complex(math.cos(theta[2]), math.sin(theta[2]))
-        _, hip, knee0, ankle0 = self._refs
-        knee = hip + r1 * (knee0 - hip)
-        ankle = knee + r2 * (ankle0 - knee0)
-        return (0j, hip, knee, ankle), (1 + 0j, r1, r2, r3)
-
-    def body_point(self, pose: Pose, link: int, p0: complex) -> complex:
-        """Sigma0 position (complex) of the body-fixed point at p0 (complex, Sigma0) when theta = 0."""
-        return pose[0][link] + pose[1][link] * (p0 - self._refs[link])
-
-    # ----- whole trajectories: numpy arrays of states, one row per step ---------------------------
-    def place(self, q: np.ndarray) -> Placement:
-        """World placement of the four links for every row of q (n x 6)."""
+    # ----- the kinematics: every link placed for whole blocks of states ---------------------------
+    @staticmethod
+    def link_angles(q: np.ndarray) -> np.ndarray:
+        """Absolute angle [rad] of each link (n x 4) in the world for every row of q (n x 6)."""
         angles = np.empty((len(q), 4))
         angles[:, 0] = q[:, 2]
         angles[:, 1:] = q[:, 2:3] + np.cumsum(q[:, 3:6], axis=1)
-        rot = np.exp(1j * angles)
+        return angles
+
+    def place(self, q: np.ndarray) -> Placement:
+        """World placement of the four links for every row of q (n x 6)."""
+        rot = np.exp(1j * self.link_angles(q))
         shift = np.empty((len(q), 4), dtype=complex)
         shift[:, 0] = q[:, 0] + 1j * q[:, 1] - rot[:, 0] * self._trunk_com
         for k in (1, 2, 3):  # each frame origin is the previous link's joint
             shift[:, k] = shift[:, k - 1] + rot[:, k - 1] * self._links_to_next[k - 1]
         return Placement(rot, shift)
 
+    def place_in_sigma0(self, theta: np.ndarray) -> Placement:
+        """The links placed in Sigma0 (the trunk's frame) for rows of joint angles (n x 3)."""
+        theta = np.asarray(theta, dtype=float).reshape(-1, 3)
+        q = np.zeros((len(theta), 6))
+        q[:, 0], q[:, 1], q[:, 3:] = self._trunk_com.real, self._trunk_com.imag, theta
+        return self.place(q)
+
+    def points(self, place: Placement, link: int, p: Point | list[Point]) -> np.ndarray:
+        """World positions (n x m, complex x + i z) of the body-fixed points p on `link` (Sigma0 at
+        theta = 0), one row per placed state."""
+        local = np.array([complex(*xy) for xy in np.asarray(p, dtype=float).reshape(-1, 2)]) - self._refs[link]
+        return place.rot[:, link, None] * local + place.shift[:, link, None]
+
+    def corners(self, place: Placement) -> tuple[np.ndarray, np.ndarray]:
+        """World positions (n x m complex) of every collision box's corners (`box_corners` order, box
+        by box, link by link), and the link of each (m)."""
+        return (place.rot[:, self._corner_link] * self._corner_offsets + place.shift[:, self._corner_link],
+                self._corner_link)
+
+    def coms(self, place: Placement) -> np.ndarray:
+        """World position (complex) of the whole robot's centre of mass per placed state."""
+        return (place.rot * self._com_offsets + place.shift * self._shares).sum(axis=1)
+
     def heights_of(self, place: Placement) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """World heights [m] of heel, toe and the centre of mass per placed state."""
         rot, shift = place
         foot = rot[:, 3], shift[:, 3]
         return ((foot[0] * self._heel_off + foot[1]).imag, (foot[0] * self._toe_off + foot[1]).imag,
-                (rot * self._com_offsets + shift * self._shares).sum(axis=1).imag)
+                self.coms(place).imag)
 
     def clearances(self, place: Placement) -> tuple[np.ndarray, np.ndarray]:
         """Lowest point [m] of the foot and of the rest of the robot (trunk, actuator, thigh, shank)
         above the ground, per placed state: a box's lowest point is one of its corners, so this is
         the exact box-plane distance that an engine's contact query measures."""
-        rot, shift = place
-        z = (rot[:, self._corner_link] * self._corner_offsets + shift[:, self._corner_link]).imag
+        z = self.corners(place)[0].imag
         foot = self._corner_link == 3
         return z[:, foot].min(axis=1), z[:, ~foot].min(axis=1)
 
@@ -174,27 +192,62 @@ class Robot:
         kinetic = ((velocity.real**2 + velocity.imag**2) * (0.5 * self._masses) + spin**2 * (0.5 * self._inertias))
         return kinetic.sum(axis=1), (coms.imag * (gravity * self._masses)).sum(axis=1)
 
-    # ----- kinematics in Sigma0 -------------------------------------------------------------
-    def frames(self, theta: tuple[float, float, float]) -> list[tuple[Point, float]]:
-        """(origin, absolute angle) of each link's frame in Sigma0: the trunk's at Sigma0's
-        origin, every other link's at its proximal joint."""
-        frames: list[tuple[Point, float]] = [((0.0, 0.0), 0.0)]
-        origin, angle = self.joints[0], 0.0
-        for i in range(3):
-            angle += theta[i]
-            frames.append((origin, angle))
-            if i < 2:
-                ref = self.joints[i]
-                d = rotate((self.joints[i + 1][0] - ref[0], self.joints[i + 1][1] - ref[1]), angle)
-                origin = (origin[0] + d[0], origin[1] + d[1])
-        return frames
+    def mechanical_energy(self, q: tuple[float, ...], qd: tuple[float, ...], gravity: float) -> tuple[float, float]:
+        """(kinetic, gravitational potential) energy [J] of the robot's links at one state (q, qd)."""
+        kinetic, potential = self.energies(self.place(np.array([q], dtype=float)), np.array([qd], dtype=float),
+                                           gravity)
+        return float(kinetic[0]), float(potential[0])
 
-    def point(self, frames: list[tuple[Point, float]], link: int, p0: Point) -> Point:
-        """Sigma0 position of the body-fixed point that sits at p0 (Sigma0) when theta = 0."""
+    # ----- the same placement for one state, as the stepping and the engines need it -----------------
+    def pose(self, theta: tuple[float, float, float]) -> Pose:
+        """(origins, rotations e^{i phi}) of the four link frames in Sigma0 for one state, in Python
+        complex numbers: the wire torque needs this every simulated step, where numpy costs more than
+        the arithmetic (tests/test_robot.py holds it to `place_in_sigma0`)."""
+        r1 = complex(math.cos(theta[0]), math.sin(theta[0]))
+        r2 = r1 * complex(math.cos(theta[1]), math.sin(theta[1]))
+        r3 = r2 * complex(math.cos(theta[2]), math.sin(theta[2]))
+        _, hip, knee0, ankle0 = self._refs
+        knee = hip + r1 * (knee0 - hip)
+        ankle = knee + r2 * (ankle0 - knee0)
+        return (0j, hip, knee, ankle), (1 + 0j, r1, r2, r3)
+
+    def body_point(self, pose: Pose, link: int, p0: complex) -> complex:
+        """Sigma0 position (complex) of the body-fixed point at p0 (complex, Sigma0) when theta = 0."""
+        return pose[0][link] + pose[1][link] * (p0 - self._refs[link])
+
+    def link_com_positions(self, q: tuple[float, ...]) -> list[Point]:
+        """World (x, z) of each link's centre of mass at one state: where an engine puts its bodies."""
+        return [self.world_point(q, k, link.com) for k, link in enumerate(self.links)]
+
+    def crouch_pose(self) -> tuple[float, float, float, float, float, float]:
+        """q of the crouch, standing with the foot flat on the ground (z = 0) and the heel at x = 0.
+
+        The foot axis points along -Y of its frame, so it is horizontal and forward when
+        psi + theta1 + theta2 + theta3 = pi/2."""
+        theta = self.crouch
+        psi = math.pi / 2 - sum(theta)
+        heel = self.world_point((0.0, 0.0, psi, *theta), 3, self.heel)
+        return (-heel[0], -heel[1], psi, *theta)
+
+    def world_point(self, q: tuple[float, ...], link: int, p: Point) -> Point:
+        """World (x, z) of the body point p (Sigma0 at theta = 0) of `link` at one state, in real arithmetic:
+        engines place their bodies with it and every run starts from the state it gives (the crouch), so
+        its rounding is that of every earlier run's outcome table (tests hold it to `points`)."""
+        origin, angle = (0.0, 0.0), 0.0
+        for i in range(link):  # frame i + 1 sits at joint i, turned by theta_1 + ... + theta_(i+1)
+            if i:
+                j0, j1 = self.joints[i - 1], self.joints[i]
+                d = _rotate((j1[0] - j0[0], j1[1] - j0[1]), angle)
+                origin = (origin[0] + d[0], origin[1] + d[1])
+            else:
+                origin = self.joints[0]
+            angle += q[3 + i]
         ref = (0.0, 0.0) if link == 0 else self.joints[link - 1]
-        origin, angle = frames[link]
-        d = rotate((p0[0] - ref[0], p0[1] - ref[1]), angle)
-        return (origin[0] + d[0], origin[1] + d[1])
+        d = _rotate((p[0] - ref[0], p[1] - ref[1]), angle)
+        sigma0 = (origin[0] + d[0], origin[1] + d[1])
+        trunk_com = self.links[0].com
+        d = _rotate((sigma0[0] - trunk_com[0], sigma0[1] - trunk_com[1]), q[2])
+        return (q[0] + d[0], q[1] + d[1])
 
     def paper_toe(self, theta: tuple[float, float, float]) -> Point:
         """The toe of Section 4: on the foot's axis, l4 from the ankle (the paper's x, y)."""
@@ -204,31 +257,6 @@ class Robot:
             l2 * math.sin(a1) + l3 * math.sin(a2) + l4 * math.sin(a3),
             -l1 - l2 * math.cos(a1) - l3 * math.cos(a2) - l4 * math.cos(a3),
         )
-
-    # ----- world placement -----------------------------------------------------------------
-    def to_world(self, q: tuple[float, ...], p: Point) -> Point:
-        """World position of a Sigma0 point p for generalised coordinates q."""
-        trunk_com = self.links[0].com
-        d = rotate((p[0] - trunk_com[0], p[1] - trunk_com[1]), q[2])
-        return (q[0] + d[0], q[1] + d[1])
-
-    def crouch_pose(self) -> tuple[float, float, float, float, float, float]:
-        """q of the crouch, standing with the foot flat on the ground (z = 0) and the heel at x = 0.
-
-        The foot axis points along -Y of its frame, so it is horizontal and forward when
-        psi + theta1 + theta2 + theta3 = pi/2."""
-        theta = self.crouch
-        psi = math.pi / 2 - sum(theta)
-        frames = self.frames(theta)
-        heel = self.to_world((0.0, 0.0, psi), self.point(frames, 3, self.heel))
-        return (-heel[0], -heel[1], psi, *theta)
-
-    # ----- energy ---------------------------------------------------------------------------
-    def mechanical_energy(self, q: tuple[float, ...], qd: tuple[float, ...], gravity: float) -> tuple[float, float]:
-        """(kinetic, gravitational potential) energy [J] of the robot's links at one state (q, qd)."""
-        kinetic, potential = self.energies(self.place(np.array([q], dtype=float)), np.array([qd], dtype=float),
-                                           gravity)
-        return float(kinetic[0]), float(potential[0])
 
 
 def _vec(values: list[float] | tuple[float, ...]) -> Point:
@@ -289,3 +317,10 @@ def build_robot(cfg: RobotConfig) -> Robot:
         kp=float(cfg.kp),
         kd=float(cfg.kd),
     )
+
+
+def joint_torque(wire: float | np.ndarray, kp: float, kd: float, target: float | np.ndarray,
+                 angle: float | np.ndarray, rate: float | np.ndarray) -> float | np.ndarray:
+    """A joint's wire torque plus the PD of Section 3.1 holding it at `target` (the crouch angle): one
+    law, evaluated in one order, for the Python loop and the native engine's bookkeeping alike."""
+    return wire + kp * (target - angle) - kd * rate

@@ -20,8 +20,10 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import numpy as np
+
 from pipeline.config import TendonModel
-from pipeline.model.robot import Point, Pose, Robot
+from pipeline.model.robot import Placement, Point, Pose, Robot
 
 DEGENERATE = 1e-9  # [m] two wire points closer than this, or a pulley on a joint axis
 
@@ -45,10 +47,11 @@ class Wire:
         object.__setattr__(self, "_p2a", complex(*self.p2a))
         object.__setattr__(self, "_p3a", complex(*r.p3a))
 
-    def points(self, frames: list[tuple[Point, float]]) -> tuple[Point, Point, Point, Point]:
-        """P0a..P3a in Sigma0 for the link frames of `Robot.frames`."""
+    def world_points(self, place: Placement) -> np.ndarray:
+        """P0a..P3a in the world (n x 4, complex x + i z) for placed states (`Robot.place`)."""
         r = self.robot
-        return (r.p0a, r.point(frames, 1, self.p1a), r.point(frames, 2, self.p2a), r.point(frames, 3, r.p3a))
+        return np.column_stack([r.points(place, link, p)[:, 0]
+                                for link, p in ((0, r.p0a), (1, self.p1a), (2, self.p2a), (3, r.p3a))])
 
     def state(self, theta: tuple[float, float, float], pose: Pose | None = None) -> tuple[float, float, float, float]:
         """(L, c1, c2, c3) at joint angles theta (pass `Robot.pose(theta)` if already computed); raises

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import asdict, dataclass, fields
 
 # Outcome categories, in the order they are decided (the first that applies wins).
@@ -51,11 +52,30 @@ class Outcome:
     def columns(cls) -> list[str]:
         return [f.name for f in fields(cls)]
 
+    def differences(self, row: Mapping[str, object]) -> dict[str, tuple[object, object]]:
+        """{field: (row's value, this outcome's)} for every field that differs from a table row (exactly;
+        NaN equals NaN; a field missing from the row differs too): a replay must reproduce its row."""
+        diff = {}
+        for name, value in self.as_row().items():
+            expected = _plain(row[name]) if name in row else "<missing>"
+            if not _same(expected, value):
+                diff[name] = (expected, value)
+        return diff
+
     @classmethod
     def not_simulated(cls, category: str, reason: str) -> Outcome:
         nan = math.nan
         return cls(category, reason, False, nan, nan, nan, nan, nan, False, nan, False, False, 0.0, 0,
                    nan, nan, nan, nan, nan, nan)
+
+
+def _plain(value: object) -> object:
+    return value.item() if hasattr(value, "item") else value
+
+
+def _same(a: object, b: object) -> bool:
+    both_nan = isinstance(a, float) and isinstance(b, float) and math.isnan(a) and math.isnan(b)
+    return both_nan or bool(a == b)
 
 
 def describe(outcome: Outcome, threshold: float) -> str:

@@ -24,9 +24,9 @@ from typing import NamedTuple
 
 import numpy as np
 
-from pipeline.config import JumpConfig
-from pipeline.model.robot import MM, Placement, Robot
+from pipeline.model.robot import MM, Placement
 from pipeline.sim.outcome import FELL, NO_LIFTOFF, SUCCESS, TOO_LOW, UNFINISHED, UNSTABLE, Outcome
+from pipeline.sim.spec import RunSpec
 
 
 class Derived(NamedTuple):
@@ -47,6 +47,7 @@ class StepLog:
     the `Derived` fields are those of state k (rows 1..n)."""
 
     def __init__(self, max_steps: int):
+        self.capacity = max_steps
         rows = max_steps + 1
         self.q = np.zeros((rows, 6))
         self.qd = np.zeros((rows, 6))
@@ -91,22 +92,27 @@ class Stop:
 
 
 class Rules:
-    """The rules of one configuration, with every threshold converted once."""
+    """The rules of one run specification's robot, timestep and limits (pipeline.sim.spec.Limits)."""
 
-    def __init__(self, robot: Robot, cfg: JumpConfig):
-        sim, out = cfg.sim, cfg.outcome
-        self.robot, self.gravity, self.dt = robot, sim.gravity, sim.dt
-        self.early_stop = sim.early_stop
-        self.tolerance = out.contact_distance * MM
-        self.threshold = out.height_threshold * MM
-        self.settle_energy = 0.5 * robot.mass * out.settle_speed**2
-        self.settle_steps = max(1, round(out.settle_time / sim.dt))
-        self.max_steps = round(sim.max_time / sim.dt)
-        self.timeout_steps = round(out.liftoff_timeout / sim.dt)
-        self.timeout = out.liftoff_timeout
-        self.max_speed = out.unstable_speed
-        self.max_rate = out.unstable_speed / robot.lengths[3]  # [rad/s] a foot tip faster than unstable_speed
-        self.max_depth = out.unstable_penetration * MM
+    def __init__(self, spec: RunSpec):
+        robot, dt, limits = spec.robot, spec.dt, spec.limits
+        self.robot, self.gravity, self.dt = robot, spec.physics.gravity, dt
+        self.early_stop = limits.early_stop
+        self.tolerance = limits.contact_distance
+        self.threshold = limits.height_threshold
+        self.settle_energy = 0.5 * robot.mass * limits.settle_speed**2
+        self.settle_steps = max(1, round(limits.settle_time / dt))
+        self.max_steps = round(limits.max_time / dt)
+        self.timeout_steps = round(limits.liftoff_timeout / dt)
+        self.timeout = limits.liftoff_timeout
+        self.max_speed = limits.unstable_speed
+        self.max_rate = limits.unstable_speed / robot.lengths[3]  # [rad/s] a foot tip faster than unstable_speed
+        self.max_depth = limits.unstable_penetration
+
+    @staticmethod
+    def key(spec: RunSpec) -> tuple:
+        """What `Rules(spec)` depends on: runs with equal keys share one Rules."""
+        return (spec.robot, spec.dt, spec.physics.gravity, spec.limits)
 
     def derive(self, q: np.ndarray, qd: np.ndarray, depth: np.ndarray, place: Placement | None = None) -> Derived:
         """The `Derived` fields of states (q, qd of any leading shape with a last axis of 6; `place`:

@@ -9,20 +9,20 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from pipeline.config import PipelineConfig, TendonModel
+from pipeline.config import PipelineConfig, jump_slice
+from pipeline.model.design import PARAMETERS, make_grid
 from pipeline.model.paper import CLUSTER_MEANS as PAPER_MEANS
-from pipeline.model.robot import build_robot
 from pipeline.sim.outcome import DEGENERATE
+from pipeline.sim.spec import run_spec
 from pipeline.study.cache import atomic_write
 from pipeline.study.engines import paper_means_in_engines
 from pipeline.study.replay import write_overview_recording
 from pipeline.study.report import write_report
-from pipeline.study.runner import Runner, jump_slice, sample_failures
+from pipeline.study.runner import Runner, sample_failures
 from pipeline.study.stages import recordings
 from pipeline.study.stages.analytic import analyse, com_offset_from_toe, loci
 from pipeline.study.stages.cluster import cluster, table2
 from pipeline.study.stages.filter import successes
-from pipeline.study.stages.grid import PARAMETERS, make_grid
 from pipeline.study.stages.stability import compare, neighbours
 
 DESIGN_COLUMNS = ["design_id", *PARAMETERS]
@@ -50,10 +50,10 @@ def run_study(cfg: PipelineConfig, out: Path, log=print) -> dict:
     labels = runner.stage("cluster", cluster, cfg.cluster, solutions)
     stats = table2(solutions, labels, cfg.cluster.n_report)
 
-    robot = build_robot(cfg.robot)
-    model = TendonModel(cfg.tendon.model)
+    spec = run_spec(jump_slice(cfg))
+    robot = spec.robot
     contrast = sample_failures(outcomes, cfg.analytic.failure_sample, cfg.analytic.seed)
-    analysed = runner.stage("analytic", analyse, robot, model, cfg.actuator.tension,
+    analysed = runner.stage("analytic", analyse, spec,
                             pd.concat([solutions[DESIGN_COLUMNS], contrast[DESIGN_COLUMNS]], ignore_index=True))
     analysed["success"] = analysed["design_id"].isin(solutions["design_id"])
     cluster_k = analysed.merge(labels, on="design_id").groupby("cluster")["K"].mean()
@@ -61,7 +61,7 @@ def run_study(cfg: PipelineConfig, out: Path, log=print) -> dict:
     for label, k in cluster_k.items():
         if label <= cfg.cluster.n_report and np.isfinite(k):
             row = stats[stats["cluster"] == label].iloc[0]
-            cluster_loci[int(label)] = loci(robot, model, float(k), (row["x_k_mean"], row["y_k_mean"]))
+            cluster_loci[int(label)] = loci(spec, float(k), (row["x_k_mean"], row["y_k_mean"]))
 
     stable = []
     picked = solutions.iloc[: cfg.stability.max_designs]
@@ -107,7 +107,7 @@ def run_study(cfg: PipelineConfig, out: Path, log=print) -> dict:
         "cluster_sizes": labels["cluster"].value_counts().sort_index().tolist(),
         "engine": cfg.sim.engine,
         "dt": cfg.sim.dt,
-        "tendon": model.value,
+        "tendon": spec.tendon.value,
         "stability": stable,
         "com_ahead_of_toe_mm": com_offset_from_toe(robot),
         "paper_means": PAPER_MEANS,

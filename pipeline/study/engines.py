@@ -21,15 +21,21 @@ import pandas as pd  # noqa: E402
 from omegaconf import OmegaConf  # noqa: E402
 
 from pipeline.cli import CONF_DIR  # noqa: E402
-from pipeline.config import DesignConfig, JumpConfig, PipelineConfig, SimConfig  # noqa: E402
+from pipeline.config import (  # noqa: E402
+    DesignConfig,
+    JumpConfig,
+    PipelineConfig,
+    SimConfig,
+    jump_slice,  # noqa: E402
+)
 from pipeline.model import paper  # noqa: E402
+from pipeline.model.design import make_grid  # noqa: E402
 from pipeline.sim.engine import EngineUnavailable  # noqa: E402
 from pipeline.sim.jumper import Jumper  # noqa: E402
 from pipeline.sim.outcome import DEGENERATE, SUCCESS  # noqa: E402
 from pipeline.study.cache import atomic_write  # noqa: E402
 from pipeline.study.report import markdown_table  # noqa: E402
-from pipeline.study.runner import Runner, jump_slice  # noqa: E402
-from pipeline.study.stages.grid import make_grid  # noqa: E402
+from pipeline.study.runner import Runner  # noqa: E402
 from pipeline.study.stages.stability import jaccard  # noqa: E402
 
 

@@ -17,7 +17,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.patches import Polygon
 
-from pipeline.model.robot import LINKS, MM, Robot
+from pipeline.model.robot import LINKS, MM, Placement, Robot
 from pipeline.model.tendon import Wire
 from pipeline.sim.jumper import Trajectory
 from pipeline.study.replay import trajectory_states
@@ -26,16 +26,11 @@ LINK_COLORS = {"trunk": "#5a6ea0", "thigh": "#4696c8", "shank": "#46b4a0", "foot
 TAUT, SLACK = "#ff7814", "#969696"
 
 
-def _boxes_world(robot: Robot, q: tuple[float, ...]) -> list[tuple[str, np.ndarray]]:
-    """(link name, 4 x 2 corners [mm]) of every box of every link at state q."""
-    frames = robot.frames((q[3], q[4], q[5]))
-    out = []
-    for k, link in enumerate(robot.links):
-        for (cx, cy), sx, sy in link.boxes:
-            corners = [(cx - sx / 2, cy - sy / 2), (cx + sx / 2, cy - sy / 2), (cx + sx / 2, cy + sy / 2),
-                       (cx - sx / 2, cy + sy / 2)]
-            out.append((LINKS[k], np.asarray([robot.to_world(q, robot.point(frames, k, c)) for c in corners]) / MM))
-    return out
+def _boxes_world(robot: Robot, place: Placement) -> list[tuple[str, np.ndarray]]:
+    """(link name, 4 x 2 corners [mm]) of every box of every link at one placed state."""
+    corners, link_of = robot.corners(place)
+    return [(LINKS[link_of[b]], np.column_stack([corners[0, b:b + 4].real, corners[0, b:b + 4].imag]) / MM)
+            for b in range(0, len(link_of), 4)]
 
 
 def frame_indices(n: int, frames: int) -> np.ndarray:
@@ -53,12 +48,10 @@ def filmstrip_png(path: Path, robot: Robot, wire: Wire, traj: Trajectory, title:
     rows = frame_indices(len(times), frames)
     drawn = []
     for r in rows:
-        q = tuple(float(v) for v in states[r])
-        f = robot.frames((q[3], q[4], q[5]))
-        pts = np.asarray([robot.to_world(q, p) for p in wire.points(f)]) / MM
-        heel = np.asarray(robot.to_world(q, robot.point(f, 3, robot.heel))) / MM
-        toe = np.asarray(robot.to_world(q, robot.point(f, 3, robot.toe))) / MM
-        drawn.append((r, _boxes_world(robot, q), pts, heel, toe))
+        place = robot.place(np.asarray(states[r], dtype=float)[None])
+        pts, heel, toe = (np.column_stack([z.real, z.imag]).reshape(-1, 2) / MM for z in (
+            wire.world_points(place)[0], robot.points(place, 3, robot.heel)[0], robot.points(place, 3, robot.toe)[0]))
+        drawn.append((r, _boxes_world(robot, place), pts, heel[0], toe[0]))
     every = np.concatenate([c for _, boxes, *_ in drawn for _, c in boxes] + [pts for _, _, pts, _, _ in drawn])
     x_lo, x_hi = every[:, 0].min() - 25, every[:, 0].max() + 25
     z_lo, z_hi = min(every[:, 1].min(), 0.0) - 25, every[:, 1].max() + 25

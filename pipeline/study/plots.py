@@ -12,9 +12,9 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
+from pipeline.model.design import PARAMETERS  # noqa: E402
 from pipeline.model.paper import CLUSTER_MEANS as PAPER_MEANS  # noqa: E402
 from pipeline.study.cache import atomic_write  # noqa: E402
-from pipeline.study.stages.grid import PARAMETERS  # noqa: E402
 
 
 def _save(fig, path: Path) -> Path:

@@ -79,7 +79,7 @@ import rerun as rr
 import rerun.blueprint as rrb
 
 from pipeline.config import DesignConfig
-from pipeline.model.robot import LINKS, MM, Point, Robot
+from pipeline.model.robot import LINKS, MM, Point, Robot, box_corners
 from pipeline.model.tendon import DegenerateGeometry, Wire
 from pipeline.sim.jumper import Trajectory
 from pipeline.sim.outcome import CATEGORIES, SUCCESS, Outcome, describe
@@ -108,36 +108,21 @@ CLUSTER_COLORS = ((230, 25, 75), (60, 180, 75), (0, 130, 200), (245, 130, 48), (
 
 
 # ----- geometry -----------------------------------------------------------------------------------
-def box_corners(centre: Point, sx: float, sy: float) -> list[Point]:
-    """The four corners of an axis-aligned sx x sy box (Sigma0 at theta = 0), counter-clockwise."""
-    cx, cy = centre
-    return [(cx - sx / 2, cy - sy / 2), (cx + sx / 2, cy - sy / 2), (cx + sx / 2, cy + sy / 2),
-            (cx - sx / 2, cy + sy / 2)]
-
-
 def kinematics(robot: Robot, wire: Wire, qs: Sequence[Sequence[float]]) -> dict[str, np.ndarray]:
     """World (x, z) geometry [m] of the states `qs`: link frame origins and absolute angles, the wire
     points, heel, toe, CoM, the foot box's corners and the lowest corner of the other links."""
-    n = len(qs)
-    out = {"link_origin": np.zeros((n, 4, 2)), "link_angle": np.zeros((n, 4)), "wire": np.zeros((n, 4, 2)),
-           "heel": np.zeros((n, 2)), "toe": np.zeros((n, 2)), "com": np.zeros((n, 2)),
-           "foot_corners": np.zeros((n, 4, 2)), "body_low": np.zeros((n, 2))}
-    foot = box_corners(*robot.links[3].boxes[0])
-    body = [(k, c) for k in range(3) for box in robot.links[k].boxes for c in box_corners(*box)]
-    for i, q in enumerate(qs):
-        q = tuple(float(v) for v in q)
-        frames = robot.frames((q[3], q[4], q[5]))
-        for k in range(4):
-            out["link_origin"][i, k] = robot.to_world(q, frames[k][0])
-            out["link_angle"][i, k] = q[2] + frames[k][1]
-        out["wire"][i] = [robot.to_world(q, p) for p in wire.points(frames)]
-        out["heel"][i] = robot.to_world(q, robot.point(frames, 3, robot.heel))
-        out["toe"][i] = robot.to_world(q, robot.point(frames, 3, robot.toe))
-        com = sum(link.mass * np.asarray(robot.to_world(q, robot.point(frames, k, link.com)))
-                  for k, link in enumerate(robot.links))
-        out["com"][i] = com / robot.mass
-        out["foot_corners"][i] = [robot.to_world(q, robot.point(frames, 3, p)) for p in foot]
-        out["body_low"][i] = min((robot.to_world(q, robot.point(frames, k, p)) for k, p in body), key=lambda w: w[1])
+    q = np.asarray(qs, dtype=float).reshape(-1, 6)
+    place = robot.place(q)
+    corners, link_of = robot.corners(place)
+    body = corners[:, link_of != 3]
+    geometry = {
+        "link_origin": place.shift, "wire": wire.world_points(place),
+        "heel": robot.points(place, 3, robot.heel)[:, 0], "toe": robot.points(place, 3, robot.toe)[:, 0],
+        "com": robot.coms(place), "foot_corners": robot.points(place, 3, box_corners(*robot.links[3].boxes[0])),
+        "body_low": body[np.arange(len(q)), np.argmin(body.imag, axis=1)],
+    }
+    out = {name: np.stack([value.real, value.imag], axis=-1) for name, value in geometry.items()}
+    out["link_angle"] = robot.link_angles(q)
     return out
 
 
@@ -270,14 +255,14 @@ def write_jump_recording(path: Path, jumper_robot: Robot, wire: Wire, traj: Traj
     """Write one jump's replay (entities: module docstring) atomically to `path`; returns `path`.
 
     `traj` comes from `simulate(cfg, design, record=True)` with this robot and wire; `settings` is
-    `pipeline.sim.jumper.settings_line(cfg)`; `threshold_mm` is `cfg.outcome.height_threshold`."""
+    `pipeline.sim.jumper.settings_line(spec)`; `threshold_mm` is `cfg.outcome.height_threshold`."""
     robot = jumper_robot
     n = len(traj.t)
     if n == 0:
         raise ValueError("empty trajectory: nothing to replay")
     t, qs, taut = trajectory_states(traj)  # m = n + 1 states (n after a blow-up)
     m = len(t)
-    dt = float(t[1] - t[0]) if m > 1 else float(outcome.t_end) or 1e-3
+    dt = traj.dt
     geo = kinematics(robot, wire, qs)
     tension = np.asarray(traj.tension, dtype=float)
     foot_contact = np.asarray(traj.foot_contact, dtype=bool)

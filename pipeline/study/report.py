@@ -11,10 +11,11 @@ import pandas as pd
 
 from pipeline.config import PipelineConfig
 from pipeline.model import paper
+from pipeline.model.design import PARAMETERS
 from pipeline.sim.jumper import settings_line
+from pipeline.sim.spec import run_spec
 from pipeline.study import plots
 from pipeline.study.cache import atomic_write
-from pipeline.study.stages.grid import PARAMETERS
 
 
 def markdown_table(table: pd.DataFrame, floatfmt: str = ".2f") -> str:
@@ -169,7 +170,7 @@ def write_report(out: Path, cfg: PipelineConfig, designs: pd.DataFrame, outcomes
     wall = time.perf_counter() - start
     text = f"""# jumpwire report
 
-Settings: {settings_line(cfg)}.
+Settings: {settings_line(run_spec(cfg))}.
 Grid: {len(designs):,} designs (step {cfg.grid.step:g} mm). Wall time of this run: {wall:.1f} s
 (stages: {", ".join(f"{k} {v:.1f} s" for k, v in timings.items())}).
 

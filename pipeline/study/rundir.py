@@ -3,7 +3,6 @@ that must reproduce that row exactly (deterministic simulations; NaN equals NaN)
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 
 import pandas as pd
@@ -11,13 +10,13 @@ from omegaconf import OmegaConf
 from omegaconf.errors import OmegaConfBaseException
 
 from pipeline.cli import one_line
-from pipeline.config import ConfigError, DesignConfig, PipelineConfig, validate
+from pipeline.config import ConfigError, DesignConfig, PipelineConfig, jump_slice, validate
+from pipeline.model.design import PARAMETERS, design_points
 from pipeline.model.tendon import Wire
-from pipeline.sim.jumper import Jumper, design_points, settings_line
+from pipeline.sim.jumper import Jumper, settings_line
 from pipeline.sim.outcome import Outcome
+from pipeline.sim.spec import run_spec
 from pipeline.study.replay import write_jump_recording
-from pipeline.study.runner import jump_slice
-from pipeline.study.stages.grid import PARAMETERS
 
 CONFIG = Path(".hydra") / "config.yaml"
 OUTCOMES = "outcomes.parquet"
@@ -63,26 +62,6 @@ def load_row(run_dir: Path, design_id: int) -> pd.Series:
     return table.iloc[0]
 
 
-def _plain(value: object) -> object:
-    return value.item() if hasattr(value, "item") else value
-
-
-def _same(a: object, b: object) -> bool:
-    both_nan = isinstance(a, float) and isinstance(b, float) and math.isnan(a) and math.isnan(b)
-    return both_nan or bool(a == b)
-
-
-def differences(fresh: Outcome, row: pd.Series) -> dict[str, tuple[object, object]]:
-    """{field: (table value, fresh value)} for every `Outcome` field that differs (exactly; NaN == NaN);
-    a field missing from the table differs too."""
-    diff = {}
-    for name, value in fresh.as_row().items():
-        expected = _plain(row[name]) if name in row.index else "<missing>"
-        if not _same(expected, value):
-            diff[name] = (expected, value)
-    return diff
-
-
 def replay_design(run_dir: Path, design_id: int, out: Path | None = None) -> tuple[Path, dict]:
     """Re-simulate design `design_id` of the sweep in `run_dir` with its own config and write its
     recording to `out` (default `run_dir/replay/design_<id>.rrd`).
@@ -111,6 +90,6 @@ def replay(run_dir: Path, design_id: int, out: Path | None) -> tuple[Path, dict,
         raise ReplayInputError(f"design_id={design_id}: {outcome.category} ({outcome.stop_reason}), not simulated: "
                                "nothing to replay")
     wire = Wire(jumper.robot, *design_points(design))
-    written = write_jump_recording(path, jumper.robot, wire, traj, outcome, design, settings_line(jcfg),
+    written = write_jump_recording(path, jumper.robot, wire, traj, outcome, design, settings_line(run_spec(jcfg)),
                                    jcfg.outcome.height_threshold)
-    return written, differences(outcome, row), outcome, design
+    return written, outcome.differences(row), outcome, design

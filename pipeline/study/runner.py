@@ -25,7 +25,7 @@ import sys
 import time
 from collections import Counter
 from collections.abc import Callable
-from dataclasses import asdict, replace
+from dataclasses import asdict
 from pathlib import Path
 from typing import Any
 
@@ -34,7 +34,7 @@ import numpy as np
 import pandas as pd
 from tqdm import tqdm
 
-from pipeline.config import DesignConfig, ExecutorConfig, JumpConfig, PipelineConfig
+from pipeline.config import ExecutorConfig, JumpConfig
 from pipeline.sim.outcome import ENGINE_CRASH, SUCCESS, Outcome
 from pipeline.study.cache import ChunkStore, changed_sources, code_version
 from pipeline.study.executor import WorkerCrashed, map_chunks
@@ -67,13 +67,6 @@ def _run_stage_checked(version: str, fn: Callable[..., Any], *args: Any) -> tupl
     changes joblib.hash of an unconsolidated DataFrame)."""
     result = pickle.loads(pickle.dumps(fn(*args), protocol=pickle.HIGHEST_PROTOCOL))
     return joblib.hash(result), result
-
-
-def jump_slice(cfg: PipelineConfig, dt: float | None = None) -> JumpConfig:
-    """The part of the config a simulation depends on (not the single-jump `design`)."""
-    sim = cfg.sim if dt is None else replace(cfg.sim, dt=dt)
-    return JumpConfig(robot=cfg.robot, actuator=cfg.actuator, tendon=cfg.tendon, sim=sim, outcome=cfg.outcome,
-                      design=DesignConfig(0.0, 0.0, 0.0, 0.0))
 
 
 def crash_rows(designs: pd.DataFrame) -> pd.DataFrame:

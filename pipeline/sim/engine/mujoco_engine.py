@@ -27,15 +27,15 @@ serves `wire_state` / `tendon_generalized_force`, an independent check of the nu
 from __future__ import annotations
 
 import copy
-from dataclasses import dataclass
 
 import mujoco
 import numpy as np
 from mujoco import rollout
 
-from pipeline.config import ConfigError, SimConfig
-from pipeline.model.robot import Link, Point, Robot
-from pipeline.sim.engine import State, WireBlock
+from pipeline.config import ConfigError
+from pipeline.model.robot import Link, Point, Robot, joint_torque
+from pipeline.sim.engine import Contacts, State, Stepped, WireBlock
+from pipeline.sim.spec import Physics
 
 # MuJoCo-only settings live in `sim.mujoco` (conf/sim/mujoco.yaml explains each choice).
 # MuJoCo 4 redefined the geom attributes (changelog "margin and gap"): `margin` inflates the surface
@@ -48,14 +48,7 @@ LINK_BODIES = ("trunk", "thigh", "shank", "foot")
 WIRE_SITES = ("p0a", "p1a", "p2a", "p3a")
 
 
-@dataclass(frozen=True)
-class MuJoCoContacts:
-    foot: bool
-    body: bool
-    depth: float
-
-
-def solref_timeconst(sim: SimConfig) -> float:
+def solref_timeconst(sim: Physics) -> float:
     """The contact and joint-limit time constant [s] used at timestep sim.dt."""
     tc = sim.mujoco.solref_timeconst
     return 2.0 * sim.dt if tc is None else max(tc, 2.0 * sim.dt)
@@ -85,7 +78,7 @@ def _body_content(link: Link, origin: Point, friction: float) -> str:
     return "".join(parts)
 
 
-def robot_mjcf(robot: Robot, sim: SimConfig, p1a: Point | None = None, p2a: Point | None = None,
+def robot_mjcf(robot: Robot, sim: Physics, p1a: Point | None = None, p2a: Point | None = None,
                actuated: bool = False) -> str:
     """MJCF of the planar robot on a ground plane. Body frames: the trunk's at its centre of mass,
     thigh, shank and foot at their proximal joints, all axes aligned with Sigma0 (X, Y -> x, z).
@@ -150,13 +143,14 @@ def robot_mjcf(robot: Robot, sim: SimConfig, p1a: Point | None = None, p2a: Poin
     return "".join(parts)
 
 
-class MuJoCoEngine:
-    """One MjModel/MjData pair for the ground and the robot; reused across designs via `reset`."""
+class MuJoCoModel:
+    """One compiled MjModel/MjData pair for the ground and the robot, and the checks every MuJoCo
+    engine offers against the numpy model (wire length and Jacobian, link CoMs, kinetic energy)."""
 
-    def __init__(self, robot: Robot, sim: SimConfig, actuated: bool = False):
+    def __init__(self, sim: Physics, actuated: bool):
         if sim.restitution != 0:
             raise ConfigError(f"sim.restitution={sim.restitution}: the mujoco engine has no restitution (must be 0)")
-        self.robot = robot
+        self.robot = robot = sim.robot
         self.sim = sim
         self.xml = robot_mjcf(robot, sim, actuated=actuated)
         self.model = mujoco.MjModel.from_xml_string(self.xml)
@@ -174,10 +168,9 @@ class MuJoCoEngine:
         self._margin = sim.mujoco.detect_margin
         self._geom_body = m.geom_bodyid.tolist()
         self._split = m.opt.integrator != mujoco.mjtIntegrator.mjINT_RK4
-        MuJoCoEngine.reset(self, robot.crouch_pose())
 
-    # ----- Engine protocol -------------------------------------------------------------------
-    def reset(self, q: State) -> None:
+    def _place(self, q: State) -> None:
+        """Put `data` at q, at rest, with kinematics and contacts of that state computed."""
         m, d = self.model, self.data
         mujoco.mj_resetData(m, d)  # zero velocities, warm starts, applied forces, time
         d.qpos[:] = q
@@ -186,63 +179,16 @@ class MuJoCoEngine:
         else:
             mujoco.mj_forward(m, d)
 
-    def read(self) -> tuple[State, State]:
-        d = self.data
-        return tuple(d.qpos.tolist()), tuple(d.qvel.tolist())
-
-    def step(self, torques: tuple[float, float, float]) -> None:
-        m, d = self.model, self.data
-        d.qfrc_applied[3:] = torques
-        if self._split:
-            mujoco.mj_step2(m, d)
-            mujoco.mj_step1(m, d)
-        else:  # RK4 cannot be split (mj_step2 falls back to Euler): step, then collide at the new state
-            mujoco.mj_step(m, d)
-            mujoco.mj_kinematics(m, d)
-            mujoco.mj_collision(m, d)
-
-    def contacts(self, tolerance: float) -> MuJoCoContacts:
-        m, d = self.model, self.data
-        if tolerance > self._margin:  # detect further out; contacts inside the gap stay forceless
-            self._margin = float(tolerance)
-            m.geom_gap[self.ground] = self._margin
-            if not MUJOCO_4:
-                m.geom_margin[self.ground] = self._margin
-            mujoco.mj_setConst(m, self._scratch)  # body margins for the mid-phase filter (changelog)
-            if self._split:
-                mujoco.mj_step1(m, d)
-            else:
-                mujoco.mj_forward(m, d)
-        n = d.ncon
-        foot = body = False
-        depth = 0.0
-        if n:
-            con = d.contact
-            bodyid = self._geom_body
-            for dist, g1, g2 in zip(con.dist[:n].tolist(), con.geom1[:n].tolist(), con.geom2[:n].tolist(),
-                                    strict=True):
-                if dist > tolerance:
-                    continue
-                if bodyid[g2 if g1 == self.ground else g1] == self.foot:
-                    foot = True
-                else:
-                    body = True
-                depth = max(depth, -dist)
-        return MuJoCoContacts(foot, body, depth)
-
-    def close(self) -> None:
-        pass
-
-    # ----- wire and checks ---------------------------------------------------------------------
-    def set_pulleys(self, p1a: Point, p2a: Point) -> None:
-        """Move the wire's pulley sites to a design's P1a (thigh) and P2a (shank), Sigma0 at theta = 0 [m]."""
+    def _move_pulleys(self, model: mujoco.MjModel, p1a: Point, p2a: Point) -> None:
+        """Put the wire's pulley sites of `model` at a design's P1a (thigh) and P2a (shank), Sigma0 at
+        theta = 0 [m]."""
         for i, p in ((1, p1a), (2, p2a)):
             origin = self._site_origins[i]
-            self.model.site_pos[self.sites[i]] = (p[0] - origin[0], 0.0, p[1] - origin[1])
+            model.site_pos[self.sites[i]] = (p[0] - origin[0], 0.0, p[1] - origin[1])
 
     def wire_state(self, q: State, p1a: Point, p2a: Point) -> tuple[float, np.ndarray]:
         """MuJoCo's wire length [m] and its gradient dL/dq (nv = 6) at q, for pulleys P1a, P2a."""
-        self.set_pulleys(p1a, p2a)
+        self._move_pulleys(self.model, p1a, p2a)
         d = self._scratch
         d.qpos[:] = q
         d.qvel[:] = 0.0
@@ -284,7 +230,66 @@ class MuJoCoEngine:
         return 0.5 * float(v @ mv)
 
 
-class MuJoCoWireEngine(MuJoCoEngine):
+class MuJoCoEngine(MuJoCoModel, Stepped):
+    """MuJoCo driven by joint torques computed in Python (`TorqueEngine`); reused across designs via
+    `reset`."""
+
+    def __init__(self, sim: Physics):
+        super().__init__(sim, actuated=False)
+        self.reset(self.robot.crouch_pose())
+
+    def reset(self, q: State) -> None:
+        self._place(q)
+
+    def read(self) -> tuple[State, State]:
+        d = self.data
+        return tuple(d.qpos.tolist()), tuple(d.qvel.tolist())
+
+    def step(self, torques: tuple[float, float, float]) -> None:
+        m, d = self.model, self.data
+        d.qfrc_applied[3:] = torques
+        if self._split:
+            mujoco.mj_step2(m, d)
+            mujoco.mj_step1(m, d)
+        else:  # RK4 cannot be split (mj_step2 falls back to Euler): step, then collide at the new state
+            mujoco.mj_step(m, d)
+            mujoco.mj_kinematics(m, d)
+            mujoco.mj_collision(m, d)
+
+    def contacts(self, tolerance: float) -> Contacts:
+        m, d = self.model, self.data
+        if tolerance > self._margin:  # detect further out; contacts inside the gap stay forceless
+            self._margin = float(tolerance)
+            m.geom_gap[self.ground] = self._margin
+            if not MUJOCO_4:
+                m.geom_margin[self.ground] = self._margin
+            mujoco.mj_setConst(m, self._scratch)  # body margins for the mid-phase filter (changelog)
+            if self._split:
+                mujoco.mj_step1(m, d)
+            else:
+                mujoco.mj_forward(m, d)
+        n = d.ncon
+        foot = body = False
+        depth = 0.0
+        if n:
+            con = d.contact
+            bodyid = self._geom_body
+            for dist, g1, g2 in zip(con.dist[:n].tolist(), con.geom1[:n].tolist(), con.geom2[:n].tolist(),
+                                    strict=True):
+                if dist > tolerance:
+                    continue
+                if bodyid[g2 if g1 == self.ground else g1] == self.foot:
+                    foot = True
+                else:
+                    body = True
+                depth = max(depth, -dist)
+        return Contacts(foot, body, depth)
+
+    def close(self) -> None:
+        pass
+
+
+class MuJoCoWireEngine(MuJoCoModel):
     """MuJoCo running the jump's wire and PD itself (`NativeWire`): the spatial tendon carries a motor
     whose control is the tension, the PD of Section 3.1 are position actuators, and `rollout` steps
     blocks of many designs at once in C through `mujoco.rollout`, one model copy per slot (designs
@@ -295,43 +300,32 @@ class MuJoCoWireEngine(MuJoCoEngine):
     the solver's warm start off (sim.mujoco.warmstart) that is all a step depends on, so a block
     re-run from a checkpoint, or a design run beside others, gives the same numbers as any other."""
 
-    def __init__(self, robot: Robot, sim: SimConfig, capacity: int = 1):
+    def __init__(self, sim: Physics, capacity: int = 1):
         if sim.mujoco.warmstart:  # config.validate says so on the command line
             raise ConfigError("sim.mujoco.warmstart=true: the native wire needs the warm start off")
-        super().__init__(robot, sim, actuated=True)
+        super().__init__(sim, actuated=True)
+        self._place(self.robot.crouch_pose())  # the data rollout works in starts from the crouch too
         m = self.model
         self._spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
         size = mujoco.mj_stateSize(m, self._spec)
         if size != 1 + m.nq + m.nv:  # time, qpos, qvel: no activations, mocap or plugins in this model
             raise RuntimeError(f"unexpected MuJoCo physics state size {size}")
         self._pool = rollout.Rollout(nthread=0)  # runs on the calling thread; workers are processes
-        self._crouch = np.array(robot.crouch)
+        self._crouch = np.array(self.robot.crouch)
         self.capacity = capacity
         self._models = [m] + [copy.copy(m) for _ in range(capacity - 1)]
         self._begin = np.zeros((capacity, size))
 
-    def set_pulleys(self, p1a: Point, p2a: Point, slot: int = 0) -> None:
-        model = self._models[slot]
-        for i, p in ((1, p1a), (2, p2a)):
-            origin = self._site_origins[i]
-            model.site_pos[self.sites[i]] = (p[0] - origin[0], 0.0, p[1] - origin[1])
+    def set_pulleys(self, p1a: Point, p2a: Point, slot: int) -> None:
+        self._move_pulleys(self._models[slot], p1a, p2a)
 
-    def start(self, q: State, slot: int = 0) -> None:
+    def start(self, q: State, slot: int) -> None:
         self._begin[slot] = 0.0
         self._begin[slot, 1:1 + self.model.nq] = q
 
-    def state(self, slot: int = 0) -> tuple[State, State]:
+    def state(self, slot: int) -> tuple[State, State]:
         nq = self.model.nq
         return tuple(self._begin[slot, 1:1 + nq].tolist()), tuple(self._begin[slot, 1 + nq:].tolist())
-
-    def reset(self, q: State) -> None:
-        self.start(q)
-
-    def read(self) -> tuple[State, State]:
-        return self.state()
-
-    def step(self, torques: tuple[float, float, float]) -> None:
-        raise NotImplementedError("MuJoCoWireEngine steps through rollout(); use MuJoCoEngine for torques")
 
     def rollout(self, slots: list[int], tensions: np.ndarray) -> WireBlock:
         m, (k, n) = self.model, tensions.shape
@@ -350,7 +344,7 @@ class MuJoCoWireEngine(MuJoCoEngine):
         # MuJoCo evaluates sensors before integrating: row s belongs to the state step s starts from
         theta = np.concatenate((begin[:, None, 4:1 + nq], q[:, :-1, 3:]), axis=1)
         rate = np.concatenate((begin[:, None, 4 + nq:], qd[:, :-1, 3:]), axis=1)
-        pd = self.robot.kp * (self._crouch - theta) - self.robot.kd * rate
+        pd = joint_torque(0.0, self.robot.kp, self.robot.kd, self._crouch, theta, rate)
         return WireBlock(q, qd, sensors[:, :, 0], sensors[:, :, 1:4] - pd)
 
     def checkpoint(self, slots: list[int]) -> np.ndarray:

@@ -44,12 +44,11 @@ from __future__ import annotations
 
 import math
 import sys
-from dataclasses import dataclass
 from types import ModuleType
 
-from pipeline.config import ConfigError, SimConfig
-from pipeline.model.robot import Robot
-from pipeline.sim.engine import EngineUnavailable, State
+from pipeline.config import ConfigError, OdeConfig
+from pipeline.sim.engine import Contacts, EngineUnavailable, State, Stepped
+from pipeline.sim.spec import Physics
 
 DEBIAN_DIST_PACKAGES = "/usr/lib/python3/dist-packages"
 MISSING_ODE = "sim.engine=ode: needs ODE's Python bindings: apt-get install python3-pyode (Debian), see README"
@@ -76,9 +75,8 @@ def load_ode() -> ModuleType:
     return ode
 
 
-def check_ode_config(sim: SimConfig) -> None:
+def check_ode_config(cfg: OdeConfig) -> None:
     """Reject sim.ode values ODE cannot use, with one ConfigError line naming the key."""
-    cfg = sim.ode
     rules = [(f"sim.ode.{key}", getattr(cfg, key), 0 < getattr(cfg, key) <= 1, "must be in (0, 1]")
              for key in ("erp", "stop_erp", "contact_erp")]
     rules += [(f"sim.ode.{key}", getattr(cfg, key), getattr(cfg, key) >= 0, "must be >= 0")
@@ -90,25 +88,18 @@ def check_ode_config(sim: SimConfig) -> None:
             raise ConfigError(f"{key}={value}: {rule}")
 
 
-@dataclass(frozen=True)
-class OdeContacts:
-    foot: bool
-    body: bool
-    depth: float
-
-
 def _quaternion(angle: float) -> tuple[float, float, float, float]:
     """ODE quaternion (w, x, y, z) of a turn by `angle` about z."""
     return (math.cos(angle / 2), 0.0, 0.0, math.sin(angle / 2))
 
 
-class OdeEngine:
+class OdeEngine(Stepped):
     """One ODE world holding the ground and the robot; reused across designs via `reset`."""
 
-    def __init__(self, robot: Robot, sim: SimConfig):
-        check_ode_config(sim)
+    def __init__(self, sim: Physics):
+        check_ode_config(sim.ode)
         ode = self._ode = load_ode()
-        self.robot = robot
+        self.robot = robot = sim.robot
         self.sim = sim
         cfg = sim.ode
         self.dt = float(sim.dt)
@@ -121,7 +112,7 @@ class OdeEngine:
         self.ground = ode.GeomPlane(None, (0.0, 1.0, 0.0), 0.0)
 
         zero = (0.0,) * 6
-        frames = robot.frames((0.0, 0.0, 0.0))
+        coms = robot.link_com_positions(zero)
         self.bodies, self.geoms, self._geom_body = [], [], []
         for k, link in enumerate(robot.links):
             body = ode.Body(world)
@@ -129,7 +120,7 @@ class OdeEngine:
             i = float(link.inertia)
             mass.setParameters(float(link.mass), 0.0, 0.0, 0.0, i, i, i, 0.0, 0.0, 0.0)
             body.setMass(mass)
-            x, y = robot.to_world(zero, robot.point(frames, k, link.com))
+            x, y = coms[k]
             body.setPosition((x, y, 0.0))
             for (cx, cy), sx, sy in link.boxes:
                 geom = ode.GeomBox(None, (float(sx), float(sy), float(link.depth)))
@@ -145,7 +136,7 @@ class OdeEngine:
         for i in range(3):
             hinge = ode.HingeJoint(world)
             hinge.attach(self.bodies[i], self.bodies[i + 1])
-            x, y = robot.to_world(zero, robot.joints[i])
+            x, y = robot.world_point(zero, 0, robot.joints[i])
             hinge.setAnchor((x, y, 0.0))
             hinge.setAxis((0.0, 0.0, -1.0))
             hinge.setParam(ode.ParamLoStop, float(robot.stop_lower[i]) + cfg.stop_margin)
@@ -176,14 +167,10 @@ class OdeEngine:
     def reset(self, q: State) -> None:
         """Place every body at q, at rest, and clear forces and contacts: ODE's dWorldStep keeps no
         other state (no warm start, no contact cache), so a design's run is independent of history."""
-        robot = self.robot
-        theta = (q[3], q[4], q[5])
-        frames = robot.frames(theta)
         angle = q[2]
-        for k, (link, body) in enumerate(zip(robot.links, self.bodies, strict=True)):
+        for k, ((x, y), body) in enumerate(zip(self.robot.link_com_positions(q), self.bodies, strict=True)):
             if k:
-                angle += theta[k - 1]
-            x, y = robot.to_world(q, robot.point(frames, k, link.com))
+                angle += q[2 + k]
             body.setPosition((x, y, 0.0))
             body.setQuaternion(_quaternion(angle))
             body.setLinearVel((0.0, 0.0, 0.0))
@@ -229,7 +216,7 @@ class OdeEngine:
         group.empty()
         self._measure()
 
-    def contacts(self, tolerance: float) -> OdeContacts:
+    def contacts(self, tolerance: float) -> Contacts:
         foot = body = False
         lowest = math.inf
         for bottom, is_foot in zip(self._bottom, self._is_foot, strict=True):
@@ -239,7 +226,7 @@ class OdeEngine:
                 else:
                     body = True
                 lowest = min(lowest, bottom)
-        return OdeContacts(foot, body, max(0.0, -lowest) if lowest < math.inf else 0.0)
+        return Contacts(foot, body, max(0.0, -lowest) if lowest < math.inf else 0.0)
 
     def close(self) -> None:
         self.group.empty()

@@ -15,11 +15,10 @@ import contextlib
 import ctypes
 import os
 import tempfile
-from dataclasses import dataclass
 
-from pipeline.config import SimConfig
 from pipeline.model.robot import Link, Robot
-from pipeline.sim.engine import State
+from pipeline.sim.engine import NO_CONTACT, Contacts, State
+from pipeline.sim.spec import Physics
 
 
 @contextlib.contextmanager
@@ -42,16 +41,6 @@ with _quiet_stdout():
 
 SLIDERS = 3  # slider x, slider z, pitch: pybullet joints 0..2; hip, knee, ankle are 3..5
 TRUNK, THIGH, SHANK, FOOT = 2, 3, 4, 5
-
-
-@dataclass(frozen=True)
-class PyBulletContacts:
-    foot: bool
-    body: bool
-    depth: float
-
-
-NO_CONTACT = PyBulletContacts(False, False, 0.0)
 
 
 def _inertial(mass: float, inertia: float, xyz: tuple[float, float, float]) -> str:
@@ -108,12 +97,12 @@ def robot_urdf(robot: Robot, slider_mass: float) -> str:
 class PyBulletEngine:
     """One DIRECT client holding the ground and the robot; reused across designs via `reset`."""
 
-    def __init__(self, robot: Robot, sim: SimConfig):
+    def __init__(self, sim: Physics):
         with _quiet_stdout():
             self.client = pb.connect(pb.DIRECT)
-        self.robot = robot
+        self.robot = sim.robot
         self.sim = sim
-        self._urdf = robot_urdf(robot, sim.slider_mass)
+        self._urdf = robot_urdf(sim.robot, sim.slider_mass)
         self._build()
 
     def _build(self) -> None:
@@ -193,12 +182,12 @@ class PyBulletEngine:
         found = self._classify(points, tolerance)
         return q, qd, found.foot, found.body, found.depth
 
-    def contacts(self, tolerance: float) -> PyBulletContacts:
+    def contacts(self, tolerance: float) -> Contacts:
         points = pb.getContactPoints(self.body, self.ground, physicsClientId=self.client)
         return self._classify(points, tolerance) if points else NO_CONTACT
 
     @staticmethod
-    def _classify(points: tuple, tolerance: float) -> PyBulletContacts:
+    def _classify(points: tuple, tolerance: float) -> Contacts:
         foot = body = False
         depth = 0.0
         for point in points:
@@ -210,7 +199,7 @@ class PyBulletEngine:
                     foot = True
                 else:
                     body = True
-        return PyBulletContacts(foot, body, depth)
+        return Contacts(foot, body, depth)
 
     def close(self) -> None:
         with contextlib.suppress(Exception):

@@ -16,10 +16,11 @@ import math
 import numpy as np
 import pandas as pd
 
-from pipeline.config import TendonModel
-from pipeline.model.robot import MM, Robot, rotate
+from pipeline.config import DesignConfig, TendonModel
+from pipeline.model.design import PARAMETERS
+from pipeline.model.robot import MM, Robot
 from pipeline.model.tendon import Wire, check_geometry, torques
-from pipeline.study.stages.grid import PARAMETERS
+from pipeline.sim.spec import RunSpec
 
 
 def model_matrix(model: TendonModel) -> np.ndarray:
@@ -44,28 +45,26 @@ def toe_jacobian_force_map(robot: Robot) -> np.ndarray:
 
 def com_offset_from_toe(robot: Robot) -> float:
     """Horizontal distance [mm] of the crouch CoM ahead of the paper's toe (0 = projects onto it)."""
-    q = robot.crouch_pose()
-    frames = robot.frames(robot.crouch)
-    com_x = sum(link.mass * robot.to_world(q, robot.point(frames, k, link.com))[0]
-                for k, link in enumerate(robot.links)) / robot.mass
+    place = robot.place(np.array([robot.crouch_pose()]))
     ankle = robot.joints[2]
-    toe = robot.to_world(q, robot.point(frames, 3, (ankle[0], ankle[1] - robot.lengths[3])))
-    return (com_x - toe[0]) / MM
+    toe = robot.points(place, 3, (ankle[0], ankle[1] - robot.lengths[3]))[0, 0]
+    return float((robot.coms(place)[0] - toe).real) / MM
 
 
-def analyse(robot: Robot, model: TendonModel, tension: float, designs: pd.DataFrame) -> pd.DataFrame:
+def analyse(spec: RunSpec, designs: pd.DataFrame) -> pd.DataFrame:
     """Per design: L1..L3 [mm], the least-squares toe force [N], its residual [Nm], K, |Fx|/|Fy|,
     and the relative residual of Eq. (4)'s structure c = -K M^-1 A e_y."""
+    robot, tension = spec.robot, spec.tension
     force_map = toe_jacobian_force_map(robot)
-    m = model_matrix(model)
+    m = model_matrix(spec.tendon)
     vertical = np.linalg.solve(m, force_map[:, 1])  # c per unit (-K)
     rows = []
     for row in designs.itertuples(index=False):
-        p1a, p2a = (row.x_h * MM, row.y_h * MM), (row.x_k * MM, row.y_k * MM)
-        if check_geometry(robot, p1a, p2a) is not None:
+        run = spec.with_design(DesignConfig(*(float(getattr(row, p)) for p in PARAMETERS)))
+        if check_geometry(robot, run.p1a, run.p2a) is not None:
             rows.append({"design_id": row.design_id})
             continue
-        _, c1, c2, c3 = Wire(robot, p1a, p2a).state(robot.crouch)
+        _, c1, c2, c3 = Wire(robot, run.p1a, run.p2a).state(robot.crouch)
         c = np.array([c1, c2, c3])
         tau = tension * m @ c
         force, *_ = np.linalg.lstsq(force_map, tau, rcond=None)
@@ -92,29 +91,32 @@ def _rays(origin: np.ndarray, reference: np.ndarray, target: float) -> list[np.n
     return [np.array([math.cos(a), math.sin(a)]) for a in (beta + delta, beta + math.pi - delta)]
 
 
-def loci(robot: Robot, model: TendonModel, k: float, p2a_design: tuple[float, float],
-         length: float = 0.2) -> dict[str, list[np.ndarray]]:
+def loci(spec: RunSpec, k: float, p2a_design: tuple[float, float], length: float = 0.2
+         ) -> dict[str, list[np.ndarray]]:
     """Segments (2 x 2 arrays, design-plane mm) of the P2a locus for this K, and the P1a points that
-    meet rows 1-2 given the cluster's P2a. Computed at the crouch, mapped back to theta = 0."""
-    vertical = np.linalg.solve(model_matrix(model), toe_jacobian_force_map(robot)[:, 1])
+    meet rows 1-2 given the cluster's P2a [mm]. Computed at the crouch, mapped back to theta = 0."""
+    robot = spec.robot
+    vertical = np.linalg.solve(model_matrix(spec.tendon), toe_jacobian_force_map(robot)[:, 1])
     c_need = -k * vertical
-    frames = robot.frames(robot.crouch)
-    p3a = np.array(robot.point(frames, 3, robot.p3a))
-    joints = [np.array(frames[i][0]) for i in (1, 2, 3)]
+    place = robot.place_in_sigma0(robot.crouch)  # Sigma0 is the world here
+    joints = [np.array([z.real, z.imag]) for z in place.shift[0, 1:]]
+
+    def at_crouch(link: int, p: tuple[float, float]) -> np.ndarray:
+        z = robot.points(place, link, p)[0, 0]
+        return np.array([z.real, z.imag])
+
+    def to_design(p: np.ndarray, link: int) -> np.ndarray:
+        """The design-plane point [mm] (theta = 0) that the crouch carries to Sigma0 point p on `link`."""
+        ref0 = complex(*robot.joints[link - 1])
+        z = (complex(*p) - place.shift[0, link]) / place.rot[0, link] + ref0
+        return np.array([z.real, z.imag]) / MM
+
     out: dict[str, list[np.ndarray]] = {"p2a": [], "p1a": []}
-    shank_angle, thigh_angle = frames[2][1], frames[1][1]
-
-    def to_design(p: np.ndarray, link: int, angle: float) -> np.ndarray:
-        ref0 = np.array(robot.joints[link - 1])
-        d = rotate(tuple(p - joints[link - 1]), -angle)
-        return (ref0 + np.array(d)) / MM
-
+    p3a = at_crouch(3, robot.p3a)
     # P2a: e3b = unit(P2a - P3a) must satisfy (P3a - P3) (x) e3b = L3 -> rays from P3a
     for e in _rays(p3a, joints[2], c_need[2]):
-        seg = np.array([to_design(p3a + s * e, 2, shank_angle) for s in (0.0, length)])
-        out["p2a"].append(seg)
-    p2a_design_m = (p2a_design[0] * MM, p2a_design[1] * MM)
-    p2a = np.array(robot.point(frames, 2, p2a_design_m))
+        out["p2a"].append(np.array([to_design(p3a + s * e, 2) for s in (0.0, length)]))
+    p2a = at_crouch(2, spec.with_design(DesignConfig(0.0, 0.0, *p2a_design)).p2a)
     p0a = np.array(robot.p0a)
     # P1a: e2b = unit(P1a - P2a) with (P2a - P2) (x) e2b = L2; e1b = unit(P0a - P1a) with (P0a - P1) (x) e1b = L1
     for e2 in _rays(p2a, joints[1], c_need[1]):
@@ -125,5 +127,5 @@ def loci(robot: Robot, model: TendonModel, k: float, p2a_design: tuple[float, fl
                 continue
             s, u = np.linalg.solve(mat, p0a - p2a)
             if s > 0 and u > 0:
-                out["p1a"].append(to_design(p2a + s * e2, 1, thigh_angle))
+                out["p1a"].append(to_design(p2a + s * e2, 1))
     return out

@@ -7,7 +7,7 @@ import pandas as pd
 from sklearn.cluster import AgglomerativeClustering
 
 from pipeline.config import ClusterConfig
-from pipeline.study.stages.grid import PARAMETERS
+from pipeline.model.design import PARAMETERS
 
 
 def cluster(cfg: ClusterConfig, solutions: pd.DataFrame) -> pd.DataFrame:

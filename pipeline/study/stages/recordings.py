@@ -15,13 +15,13 @@ import numpy as np
 import pandas as pd
 
 from pipeline.config import DesignConfig, JumpConfig, ReplayConfig
+from pipeline.model.design import PARAMETERS, design_points
 from pipeline.model.tendon import Wire
-from pipeline.sim.jumper import Jumper, design_points, settings_line
+from pipeline.sim.jumper import Jumper, settings_line
 from pipeline.sim.outcome import DEGENERATE, ENGINE_CRASH, SUCCESS
+from pipeline.sim.spec import run_spec
 from pipeline.study.filmstrip import filmstrip_png
 from pipeline.study.replay import write_jump_recording
-from pipeline.study.rundir import differences
-from pipeline.study.stages.grid import PARAMETERS
 
 
 def select(outcomes: pd.DataFrame, labels: pd.DataFrame, stats: pd.DataFrame, cfg: ReplayConfig) -> pd.DataFrame:
@@ -50,7 +50,7 @@ def render(cfg: JumpConfig, rows: pd.DataFrame, picks: pd.DataFrame) -> tuple[pd
     filmstrips; returns the table of replays and the files' bytes by relative path, so that the runner
     can cache them and a re-run only writes them out."""
     jumper = Jumper(cfg)
-    settings, threshold = settings_line(cfg), cfg.outcome.height_threshold
+    settings, threshold = settings_line(run_spec(cfg)), cfg.outcome.height_threshold
     table = rows.set_index("design_id")
     entries, files = [], {}
     with tempfile.TemporaryDirectory() as tmp:
@@ -70,7 +70,7 @@ def render(cfg: JumpConfig, rows: pd.DataFrame, picks: pd.DataFrame) -> tuple[pd
                                   f"{pick.reason}: design {pick.design_id} {tuple(design.__dict__.values())} mm, "
                                   f"{outcome.category}, height {outcome.height:.0f} mm")
                 entries.append({"design_id": pick.design_id, "reason": pick.reason, "recording": name,
-                                "filmstrip": film, "reproduced": not differences(outcome, row)})
+                                "filmstrip": film, "reproduced": not outcome.differences(row)})
         finally:
             jumper.close()
         for path in out.rglob("*"):

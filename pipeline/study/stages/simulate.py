@@ -14,9 +14,9 @@ import joblib
 import pandas as pd
 
 from pipeline.config import DesignConfig, JumpConfig
+from pipeline.model.design import PARAMETERS
 from pipeline.sim.jumper import Jumper
 from pipeline.sim.outcome import Outcome
-from pipeline.study.stages.grid import PARAMETERS
 
 _local = threading.local()  # one client per thread: dask workers may run several threads
 

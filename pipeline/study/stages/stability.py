@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
+from pipeline.model.design import PARAMETERS
 from pipeline.sim.outcome import SUCCESS
-from pipeline.study.stages.grid import PARAMETERS
 
 
 def jaccard(a: set, b: set) -> float:

@@ -1,22 +1,25 @@
-"""Stage 1: the designs to simulate (Section 3.1's 4-D box of pulley positions)."""
+"""The design space: the four swept pulley coordinates (Section 3.1) and the grid over them."""
 
 from __future__ import annotations
-
-import math
 
 import numpy as np
 import pandas as pd
 
-from pipeline.config import GridConfig
+from pipeline.config import DesignConfig, GridConfig, axis_length
+from pipeline.model.robot import MM, Point
 
-PARAMETERS = ("x_h", "y_h", "x_k", "y_k")
+PARAMETERS = ("x_h", "y_h", "x_k", "y_k")  # [mm] P1a = (x_h, y_h) on the thigh, P2a = (x_k, y_k) on the shank
+
+
+def design_points(design: DesignConfig) -> tuple[Point, Point]:
+    """P1a and P2a [m] of a design given in mm."""
+    return (design.x_h * MM, design.y_h * MM), (design.x_k * MM, design.y_k * MM)
 
 
 def axis_values(bounds: list[float], step: float) -> np.ndarray:
     """lo, lo + step, ... up to hi; built from integer multiples so 1.5 mm steps do not drift."""
-    lo, hi = float(bounds[0]), float(bounds[1])
-    n = int(math.floor((hi - lo) / step + 1e-9)) + 1
-    return np.round(lo + step * np.arange(n), 9)
+    lo = float(bounds[0])
+    return np.round(lo + step * np.arange(axis_length(bounds, step)), 9)
 
 
 def make_grid(cfg: GridConfig) -> pd.DataFrame:

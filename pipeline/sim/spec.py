@@ -1,0 +1,99 @@
+"""The run specification: every number one simulated jump needs, in SI, built once from the config.
+
+The YAML speaks the paper's units (mm, g, degrees); `run_spec` converts them here and nowhere else.
+Engines, steppers, rules and recordings read a `RunSpec`, never `cfg.sim` or `cfg.outcome`. A spec is
+immutable; an ensemble varies a run with `dataclasses.replace` (pulleys, tension, friction, timestep).
+Runs whose `physics` are equal share one engine instance.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+from dataclasses import dataclass, replace
+
+from pipeline.config import DesignConfig, EngineName, JumpConfig, MujocoConfig, OdeConfig, TendonModel
+from pipeline.model.design import design_points
+from pipeline.model.robot import MM, Point, Robot, build_robot
+
+
+@dataclass(frozen=True)
+class Physics:
+    """What an engine instance is built from: the robot and the engine's numerics (conf/sim)."""
+
+    engine: EngineName
+    robot: Robot
+    dt: float  # [s]
+    gravity: float  # [m/s^2]
+    friction: float  # Coulomb mu, links on the ground
+    restitution: float
+    solver_iterations: int
+    max_joint_velocity: float  # [rad/s] pybullet's clamp
+    slider_mass: float  # [kg] pybullet's planar sliders
+    mujoco: MujocoConfig  # MuJoCo-only settings (copied: a spec never shares them with a config)
+    ode: OdeConfig  # ODE-only settings
+
+
+@dataclass(frozen=True)
+class Limits:
+    """The outcome rules' thresholds (conf/outcome) and how long a run may last."""
+
+    height_threshold: float  # [m] a success must jump higher
+    contact_distance: float  # [m] closer to the ground counts as contact
+    liftoff_timeout: float  # [s] no lift-off by then: no_liftoff
+    settle_speed: float  # [m/s] landed and settled below this speed ...
+    settle_time: float  # [s] ... for this long
+    unstable_speed: float  # [m/s] faster: a numerical blow-up
+    unstable_penetration: float  # [m] deeper into the ground: a numerical blow-up
+    max_time: float  # [s] hard end of a run
+    early_stop: bool  # end a run once its outcome is decided
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    """One simulated jump: the design's pulleys, the wire, the physics and the outcome rules."""
+
+    physics: Physics
+    limits: Limits
+    tendon: TendonModel
+    tension: float  # [N]
+    stroke: float  # [m] wire shortening after which the actuator stops pulling (inf: no stroke limit)
+    p1a: Point  # [m] thigh pulley, Sigma0 at theta = 0
+    p2a: Point  # [m] shank pulley
+
+    @property
+    def robot(self) -> Robot:
+        return self.physics.robot
+
+    @property
+    def dt(self) -> float:
+        return self.physics.dt
+
+    @property
+    def native(self) -> bool:
+        """Whether the engine runs this wire itself (MuJoCo's tendon) instead of Python torques."""
+        return self.physics.engine == EngineName.mujoco and self.tendon == TendonModel.wire
+
+    def with_design(self, design: DesignConfig) -> RunSpec:
+        """The same run with a design's pulleys (mm in the design, m in the spec)."""
+        p1a, p2a = design_points(design)
+        return replace(self, p1a=p1a, p2a=p2a)
+
+
+def run_spec(cfg: JumpConfig, design: DesignConfig | None = None) -> RunSpec:
+    """The spec of `cfg` for `design` (default `cfg.design`)."""
+    sim, out, act = cfg.sim, cfg.outcome, cfg.actuator
+    physics = Physics(
+        engine=EngineName(sim.engine), robot=build_robot(cfg.robot), dt=float(sim.dt), gravity=float(sim.gravity),
+        friction=float(sim.friction), restitution=float(sim.restitution), solver_iterations=int(sim.solver_iterations),
+        max_joint_velocity=float(sim.max_joint_velocity), slider_mass=float(sim.slider_mass),
+        mujoco=copy.deepcopy(sim.mujoco), ode=copy.deepcopy(sim.ode))
+    limits = Limits(
+        height_threshold=out.height_threshold * MM, contact_distance=out.contact_distance * MM,
+        liftoff_timeout=float(out.liftoff_timeout), settle_speed=float(out.settle_speed),
+        settle_time=float(out.settle_time), unstable_speed=float(out.unstable_speed),
+        unstable_penetration=out.unstable_penetration * MM, max_time=float(sim.max_time),
+        early_stop=bool(sim.early_stop))
+    p1a, p2a = design_points(cfg.design if design is None else design)
+    return RunSpec(physics=physics, limits=limits, tendon=TendonModel(cfg.tendon.model), tension=float(act.tension),
+                   stroke=act.stroke * MM if act.stroke_limit else math.inf, p1a=p1a, p2a=p2a)
