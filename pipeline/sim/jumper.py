@@ -9,7 +9,8 @@ engine and torque model (pipeline/sim/python_loop.py), or the engine's own wire 
 MuJoCo (pipeline/sim/native.py). Both record into a `StepLog`; pipeline/sim/rules.py decides the
 outcome: a fall (trunk, actuator, thigh or shank touching the ground) is terminal, and the early-stop
 rules end a run only when its outcome can no longer change (tests/test_jump.py compares with full-length
-runs). A `Jumper` keeps one engine per kind of loop for as long as the runs' `Physics` stay the same.
+runs). A `Jumper` keeps one engine per kind of loop for as long as the runs' `Physics` stay the same
+(but for the friction, which engines set per run).
 """
 
 from __future__ import annotations
@@ -64,7 +65,8 @@ class Jumper:
     def __init__(self, cfg: JumpConfig, engine: TorqueEngine | None = None):
         self.spec = run_spec(cfg)
         self.robot = self.spec.robot
-        self._torque: tuple[Physics, TorqueEngine] | None = None if engine is None else (self.spec.physics, engine)
+        self._torque: tuple[Physics, TorqueEngine] | None = (
+            None if engine is None else (self.spec.physics.engine_key(), engine))
         self._native: tuple[Physics, NativeWireEngine] | None = None
         self._python_only = engine is not None  # a given engine: every run steps in Python on it
         self._rules: dict[tuple, Rules] = {}
@@ -124,7 +126,7 @@ class Jumper:
     def _same_group(self, a: RunSpec, b: RunSpec) -> bool:
         """Runs step together on one engine: same loop and Physics, and (natively) the same rules."""
         native = self._steps_natively(a)
-        return (native == self._steps_natively(b) and a.physics == b.physics
+        return (native == self._steps_natively(b) and a.physics.engine_key() == b.physics.engine_key()
                 and (not native or Rules.key(a) == Rules.key(b)))
 
     def _rules_for(self, spec: RunSpec) -> Rules:
@@ -136,17 +138,17 @@ class Jumper:
     def _engine_for(self, spec: RunSpec) -> TorqueEngine | NativeWireEngine:
         """The engine for the spec's loop and Physics, built (and the previous one closed) if needed."""
         if self._steps_natively(spec):
-            if self._native is None or self._native[0] != spec.physics:
+            if self._native is None or self._native[0] != spec.physics.engine_key():
                 if self._native is not None:
                     self._native[1].close()
-                self._native = (spec.physics, native_engine(spec.physics, NATIVE_SLOTS))
+                self._native = (spec.physics.engine_key(), native_engine(spec.physics, NATIVE_SLOTS))
             return self._native[1]
-        if self._torque is None or self._torque[0] != spec.physics:
+        if self._torque is None or self._torque[0] != spec.physics.engine_key():
             if self._python_only:
                 raise ValueError("a Jumper given an engine runs only its own configuration's Physics")
             if self._torque is not None:
                 self._torque[1].close()
-            self._torque = (spec.physics, torque_engine(spec.physics))
+            self._torque = (spec.physics.engine_key(), torque_engine(spec.physics))
         return self._torque[1]
 
 

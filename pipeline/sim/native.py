@@ -8,7 +8,7 @@ until every plan agrees: the result is that of deciding the tension before every
 pipeline/sim/rules.py then look at each run's log exactly as for the Python loop. Because a slot's
 state is all its future depends on, a run's result does not depend on its neighbours, on the block
 length or on the batch size (tests/test_native.py checks this). All runs of one call share the
-engine's `Physics` and one `Rules`; their pulleys, tension and stroke may differ.
+engine (`Physics.engine_key`) and one `Rules`; their pulleys, friction, tension and stroke may differ.
 """
 
 from __future__ import annotations
@@ -40,7 +40,7 @@ def step_native(engine: NativeWireEngine, runs: Sequence[Run], finish: Finish) -
             log = logs[slot]
             if log is None or log.capacity != run.rules.max_steps:
                 log = logs[slot] = StepLog(run.rules.max_steps)
-            engine.set_pulleys(run.spec.p1a, run.spec.p2a, slot)
+            engine.load(slot, run.spec)
             engine.start(robot.crouch_pose(), slot)
             log.start(*engine.state(slot))
             active[slot] = (i, run, run.wire.length(robot.crouch))

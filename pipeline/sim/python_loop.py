@@ -36,6 +36,7 @@ def _simulate(engine: TorqueEngine, run: Run, log: StepLog) -> Stop:
     """Run one design block by block until a rule ends it."""
     rules, robot = run.rules, run.spec.robot
     length0 = run.wire.length(robot.crouch)
+    engine.set_friction(run.spec.physics.friction)
     engine.reset(robot.crouch_pose())
     log.start(*engine.read())
     while True:

@@ -3,7 +3,7 @@
 The YAML speaks the paper's units (mm, g, degrees); `run_spec` converts them here and nowhere else.
 Engines, steppers, rules and recordings read a `RunSpec`, never `cfg.sim` or `cfg.outcome`. A spec is
 immutable; an ensemble varies a run with `dataclasses.replace` (pulleys, tension, friction, timestep).
-Runs whose `physics` are equal share one engine instance.
+Runs whose `physics` differ at most in friction share one engine instance.
 """
 
 from __future__ import annotations
@@ -32,6 +32,11 @@ class Physics:
     slider_mass: float  # [kg] pybullet's planar sliders
     mujoco: MujocoConfig  # MuJoCo-only settings (copied: a spec never shares them with a config)
     ode: OdeConfig  # ODE-only settings
+
+    def engine_key(self) -> Physics:
+        """What an engine instance cannot change between runs: everything but the friction, which
+        every engine sets per run (an ensemble varies it without rebuilding models)."""
+        return replace(self, friction=0.0)
 
 
 @dataclass(frozen=True)

@@ -14,8 +14,7 @@ from typing import NamedTuple, Protocol
 
 import numpy as np
 
-from pipeline.model.robot import Point
-from pipeline.sim.spec import Physics
+from pipeline.sim.spec import Physics, RunSpec
 
 State = tuple[float, float, float, float, float, float]
 Torques = tuple[float, float, float]
@@ -38,6 +37,9 @@ class TorqueEngine(Protocol):
 
     def read(self) -> tuple[State, State]:
         """(q, qd) now."""
+
+    def set_friction(self, mu: float) -> None:
+        """Coulomb friction between every link and the ground from the next step on."""
 
     def step(self, torques: Torques) -> None:
         """Apply the joint torques for exactly one timestep and advance."""
@@ -80,8 +82,8 @@ class NativeWireEngine(Protocol):
 
     capacity: int
 
-    def set_pulleys(self, p1a: Point, p2a: Point, slot: int) -> None:
-        """Move the wire's pulleys of a slot to a design's P1a, P2a (Sigma0 at theta = 0) [m]."""
+    def load(self, slot: int, spec: RunSpec) -> None:
+        """Give a slot a run's per-run settings: its pulleys P1a, P2a and its ground friction."""
 
     def start(self, q: State, slot: int) -> None:
         """Place a slot's robot at q, at rest."""

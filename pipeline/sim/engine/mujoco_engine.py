@@ -35,7 +35,7 @@ from mujoco import rollout
 from pipeline.config import ConfigError
 from pipeline.model.robot import Link, Point, Robot, joint_torque
 from pipeline.sim.engine import Contacts, State, Stepped, WireBlock
-from pipeline.sim.spec import Physics
+from pipeline.sim.spec import Physics, RunSpec
 
 # MuJoCo-only settings live in `sim.mujoco` (conf/sim/mujoco.yaml explains each choice).
 # MuJoCo 4 redefined the geom attributes (changelog "margin and gap"): `margin` inflates the surface
@@ -82,7 +82,7 @@ def robot_mjcf(robot: Robot, sim: Physics, p1a: Point | None = None, p2a: Point 
                actuated: bool = False) -> str:
     """MJCF of the planar robot on a ground plane. Body frames: the trunk's at its centre of mass,
     thigh, shank and foot at their proximal joints, all axes aligned with Sigma0 (X, Y -> x, z).
-    The wire's pulley sites default to the hip and knee axes; move them with `set_pulleys`.
+    The wire's pulley sites default to the hip and knee axes; each run moves them (`MuJoCoModel._move_pulleys`).
     `actuated` adds a motor on the wire (control = -tension: a tendon force shortens it for negative
     values), position actuators at hip, knee, ankle with the PD gains of Section 3.1 (control = the
     crouch angles), and sensors for the wire's length and the actuator torque at each joint."""
@@ -179,6 +179,11 @@ class MuJoCoModel:
         else:
             mujoco.mj_forward(m, d)
 
+    @staticmethod
+    def _set_friction(model: mujoco.MjModel, mu: float) -> None:
+        """Sliding friction of every geom (MuJoCo takes the larger of a contact's two geoms)."""
+        model.geom_friction[:, 0] = mu
+
     def _move_pulleys(self, model: mujoco.MjModel, p1a: Point, p2a: Point) -> None:
         """Put the wire's pulley sites of `model` at a design's P1a (thigh) and P2a (shank), Sigma0 at
         theta = 0 [m]."""
@@ -240,6 +245,9 @@ class MuJoCoEngine(MuJoCoModel, Stepped):
 
     def reset(self, q: State) -> None:
         self._place(q)
+
+    def set_friction(self, mu: float) -> None:
+        self._set_friction(self.model, mu)
 
     def read(self) -> tuple[State, State]:
         d = self.data
@@ -316,8 +324,10 @@ class MuJoCoWireEngine(MuJoCoModel):
         self._models = [m] + [copy.copy(m) for _ in range(capacity - 1)]
         self._begin = np.zeros((capacity, size))
 
-    def set_pulleys(self, p1a: Point, p2a: Point, slot: int) -> None:
-        self._move_pulleys(self._models[slot], p1a, p2a)
+    def load(self, slot: int, spec: RunSpec) -> None:
+        model = self._models[slot]
+        self._move_pulleys(model, spec.p1a, spec.p2a)
+        self._set_friction(model, spec.physics.friction)
 
     def start(self, q: State, slot: int) -> None:
         self._begin[slot] = 0.0

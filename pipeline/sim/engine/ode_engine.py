@@ -194,6 +194,9 @@ class OdeEngine(Stepped):
         return ((x, y, psi, h1.getAngle(), h2.getAngle(), h3.getAngle()),
                 (vx, vy, w, h1.getAngleRate(), h2.getAngleRate(), h3.getAngleRate()))
 
+    def set_friction(self, mu: float) -> None:
+        self._mu = float(mu)
+
     def step(self, torques: tuple[float, float, float]) -> None:
         ode = self._ode
         for hinge, tau in zip(self.hinges, torques, strict=True):

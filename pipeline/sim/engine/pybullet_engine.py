@@ -134,11 +134,12 @@ class PyBulletEngine:
                 linearDamping=0.0,
                 angularDamping=0.0,
                 jointDamping=0.0,
-                lateralFriction=self.sim.friction,
                 restitution=self.sim.restitution,
                 maxJointVelocity=self.sim.max_joint_velocity,
                 physicsClientId=c,
             )
+        self._mu = None  # pybullet drops lateralFriction from a changeDynamics call that also sets damping or
+        self.set_friction(self.sim.friction)  # maxJointVelocity (the URDF default 0.5 stays): set it alone
         self.joints = list(range(6))
         self._driven = self.joints[SLIDERS:]
         pb.setJointMotorControlArray(
@@ -160,6 +161,12 @@ class PyBulletEngine:
     def read(self) -> tuple[State, State]:
         states = pb.getJointStates(self.body, self.joints, physicsClientId=self.client)
         return tuple([s[0] for s in states]), tuple([s[1] for s in states])
+
+    def set_friction(self, mu: float) -> None:
+        if mu != self._mu:  # a changeDynamics call of its own, as `_build` explains
+            for j in range(pb.getNumJoints(self.body, physicsClientId=self.client)):
+                pb.changeDynamics(self.body, j, lateralFriction=mu, physicsClientId=self.client)
+            self._mu = mu
 
     def step(self, torques: tuple[float, float, float]) -> None:
         pb.setJointMotorControlArray(
