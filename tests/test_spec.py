@@ -67,3 +67,20 @@ def test_pybullet_links_carry_the_configured_friction():
     engine = jumper.engine
     assert [pb.getDynamicsInfo(engine.body, j, physicsClientId=engine.client)[1] for j in range(6)] == [0.7] * 6
     jumper.close()
+
+
+@pytest.mark.parametrize("engine", ["pybullet", "mujoco"])
+def test_moved_wire_ends_equal_a_configured_robot(engine):
+    """P0a and P3a moved per run equal a robot configured with them (the wire alone uses them)."""
+    if engine == "mujoco":
+        pytest.importorskip("mujoco")
+    base = jump_config(f"sim={engine}", "design=cluster2")
+    mm = 1e-3  # the config boundary converts exactly this way
+    moved = dataclasses.replace(run_spec(base), p0a=(-11.2 * mm, -78.3 * mm), p3a=(-14.6 * mm, -320.4 * mm))
+    jumper = Jumper(base)
+    got = json.dumps(jumper.run_specs([moved])[0][0].as_row())
+    jumper.close()
+    alone = Jumper(jump_config(f"sim={engine}", "design=cluster2", "robot.p0a=[-11.2,-78.3]",
+                               "robot.p3a=[-14.6,-320.4]"))
+    assert json.dumps(alone.run(DesignConfig(**vars(base.design)))[0].as_row()) == got
+    alone.close()

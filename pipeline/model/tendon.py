@@ -34,24 +34,31 @@ class DegenerateGeometry(ValueError):
 
 @dataclass(frozen=True)
 class Wire:
-    """A wire path for one design: the four wire points in Sigma0 at theta = 0 [m]."""
+    """A wire path for one design: the four wire points in Sigma0 at theta = 0 [m]; the fixed ends
+    default to the robot's P0a and P3a (a workshop ensemble moves them too)."""
 
     robot: Robot
     p1a: Point  # on the thigh
     p2a: Point  # on the shank
+    p0a: Point | None = None  # on the actuator (trunk)
+    p3a: Point | None = None  # on the foot
 
     def __post_init__(self) -> None:
         r = self.robot
-        object.__setattr__(self, "_p0a", complex(*r.p0a))
+        if self.p0a is None:
+            object.__setattr__(self, "p0a", r.p0a)
+        if self.p3a is None:
+            object.__setattr__(self, "p3a", r.p3a)
+        object.__setattr__(self, "_p0a", complex(*self.p0a))
         object.__setattr__(self, "_p1a", complex(*self.p1a))
         object.__setattr__(self, "_p2a", complex(*self.p2a))
-        object.__setattr__(self, "_p3a", complex(*r.p3a))
+        object.__setattr__(self, "_p3a", complex(*self.p3a))
 
     def world_points(self, place: Placement) -> np.ndarray:
         """P0a..P3a in the world (n x 4, complex x + i z) for placed states (`Robot.place`)."""
         r = self.robot
         return np.column_stack([r.points(place, link, p)[:, 0]
-                                for link, p in ((0, r.p0a), (1, self.p1a), (2, self.p2a), (3, r.p3a))])
+                                for link, p in ((0, self.p0a), (1, self.p1a), (2, self.p2a), (3, self.p3a))])
 
     def state(self, theta: tuple[float, float, float], pose: Pose | None = None) -> tuple[float, float, float, float]:
         """(L, c1, c2, c3) at joint angles theta (pass `Robot.pose(theta)` if already computed); raises
@@ -98,7 +105,8 @@ def check_fixed_points(robot: Robot) -> str | None:
     return None
 
 
-def check_geometry(robot: Robot, p1a: Point, p2a: Point) -> str | None:
+def check_geometry(robot: Robot, p1a: Point, p2a: Point, p0a: Point | None = None, p3a: Point | None = None
+                   ) -> str | None:
     """Why this pulley placement has no well-defined wire torque at the crouch, or None.
 
     A pulley exactly on its joint axis makes the moment arm zero by construction, and coinciding
@@ -107,7 +115,7 @@ def check_geometry(robot: Robot, p1a: Point, p2a: Point) -> str | None:
         if math.hypot(p[0] - joint[0], p[1] - joint[1]) < DEGENERATE:
             return f"pulley {name} lies on its joint axis"
     try:
-        Wire(robot, p1a, p2a).state(robot.crouch)
+        Wire(robot, p1a, p2a, p0a, p3a).state(robot.crouch)
     except DegenerateGeometry as err:
         return str(err)
     return None

@@ -22,7 +22,7 @@ import numpy as np
 
 from pipeline.config import DesignConfig, JumpConfig
 from pipeline.model.robot import MM
-from pipeline.model.tendon import Wire, check_geometry
+from pipeline.model.tendon import check_geometry
 from pipeline.sim.engine import NativeWireEngine, TorqueEngine, native_engine, torque_engine
 from pipeline.sim.native import step_native
 from pipeline.sim.outcome import DEGENERATE, Outcome
@@ -95,11 +95,11 @@ class Jumper:
         results: list[Result | None] = [None] * len(specs)
         groups: list[tuple[RunSpec, list[int], list[Run]]] = []
         for i, spec in enumerate(specs):
-            reason = check_geometry(spec.robot, spec.p1a, spec.p2a)
+            reason = check_geometry(spec.robot, spec.p1a, spec.p2a, spec.p0a, spec.p3a)
             if reason is not None:
                 results[i] = (Outcome.not_simulated(DEGENERATE, reason), None)
                 continue
-            run = Run(spec, Wire(spec.robot, spec.p1a, spec.p2a), self._rules_for(spec))
+            run = Run(spec, spec.wire(), self._rules_for(spec))
             group = next((g for g in groups if self._same_group(g[0], spec)), None)
             if group is None:
                 groups.append((spec, [i], [run]))

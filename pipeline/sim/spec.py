@@ -15,6 +15,7 @@ from dataclasses import dataclass, replace
 from pipeline.config import DesignConfig, EngineName, JumpConfig, MujocoConfig, OdeConfig, TendonModel
 from pipeline.model.design import design_points
 from pipeline.model.robot import MM, Point, Robot, build_robot
+from pipeline.model.tendon import Wire
 
 
 @dataclass(frozen=True)
@@ -65,6 +66,8 @@ class RunSpec:
     stroke: float  # [m] wire shortening after which the actuator stops pulling (inf: no stroke limit)
     p1a: Point  # [m] thigh pulley, Sigma0 at theta = 0
     p2a: Point  # [m] shank pulley
+    p0a: Point  # [m] the wire's fixed ends: on the actuator (robot.p0a unless a run moves it) ...
+    p3a: Point  # [m] ... and on the foot (robot.p3a)
 
     @property
     def robot(self) -> Robot:
@@ -78,6 +81,10 @@ class RunSpec:
     def native(self) -> bool:
         """Whether the engine runs this wire itself (MuJoCo's tendon) instead of Python torques."""
         return self.physics.engine == EngineName.mujoco and self.tendon == TendonModel.wire
+
+    def wire(self) -> Wire:
+        """This run's wire path through its four points."""
+        return Wire(self.robot, self.p1a, self.p2a, self.p0a, self.p3a)
 
     def with_design(self, design: DesignConfig) -> RunSpec:
         """The same run with a design's pulleys (mm in the design, m in the spec)."""
@@ -101,4 +108,5 @@ def run_spec(cfg: JumpConfig, design: DesignConfig | None = None) -> RunSpec:
         early_stop=bool(sim.early_stop))
     p1a, p2a = design_points(cfg.design if design is None else design)
     return RunSpec(physics=physics, limits=limits, tendon=TendonModel(cfg.tendon.model), tension=float(act.tension),
-                   stroke=act.stroke * MM if act.stroke_limit else math.inf, p1a=p1a, p2a=p2a)
+                   stroke=act.stroke * MM if act.stroke_limit else math.inf, p1a=p1a, p2a=p2a,
+                   p0a=physics.robot.p0a, p3a=physics.robot.p3a)

@@ -11,8 +11,7 @@ from omegaconf.errors import OmegaConfBaseException
 
 from pipeline.cli import one_line
 from pipeline.config import ConfigError, DesignConfig, PipelineConfig, jump_slice, validate
-from pipeline.model.design import PARAMETERS, design_points
-from pipeline.model.tendon import Wire
+from pipeline.model.design import PARAMETERS
 from pipeline.sim.jumper import Jumper, settings_line
 from pipeline.sim.outcome import Outcome
 from pipeline.sim.spec import run_spec
@@ -89,7 +88,7 @@ def replay(run_dir: Path, design_id: int, out: Path | None) -> tuple[Path, dict,
     if traj is None:
         raise ReplayInputError(f"design_id={design_id}: {outcome.category} ({outcome.stop_reason}), not simulated: "
                                "nothing to replay")
-    wire = Wire(jumper.robot, *design_points(design))
+    wire = jumper.spec.with_design(design).wire()
     written = write_jump_recording(path, jumper.robot, wire, traj, outcome, design, settings_line(run_spec(jcfg)),
                                    jcfg.outcome.height_threshold)
     return written, outcome.differences(row), outcome, design

@@ -82,7 +82,7 @@ def robot_mjcf(robot: Robot, sim: Physics, p1a: Point | None = None, p2a: Point 
                actuated: bool = False) -> str:
     """MJCF of the planar robot on a ground plane. Body frames: the trunk's at its centre of mass,
     thigh, shank and foot at their proximal joints, all axes aligned with Sigma0 (X, Y -> x, z).
-    The wire's pulley sites default to the hip and knee axes; each run moves them (`MuJoCoModel._move_pulleys`).
+    The wire's pulley sites default to the hip and knee axes; each run moves them (`MuJoCoModel._move_sites`).
     `actuated` adds a motor on the wire (control = -tension: a tendon force shortens it for negative
     values), position actuators at hip, knee, ankle with the PD gains of Section 3.1 (control = the
     crouch angles), and sensors for the wire's length and the actuator torque at each joint."""
@@ -163,7 +163,8 @@ class MuJoCoModel:
         self.sites = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, n) for n in WIRE_SITES]
         self._site_origins = [robot.links[0].com, *robot.joints]
         # The pulley sites start on the joint axes, i.e. at their bodies' origins, which the compiler
-        # flags as "same frame" and kinematics then never reads site_pos again: clear the flag.
+        # flags as "same frame" and kinematics then never reads site_pos again: clear the flag (for all
+        # four: a run may move any wire point).
         m.site_sameframe[self.sites] = 0
         self._margin = sim.mujoco.detect_margin
         self._geom_body = m.geom_bodyid.tolist()
@@ -184,16 +185,15 @@ class MuJoCoModel:
         """Sliding friction of every geom (MuJoCo takes the larger of a contact's two geoms)."""
         model.geom_friction[:, 0] = mu
 
-    def _move_pulleys(self, model: mujoco.MjModel, p1a: Point, p2a: Point) -> None:
-        """Put the wire's pulley sites of `model` at a design's P1a (thigh) and P2a (shank), Sigma0 at
-        theta = 0 [m]."""
-        for i, p in ((1, p1a), (2, p2a)):
+    def _move_sites(self, model: mujoco.MjModel, points: dict[int, Point]) -> None:
+        """Put wire sites of `model` (0..3: P0a..P3a) at the given points, Sigma0 at theta = 0 [m]."""
+        for i, p in points.items():
             origin = self._site_origins[i]
             model.site_pos[self.sites[i]] = (p[0] - origin[0], 0.0, p[1] - origin[1])
 
     def wire_state(self, q: State, p1a: Point, p2a: Point) -> tuple[float, np.ndarray]:
         """MuJoCo's wire length [m] and its gradient dL/dq (nv = 6) at q, for pulleys P1a, P2a."""
-        self._move_pulleys(self.model, p1a, p2a)
+        self._move_sites(self.model, {1: p1a, 2: p2a})
         d = self._scratch
         d.qpos[:] = q
         d.qvel[:] = 0.0
@@ -326,7 +326,7 @@ class MuJoCoWireEngine(MuJoCoModel):
 
     def load(self, slot: int, spec: RunSpec) -> None:
         model = self._models[slot]
-        self._move_pulleys(model, spec.p1a, spec.p2a)
+        self._move_sites(model, {0: spec.p0a, 1: spec.p1a, 2: spec.p2a, 3: spec.p3a})
         self._set_friction(model, spec.physics.friction)
 
     def start(self, q: State, slot: int) -> None:

@@ -19,7 +19,7 @@ import pandas as pd
 from pipeline.config import DesignConfig, TendonModel
 from pipeline.model.design import PARAMETERS
 from pipeline.model.robot import MM, Robot
-from pipeline.model.tendon import Wire, check_geometry, torques
+from pipeline.model.tendon import check_geometry, torques
 from pipeline.sim.spec import RunSpec
 
 
@@ -61,10 +61,10 @@ def analyse(spec: RunSpec, designs: pd.DataFrame) -> pd.DataFrame:
     rows = []
     for row in designs.itertuples(index=False):
         run = spec.with_design(DesignConfig(*(float(getattr(row, p)) for p in PARAMETERS)))
-        if check_geometry(robot, run.p1a, run.p2a) is not None:
+        if check_geometry(robot, run.p1a, run.p2a, run.p0a, run.p3a) is not None:
             rows.append({"design_id": row.design_id})
             continue
-        _, c1, c2, c3 = Wire(robot, run.p1a, run.p2a).state(robot.crouch)
+        _, c1, c2, c3 = run.wire().state(robot.crouch)
         c = np.array([c1, c2, c3])
         tau = tension * m @ c
         force, *_ = np.linalg.lstsq(force_map, tau, rcond=None)
@@ -112,12 +112,12 @@ def loci(spec: RunSpec, k: float, p2a_design: tuple[float, float], length: float
         return np.array([z.real, z.imag]) / MM
 
     out: dict[str, list[np.ndarray]] = {"p2a": [], "p1a": []}
-    p3a = at_crouch(3, robot.p3a)
+    p3a = at_crouch(3, spec.p3a)
     # P2a: e3b = unit(P2a - P3a) must satisfy (P3a - P3) (x) e3b = L3 -> rays from P3a
     for e in _rays(p3a, joints[2], c_need[2]):
         out["p2a"].append(np.array([to_design(p3a + s * e, 2) for s in (0.0, length)]))
     p2a = at_crouch(2, spec.with_design(DesignConfig(0.0, 0.0, *p2a_design)).p2a)
-    p0a = np.array(robot.p0a)
+    p0a = np.array(spec.p0a)
     # P1a: e2b = unit(P1a - P2a) with (P2a - P2) (x) e2b = L2; e1b = unit(P0a - P1a) with (P0a - P1) (x) e1b = L1
     for e2 in _rays(p2a, joints[1], c_need[1]):
         for e1 in _rays(p0a, joints[0], c_need[0]):

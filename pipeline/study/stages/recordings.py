@@ -15,8 +15,7 @@ import numpy as np
 import pandas as pd
 
 from pipeline.config import DesignConfig, JumpConfig, ReplayConfig
-from pipeline.model.design import PARAMETERS, design_points
-from pipeline.model.tendon import Wire
+from pipeline.model.design import PARAMETERS
 from pipeline.sim.jumper import Jumper, settings_line
 from pipeline.sim.outcome import DEGENERATE, ENGINE_CRASH, SUCCESS
 from pipeline.sim.spec import run_spec
@@ -60,7 +59,7 @@ def render(cfg: JumpConfig, rows: pd.DataFrame, picks: pd.DataFrame) -> tuple[pd
                 row = table.loc[pick.design_id]
                 design = DesignConfig(*(float(row[p]) for p in PARAMETERS))
                 outcome, traj = jumper.run(design, record=True)
-                wire = Wire(jumper.robot, *design_points(design))
+                wire = jumper.spec.with_design(design).wire()
                 name = f"replay/{pick.reason}_design_{pick.design_id}.rrd"
                 write_jump_recording(out / name, jumper.robot, wire, traj, outcome, design, settings, threshold)
                 film = ""
