@@ -23,13 +23,14 @@ from pipeline.cli import compose_config
 from pipeline.config import jump_slice
 from pipeline.model.design import make_grid
 from pipeline.study.runner import Runner
+from pipeline.study.stages.simulate import simulate
 
 
 def rate(cfg, designs) -> float:
     with tempfile.TemporaryDirectory() as cache:
         runner = Runner(cache, cfg.executor, cfg.chunk_size, log=lambda _: None)
         start = time.perf_counter()
-        runner.simulate(f"{cfg.executor.n_jobs} worker(s)", jump_slice(cfg), designs)
+        simulate(runner, f"{cfg.executor.n_jobs} worker(s)", jump_slice(cfg), designs)
         return len(designs) / (time.perf_counter() - start)
 
 

@@ -19,7 +19,7 @@ import pandas as pd
 import pytest
 
 from pipeline.sim.outcome import ENGINE_CRASH
-from pipeline.study.stages.simulate import simulate_chunk
+from pipeline.study.stages.simulate import simulate, simulate_chunk
 
 SMOKE = ["grid=smoke", "chunk_size=20", "executor.n_jobs=2", "replay.enabled=false", "stability.factors=[]"]
 BAD_DESIGN = 40  # the smoke grid's centre (a real simulation), first design of its third chunk
@@ -198,9 +198,9 @@ def test_runner_keys_follow_code_version(clean, tmp_path, monkeypatch, fresh_ver
     designs = pd.read_parquet(clean / "out" / "outcomes.parquet").iloc[:6][["design_id", "x_h", "y_h", "x_k", "y_k"]]
     lines: list[str] = []
     runner = Runner(cfg.cache_dir, cfg.executor, cfg.chunk_size, lines.append)
-    first = runner.simulate("simulate", jump_slice(cfg), designs)
+    first = simulate(runner, "simulate", jump_slice(cfg), designs)
     runner.stage("grid", make_grid, cfg.grid)
-    runner.simulate("simulate", jump_slice(cfg), designs)
+    simulate(runner, "simulate", jump_slice(cfg), designs)
     runner.stage("grid", make_grid, cfg.grid)
     assert [x.split(" (")[0] for x in lines] == ["[simulate] computed 2 of 2 chunks, reused 0", "[grid] computed",
                                                  "[simulate] computed 0 of 2 chunks, reused 2", "[grid] reused"]
@@ -212,7 +212,7 @@ def test_runner_keys_follow_code_version(clean, tmp_path, monkeypatch, fresh_ver
                         if name in ("pipeline.sim.outcome", "pipeline.model.design") else real(name))
     cache.code_version.cache_clear()
     lines.clear()
-    again = runner.simulate("simulate", jump_slice(cfg), designs)
+    again = simulate(runner, "simulate", jump_slice(cfg), designs)
     runner.stage("grid", make_grid, cfg.grid)
     assert [x.split(" (")[0] for x in lines] == ["[simulate] computed 2 of 2 chunks, reused 0", "[grid] computed"]
     pd.testing.assert_frame_equal(again, first)
@@ -232,7 +232,7 @@ def test_sweep_stops_when_a_simulation_source_changes(clean, tmp_path, monkeypat
     designs = pd.read_parquet(clean / "out" / "outcomes.parquet").iloc[:9][["design_id", "x_h", "y_h", "x_k", "y_k"]]
     runner = Runner(cfg.cache_dir, cfg.executor, cfg.chunk_size, lambda _line: None)
     with pytest.raises(SourceChanged, match="outcome.py changed on disk since this run started"):
-        runner.simulate("simulate", jump_slice(cfg), designs, chunk_fn=editing_chunk)
+        simulate(runner, "simulate", jump_slice(cfg), designs, chunk_fn=editing_chunk)
     assert len(list((tmp_path / "cache" / "chunks").glob("*/*.parquet"))) == 1  # design EDIT_AT's chunk: not stored
 
 
@@ -266,7 +266,7 @@ def test_corrupted_cache_entries_are_recomputed(clean, tmp_path):
     chunks[2].write_bytes(chunks[2].read_bytes()[: chunks[2].stat().st_size // 2])  # truncated
     flip_in_column(chunks[3], "height")  # one flipped bit in the data of a column
     entries = _stage_entries(cache)
-    assert {"make_grid", "successes", "cluster", "analyse"} <= set(entries)
+    assert {"make_grid", "successes", "cluster", "analyse_sample"} <= set(entries)
     grid = entries["make_grid"]
     grid.write_bytes(grid.read_bytes()[:100])  # truncated
     labels = bytearray(entries["cluster"].read_bytes())
@@ -295,9 +295,9 @@ def test_crashing_worker_costs_a_retry_and_a_crashing_design_is_an_outcome(clean
     import numpy as np
 
     from pipeline.sim.outcome import Outcome
-    from pipeline.study import runner
+    from pipeline.study.stages import simulate as simulate_stage
 
-    monkeypatch.setattr(runner, "simulate_chunk", crashing_chunk)
+    monkeypatch.setattr(simulate_stage, "simulate_chunk", crashing_chunk)
     lines = run_study(tmp_path / "cache", tmp_path / "out")
     outcomes = pd.read_parquet(tmp_path / "out" / "outcomes.parquet")
     reference = pd.read_parquet(clean / "out" / "outcomes.parquet")
@@ -347,7 +347,7 @@ def test_crashing_dask_worker_costs_a_retry_and_a_crashing_design_is_an_outcome(
     reference = pd.read_parquet(clean / "out" / "outcomes.parquet").iloc[36:48].reset_index(drop=True)
     lines: list[str] = []
     runner = Runner(cfg.cache_dir, cfg.executor, cfg.chunk_size, lines.append)
-    table = runner.simulate("simulate", jump_slice(cfg), reference[["design_id", "x_h", "y_h", "x_k", "y_k"]],
+    table = simulate(runner, "simulate", jump_slice(cfg), reference[["design_id", "x_h", "y_h", "x_k", "y_k"]],
                             chunk_fn=crashing_chunk)
     crashed = table["design_id"] == BAD_DESIGN
     assert table.loc[crashed, "category"].tolist() == [ENGINE_CRASH]

@@ -35,13 +35,16 @@ from pipeline.study.replay import (
 from tests.conftest import jump_config
 
 MB = 1_000_000
+# The designs below were picked for their outcome (cluster 4 falls, SUCCESS_DESIGN succeeds) at mu 0.5, which
+# pybullet used whatever sim.friction said until the friction fix; at the default 0.8 neither does.
+PICKED_AT = "sim.friction=0.5"
 
 
 class Jump:
     """One simulated design and its recording, read back."""
 
     def __init__(self, path: Path, *overrides: str):
-        self.cfg = jump_config(*overrides)
+        self.cfg = jump_config(PICKED_AT, *overrides)
         self.outcome, self.traj = simulate(self.cfg, record=True)
         self.robot = build_robot(self.cfg.robot)
         self.wire = Wire(self.robot, *design_points(self.cfg.design))

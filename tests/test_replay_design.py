@@ -26,8 +26,9 @@ REPO = Path(__file__).resolve().parent.parent
 def sweep(tmp_path_factory) -> tuple[Path, pd.DataFrame]:
     """`python -m pipeline grid=smoke` (81 designs, ~10 s) into a fresh run directory and cache."""
     tmp = tmp_path_factory.mktemp("sweep")
-    cmd = [sys.executable, "-m", "pipeline", "grid=smoke", f"cache_dir={tmp}/cache", f"hydra.run.dir={tmp}/run",
-           "replay.enabled=false"]
+    # at mu 0.5 the smoke grid holds a success (at the default 0.8 none), which the tests replay
+    cmd = [sys.executable, "-m", "pipeline", "grid=smoke", "sim.friction=0.5", f"cache_dir={tmp}/cache",
+           f"hydra.run.dir={tmp}/run", "replay.enabled=false"]
     done = subprocess.run(cmd, cwd=tmp, capture_output=True, text=True, timeout=300)
     assert done.returncode == 0, done.stderr[-3000:]
     run = tmp / "run"

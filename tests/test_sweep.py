@@ -20,10 +20,12 @@ from pipeline.model.design import PARAMETERS, make_grid
 from pipeline.study.dag import run_study
 from pipeline.study.stages.cluster import cluster, table2
 
+# At mu 0.5 the smoke grid holds one success (at the default 0.8 none), so every stage has work to do.
+SMOKE = ["grid=smoke", "sim.friction=0.5", "chunk_size=20", "executor.n_jobs=2"]
+
 
 def study_config(tmp: Path, *overrides: str):
-    return OmegaConf.to_object(compose_config("pipeline", ["grid=smoke", f"cache_dir={tmp / 'cache'}", "chunk_size=20",
-                                                          "executor.n_jobs=2", *overrides]))
+    return OmegaConf.to_object(compose_config("pipeline", [*SMOKE, f"cache_dir={tmp / 'cache'}", *overrides]))
 
 
 def run(tmp: Path, name: str, *overrides: str) -> tuple[dict, list[str]]:
@@ -146,13 +148,14 @@ def test_smoke_grid_same_table_and_cache_keys_on_local_and_dask(tmp_path):
     same cache entries (keys do not depend on the executor)."""
     from pipeline.config import jump_slice
     from pipeline.study.runner import Runner
+    from pipeline.study.stages.simulate import simulate
 
     tables, keys = {}, {}
     for kind in ("local", "dask"):
         cfg = study_config(tmp_path, f"executor={kind}", "executor.n_workers=2")
         cache = tmp_path / f"cache_{kind}"
         runner = Runner(cache, cfg.executor, cfg.chunk_size, log=lambda _: None)
-        tables[kind] = runner.simulate("simulate", jump_slice(cfg), make_grid(cfg.grid))
+        tables[kind] = simulate(runner, "simulate", jump_slice(cfg), make_grid(cfg.grid))
         keys[kind] = sorted(p.name for p in (cache / "chunks").glob("*/*.parquet"))
     assert tables["local"].equals(tables["dask"])
     assert keys["local"] == keys["dask"] and len(keys["local"]) == 5

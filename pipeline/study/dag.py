@@ -1,32 +1,101 @@
-"""The whole study as one DAG: grid -> simulate -> filter -> cluster -> analytic -> stability -> report."""
+"""The whole study as declared stages: grid -> simulate -> filter -> cluster -> analytic -> stability ->
+recordings -> engines, run (or reused) by the generic runner, then written out: tables, plots,
+recordings, report.md and summary.json, all from one `StudyResults`."""
 
 from __future__ import annotations
 
 import json
 import time
 from pathlib import Path
+from typing import Any
 
-import numpy as np
 import pandas as pd
 
-from pipeline.config import PipelineConfig, jump_slice
+from pipeline.config import JumpConfig, PipelineConfig, jump_slice
 from pipeline.model.design import PARAMETERS, make_grid
 from pipeline.model.paper import CLUSTER_MEANS as PAPER_MEANS
-from pipeline.sim.outcome import DEGENERATE
 from pipeline.sim.spec import run_spec
+from pipeline.study import plots
 from pipeline.study.cache import atomic_write
 from pipeline.study.engines import paper_means_in_engines
 from pipeline.study.replay import write_overview_recording
 from pipeline.study.report import write_report
-from pipeline.study.runner import Runner, sample_failures
-from pipeline.study.stages import recordings
-from pipeline.study.stages.analytic import analyse, com_offset_from_toe, loci
-from pipeline.study.stages.cluster import cluster, table2
+from pipeline.study.results import StudyResults
+from pipeline.study.runner import ChunkJob, Runner, Stage
+from pipeline.study.stages import analytic, cluster, recordings, stability
 from pipeline.study.stages.filter import successes
-from pipeline.study.stages.stability import compare, neighbours
+from pipeline.study.stages.simulate import simulation
 
 DESIGN_COLUMNS = ["design_id", *PARAMETERS]
 STABILITY_CHUNK = 25  # small chunks: the few hundred re-simulated designs spread over every worker
+
+
+def _simulate_all(jump: JumpConfig, designs: pd.DataFrame) -> tuple[ChunkJob, pd.DataFrame, None]:
+    return simulation(jump), designs, None
+
+
+def _finer(cfg: PipelineConfig, factor: int):
+    """The chunked stage that re-simulates the stability sample at dt / factor."""
+    finer = jump_slice(cfg, cfg.sim.dt / factor)
+
+    def stage(sample: pd.DataFrame) -> tuple[ChunkJob, pd.DataFrame, int]:
+        return simulation(finer), sample[DESIGN_COLUMNS], STABILITY_CHUNK
+
+    return stage
+
+
+def _no_replays(*_: Any) -> tuple[pd.DataFrame, dict[str, bytes]]:
+    return pd.DataFrame(), {}
+
+
+def stages(cfg: PipelineConfig) -> list[Stage]:
+    """The study's stages, in order; inputs name study values (`values`) or earlier stages."""
+    factors = list(cfg.stability.factors)
+    finer = [f"stability dt/{f}" for f in factors]
+    return [
+        Stage("grid", make_grid, ("grid_cfg",)),
+        Stage("simulate", _simulate_all, ("jump", "grid"), chunked=True),
+        Stage("filter", successes, ("simulate", "threshold")),
+        Stage("cluster", cluster.cluster, ("cluster_cfg", "filter")),
+        Stage("table2", cluster.report_table2, ("cluster_cfg", "filter", "cluster")),
+        Stage("analytic", analytic.analyse_sample, ("spec", "analytic_cfg", "simulate", "filter")),
+        Stage("loci", analytic.cluster_loci, ("spec", "analytic", "cluster", "table2")),
+        Stage("stability sample", stability.sample, ("stability_cfg", "grid_cfg", "simulate", "filter")),
+        *(Stage(name, _finer(cfg, f), ("stability sample",), chunked=True) for name, f in zip(finer, factors,
+                                                                                              strict=True)),
+        Stage("stability", stability.summarise, ("stability sample", "threshold", "factors", *finer)),
+        Stage("replay picks", recordings.select, ("simulate", "cluster", "table2", "replay_cfg")),
+        Stage("replay", recordings.render if cfg.replay.enabled else _no_replays,
+              ("jump", "simulate", "replay picks")),
+        Stage("engines", paper_means_in_engines, ("jump", "engine_names", "dts")),
+    ]
+
+
+def run_study(cfg: PipelineConfig, out: Path, log=print) -> dict:
+    """Run (or reuse) every stage and write tables, plots, recordings and report.md into `out`."""
+    start = time.perf_counter()
+    out.mkdir(parents=True, exist_ok=True)
+    runner = Runner(cfg.cache_dir, cfg.executor, cfg.chunk_size, log)
+    jump = jump_slice(cfg)
+    spec = run_spec(jump)
+    values = runner.run(stages(cfg), {
+        "jump": jump, "spec": spec, "grid_cfg": cfg.grid, "cluster_cfg": cfg.cluster, "analytic_cfg": cfg.analytic,
+        "stability_cfg": cfg.stability, "replay_cfg": cfg.replay, "threshold": cfg.outcome.height_threshold,
+        "factors": list(cfg.stability.factors), "engine_names": [str(e) for e in cfg.compare.engines],
+        "dts": [cfg.sim.dt]})
+    replays, files = values["replay"]
+    results = StudyResults(
+        cfg=cfg, designs=values["grid"], outcomes=values["simulate"], solutions=values["filter"],
+        labels=values["cluster"], table2=values["table2"], analysed=values["analytic"], loci=values["loci"],
+        stability=values["stability"], replays=replays, replay_files=files, engines=values["engines"],
+        com_ahead_of_toe_mm=analytic.com_offset_from_toe(spec.robot), timings=dict(runner.timings),
+        elapsed_s=time.perf_counter() - start)
+    log(f"[filter] {len(results.solutions):,} successes of {len(results.designs):,} designs")
+    write_outputs(out, results, log)
+    summary = summarise(results, time.perf_counter() - start)
+    atomic_write(out / "summary.json", lambda tmp: tmp.write_text(json.dumps(summary, indent=2, default=str)))
+    log(f"[report] {out / 'report.md'}  ({summary['wall_time_s']:.1f} s in all)")
+    return summary
 
 
 def write_table(out: Path, name: str, table: pd.DataFrame, csv: bool = True) -> None:
@@ -35,86 +104,45 @@ def write_table(out: Path, name: str, table: pd.DataFrame, csv: bool = True) -> 
         atomic_write(out / f"{name}.csv", lambda tmp: table.to_csv(tmp, index=False))
 
 
-def run_study(cfg: PipelineConfig, out: Path, log=print) -> dict:
-    """Run (or reuse) every stage and write tables, plots and report.md into `out`."""
-    start = time.perf_counter()
-    out.mkdir(parents=True, exist_ok=True)
-    runner = Runner(cfg.cache_dir, cfg.executor, cfg.chunk_size, log)
-    threshold = cfg.outcome.height_threshold
-
-    designs = runner.stage("grid", make_grid, cfg.grid)
-    log(f"[grid] {len(designs):,} designs")
-    outcomes = runner.simulate("simulate", jump_slice(cfg), designs)
-    solutions = runner.stage("filter", successes, outcomes, threshold)
-    log(f"[filter] {len(solutions):,} successes")
-    labels = runner.stage("cluster", cluster, cfg.cluster, solutions)
-    stats = table2(solutions, labels, cfg.cluster.n_report)
-
-    spec = run_spec(jump_slice(cfg))
-    robot = spec.robot
-    contrast = sample_failures(outcomes, cfg.analytic.failure_sample, cfg.analytic.seed)
-    analysed = runner.stage("analytic", analyse, spec,
-                            pd.concat([solutions[DESIGN_COLUMNS], contrast[DESIGN_COLUMNS]], ignore_index=True))
-    analysed["success"] = analysed["design_id"].isin(solutions["design_id"])
-    cluster_k = analysed.merge(labels, on="design_id").groupby("cluster")["K"].mean()
-    cluster_loci = {}
-    for label, k in cluster_k.items():
-        if label <= cfg.cluster.n_report and np.isfinite(k):
-            row = stats[stats["cluster"] == label].iloc[0]
-            cluster_loci[int(label)] = loci(spec, float(k), (row["x_k_mean"], row["y_k_mean"]))
-
-    stable = []
-    picked = solutions.iloc[: cfg.stability.max_designs]
-    bounds = {p: list(getattr(cfg.grid, p)) for p in PARAMETERS}
-    around = neighbours(outcomes, picked, bounds, cfg.grid.step, cfg.stability.neighbourhood)
-    around = around[around["category"] != DEGENERATE]
-    sample = pd.concat([picked, sample_failures(outcomes, len(picked), cfg.stability.seed), around],
-                       ignore_index=True).drop_duplicates("design_id").sort_values("design_id")
-    if len(sample):
-        for factor in cfg.stability.factors:
-            finer = runner.simulate(f"stability dt/{factor}", jump_slice(cfg, cfg.sim.dt / factor),
-                                    sample[DESIGN_COLUMNS], chunk_size=STABILITY_CHUNK)
-            stable.append(compare(sample, finer, threshold, factor))
-    stability = pd.DataFrame(stable)
-
-    replays = pd.DataFrame()
+def write_outputs(out: Path, r: StudyResults, log=print) -> None:
+    """Tables, plots, recordings and report.md of a finished study."""
+    cfg = r.cfg
+    for name, data in r.replay_files.items():
+        atomic_write(out / name, lambda tmp, data=data: tmp.write_bytes(data))
     if cfg.replay.enabled:
-        picks = recordings.select(outcomes, labels, stats, cfg.replay)
-        rows = outcomes[outcomes["design_id"].isin(picks["design_id"])]
-        replays, files = runner.stage("replay", recordings.render, jump_slice(cfg), rows, picks)
-        for name, data in files.items():
-            atomic_write(out / name, lambda tmp, data=data: tmp.write_bytes(data))
-        if not replays["reproduced"].all():
-            log(f"[replay] WARNING: {int((~replays['reproduced']).sum())} replays did not reproduce their sweep row")
-        overview = outcomes[DESIGN_COLUMNS + ["category", "height"]]
-        write_overview_recording(out / "overview.rrd", overview, PAPER_MEANS, labels.set_index("design_id")["cluster"])
-        log(f"[replay] {len(replays)} recordings in {out / 'replay'}, overview {out / 'overview.rrd'}")
+        if not r.replays["reproduced"].all():
+            log(f"[replay] WARNING: {int((~r.replays['reproduced']).sum())} replays did not reproduce their sweep row")
+        overview = r.outcomes[DESIGN_COLUMNS + ["category", "height"]]
+        write_overview_recording(out / "overview.rrd", overview, PAPER_MEANS,
+                                 r.labels.set_index("design_id")["cluster"])
+        log(f"[replay] {len(r.replays)} recordings in {out / 'replay'}, overview {out / 'overview.rrd'}")
+    write_table(out, "outcomes", r.outcomes, csv=False)
+    write_table(out, "paper_means_in_engines", r.engines)
+    write_table(out, "replays", r.replays)
+    write_table(out, "successes", r.solutions.merge(r.labels, on="design_id", how="left"))
+    write_table(out, "table2", r.table2)
+    write_table(out, "analytic", r.analysed)
+    write_table(out, "stability", r.stability)
+    bounds = {p: (getattr(cfg.grid, p)[0] - 1, getattr(cfg.grid, p)[1] + 1) for p in PARAMETERS}
+    plots.pairwise_scatter(out / "pairwise.png", r.solutions, r.labels, bounds)
+    plots.height_map(out / "height.png", r.outcomes, cfg.outcome.height_threshold)
+    plots.energy_histogram(out / "energy.png", r.outcomes)
+    plots.loci_plot(out / "loci.png", r.solutions, r.labels, r.loci)
+    write_report(out, r)
 
-    engines = [str(e) for e in cfg.compare.engines]
-    across = runner.stage("engines", paper_means_in_engines, jump_slice(cfg), engines, [cfg.sim.dt])
 
-    write_table(out, "outcomes", outcomes, csv=False)
-    write_table(out, "paper_means_in_engines", across)
-    write_table(out, "replays", replays)
-    write_table(out, "successes", solutions.merge(labels, on="design_id", how="left"))
-    write_table(out, "table2", stats)
-    write_table(out, "analytic", analysed)
-    write_table(out, "stability", stability)
-    summary = {
-        "designs": len(designs),
-        "successes": len(solutions),
-        "categories": outcomes["category"].value_counts().to_dict(),
-        "cluster_sizes": labels["cluster"].value_counts().sort_index().tolist(),
-        "engine": cfg.sim.engine,
-        "dt": cfg.sim.dt,
-        "tendon": spec.tendon.value,
-        "stability": stable,
-        "com_ahead_of_toe_mm": com_offset_from_toe(robot),
+def summarise(r: StudyResults, wall_time: float) -> dict:
+    """summary.json: the headline numbers of a run."""
+    return {
+        "designs": len(r.designs),
+        "successes": len(r.solutions),
+        "categories": r.outcomes["category"].value_counts().to_dict(),
+        "cluster_sizes": r.labels["cluster"].value_counts().sort_index().tolist(),
+        "engine": r.cfg.sim.engine,
+        "dt": r.cfg.sim.dt,
+        "tendon": str(r.cfg.tendon.model),
+        "stability": r.stability.to_dict("records"),
+        "com_ahead_of_toe_mm": r.com_ahead_of_toe_mm,
         "paper_means": PAPER_MEANS,
+        "wall_time_s": wall_time,
     }
-    summary["wall_time_s"] = write_report(out, cfg, designs, outcomes, solutions, labels, stats, analysed,
-                                          stability, cluster_loci, replays, across, summary, runner.timings,
-                                          start)
-    atomic_write(out / "summary.json", lambda tmp: tmp.write_text(json.dumps(summary, indent=2, default=str)))
-    log(f"[report] {out / 'report.md'}  ({summary['wall_time_s']:.1f} s in all)")
-    return summary

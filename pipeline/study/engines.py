@@ -36,6 +36,7 @@ from pipeline.sim.outcome import DEGENERATE, SUCCESS  # noqa: E402
 from pipeline.study.cache import atomic_write  # noqa: E402
 from pipeline.study.report import markdown_table  # noqa: E402
 from pipeline.study.runner import Runner  # noqa: E402
+from pipeline.study.stages.simulate import simulate  # noqa: E402
 from pipeline.study.stages.stability import jaccard  # noqa: E402
 
 
@@ -109,7 +110,7 @@ def run_compare(cfg: PipelineConfig, out: Path, log=print) -> pd.DataFrame:
     tables = {}
     for engine, dt in itertools.product(cfg.compare.engines, cfg.compare.dts):
         jcfg = replace(jump_slice(cfg), sim=engine_sim(str(engine), dt))
-        tables[(str(engine), dt)] = runner.simulate(f"{engine} dt={dt * 1e3:g} ms", jcfg, designs)
+        tables[(str(engine), dt)] = simulate(runner, f"{engine} dt={dt * 1e3:g} ms", jcfg, designs)
     means_table = paper_means_in_engines(jump_slice(cfg), [str(e) for e in cfg.compare.engines], cfg.compare.dts)
     rows = []
     for dt in cfg.compare.dts:

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-import time
 from pathlib import Path
 
 import numpy as np
@@ -14,8 +13,8 @@ from pipeline.model import paper
 from pipeline.model.design import PARAMETERS
 from pipeline.sim.jumper import settings_line
 from pipeline.sim.spec import run_spec
-from pipeline.study import plots
 from pipeline.study.cache import atomic_write
+from pipeline.study.results import StudyResults
 
 
 def markdown_table(table: pd.DataFrame, floatfmt: str = ".2f") -> str:
@@ -145,17 +144,9 @@ def _replay_text(replays: pd.DataFrame) -> str:
             f"each cluster mean):\n\n{films or '_(no clusters)_'}")
 
 
-def write_report(out: Path, cfg: PipelineConfig, designs: pd.DataFrame, outcomes: pd.DataFrame,
-                 solutions: pd.DataFrame, labels: pd.DataFrame, stats: pd.DataFrame, analysed: pd.DataFrame,
-                 stability: pd.DataFrame, cluster_loci: dict, replays: pd.DataFrame, across: pd.DataFrame,
-                 summary: dict, timings: dict, start: float) -> float:
-    """Write the plots and report.md; return the wall time of the whole run [s]."""
-    bounds = {p: (getattr(cfg.grid, p)[0] - 1, getattr(cfg.grid, p)[1] + 1) for p in PARAMETERS}
-    plots.pairwise_scatter(out / "pairwise.png", solutions, labels, bounds)
-    plots.height_map(out / "height.png", outcomes, cfg.outcome.height_threshold)
-    plots.energy_histogram(out / "energy.png", outcomes)
-    plots.loci_plot(out / "loci.png", solutions, labels, cluster_loci)
-
+def write_report(out: Path, r: StudyResults) -> None:
+    """Write report.md from a finished study's results (the plots are already in `out`)."""
+    cfg, solutions, stats, analysed, outcomes = r.cfg, r.solutions, r.table2, r.analysed, r.outcomes
     sim = outcomes[outcomes["category"] != "degenerate_geometry"]
     excess = sim["energy_excess"] * 1e3
     cats = outcomes["category"].value_counts().rename_axis("category").reset_index(name="designs")
@@ -167,12 +158,12 @@ def write_report(out: Path, cfg: PipelineConfig, designs: pd.DataFrame, outcomes
         return f"median {s.median():.3f}, 5-95 % [{s.quantile(.05):.3f}, {s.quantile(.95):.3f}]" if len(s) else "-"
 
     our_sizes = ", ".join(map(str, stats["size"].tolist())) or "-"
-    wall = time.perf_counter() - start
+    com_ahead = r.com_ahead_of_toe_mm
     text = f"""# jumpwire report
 
 Settings: {settings_line(run_spec(cfg))}.
-Grid: {len(designs):,} designs (step {cfg.grid.step:g} mm). Wall time of this run: {wall:.1f} s
-(stages: {", ".join(f"{k} {v:.1f} s" for k, v in timings.items())}).
+Grid: {len(r.designs):,} designs (step {cfg.grid.step:g} mm). Wall time of this run's stages: {r.elapsed_s:.1f} s
+({", ".join(f"{k} {v:.1f} s" for k, v in r.timings.items())}).
 
 ## Paper vs. ours
 
@@ -215,13 +206,13 @@ wire torques through Eq. (2), K = -Fy/T, and how far that explanation is off.
 | Eq. (4) relative residual | {q(ok["eq4_rel_residual"])} | {q(bad["eq4_rel_residual"])} |
 
 The crouch posture is the same for every design; its centre of mass lies
-{summary["com_ahead_of_toe_mm"]:.1f} mm ahead of the paper's toe (negative: behind it), so the condition
-of Section 4 that the CoM projects onto the toe is {"met" if abs(summary["com_ahead_of_toe_mm"]) < 5 else "NOT met"}
+{com_ahead:.1f} mm ahead of the paper's toe (negative: behind it), so the condition
+of Section 4 that the CoM projects onto the toe is {"met" if abs(com_ahead) < 5 else "NOT met"}
 by the paper's own crouch angles with Table 1's masses.
 
 ![loci](loci.png)
 
-{_loci_text(cluster_loci, cfg)}
+{_loci_text(r.loci, cfg)}
 
 ## Numerical honesty
 
@@ -233,15 +224,15 @@ above +10 mJ. A negative excess is dissipation (inelastic stops, impacts, fricti
 
 Stability of the outcome under a smaller timestep (re-simulated at dt / factor):
 
-{_stability_text(stability, len(solutions))}
+{_stability_text(r.stability, len(solutions))}
 
 ## Across engines
 
-{_engines_text(across, str(cfg.sim.engine))}
+{_engines_text(r.engines, str(cfg.sim.engine))}
 
 ## Replays
 
-{_replay_text(replays)}
+{_replay_text(r.replays)}
 
 ## Parameters the paper does not give
 
@@ -251,4 +242,3 @@ Files: `outcomes.parquet` (every design), `successes.csv/.parquet` (with cluster
 `table2.csv/.parquet`, `analytic.csv/.parquet`, `stability.csv/.parquet`, `summary.json`.
 """
     atomic_write(out / "report.md", lambda tmp: tmp.write_text(text))
-    return wall

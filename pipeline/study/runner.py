@@ -1,31 +1,32 @@
-"""The cached DAG: each stage's result is keyed by its code version, its config slice and its inputs.
+"""The cached DAG runner: each stage's result is keyed by its code version, its inputs and (for chunked
+stages) its chunk, and the runner knows nothing of what the stages compute.
 
 Stages run in the client process through `joblib.Memory` (which hashes the arguments: config slices
-and input tables); simulations run as chunks through `pipeline.study.executor` and are stored per chunk by
-`pipeline.study.cache.ChunkStore`, so an interrupted sweep resumes with every finished chunk. Each stage
-prints whether it was computed or reused.
+and input tables); chunked stages (`ChunkJob`: a table processed in chunks, e.g. simulations) run in
+parallel through `pipeline.study.executor` and are stored per chunk by `pipeline.study.cache.ChunkStore`,
+so an interrupted run resumes with every finished chunk. Each stage prints whether it was computed or
+reused; `run` executes a declared list of `Stage`s.
 
 Faults lose nothing:
 - a cache entry that does not load, or loads as something else than was stored (a stage result is
-  stored with its hash; a chunk must hold exactly its designs), is recomputed, and the log says so;
+  stored with its hash; a chunk must hold exactly its input rows), is recomputed, and the log says so;
 - a worker process that dies costs the chunks it was running a retry: the chunks are run again, alone
   if the pool cannot tell which one killed it; a chunk that killed its worker twice is split into
-  single-design tasks, and a design that killed its worker twice becomes an `engine_crash` row (not
-  cached, so a later run tries it again);
-- a simulation source file edited during a sweep stops it (`SourceChanged`) before a result of
+  single-row tasks, and a row that killed its worker twice gets the job's `crashed` rows (not cached,
+  so a later run tries it again);
+- a source file of the job edited during a run stops it (`SourceChanged`) before a result of
   uncertain code is stored.
 """
 
 from __future__ import annotations
 
-import functools
 import io
 import pickle
 import sys
 import time
 from collections import Counter
-from collections.abc import Callable
-from dataclasses import asdict
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -34,30 +35,50 @@ import numpy as np
 import pandas as pd
 from tqdm import tqdm
 
-from pipeline.config import ExecutorConfig, JumpConfig
-from pipeline.sim.outcome import ENGINE_CRASH, SUCCESS, Outcome
-from pipeline.study.cache import ChunkStore, changed_sources, code_version
+from pipeline.config import ExecutorConfig
+from pipeline.study.cache import ChunkStore, code_version
 from pipeline.study.executor import WorkerCrashed, map_chunks
-from pipeline.study.stages import simulate as simulate_module
-from pipeline.study.stages.simulate import simulate_chunk
 
-SIMULATE_MODULE = "pipeline.study.stages.simulate"
-MAX_DEATHS = 2  # worker deaths a task may cause before it is split (chunk) or recorded (design)
+MAX_DEATHS = 2  # worker deaths a task may cause before it is split (chunk) or recorded (row)
 MAX_BLIND_CRASHES = 3  # crashes nobody can be blamed for before every task runs alone
 
 
 class SourceChanged(RuntimeError):
-    """A file the simulate stage's code version hashed changed on disk during the sweep."""
+    """A file that a job's code version hashed changed on disk during the run."""
 
 
-def simulation_key(cfg: JumpConfig) -> dict:
-    """The config as a simulation depends on it: the other engines' settings blocks left out, so
-    tuning MuJoCo does not invalidate pybullet results."""
-    data = asdict(cfg)
-    for engine in ("mujoco", "ode"):
-        if cfg.sim.engine != engine:
-            data["sim"].pop(engine, None)
-    return data
+@dataclass(frozen=True)
+class ChunkJob:
+    """A table processed chunk by chunk in worker processes, as the runner needs to know it.
+
+    `fn(chunk)` returns the chunk's input columns followed by `columns`; `key` identifies the job's
+    configuration and `version` its code; `crashed(chunk)` gives the rows of input rows that crashed
+    their worker twice; `count(table)` is the figure the progress bar shows (`count_label`);
+    `changed()` lists the job's source files that changed on disk since `version` was taken; a chunk
+    holding `crashes` is not cached."""
+
+    fn: Callable[[pd.DataFrame], pd.DataFrame]
+    version: str
+    key: object
+    columns: Sequence[str]
+    crashed: Callable[[pd.DataFrame], pd.DataFrame]
+    crashed_label: str
+    count: Callable[[pd.DataFrame], int]
+    count_label: str
+    changed: Callable[[], list[str]]
+    crashes: Callable[[pd.DataFrame], int]  # rows of a finished chunk that are `crashed` rows: not cached
+    unit: str = "row"  # what a row is, for the progress bar
+
+
+@dataclass(frozen=True)
+class Stage:
+    """One declared step of a study: `fn(*inputs)` cached under `name`; an input names a study value
+    (a config slice) or an earlier stage. A `chunked` stage's fn returns (ChunkJob, table, chunk_size)."""
+
+    name: str
+    fn: Callable[..., Any]
+    inputs: tuple[str, ...]
+    chunked: bool = False
 
 
 def _run_stage_checked(version: str, fn: Callable[..., Any], *args: Any) -> tuple[str, Any]:
@@ -67,13 +88,6 @@ def _run_stage_checked(version: str, fn: Callable[..., Any], *args: Any) -> tupl
     changes joblib.hash of an unconsolidated DataFrame)."""
     result = pickle.loads(pickle.dumps(fn(*args), protocol=pickle.HIGHEST_PROTOCOL))
     return joblib.hash(result), result
-
-
-def crash_rows(designs: pd.DataFrame) -> pd.DataFrame:
-    """What `simulate_chunk` would have returned, with every design an `engine_crash` (all NaN)."""
-    row = Outcome.not_simulated(ENGINE_CRASH, ENGINE_CRASH).as_row()
-    table = pd.DataFrame([row] * len(designs), columns=Outcome.columns())
-    return pd.concat([designs.reset_index(drop=True), table], axis=1)
 
 
 def _round_trip(table: pd.DataFrame) -> pd.DataFrame:
@@ -117,90 +131,96 @@ class Runner:
         self.log(f"[{name}] {status} ({self.timings[name]:.1f} s)")
         return result
 
-    def simulate(self, name: str, cfg: JumpConfig, designs: pd.DataFrame,
-                 chunk_fn: Callable[[JumpConfig, pd.DataFrame], pd.DataFrame] | None = None,
-                 chunk_size: int | None = None) -> pd.DataFrame:
-        """Outcome table for `designs`, chunk by chunk, in parallel, with progress and resume.
-
-        `chunk_fn(cfg, designs)` (default `simulate_chunk`) must return `simulate_chunk`'s table; a
-        stand-in (tests) is part of the chunk keys, so its results never mix with the real ones."""
+    def map(self, name: str, job: ChunkJob, table: pd.DataFrame, chunk_size: int | None = None) -> pd.DataFrame:
+        """`job.fn` over `table` chunk by chunk, in parallel, with progress and resume."""
         start = time.perf_counter()
-        fn = simulate_chunk if chunk_fn is None else chunk_fn
-        engine = str(cfg.sim.engine)
-        version = code_version(SIMULATE_MODULE, engine)
-        if fn is not simulate_module.simulate_chunk:
-            version = joblib.hash((version, fn))  # by reference: module and name (and a partial's args)
-        n = len(designs)
+        n = len(table)
+        if n == 0:
+            self.log(f"[{name}] nothing to do (no {job.unit}s)")
+            return pd.DataFrame(columns=[*table.columns, *job.columns])
         size = chunk_size or self.chunk_size
-        parts = [designs.iloc[i:i + size] for i in range(0, n, size)]
-        keys = [joblib.hash((version, simulation_key(cfg), part.to_numpy())) for part in parts]
-        results: list[pd.DataFrame | None] = [self._load_chunk(name, k, p) for k, p in zip(keys, parts, strict=True)]
+        parts = [table.iloc[i:i + size] for i in range(0, n, size)]
+        keys = [joblib.hash((job.version, job.key, part.to_numpy())) for part in parts]
+        results: list[pd.DataFrame | None] = [self._load_chunk(name, job, key, part)
+                                              for key, part in zip(keys, parts, strict=True)]
         todo = [i for i, r in enumerate(results) if r is None]
         done = n - sum(len(parts[i]) for i in todo)
-        wins = sum(int((r["category"] == SUCCESS).sum()) for r in results if r is not None)
+        counted = sum(job.count(r) for r in results if r is not None)
         crashed = 0
         if todo:
-            self._check_sources(engine)  # workers import the simulation code now: is it still the hashed one?
-            bar = tqdm(total=n, initial=done, unit="design", desc=name, file=sys.stderr, smoothing=0.05,
+            self._check_sources(job)  # workers import the job's code now: is it still the hashed one?
+            bar = tqdm(total=n, initial=done, unit=job.unit, desc=name, file=sys.stderr, smoothing=0.05,
                        dynamic_ncols=True, mininterval=1.0)
-            bar.set_postfix(successes=wins)
+            bar.set_postfix({job.count_label: counted})
 
-            def on_designs(table: pd.DataFrame) -> None:
-                nonlocal wins
-                wins += int((table["category"] == SUCCESS).sum())
-                bar.update(len(table))
-                bar.set_postfix(successes=wins)
+            def on_rows(rows: pd.DataFrame) -> None:
+                nonlocal counted
+                counted += job.count(rows)
+                bar.update(len(rows))
+                bar.set_postfix({job.count_label: counted})
 
-            def on_chunk(i: int, table: pd.DataFrame) -> None:
+            def on_chunk(i: int, chunk: pd.DataFrame) -> None:
                 nonlocal crashed
-                self._check_sources(engine)  # before storing: was this computed by the hashed code?
-                lost = int((table["category"] == ENGINE_CRASH).sum())
-                if lost:  # not cached: a later run tries these designs again
+                self._check_sources(job)  # before storing: was this computed by the hashed code?
+                lost = job.crashes(chunk)
+                if lost:  # not cached: a later run tries these rows again
                     crashed += lost
-                    results[i] = _round_trip(table)
+                    results[i] = _round_trip(chunk)
                     return
-                self.chunks.save(keys[i], table)
+                self.chunks.save(keys[i], chunk)
                 results[i] = self.chunks.load(keys[i])  # as a re-run will see it: same dtypes, same hashes
                 if results[i] is None:
                     raise OSError(f"chunk {self.chunks.path(keys[i])} did not read back after writing it")
 
             try:
-                self._run_chunks(name, functools.partial(fn, cfg), parts, todo, on_chunk, on_designs)
+                self._run_chunks(name, job, parts, todo, on_chunk, on_rows)
             finally:
                 bar.close()
         self.timings[name] = time.perf_counter() - start
         self.log(f"[{name}] computed {len(todo)} of {len(parts)} chunks, reused {len(parts) - len(todo)} "
-                 f"({n:,} designs, {self.timings[name]:.1f} s)")
+                 f"({n:,} {job.unit}s, {self.timings[name]:.1f} s)")
         if crashed:
-            self.log(f"[{name}] {crashed} design(s) crashed their worker twice: recorded as {ENGINE_CRASH} "
-                     f"(not cached; a later run tries them again)")
-        table = pd.concat(results, ignore_index=True) if results else pd.DataFrame()
-        return table
+            self.log(f"[{name}] {crashed} {job.unit}(s) crashed their worker twice: recorded as {job.crashed_label} "
+                     "(not cached; a later run tries them again)")
+        return pd.concat(results, ignore_index=True) if results else pd.DataFrame()
 
-    def _check_sources(self, engine: str) -> None:
-        changed = changed_sources(SIMULATE_MODULE, engine)
+    def run(self, stages: Sequence[Stage], values: dict[str, Any]) -> dict[str, Any]:
+        """Execute declared stages in order; `values` holds the study's inputs and receives each result."""
+        for stage in stages:
+            missing = [name for name in stage.inputs if name not in values]
+            if missing:
+                raise KeyError(f"stage {stage.name} needs {', '.join(missing)}, which no earlier stage gives")
+            args = [values[name] for name in stage.inputs]
+            if stage.chunked:
+                job, table, chunk_size = stage.fn(*args)
+                values[stage.name] = self.map(stage.name, job, table, chunk_size)
+            else:
+                values[stage.name] = self.stage(stage.name, stage.fn, *args)
+        return values
+
+    def _check_sources(self, job: ChunkJob) -> None:
+        changed = job.changed()
         if changed:
             raise SourceChanged(f"{', '.join(changed)} changed on disk since this run started: results computed "
-                                "from now on could come from either version, so the sweep stops (finished chunks "
+                                "from now on could come from either version, so the run stops (finished chunks "
                                 "are kept). Run it again to continue with the new code.")
 
-    def _load_chunk(self, name: str, key: str, part: pd.DataFrame) -> pd.DataFrame | None:
+    def _load_chunk(self, name: str, job: ChunkJob, key: str, part: pd.DataFrame) -> pd.DataFrame | None:
         table = self.chunks.load(key)
         if table is None:
             return None
-        expected = list(part.columns) + Outcome.columns()
+        expected = list(part.columns) + list(job.columns)
         if (list(table.columns) != expected or len(table) != len(part)
                 or not np.array_equal(table[list(part.columns)].to_numpy(), part.to_numpy())):
-            self.log(f"[{name}] cached chunk {self.chunks.path(key)} does not hold its designs: recomputing")
+            self.log(f"[{name}] cached chunk {self.chunks.path(key)} does not hold its rows: recomputing")
             return None
         return table
 
-    def _run_chunks(self, name: str, fn: Callable[[pd.DataFrame], pd.DataFrame], parts: list[pd.DataFrame],
-                    todo: list[int], on_chunk: Callable[[int, pd.DataFrame], None],
-                    on_designs: Callable[[pd.DataFrame], None]) -> None:
+    def _run_chunks(self, name: str, job: ChunkJob, parts: list[pd.DataFrame], todo: list[int],
+                    on_chunk: Callable[[int, pd.DataFrame], None], on_rows: Callable[[pd.DataFrame], None]) -> None:
         """Run chunks `todo` of `parts` until each is done, surviving worker deaths.
 
-        A task is (chunk, None) for a whole chunk or (chunk, row) for one design of a split chunk. Tasks
+        A task is (chunk, None) for a whole chunk or (chunk, row) for one row of a split chunk. Tasks
         run in parallel rounds; a crash loses the round's unfinished tasks, which the next round runs
         again. Deaths are counted per task when the pool can blame one; the tasks it cannot tell apart
         run alone from then on, so it can."""
@@ -211,14 +231,14 @@ class Runner:
         rows: dict[int, dict[int, pd.DataFrame]] = {}
         blind = 0
 
-        def designs_of(task: Task) -> pd.DataFrame:
+        def rows_of(task: Task) -> pd.DataFrame:
             i, row = task
             return parts[i] if row is None else parts[i].iloc[row:row + 1]
 
         def finish(task: Task, table: pd.DataFrame) -> None:
             pending.remove(task)
             alone.discard(task)
-            on_designs(table)
+            on_rows(table)
             i, row = task
             if row is None:
                 on_chunk(i, table)
@@ -230,7 +250,7 @@ class Runner:
         while pending:
             group = [t for t in pending if t not in alone] or [next(t for t in pending if t in alone)]
             try:
-                map_chunks(fn, [designs_of(t) for t in group], self.executor,
+                map_chunks(job.fn, [rows_of(t) for t in group], self.executor,
                            lambda j, table, group=group: finish(group[j], table), isolate=True)
             except WorkerCrashed as crash:
                 for j, count in crash.deaths.items():
@@ -245,23 +265,15 @@ class Runner:
                          + (f", {len(crash.suspects)} of them one at a time" if crash.suspects else ""))
             for task in [t for t in pending if deaths[t] >= MAX_DEATHS]:
                 i, row = task
-                chunk = designs_of(task)
+                chunk = rows_of(task)
                 if row is None and len(chunk) > 1:
                     pending.remove(task)
                     alone.discard(task)
                     pending.extend((i, r) for r in range(len(chunk)))
-                    self.log(f"[{name}] chunk of design_id {chunk['design_id'].iloc[0]}..."
-                             f"{chunk['design_id'].iloc[-1]} crashed its worker {deaths[task]} times: "
-                             f"running its {len(chunk)} designs one by one")
+                    self.log(f"[{name}] chunk of {chunk.columns[0]} {chunk.iloc[0, 0]}..."
+                             f"{chunk.iloc[-1, 0]} crashed its worker {deaths[task]} times: "
+                             f"running its {len(chunk)} {job.unit}s one by one")
                 else:
-                    self.log(f"[{name}] design_id {chunk['design_id'].iloc[0]} crashed its worker "
-                             f"{deaths[task]} times: recorded as {ENGINE_CRASH}")
-                    finish(task, crash_rows(chunk))
-
-
-def sample_failures(outcomes: pd.DataFrame, n: int, seed: int) -> pd.DataFrame:
-    """Up to n failures, at random; never an engine_crash (re-simulating it would crash again)."""
-    failures = outcomes[~outcomes["category"].isin((SUCCESS, ENGINE_CRASH))]
-    if len(failures) <= n:
-        return failures
-    return failures.iloc[np.sort(np.random.default_rng(seed).choice(len(failures), n, replace=False))]
+                    self.log(f"[{name}] {chunk.columns[0]} {chunk.iloc[0, 0]} crashed its worker "
+                             f"{deaths[task]} times: recorded as {job.crashed_label}")
+                    finish(task, job.crashed(chunk))

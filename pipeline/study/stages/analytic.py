@@ -16,11 +16,12 @@ import math
 import numpy as np
 import pandas as pd
 
-from pipeline.config import DesignConfig, TendonModel
+from pipeline.config import AnalyticConfig, DesignConfig, TendonModel
 from pipeline.model.design import PARAMETERS
 from pipeline.model.robot import MM, Robot
 from pipeline.model.tendon import check_geometry, torques
 from pipeline.sim.spec import RunSpec
+from pipeline.study.stages.filter import sample_failures
 
 
 def model_matrix(model: TendonModel) -> np.ndarray:
@@ -128,4 +129,26 @@ def loci(spec: RunSpec, k: float, p2a_design: tuple[float, float], length: float
             s, u = np.linalg.solve(mat, p0a - p2a)
             if s > 0 and u > 0:
                 out["p1a"].append(to_design(p2a + s * e2, 1))
+    return out
+
+
+def analyse_sample(spec: RunSpec, cfg: AnalyticConfig, outcomes: pd.DataFrame, solutions: pd.DataFrame
+                   ) -> pd.DataFrame:
+    """`analyse` of every success and `cfg.failure_sample` random failures, with a `success` column."""
+    contrast = sample_failures(outcomes, cfg.failure_sample, cfg.seed)
+    columns = ["design_id", *PARAMETERS]
+    analysed = analyse(spec, pd.concat([solutions[columns], contrast[columns]], ignore_index=True))
+    analysed["success"] = analysed["design_id"].isin(solutions["design_id"])
+    return analysed
+
+
+def cluster_loci(spec: RunSpec, analysed: pd.DataFrame, labels: pd.DataFrame, stats: pd.DataFrame
+                 ) -> dict[int, dict[str, list[np.ndarray]]]:
+    """`loci` for each reported cluster's mean K, at its mean P2a."""
+    cluster_k = analysed.merge(labels, on="design_id").groupby("cluster")["K"].mean()
+    out = {}
+    for row in stats.itertuples(index=False):
+        k = cluster_k.get(row.cluster, math.nan)
+        if np.isfinite(k):
+            out[int(row.cluster)] = loci(spec, float(k), (row.x_k_mean, row.y_k_mean))
     return out

@@ -47,3 +47,8 @@ def table2(solutions: pd.DataFrame, labels: pd.DataFrame, n_report: int) -> pd.D
         rows.append(row)
     columns = ["cluster", "size", *(f"{p}_{s}" for p in PARAMETERS for s in ("mean", "sd"))]
     return pd.DataFrame(rows, columns=columns)
+
+
+def report_table2(cfg: ClusterConfig, solutions: pd.DataFrame, labels: pd.DataFrame) -> pd.DataFrame:
+    """`table2` of the `cfg.n_report` largest clusters."""
+    return table2(solutions, labels, cfg.n_report)

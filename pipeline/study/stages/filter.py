@@ -7,9 +7,10 @@ checks the table agrees with the rule's parts, so a disagreement can never pass 
 
 from __future__ import annotations
 
+import numpy as np
 import pandas as pd
 
-from pipeline.sim.outcome import SUCCESS
+from pipeline.sim.outcome import ENGINE_CRASH, SUCCESS
 
 
 def successes(outcomes: pd.DataFrame, threshold_mm: float) -> pd.DataFrame:
@@ -19,3 +20,11 @@ def successes(outcomes: pd.DataFrame, threshold_mm: float) -> pd.DataFrame:
     if (chosen & ~parts).any():
         raise ValueError("outcome table: a design is categorised success but breaks the success rule")
     return outcomes.loc[chosen].reset_index(drop=True)
+
+
+def sample_failures(outcomes: pd.DataFrame, n: int, seed: int) -> pd.DataFrame:
+    """Up to n failures, at random; never an engine_crash (re-simulating it would crash again)."""
+    failures = outcomes[~outcomes["category"].isin((SUCCESS, ENGINE_CRASH))]
+    if len(failures) <= n:
+        return failures
+    return failures.iloc[np.sort(np.random.default_rng(seed).choice(len(failures), n, replace=False))]

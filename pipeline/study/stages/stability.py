@@ -5,8 +5,10 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
+from pipeline.config import GridConfig, StabilityConfig
 from pipeline.model.design import PARAMETERS
-from pipeline.sim.outcome import SUCCESS
+from pipeline.sim.outcome import DEGENERATE, SUCCESS
+from pipeline.study.stages.filter import sample_failures
 
 
 def jaccard(a: set, b: set) -> float:
@@ -49,3 +51,21 @@ def compare(base: pd.DataFrame, finer: pd.DataFrame, threshold: float, factor: i
         "height_change_median_mm": float(dh.median()) if len(dh) else np.nan,
         "height_change_abs_p95_mm": float(dh.abs().quantile(0.95)) if len(dh) else np.nan,
     }
+
+
+def sample(cfg: StabilityConfig, grid: GridConfig, outcomes: pd.DataFrame, solutions: pd.DataFrame) -> pd.DataFrame:
+    """The designs re-simulated at smaller timesteps: every success (up to `max_designs`), as many random
+    failures, and the successes' grid neighbours (where designs that become successes appear)."""
+    picked = solutions.iloc[: cfg.max_designs]
+    bounds = {p: list(getattr(grid, p)) for p in PARAMETERS}
+    around = neighbours(outcomes, picked, bounds, grid.step, cfg.neighbourhood)
+    around = around[around["category"] != DEGENERATE]
+    return pd.concat([picked, sample_failures(outcomes, len(picked), cfg.seed), around],
+                     ignore_index=True).drop_duplicates("design_id").sort_values("design_id")
+
+
+def summarise(base: pd.DataFrame, threshold: float, factors: list[int], *finer: pd.DataFrame) -> pd.DataFrame:
+    """One `compare` row per factor, for the re-simulated tables in the same order (none for no sample)."""
+    if base.empty:
+        return pd.DataFrame()
+    return pd.DataFrame([compare(base, table, threshold, f) for f, table in zip(factors, finer, strict=True)])
