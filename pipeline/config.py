@@ -82,6 +82,11 @@ class MujocoConfig:
     detect_margin: float = 0.001  # [m]
     solver_tolerance: float = 1e-10
     warmstart: bool = False
+    # explicit <pair>s ground - robot box instead of MuJoCo's broad phase (same contacts, bit for bit)
+    ground_pairs: bool = True
+    # MJCF <flag> names switched off: MuJoCo features this model does not use (bit-identical results)
+    disable: list[str] = field(default_factory=lambda: ["spring", "damper", "equality", "frictionloss", "island"])
+    profiler: bool = False  # MuJoCo's mjData.timer profiler, process-wide (timing only, not physics)
 
 
 @dataclass

@@ -34,3 +34,16 @@ mujoco:
   # blocks with results independent of either. Costs nothing measurable: 6.7 us/step off, 6.9 on (64 designs
   # x 350 steps through mujoco.rollout, 2026-12-12). true = MuJoCo's default, for tendon=eq1* only.
   warmstart: false
+  # Speed (issue 15; benchmarks/mujoco_levers.py measures each, benchmarks/mujoco_physics_check.py
+  # compares outcomes): all three leave every number bit-identical.
+  # OUR CHOICE: explicit contact pairs between the ground and each robot box, with the parameters
+  # MuJoCo would mix from the two geoms, and no dynamic collision (contype/conaffinity 0): the broad
+  # phase is skipped and the contacts are the same, in the same order. The links never collide with
+  # each other (they did not before either).
+  ground_pairs: true
+  # OUR CHOICE: MuJoCo stages for features this model has none of (no springs, passive dampers,
+  # equality constraints, joint friction loss; one robot = one constraint island); MJCF <flag> names.
+  disable: [spring, damper, equality, frictionloss, island]
+  # OUR CHOICE: off. MuJoCo's built-in profiler (mjData.timer) reads the clock ~30 times a step when
+  # the bindings' default timer callback is installed; a process-wide switch, timing only.
+  profiler: false

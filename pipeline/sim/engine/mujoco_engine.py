@@ -27,7 +27,10 @@ serves `wire_state` / `tendon_generalized_force`, an independent check of the nu
 from __future__ import annotations
 
 import copy
+import ctypes
+import functools
 from dataclasses import dataclass
+from pathlib import Path
 
 import mujoco
 import numpy as np
@@ -46,6 +49,32 @@ MUJOCO_4 = int(mujoco.__version__.split(".")[0]) >= 4
 
 LINK_BODIES = ("trunk", "thigh", "shank", "foot")
 WIRE_SITES = ("p0a", "p1a", "p2a", "p3a")
+
+
+def set_profiler(enabled: bool) -> None:
+    """Switch MuJoCo's built-in profiler (`mjData.timer`) on or off, for the whole process. MuJoCo
+    times its pipeline stages only while the callback `mjcb_time` is installed, and the Python
+    bindings install a wall-clock one by default (their test "timer installed by default"): about
+    30 clock reads per step, a quarter of this small robot's step (benchmarks/mujoco_levers.py).
+    Off writes NULL into `mjcb_time`, MuJoCo's own default (no timing, nothing else changes); on
+    restores the bindings' default (`mujoco.set_mjcb_time(None)` does that, it does not clear it).
+    Timers are no part of the simulation state: results are bit-identical either way."""
+    if enabled:
+        mujoco.set_mjcb_time(None)
+        return
+    lib = _libmujoco()
+    if lib is not None:
+        ctypes.c_void_p.in_dll(lib, "mjcb_time").value = None
+
+
+@functools.cache
+def _libmujoco() -> ctypes.CDLL | None:
+    """The MuJoCo library the bindings loaded (the same handle: a loaded library is not loaded twice)."""
+    folder = Path(mujoco.__file__).parent
+    for name in (f"libmujoco.so.{mujoco.__version__}", "libmujoco.dylib", "mujoco.dll"):
+        if (folder / name).exists():
+            return ctypes.CDLL(str(folder / name))
+    return None
 
 
 @dataclass(frozen=True)
@@ -79,10 +108,20 @@ def _body_content(link: Link, origin: Point, friction: float) -> str:
     inertia = _f(link.inertia)
     parts = [f'<inertial pos="{_xz(link.com, origin)}" mass="{_f(link.mass)}" '
              f'diaginertia="{inertia} {inertia} {inertia}"/>']
-    for (cx, cy), sx, sy in link.boxes:
-        parts.append(f'<geom class="robot" type="box" pos="{_xz((cx, cy), origin)}" '
+    for j, ((cx, cy), sx, sy) in enumerate(link.boxes):
+        parts.append(f'<geom name="{link.name}{j}" class="robot" type="box" pos="{_xz((cx, cy), origin)}" '
                      f'size="{_f(sx / 2)} {_f(link.depth / 2)} {_f(sy / 2)}" friction="{_f(friction)} 0 0"/>')
     return "".join(parts)
+
+
+def _ground_pairs(robot: Robot, sim: SimConfig, solref: str, solimp: str) -> str:
+    """One explicit contact pair between the ground and every robot box, with the parameters MuJoCo
+    would mix from the two geoms (friction max 0.8 sliding / 0 torsional / 0 rolling, margin and gap
+    summed: the ground's); no dynamic collision, so no broad phase."""
+    friction = f"{_f(sim.friction)} {_f(sim.friction)} 0 0 0"
+    return "".join(f'<pair geom1="ground" geom2="{link.name}{j}" condim="3" friction="{friction}" solref="{solref}" '
+                   f'solimp="{solimp}" {_ground_buffer(sim.mujoco.detect_margin)}/>'
+                   for link in robot.links for j in range(len(link.boxes)))
 
 
 def robot_mjcf(robot: Robot, sim: SimConfig, p1a: Point | None = None, p2a: Point | None = None,
@@ -100,21 +139,23 @@ def robot_mjcf(robot: Robot, sim: SimConfig, p1a: Point | None = None, p2a: Poin
     wire_points = (robot.p0a, p1a, p2a, robot.p3a)
     solref = f"{_f(solref_timeconst(sim))} {_f(sim.mujoco.solref_dampratio)}"
     solimp = " ".join(_f(v) for v in sim.mujoco.solimp)
+    pairs = sim.mujoco.ground_pairs
+    disabled = "".join(f' {flag}="disable"' for flag in sim.mujoco.disable)  # MJCF <flag> names
     parts = [
         '<mujoco model="jumpwire">',
         '<compiler angle="radian" inertiafromgeom="false" autolimits="true"/>',
         f'<option timestep="{_f(sim.dt)}" gravity="0 0 {_f(-sim.gravity)}" integrator="{sim.mujoco.integrator}" '
         f'cone="{sim.mujoco.cone}" iterations="{int(sim.solver_iterations)}" '
         f'tolerance="{_f(sim.mujoco.solver_tolerance)}">'
-        f'<flag warmstart="{"enable" if sim.mujoco.warmstart else "disable"}"/></option>',
+        f'<flag warmstart="{"enable" if sim.mujoco.warmstart else "disable"}"{disabled}/></option>',
         "<default>",
         f'<joint damping="0" armature="0" frictionloss="0" margin="{_f(sim.mujoco.limit_margin)}" '
         f'solreflimit="{solref}" solimplimit="{solimp}"/>',
         f'<geom solref="{solref}" solimp="{solimp}" condim="3" margin="0" gap="0"/>',
-        '<default class="robot"><geom contype="1" conaffinity="0"/></default>',
+        f'<default class="robot"><geom contype="{0 if pairs else 1}" conaffinity="0"/></default>',
         "</default>",
         "<worldbody>",
-        f'<geom name="ground" type="plane" size="0 0 1" contype="0" conaffinity="1" '
+        f'<geom name="ground" type="plane" size="0 0 1" contype="0" conaffinity="{0 if pairs else 1}" '
         f'friction="{_f(sim.friction)} 0 0" {_ground_buffer(sim.mujoco.detect_margin)}/>',
         '<body name="trunk" pos="0 0 0">',
         '<joint name="slide_x" type="slide" axis="1 0 0" limited="false"/>',
@@ -133,8 +174,10 @@ def robot_mjcf(robot: Robot, sim: SimConfig, p1a: Point | None = None, p2a: Poin
             f'<site name="{WIRE_SITES[i + 1]}" pos="{_xz(wire_points[i + 1], origin)}"/>',
         ]
     parts += ["</body>"] * 4
+    parts.append("</worldbody>")
+    if pairs:
+        parts.append(f"<contact>{_ground_pairs(robot, sim, solref, solimp)}</contact>")
     parts += [
-        "</worldbody>",
         '<tendon><spatial name="wire" limited="false" stiffness="0" damping="0">',
         *(f'<site site="{s}"/>' for s in WIRE_SITES),
         "</spatial></tendon>",
@@ -162,6 +205,7 @@ class MuJoCoEngine:
         self.model = mujoco.MjModel.from_xml_string(self.xml)
         self.data = mujoco.MjData(self.model)
         self._scratch = mujoco.MjData(self.model)  # for wire queries; never disturbs the simulation
+        set_profiler(sim.mujoco.profiler)
         m = self.model
         self.ground = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "ground")
         self.foot = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "foot")
@@ -206,8 +250,10 @@ class MuJoCoEngine:
         if tolerance > self._margin:  # detect further out; contacts inside the gap stay forceless
             self._margin = float(tolerance)
             m.geom_gap[self.ground] = self._margin
+            m.pair_gap[:] = self._margin  # explicit ground pairs (sim.mujoco.ground_pairs) carry their own
             if not MUJOCO_4:
                 m.geom_margin[self.ground] = self._margin
+                m.pair_margin[:] = self._margin
             mujoco.mj_setConst(m, self._scratch)  # body margins for the mid-phase filter (changelog)
             if self._split:
                 mujoco.mj_step1(m, d)
