@@ -1,0 +1,162 @@
+"""Wasted steps of the native MuJoCo loop and two loop changes, prototyped here (pipeline/sim/native.py
+is untouched): the block length, and re-running a block from the step whose tension was wrong
+instead of from the block's start.
+
+`NativeBatch` simulates up to 32 designs side by side in blocks of BLOCK steps; each block's tension is
+planned (on while the foot has stayed down), and a design whose plan turns out wrong (its lift-off
+falls inside the block) re-runs the whole block from its start. A run's last block also goes on past
+its stop. Variants: BLOCK in BLOCKS x re-run "block" (as now) or "from s" (restore the state the
+first run reached before the first wrong step s, run steps s..end only; the states before s are
+those of the first run, so the result is the same). For each: CPU time per design (process time,
+as engine_cost.py), simulated / kept steps, and whether every outcome equals the current loop's.
+
+    PYTHONPATH=. .venv/bin/python benchmarks/mujoco_loop.py [n_designs] [rounds]
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+
+import mujoco
+import numpy as np
+
+import pipeline.sim.native as native
+from pipeline.model.robot import MM, Placement
+from pipeline.sim.engine import WireBlock
+from pipeline.sim.engine.mujoco_engine import MuJoCoWireEngine
+from pipeline.sim.jumper import NATIVE_SLOTS, Jumper
+from pipeline.sim.rules import Derived
+from tests.conftest import jump_config
+from tests.test_jump import grid_sample
+
+BLOCKS = (16, 24, 32, 48, 64, 96)
+
+
+class CountingEngine(MuJoCoWireEngine):
+    """The native engine, counting simulated steps and the CPU time inside `mujoco.rollout`, and keeping
+    each call's per-step full states."""
+
+    simulated = 0
+    inside = 0.0
+
+    def rollout(self, slots, tensions):
+        m, (k, n) = self.model, tensions.shape
+        self.simulated += k * n
+        ctrl = np.empty((k, n, m.nu))
+        ctrl[:, :, 0], ctrl[:, :, 1:] = -tensions, self._crouch
+        state = np.empty((k, n, self._begin.shape[1]))
+        sensors = np.empty((k, n, m.nsensordata))
+        begin = self._begin[slots]
+        t = time.process_time()
+        self._pool.rollout([self._models[s] for s in slots], [self.data], begin, ctrl,
+                           control_spec=mujoco.mjtState.mjSTATE_CTRL.value, skip_checks=True, nstep=n,
+                           initial_warmstart=None, state=state, sensordata=sensors)
+        self.inside += time.process_time() - t
+        self._begin[slots] = state[:, -1]
+        self.full = state
+        nq = m.nq
+        q, qd = state[:, :, 1:1 + nq], state[:, :, 1 + nq:]
+        theta = np.concatenate((begin[:, None, 4:1 + nq], q[:, :-1, 3:]), axis=1)
+        rate = np.concatenate((begin[:, None, 4 + nq:], qd[:, :-1, 3:]), axis=1)
+        pd = self.robot.kp * (self._crouch - theta) - self.robot.kd * rate
+        return WireBlock(q, qd, sensors[:, :, 0], sensors[:, :, 1:4] - pd)
+
+
+class FromDivergence(native.NativeBatch):
+    """NativeBatch whose re-runs start at the first wrong step (a copy of `_advance`, the re-run changed)."""
+
+    def _advance(self, slots, lengths0, steps):
+        jumper, eng = self.jumper, self.engine
+        cfg, robot, tol = jumper.cfg, jumper.robot, jumper.rules.tolerance
+        tension = cfg.actuator.tension
+        stroke = cfg.actuator.stroke * MM if cfg.actuator.stroke_limit else np.inf
+        logs = [self.logs[s] for s in slots]
+        stance = np.array([log.stance() for log in logs])
+        length0 = np.array(lengths0)[:, None]
+        k = len(slots)
+        plan = np.where(stance, tension, 0.0)[:, None].repeat(steps, axis=1)
+        start = eng.checkpoint(slots).copy()
+        q, qd, length, torque = eng.rollout(slots, plan)
+        full = eng.full.copy()
+        rows = np.arange(k)
+        while True:
+            place = robot.place(q[rows].reshape(-1, 6))
+            foot_low = robot.clearances(place)[0].reshape(len(rows), steps)
+            foot = foot_low <= tol
+            on_ground = np.concatenate((np.ones((len(rows), 1), bool), np.logical_and.accumulate(foot[:, :-1], 1)), 1)
+            wanted = np.where(stance[rows, None] & on_ground & (length0[rows] - length[rows] < stroke), tension, 0.0)
+            differ = wanted != plan[rows]
+            wrong = np.flatnonzero(differ.any(axis=1))
+            if not len(wrong):
+                break
+            for j in wrong:
+                r, s = rows[j], int(np.argmax(differ[j]))
+                plan[r, s:] = wanted[j, s]
+                eng.restore([slots[r]], (start[r] if s == 0 else full[r, s - 1])[None])
+                block = eng.rollout([slots[r]], plan[r:r + 1, s:])
+                q[r, s:], qd[r, s:], length[r, s:], torque[r, s:] = (v[0] for v in block)
+                full[r, s:] = eng.full[0]
+            rows = rows[wrong]
+        eng.restore(slots, full[:, -1])
+        place = robot.place(q.reshape(-1, 6))
+        rot, shift = (v.reshape(k, steps, 4) for v in place)
+        foot_low, body_low = (low.reshape(k, steps) for low in robot.clearances(place))
+        theta0 = np.array([log.q[log.n, 3:] for log in logs])
+        turn = np.diff(np.concatenate((theta0[:, None], q[:, :, 3:]), axis=1), axis=1)
+        done = np.array([log.work[log.n] for log in logs])
+        work = np.cumsum(np.concatenate((done[:, None], (torque * turn).sum(axis=2)), axis=1), axis=1)[:, 1:]
+        foot, body = foot_low <= tol, body_low <= tol
+        depth = np.maximum(0.0, -np.minimum(foot_low, body_low))
+        derived = jumper.rules.derive(q, qd, depth, Placement(rot.reshape(-1, 4), shift.reshape(-1, 4)))
+        first = np.array([log.n + 1 for log in logs])
+        liftoff = np.where(stance & ~foot.all(axis=1), first + np.argmin(foot, axis=1),
+                           [-1 if log.liftoff is None else log.liftoff for log in logs])
+        for r, log in enumerate(logs):
+            log.write(q[r], qd[r], foot[r], body[r], depth[r], work[r], plan[r],
+                      Derived(*(column[r] for column in derived)))
+            log.liftoff = None if liftoff[r] < 0 else int(liftoff[r])
+        return jumper.rules.may_stop_rows(foot, body, derived.unstable, first, liftoff, first + steps - 1)
+
+
+def run(jumper: Jumper, designs, block: int, rerun: str):
+    native.BLOCK = block
+    original = native.NativeBatch
+    native.NativeBatch = FromDivergence if rerun == "from s" else original
+    import pipeline.sim.jumper as jumper_module
+    jumper_module.NativeBatch = native.NativeBatch
+    try:
+        jumper.engine.simulated = 0
+        t = time.process_time()
+        results = jumper.run_many(designs)
+        return time.process_time() - t, jumper.engine.simulated, [o.as_row() for o, _ in results]
+    finally:
+        native.NativeBatch = jumper_module.NativeBatch = original
+        native.BLOCK = 48
+
+
+def main(n: int, rounds: int) -> None:
+    designs = grid_sample(n, seed=99)
+    cfg = jump_config("sim=mujoco")
+    jumper = Jumper(cfg, engine=CountingEngine(Jumper(cfg).robot, cfg.sim, NATIVE_SLOTS))
+    _, _, reference = run(jumper, designs, 48, "block")
+    kept = sum(row["steps"] for row in reference)
+    variants = [(b, r) for r in ("block", "from s") for b in BLOCKS]
+    cost = {v: [] for v in variants}
+    simulated, same = {}, {}
+    for _ in range(rounds):
+        for v in variants:
+            seconds, simulated[v], rows = run(jumper, designs, *v)
+            cost[v].append(seconds / n * 1e3)
+            same[v] = rows == reference
+    base = np.array(cost[(48, "block")])
+    print(f"{n} designs, {kept / n:.0f} kept steps per design, {rounds} rounds, {NATIVE_SLOTS} slots")
+    print(f"{'block':>5s} {'re-run':>7s} {'ms/design':>9s} {'vs now':>7s} {'simulated/kept':>14s} "
+          f"{'same outcomes':>13s}")
+    for v in variants:
+        print(f"{v[0]:5d} {v[1]:>7s} {np.median(cost[v]):9.3f} {np.median(np.array(cost[v]) / base):7.3f} "
+              f"{simulated[v] / kept:14.3f} {str(same[v]):>13s}")
+
+
+if __name__ == "__main__":
+    main(int(sys.argv[1]) if len(sys.argv) > 1 else 300, int(sys.argv[2]) if len(sys.argv) > 2 else 3)
