@@ -1,4 +1,5 @@
-"""Our MuJoCo cost per kept step beside MuJoCo's floor for the same work, in one run (issue 15).
+"""Our MuJoCo cost per kept step beside MuJoCo's floor for the same work, before and after issue 15's
+settings, in one run.
 
 "ours": the designs through `Jumper.run_many` in groups of GROUP (as engine_cost.py and a sweep's
 chunks), process CPU time per kept step (the steps up to each run's stop), split into the time inside
@@ -6,8 +7,8 @@ chunks), process CPU time per kept step (the steps up to each run's stop), split
 included) and the rest (Python: planning, rules, logs). "floor": the same compiled model replaying
 exactly the kept steps of the same designs with their tensions, one `mujoco.rollout` call per design,
 no Python per step (benchmarks/mujoco_traces.py; it reproduces the pipeline's states bit for bit).
-Both alternate round by round; medians. Extra arguments are Hydra overrides (e.g. the settings before
-issue 15: sim.mujoco.ground_pairs=false 'sim.mujoco.disable=[]' sim.mujoco.profiler=true).
+"before" = the settings before issue 15, "after" = the defaults plus any overrides given. Everything
+alternates round by round; medians.
 
     PYTHONPATH=. .venv/bin/python benchmarks/mujoco_floor.py [n_designs] [rounds] [overrides...]
 """
@@ -19,6 +20,7 @@ import time
 
 import numpy as np
 
+from benchmarks.mujoco_levers import BEFORE
 from benchmarks.mujoco_loop import CountingEngine
 from benchmarks.mujoco_traces import Replay, collect
 from pipeline.sim.engine.mujoco_engine import set_profiler
@@ -29,38 +31,51 @@ from tests.test_jump import grid_sample
 GROUP = 100
 
 
+def ours(jumper: Jumper, designs) -> tuple[float, float, int, int]:
+    """(CPU seconds, of them inside mujoco.rollout, kept steps, simulated steps)."""
+    eng = jumper.engine
+    eng.simulated, eng.inside, kept, cost = 0, 0.0, 0, 0.0
+    for first in range(0, len(designs), GROUP):
+        t = time.process_time()
+        results = jumper.run_many(designs[first:first + GROUP])
+        cost += time.process_time() - t
+        kept += sum(outcome.steps for outcome, _ in results)
+    return cost, eng.inside, kept, eng.simulated
+
+
 def main(n: int, rounds: int, overrides: list[str]) -> None:
-    cfg = jump_config("sim=mujoco", *overrides)
-    jumper = Jumper(cfg, engine=CountingEngine(Jumper(cfg).robot, cfg.sim, NATIVE_SLOTS))
     designs = grid_sample(n, seed=99)
     traces = collect(n, 99, *overrides)
-    replay = Replay(jumper.engine)
-    set_profiler(cfg.sim.mujoco.profiler)
-    ours, inside, floor, err = [], [], [], 0.0
+    setups = {}
+    for name, extra in (("before", BEFORE), ("after", overrides)):
+        cfg = jump_config("sim=mujoco", *extra)
+        jumper = Jumper(cfg, engine=CountingEngine(Jumper(cfg).robot, cfg.sim, NATIVE_SLOTS))
+        setups[name] = (jumper, Replay(jumper.engine), cfg.sim.mujoco.profiler)
+    res = {name: {"ours": [], "inside": [], "floor": []} for name in setups}
     for _ in range(rounds):
-        eng = jumper.engine
-        eng.simulated, eng.inside, kept, cost = 0, 0.0, 0, 0.0
-        for first in range(0, n, GROUP):
+        for name, (jumper, replay, profiler) in setups.items():
+            set_profiler(profiler)
+            cost, inside, kept, simulated = ours(jumper, designs)
             t = time.process_time()
-            results = jumper.run_many(designs[first:first + GROUP])
-            cost += time.process_time() - t
-            kept += sum(outcome.steps for outcome, _ in results)
-        ours.append(cost / kept * 1e6)
-        inside.append(eng.inside / kept * 1e6)
-        t = time.process_time()
-        _, steps, err = replay.run(traces)
-        floor.append((time.process_time() - t) / steps * 1e6)
-        assert steps == kept, (steps, kept)
-    ours, inside, floor = (np.array(v) for v in (ours, inside, floor))
-    med = np.median
-    print(f"{n} designs, {kept / n:.0f} kept steps per design ({eng.simulated / kept:.3f}x simulated), "
-          f"{rounds} rounds; overrides: {' '.join(overrides) or '(defaults)'}")
-    print(f"floor (bare rollout of the kept steps)  {med(floor):5.2f} us/step   max |q - pipeline| {err:.1e}")
-    print(f"ours                                    {med(ours):5.2f} us/kept step = {med(ours / floor):.2f}x floor "
-          f"({med(ours) * kept / n / 1e3:.2f} ms/design)")
-    print(f"  inside mujoco.rollout                 {med(inside):5.2f} us/kept step = {med(inside / floor):.2f}x floor")
-    print(f"  Python around it                      {med(ours - inside):5.2f} us/kept step = "
-          f"{med((ours - inside) / floor):.2f}x floor")
+            _, steps, err = replay.run(traces)
+            floor = (time.process_time() - t) / steps
+            assert steps == kept and err == 0.0, (steps, kept, err)  # the replay is the pipeline's trajectory
+            for key, value in (("ours", cost / kept), ("inside", inside / kept), ("floor", floor)):
+                res[name][key].append(value * 1e6)
+    set_profiler(False)
+    print(f"{n} designs, {kept / n:.0f} kept steps per design ({simulated / kept:.3f}x simulated), {rounds} rounds, "
+          f"groups of {GROUP}; after = defaults {' '.join(overrides)}")
+    print(f"{'':7s} {'floor':>6s} {'ours':>6s} {'ours/floor':>10s} {'inside rollout':>14s} {'Python':>12s} "
+          f"{'ms/design':>9s}   (us per kept step)")
+    for name, r in res.items():
+        o, i, f = (np.array(r[k]) for k in ("ours", "inside", "floor"))
+        print(f"{name:7s} {np.median(f):6.2f} {np.median(o):6.2f} {np.median(o / f):10.2f} "
+              f"{np.median(i):6.2f} ({np.median(i / f):.2f}x) {np.median(o - i):5.2f} ({np.median((o - i) / f):.2f}x) "
+              f"{np.median(o) * kept / n / 1e3:9.2f}")
+    a, b = (np.array(res[k]["ours"]) for k in ("after", "before"))
+    fa, fb = (np.array(res[k]["floor"]) for k in ("after", "before"))
+    print(f"after / before within each round: ours {np.median(a / b):.3f}, floor {np.median(fa / fb):.3f}")
+
 
 if __name__ == "__main__":
     args = sys.argv[1:]

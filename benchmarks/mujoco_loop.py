@@ -7,8 +7,9 @@ planned (on while the foot has stayed down), and a design whose plan turns out w
 falls inside the block) re-runs the whole block from its start. A run's last block also goes on past
 its stop. Variants: BLOCK in BLOCKS x re-run "block" (as now) or "from s" (restore the state the
 first run reached before the first wrong step s, run steps s..end only; the states before s are
-those of the first run, so the result is the same). For each: CPU time per design (process time,
-as engine_cost.py), simulated / kept steps, and whether every outcome equals the current loop's.
+those of the first run, so the result is the same), and 100 slots instead of 32. For each: CPU time
+per design (process time, all designs in one `run_many` call), simulated / kept steps, and whether
+every outcome equals the current loop's.
 
     PYTHONPATH=. .venv/bin/python benchmarks/mujoco_loop.py [n_designs] [rounds]
 """
@@ -31,6 +32,7 @@ from tests.conftest import jump_config
 from tests.test_jump import grid_sample
 
 BLOCKS = (16, 24, 32, 48, 64, 96)
+SLOTS = (NATIVE_SLOTS, 100)  # designs side by side (pipeline/sim/jumper.py: NATIVE_SLOTS = 32)
 
 
 class CountingEngine(MuJoCoWireEngine):
@@ -119,12 +121,13 @@ class FromDivergence(native.NativeBatch):
         return jumper.rules.may_stop_rows(foot, body, derived.unstable, first, liftoff, first + steps - 1)
 
 
-def run(jumper: Jumper, designs, block: int, rerun: str):
+def run(jumpers: dict[int, Jumper], designs, block: int, rerun: str, slots: int = NATIVE_SLOTS):
     native.BLOCK = block
     original = native.NativeBatch
     native.NativeBatch = FromDivergence if rerun == "from s" else original
     import pipeline.sim.jumper as jumper_module
     jumper_module.NativeBatch = native.NativeBatch
+    jumper = jumpers[slots]
     try:
         jumper.engine.simulated = 0
         t = time.process_time()
@@ -138,25 +141,26 @@ def run(jumper: Jumper, designs, block: int, rerun: str):
 def main(n: int, rounds: int) -> None:
     designs = grid_sample(n, seed=99)
     cfg = jump_config("sim=mujoco")
-    jumper = Jumper(cfg, engine=CountingEngine(Jumper(cfg).robot, cfg.sim, NATIVE_SLOTS))
-    _, _, reference = run(jumper, designs, 48, "block")
+    robot = Jumper(cfg).robot
+    jumpers = {k: Jumper(cfg, engine=CountingEngine(robot, cfg.sim, k)) for k in SLOTS}
+    _, _, reference = run(jumpers, designs, 48, "block")
     kept = sum(row["steps"] for row in reference)
-    variants = [(b, r) for r in ("block", "from s") for b in BLOCKS]
+    variants = [(b, r, NATIVE_SLOTS) for r in ("block", "from s") for b in BLOCKS]
+    variants += [(b, r, k) for k in SLOTS[1:] for b, r in ((48, "block"), (48, "from s"), (96, "from s"))]
     cost = {v: [] for v in variants}
     simulated, same = {}, {}
     for _ in range(rounds):
         for v in variants:
-            seconds, simulated[v], rows = run(jumper, designs, *v)
+            seconds, simulated[v], rows = run(jumpers, designs, *v)
             cost[v].append(seconds / n * 1e3)
             same[v] = rows == reference
-    base = np.array(cost[(48, "block")])
-    print(f"{n} designs, {kept / n:.0f} kept steps per design, {rounds} rounds, {NATIVE_SLOTS} slots")
-    print(f"{'block':>5s} {'re-run':>7s} {'ms/design':>9s} {'vs now':>7s} {'simulated/kept':>14s} "
+    base = np.array(cost[(48, "block", NATIVE_SLOTS)])
+    print(f"{n} designs in one run_many call, {kept / n:.0f} kept steps per design, {rounds} rounds")
+    print(f"{'block':>5s} {'re-run':>7s} {'slots':>5s} {'ms/design':>9s} {'vs now':>7s} {'simulated/kept':>14s} "
           f"{'same outcomes':>13s}")
     for v in variants:
-        print(f"{v[0]:5d} {v[1]:>7s} {np.median(cost[v]):9.3f} {np.median(np.array(cost[v]) / base):7.3f} "
+        print(f"{v[0]:5d} {v[1]:>7s} {v[2]:5d} {np.median(cost[v]):9.3f} {np.median(np.array(cost[v]) / base):7.3f} "
               f"{simulated[v] / kept:14.3f} {str(same[v]):>13s}")
-
 
 if __name__ == "__main__":
     main(int(sys.argv[1]) if len(sys.argv) > 1 else 300, int(sys.argv[2]) if len(sys.argv) > 2 else 3)
