@@ -7,7 +7,8 @@ planned (on while the foot has stayed down), and a design whose plan turns out w
 falls inside the block) re-runs the whole block from its start. A run's last block also goes on past
 its stop. Variants: BLOCK in BLOCKS x re-run "block" (as now) or "from s" (restore the state the
 first run reached before the first wrong step s, run steps s..end only; the states before s are
-those of the first run, so the result is the same), and 100 slots instead of 32. For each: CPU time
+those of the first run, so the result is the same), 100 slots instead of 32, and the engine's protocol
+on `mujoco.batch.Batch` (`BatchEngine`: one model, sensors off, fields recorded). For each: CPU time
 per design (process time, all designs in one `run_many` call), simulated / kept steps, and whether
 every outcome equals the current loop's.
 
@@ -16,11 +17,14 @@ every outcome equals the current loop's.
 
 from __future__ import annotations
 
+import copy
+import math
 import sys
 import time
 
 import mujoco
 import numpy as np
+from mujoco import batch
 
 import pipeline.sim.native as native
 from pipeline.model.robot import MM, Placement
@@ -31,6 +35,7 @@ from pipeline.sim.rules import Derived
 from tests.conftest import jump_config
 from tests.test_jump import grid_sample
 
+CTRL = int(mujoco.mjtState.mjSTATE_CTRL)
 BLOCKS = (16, 24, 32, 48, 64, 96)
 SLOTS = (NATIVE_SLOTS, 100)  # designs side by side (pipeline/sim/jumper.py: NATIVE_SLOTS = 32)
 
@@ -63,6 +68,47 @@ class CountingEngine(MuJoCoWireEngine):
         rate = np.concatenate((begin[:, None, 4 + nq:], qd[:, :-1, 3:]), axis=1)
         pd = self.robot.kp * (self._crouch - theta) - self.robot.kd * rate
         return WireBlock(q, qd, sensors[:, :, 0], sensors[:, :, 1:4] - pd)
+
+
+class BatchEngine(CountingEngine):
+    """The same protocol on `mujoco.batch.Batch`: one model with site_pos per simulation (no model copy
+    per slot), sensors off, the wire length and actuator forces recorded as MjData fields instead."""
+
+    def __init__(self, robot, sim, capacity):
+        super().__init__(robot, sim, capacity)
+        model = copy.copy(self.model)
+        model.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_SENSOR
+        self.batch = batch.Batch(model, capacity, nthread=1)
+        self._site_pos = self.batch.expand("site_pos")
+        self._site_pos[:] = model.site_pos
+        self._record = (mujoco.mjtState.mjSTATE_FULLPHYSICS, "ten_length", "qfrc_actuator")
+        self._bound = [self.batch.bind(f) for f in ("time", "qpos", "qvel")]
+
+    def set_pulleys(self, p1a, p2a, slot=0):
+        for i, p in ((1, p1a), (2, p2a)):
+            origin = self._site_origins[i]
+            self._site_pos[slot, self.sites[i]] = (p[0] - origin[0], 0.0, p[1] - origin[1])
+
+    def rollout(self, slots, tensions):
+        m, (k, n) = self.model, tensions.shape
+        self.simulated += k * n
+        nq = m.nq
+        ctrl = np.empty((k, n, m.nu))
+        ctrl[:, :, 0], ctrl[:, :, 1:] = -tensions, self._crouch
+        begin = self._begin[slots]
+        time_, qpos, qvel = self._bound
+        time_[slots], qpos[slots], qvel[slots] = begin[:, 0], begin[:, 1:1 + nq], begin[:, 1 + nq:]
+        t = time.process_time()
+        rec = self.batch.rollout(n, ctrl, control_spec=CTRL, record=self._record, ids=np.asarray(slots))
+        self.inside += time.process_time() - t
+        state = rec[mujoco.mjtState.mjSTATE_FULLPHYSICS]
+        self._begin[slots] = state[:, -1]
+        self.full = state
+        q, qd = state[:, :, 1:1 + nq], state[:, :, 1 + nq:]
+        theta = np.concatenate((begin[:, None, 4:1 + nq], q[:, :-1, 3:]), axis=1)
+        rate = np.concatenate((begin[:, None, 4 + nq:], qd[:, :-1, 3:]), axis=1)
+        pd = self.robot.kp * (self._crouch - theta) - self.robot.kd * rate
+        return WireBlock(q, qd, rec["ten_length"][:, :, 0], rec["qfrc_actuator"][:, :, 3:] - pd)
 
 
 class FromDivergence(native.NativeBatch):
@@ -121,13 +167,18 @@ class FromDivergence(native.NativeBatch):
         return jumper.rules.may_stop_rows(foot, body, derived.unstable, first, liftoff, first + steps - 1)
 
 
-def run(jumpers: dict[int, Jumper], designs, block: int, rerun: str, slots: int = NATIVE_SLOTS):
+def same(rows, reference) -> bool:
+    pairs = (zip(row.values(), ref.values(), strict=True) for row, ref in zip(rows, reference, strict=True))
+    return all(a == b or (isinstance(a, float) and math.isnan(a) and math.isnan(b)) for p in pairs for a, b in p)
+
+
+def run(jumpers: dict, designs, block: int, rerun: str, slots: int = NATIVE_SLOTS, engine: str = "rollout"):
     native.BLOCK = block
     original = native.NativeBatch
     native.NativeBatch = FromDivergence if rerun == "from s" else original
     import pipeline.sim.jumper as jumper_module
     jumper_module.NativeBatch = native.NativeBatch
-    jumper = jumpers[slots]
+    jumper = jumpers[slots, engine]
     try:
         jumper.engine.simulated = 0
         t = time.process_time()
@@ -142,25 +193,28 @@ def main(n: int, rounds: int) -> None:
     designs = grid_sample(n, seed=99)
     cfg = jump_config("sim=mujoco")
     robot = Jumper(cfg).robot
-    jumpers = {k: Jumper(cfg, engine=CountingEngine(robot, cfg.sim, k)) for k in SLOTS}
+    jumpers = {(k, "rollout"): Jumper(cfg, engine=CountingEngine(robot, cfg.sim, k)) for k in SLOTS}
+    jumpers[NATIVE_SLOTS, "Batch"] = Jumper(cfg, engine=BatchEngine(robot, cfg.sim, NATIVE_SLOTS))
     _, _, reference = run(jumpers, designs, 48, "block")
     kept = sum(row["steps"] for row in reference)
     variants = [(b, r, NATIVE_SLOTS) for r in ("block", "from s") for b in BLOCKS]
     variants += [(b, r, k) for k in SLOTS[1:] for b, r in ((48, "block"), (48, "from s"), (96, "from s"))]
+    variants += [(48, r, NATIVE_SLOTS, "Batch") for r in ("block", "from s")]
     cost = {v: [] for v in variants}
-    simulated, same = {}, {}
+    simulated, agree = {}, {}
     for _ in range(rounds):
         for v in variants:
             seconds, simulated[v], rows = run(jumpers, designs, *v)
             cost[v].append(seconds / n * 1e3)
-            same[v] = rows == reference
-    base = np.array(cost[(48, "block", NATIVE_SLOTS)])
+            agree[v] = same(rows, reference)
+    base = np.array(cost[48, "block", NATIVE_SLOTS])
     print(f"{n} designs in one run_many call, {kept / n:.0f} kept steps per design, {rounds} rounds")
-    print(f"{'block':>5s} {'re-run':>7s} {'slots':>5s} {'ms/design':>9s} {'vs now':>7s} {'simulated/kept':>14s} "
-          f"{'same outcomes':>13s}")
+    print(f"{'block':>5s} {'re-run':>7s} {'slots':>5s} {'engine':>7s} {'ms/design':>9s} {'vs now':>7s} "
+          f"{'simulated/kept':>14s} {'same outcomes':>13s}")
     for v in variants:
-        print(f"{v[0]:5d} {v[1]:>7s} {v[2]:5d} {np.median(cost[v]):9.3f} {np.median(np.array(cost[v]) / base):7.3f} "
-              f"{simulated[v] / kept:14.3f} {str(same[v]):>13s}")
+        engine = v[3] if len(v) > 3 else "rollout"
+        print(f"{v[0]:5d} {v[1]:>7s} {v[2]:5d} {engine:>7s} {np.median(cost[v]):9.3f} "
+              f"{np.median(np.array(cost[v]) / base):7.3f} {simulated[v] / kept:14.3f} {str(agree[v]):>13s}")
 
 if __name__ == "__main__":
     main(int(sys.argv[1]) if len(sys.argv) > 1 else 300, int(sys.argv[2]) if len(sys.argv) > 2 else 3)
