@@ -55,25 +55,30 @@ def set_profiler(enabled: bool) -> None:
     """Switch MuJoCo's built-in profiler (`mjData.timer`) on or off, for the whole process. MuJoCo
     times its pipeline stages only while the callback `mjcb_time` is installed, and the Python
     bindings install a wall-clock one by default (their test "timer installed by default"): about
-    30 clock reads per step, a quarter of this small robot's step (benchmarks/mujoco_levers.py).
+    30 clock reads per step, a fifth of this small robot's step (0.78x without it in
+    benchmarks/mujoco_levers.py).
     Off writes NULL into `mjcb_time`, MuJoCo's own default (no timing, nothing else changes); on
     restores the bindings' default (`mujoco.set_mjcb_time(None)` does that, it does not clear it).
     Timers are no part of the simulation state: results are bit-identical either way."""
     if enabled:
         mujoco.set_mjcb_time(None)
         return
-    lib = _libmujoco()
-    if lib is not None:
-        ctypes.c_void_p.in_dll(lib, "mjcb_time").value = None
+    pointer = _mjcb_time()
+    if pointer is not None:  # no library found: the profiler stays on, results are the same
+        pointer.value = None
 
 
 @functools.cache
-def _libmujoco() -> ctypes.CDLL | None:
-    """The MuJoCo library the bindings loaded (the same handle: a loaded library is not loaded twice)."""
+def _mjcb_time() -> ctypes.c_void_p | None:
+    """MuJoCo's global `mjcb_time` in the library the bindings loaded (opening a loaded library again
+    gives the same one)."""
     folder = Path(mujoco.__file__).parent
-    for name in (f"libmujoco.so.{mujoco.__version__}", "libmujoco.dylib", "mujoco.dll"):
-        if (folder / name).exists():
-            return ctypes.CDLL(str(folder / name))
+    for path in [*sorted(folder.glob("libmujoco.so*")), *sorted(folder.glob("libmujoco*.dylib")),
+                 folder / "mujoco.dll"]:
+        try:
+            return ctypes.c_void_p.in_dll(ctypes.CDLL(str(path)), "mjcb_time")
+        except (OSError, ValueError):
+            continue
     return None
 
 
