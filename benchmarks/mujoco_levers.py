@@ -49,6 +49,7 @@ def _disable(flag):
 REJECTED = {  # on top of the defaults
     "PGS solver": _opt(solver=mujoco.mjtSolver.mjSOL_PGS),
     "CG solver": _opt(solver=mujoco.mjtSolver.mjSOL_CG),
+    "iterations 10": _opt(iterations=10),
     "tolerance 1e-8": _opt(tolerance=1e-8),
     "ls_iterations 5": _opt(ls_iterations=5),
     "elliptic cone": _opt(cone=mujoco.mjtCone.mjCONE_ELLIPTIC),
