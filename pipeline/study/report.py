@@ -151,7 +151,9 @@ def write_report(out: Path, cfg: PipelineConfig, designs: pd.DataFrame, outcomes
     """Write the plots and report.md; return the wall time of the whole run [s]."""
     bounds = {p: (getattr(cfg.grid, p)[0] - 1, getattr(cfg.grid, p)[1] + 1) for p in PARAMETERS}
     plots.pairwise_scatter(out / "pairwise.png", solutions, labels, bounds)
-    plots.height_map(out / "height.png", outcomes, cfg.outcome.height_threshold)
+    threshold = cfg.outcome.height_threshold
+    plots.field_map(out / "height.png", outcomes, "height", "jump height min(max heel, max toe) [mm]",
+                    level=threshold, level_label=f"threshold {threshold:g} mm", labels=labels)
     plots.energy_histogram(out / "energy.png", outcomes)
     plots.loci_plot(out / "loci.png", solutions, labels, cluster_loci)
 
