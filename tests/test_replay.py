@@ -21,9 +21,14 @@ from pipeline.sim.jumper import design_points, settings_line, simulate
 from pipeline.sim.outcome import FELL, SUCCESS, TOO_LOW
 from pipeline.study.filmstrip import filmstrip_png, frame_indices
 from pipeline.study.replay import (
+    CATEGORY_COLOR_NAMES,
+    CATEGORY_COLORS,
     CONTACT_MARK,
+    FRAME_MARGIN,
     GEOMETRY_PERIOD,
     TAUT,
+    VIEW_ASPECT,
+    VIEW_FOV_Y,
     jump_recording_id,
     kinematics,
     trajectory_states,
@@ -119,6 +124,67 @@ def test_file_store_and_entities(jump):
     assert expected <= set(jump.chunks)
     text = jump.static("/info/jump", "TextDocument:text")[0]
     assert jump.outcome.category in text and "x_h (thigh pulley P1a) | 25.7" in text and "dt 1 ms" in text
+
+
+def blueprint_components(path: Path) -> dict[str, dict[str, list]]:
+    """Entity -> component -> its (last) value, over the file's blueprint store."""
+    reader = RrdReader(path)
+    (store,) = reader.blueprints()
+    out: dict[str, dict[str, list]] = defaultdict(dict)
+    for chunk in reader.stream(store=store).to_chunks():
+        batch = chunk.to_record_batch()
+        for name in batch.schema.names:
+            if ":" in name:
+                out[chunk.entity_path][name] = batch.column(name).to_pylist()[-1]
+    return out
+
+
+def view_origins(path: Path) -> dict[str, str]:
+    """Each view's space origin -> its class ("3D", "TextDocument", ...)."""
+    return {c["ViewBlueprint:space_origin"][0]: c["ViewBlueprint:class_identifier"][0]
+            for c in blueprint_components(path).values() if "ViewBlueprint:space_origin" in c}
+
+
+@pytest.mark.parametrize("name", ["jump", "fall", "win"])
+def test_3d_view_is_a_side_view_framing_the_whole_motion(name, request):
+    """The eye looks along +y (the depth axis) from the links' front at the middle of everything drawn, from
+    just far enough that it all fits: the robot fills the view instead of a few percent of it."""
+    j = request.getfixturevalue(name)
+    (eye,) = [c for c in blueprint_components(j.path).values() if "EyeControls3D:position" in c]
+    position, target = np.array(eye["EyeControls3D:position"][0]), np.array(eye["EyeControls3D:look_target"][0])
+    assert eye["EyeControls3D:eye_up"][0] == [0.0, 0.0, 1.0]
+    assert target[1] == 0 and position[1] < 0 and np.allclose(position[[0, 2]], target[[0, 2]])
+    _, qs, _ = trajectory_states(j.traj)
+    geo = kinematics(j.robot, j.wire, qs)
+    drawn = np.concatenate([geo[k].reshape(-1, 2) for k in ("link_origin", "wire", "foot_corners", "com")])
+    half_z = -position[1] * np.tan(VIEW_FOV_Y / 2)  # visible half-height at the robot's plane
+    reach = np.abs(drawn - target[[0, 2]]) / [half_z * VIEW_ASPECT, half_z]
+    assert reach.max() <= 1 - FRAME_MARGIN / (2 * half_z)  # everything inside, with a margin
+    assert reach.max() > 0.6  # and the frame is not much larger than the motion
+    assert 2 * half_z < 1.5  # [m] the robot's scale, not a wide scene
+    assert view_origins(j.path) == {"world": "3D", "info/jump": "TextDocument", "info/key": "TextDocument",
+                                    "plots/height": "TimeSeries", "plots/joint_angles": "TimeSeries",
+                                    "plots/wire/tension": "TimeSeries", "plots/wire/travel": "TimeSeries",
+                                    "plots/contact": "TimeSeries"}
+
+
+def test_ground_is_at_the_robots_scale_and_labels_do_not_cover_the_links(jump):
+    _, qs, _ = trajectory_states(jump.traj)
+    geo = kinematics(jump.robot, jump.wire, qs)
+    xs = np.concatenate([geo[k][..., 0].ravel() for k in ("link_origin", "wire", "foot_corners", "com")])
+    (centre,) = jump.static("/world/ground", "Boxes3D:centers")
+    (half,) = jump.static("/world/ground", "Boxes3D:half_sizes")
+    assert centre[0] - half[0] == pytest.approx(xs.min() - FRAME_MARGIN, abs=1e-6)
+    assert centre[0] + half[0] == pytest.approx(xs.max() + FRAME_MARGIN, abs=1e-6)
+    assert half[1] < 0.02 and centre[2] + half[2] == pytest.approx(0.0, abs=1e-9)  # top face z = 0
+    labelled = {"/world/com": "Points3D", "/world/threshold": "LineStrips3D", "/world/contact/body": "Points3D"}
+    labelled |= {f"/world/robot/{name}/P{k}a": "Points3D" for k, name in enumerate(LINKS)}
+    for entity, archetype in labelled.items():  # named on hover, not drawn over the robot
+        assert jump.static(entity, f"{archetype}:show_labels") == [False], entity
+        assert jump.static(entity, f"{archetype}:labels"), entity
+    key = jump.static("/info/key", "TextDocument:text")[0]
+    for mark in ("P0a", "P1a", "P2a", "P3a", "centre of mass", "foot corners", "fall", "200 mm", "ground"):
+        assert mark in key
 
 
 def test_trajectory_states_end_with_the_post_step_state(jump, fall):
@@ -337,6 +403,21 @@ def test_overview_points_per_category(tmp_path):
     for c, size in ((1, 2), (2, 1)):
         _, rows = read_points(path, f"/clusters/cluster_{c}")
         assert sum(len(r) for r in rows) == size
+
+
+def test_overview_says_which_colour_is_which(tmp_path):
+    df = overview_frame()
+    path = write_overview_recording(tmp_path / "overview.rrd", df, {1: (25.7, -102.5, -5.6, -217.85)}, None)
+    (legend,) = [c.to_record_batch().column("TextDocument:text").to_pylist()[-1][0]
+                 for c in RrdReader(path).stream().to_chunks() if c.entity_path == "/info/legend"]
+    rows = {line.split("`")[1]: line for line in legend.splitlines() if line.startswith("- **") and "`" in line}
+    assert set(rows) - {"paper/cluster_<i>"} == set(df["category"])
+    for cat, n in df["category"].value_counts().items():
+        r, g, b = CATEGORY_COLORS[cat]
+        count = f"{n} design{'s' if n != 1 else ''}"
+        assert rows[cat] == f"- **{CATEGORY_COLOR_NAMES[cat]}** #{r:02x}{g:02x}{b:02x}: `{cat}`, {count}"
+    assert "cluster 1, 2 designs" in legend and "cluster 2, 1 design\n" in legend and "Table 2 means (1," in legend
+    assert view_origins(path) == {"/": "3D", "info/y_k": "TextDocument", "info/legend": "TextDocument"}
 
 
 def test_overview_labels_by_design_id(tmp_path):

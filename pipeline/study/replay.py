@@ -103,8 +103,15 @@ CATEGORY_COLORS = {
     "unfinished": (160, 80, 200),
     "success": (40, 180, 70),
 }
+CATEGORY_COLOR_NAMES = {"degenerate_geometry": "dark grey", "unstable": "red", "no_liftoff": "light grey",
+                        "too_low": "blue", "fell": "orange", "unfinished": "purple", "success": "green"}
 CLUSTER_COLORS = ((230, 25, 75), (60, 180, 75), (0, 130, 200), (245, 130, 48), (145, 30, 180),
                   (70, 240, 240), (240, 50, 230), (210, 245, 60), (250, 190, 212), (0, 128, 128))
+CLUSTER_COLOR_NAMES = ("crimson", "green", "blue", "orange", "purple", "cyan", "magenta", "lime", "pink", "teal")
+VIEW_FOV_Y = np.radians(55.0)  # the Rerun viewer's default vertical field of view (its 3D eye)
+VIEW_ASPECT = 1.5  # width / height of the jump layout's 3D view at a common window size (framing only)
+FRAME_MARGIN = 0.04  # [m] free space around the robot's motion in the 3D view and beyond the ground's ends
+GROUND_THICKNESS = 0.01  # [m] thick enough to read as ground in a side view
 
 
 # ----- geometry -----------------------------------------------------------------------------------
@@ -222,13 +229,53 @@ def jump_markdown(design: DesignConfig, settings: str, outcome: Outcome, thresho
     ])
 
 
-def jump_blueprint() -> rrb.Blueprint:
-    eye = rrb.EyeControls3D(position=(0.15, -1.3, 0.3), look_target=(0.15, 0.0, 0.2), eye_up=(0.0, 0.0, 1.0))
+def view_key(threshold_mm: float) -> str:
+    """What each mark in the jump's 3D view is: the view carries no labels of its own, so none covers a link."""
+    return "\n".join([
+        "# 3D view key",
+        "",
+        "Side view along the depth axis (drag to orbit, double-click to reset; hover a mark for its name).",
+        "",
+        "- **boxes**: trunk with actuator (dark blue), thigh (blue), shank (teal), foot (yellow)",
+        "- **small dark dots**: the wire's points P0a (actuator exit), P1a (thigh pulley), P2a (shank pulley), "
+        "P3a (wire end on the foot)",
+        "- **line through them**: the wire, orange while it pulls, grey once slack",
+        "- **black dot**: the robot's centre of mass",
+        "- **green dots**: foot corners on the ground",
+        "- **red dot**: trunk, actuator, thigh or shank on the ground (a fall)",
+        f"- **red line**: the {threshold_mm:g} mm jump-height threshold",
+        "- **brown slab**: the ground, top face at z = 0",
+    ])
+
+
+def jump_frame(geo: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
+    """(lo, hi) world (x, z) corners [m] of everything the 3D view draws over the whole run, with a margin."""
+    points = np.concatenate([geo[k].reshape(-1, 2) for k in ("link_origin", "wire", "foot_corners", "com")])
+    lo = np.minimum(points.min(axis=0), (np.inf, 0.0)) - FRAME_MARGIN
+    hi = points.max(axis=0) + FRAME_MARGIN
+    return lo, hi
+
+
+def side_eye(lo: np.ndarray, hi: np.ndarray) -> rrb.EyeControls3D:
+    """A camera on the -y side (the links' front) looking along +y at the middle of the box (lo, hi) in the
+    x-z plane, far enough back that the whole box fits the view: a side view of the jump at the robot's scale."""
+    centre, size = (lo + hi) / 2, hi - lo
+    half = np.tan(VIEW_FOV_Y / 2)
+    distance = max(size[1] / (2 * half), size[0] / (2 * half * VIEW_ASPECT))
+    return rrb.EyeControls3D(position=(centre[0], -distance, centre[1]), look_target=(centre[0], 0.0, centre[1]),
+                             eye_up=(0.0, 0.0, 1.0))
+
+
+def jump_blueprint(eye: rrb.EyeControls3D) -> rrb.Blueprint:
     return rrb.Blueprint(
         rrb.Horizontal(
             rrb.Vertical(
-                rrb.Spatial3DView(origin="world", name="robot [m]: x forward, z up", eye_controls=eye),
-                rrb.TextDocumentView(origin="info", name="design and outcome"),
+                rrb.Spatial3DView(origin="world", name="robot, side view [m]: x forward, z up", eye_controls=eye),
+                rrb.Horizontal(
+                    rrb.TextDocumentView(origin="info/jump", name="design and outcome"),
+                    rrb.TextDocumentView(origin="info/key", name="3D view key"),
+                    column_shares=[1, 1],
+                ),
                 row_shares=[3, 2],
             ),
             rrb.Vertical(
@@ -300,22 +347,25 @@ def write_jump_recording(path: Path, jumper_robot: Robot, wire: Wire, traj: Traj
     stride = max(1, round(geometry_period / dt))
     rows = np.unique(np.r_[np.arange(0, m, stride), m - 1, after[foot_change], after[body_change]])
 
-    front = -max(link.depth for link in robot.links) / 2 - OVERLAY_GAP  # the viewer's side of the links
+    depth = max(link.depth for link in robot.links)
+    front = -depth / 2 - OVERLAY_GAP  # the viewer's side of the links
+    lo, hi = jump_frame(geo)
 
     def fill(rec: rr.RecordingStream) -> None:
         at_rows = [rr.TimeColumn("sim_time", duration=t[rows])]
-        xs = np.r_[geo["foot_corners"][..., 0].ravel(), geo["link_origin"][..., 0].ravel()]
-        x_lo, x_hi = float(xs.min()) - 0.3, float(xs.max()) + 0.3
+        x_lo, x_hi = float(lo[0]), float(hi[0])
         rec.log("world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
-        rec.log("world/ground", rr.Boxes3D(centers=[((x_lo + x_hi) / 2, 0.0, -0.0025)],
-                                           half_sizes=[((x_hi - x_lo) / 2, 0.1, 0.0025)], colors=[(120, 100, 80)],
-                                           fill_mode="solid"), static=True)
+        rec.log("world/ground", rr.Boxes3D(centers=[((x_lo + x_hi) / 2, 0.0, -GROUND_THICKNESS / 2)],
+                                           half_sizes=[((x_hi - x_lo) / 2, depth / 2 + OVERLAY_GAP,
+                                                        GROUND_THICKNESS / 2)],
+                                           colors=[(120, 100, 80)], fill_mode="solid"), static=True)
         z = threshold_mm * MM
         rec.log("world/threshold", rr.LineStrips3D([[(x_lo, front, z), (x_hi, front, z)]], colors=[(200, 60, 60)],
-                                                   radii=[0.0008], labels=[f"threshold {threshold_mm:g} mm"]),
-                static=True)
+                                                   radii=[0.0008], labels=[f"threshold {threshold_mm:g} mm"],
+                                                   show_labels=False), static=True)
         rec.log("info/jump", rr.TextDocument(jump_markdown(design, settings, outcome, threshold_mm),
                                              media_type=rr.MediaType.MARKDOWN), static=True)
+        rec.log("info/key", rr.TextDocument(view_key(threshold_mm), media_type=rr.MediaType.MARKDOWN), static=True)
 
         wire_ends = (robot.p0a, wire.p1a, wire.p2a, robot.p3a)
         for k, name in enumerate(LINKS):
@@ -327,7 +377,8 @@ def write_jump_recording(path: Path, jumper_robot: Robot, wire: Wire, traj: Traj
             rec.send_columns(entity, indexes=at_rows, columns=rr.Transform3D.columns(
                 translation=_xz(geo["link_origin"][rows, k]), quaternion=_quat_xz(geo["link_angle"][rows, k])))
             rec.log(f"{entity}/P{k}a", rr.Points3D([_local(robot, k, wire_ends[k], front)], radii=[0.004],
-                                                   colors=[(30, 30, 30)], labels=[f"P{k}a"]), static=True)
+                                                   colors=[(30, 30, 30)], labels=[f"P{k}a"],
+                                                   show_labels=False), static=True)
 
         rec.send_columns("world/wire", indexes=at_rows,
                          columns=rr.LineStrips3D.columns(strips=_xz(geo["wire"][rows], front)))
@@ -335,7 +386,8 @@ def write_jump_recording(path: Path, jumper_robot: Robot, wire: Wire, traj: Traj
         rec.send_columns("world/wire", indexes=[rr.TimeColumn("sim_time", duration=t[rows][change])],
                          columns=rr.LineStrips3D.columns(colors=[TAUT if v else SLACK for v in taut[rows][change]],
                                                          radii=np.full(len(change), 0.0012)))
-        rec.log("world/com", rr.Points3D.from_fields(radii=[0.006], colors=[(0, 0, 0)], labels=["CoM"]), static=True)
+        rec.log("world/com", rr.Points3D.from_fields(radii=[0.006], colors=[(0, 0, 0)], labels=["CoM"],
+                                                     show_labels=False), static=True)
         rec.send_columns("world/com", indexes=at_rows,
                          columns=rr.Points3D.columns(positions=_xz(geo["com"][rows], front)))
 
@@ -349,7 +401,7 @@ def write_jump_recording(path: Path, jumper_robot: Robot, wire: Wire, traj: Traj
                              [foot_local[on[k]] for k in foot_change]).reshape(-1, 3))
                          .partition(on[foot_change].sum(axis=1)))
         rec.log("world/contact/body", rr.Points3D.from_fields(radii=[0.012], colors=[(230, 20, 20)],
-                                                              labels=["body contact"]), static=True)
+                                                              labels=["body contact"], show_labels=False), static=True)
         rec.send_columns("world/contact/body", indexes=[rr.TimeColumn("sim_time", duration=t_after[body_change])],
                          columns=rr.Points3D.columns(positions=_xz(np.asarray(
                              [geo["body_low"][after[k]] for k in body_change if body_contact[k]]).reshape(-1, 2),
@@ -373,7 +425,7 @@ def write_jump_recording(path: Path, jumper_robot: Robot, wire: Wire, traj: Traj
         _scalars(rec, "plots/contact", t_after[change], flags[change])
 
     name = f"jump ({design.x_h:g}, {design.y_h:g}, {design.x_k:g}, {design.y_k:g}) mm: {outcome.category}"
-    return _write(path, jump_recording_id(design, settings), name, jump_blueprint(), fill)
+    return _write(path, jump_recording_id(design, settings), name, jump_blueprint(side_eye(lo, hi)), fill)
 
 
 # ----- a whole sweep ------------------------------------------------------------------------------
@@ -386,12 +438,36 @@ def overview_blueprint() -> rrb.Blueprint:
             rrb.Spatial3DView(origin="/", contents=contents, name="designs at the selected y_k: x_h, y_h, x_k [mm]"),
             rrb.Vertical(
                 rrb.Spatial3DView(origin="/", contents=contents, name="all y_k", time_ranges=[everything]),
-                rrb.TextDocumentView(origin="info", name="y_k slice"),
-                row_shares=[3, 1],
+                rrb.TextDocumentView(origin="info/y_k", name="y_k slice"),
+                rrb.TextDocumentView(origin="info/legend", name="colours"),
+                row_shares=[4, 1, 4],
             ),
             column_shares=[3, 2],
         ),
     )
+
+
+def _designs(n: int) -> str:
+    return f"{n} design{'s' if n != 1 else ''}"
+
+
+def overview_legend(counts: dict[str, int], clusters: dict[int, int], paper_means: Sequence[int]) -> str:
+    """Colour -> meaning for the overview's points (the viewer draws no legend for a 3D view)."""
+    lines = ["# Colours", "", "Outcome categories (entity `designs/<category>`):", ""]
+    for cat, n in counts.items():
+        r, g, b = CATEGORY_COLORS.get(cat, (0, 0, 0))
+        lines.append(f"- **{CATEGORY_COLOR_NAMES.get(cat, 'black')}** #{r:02x}{g:02x}{b:02x}: `{cat}`, {_designs(n)}")
+    if clusters:
+        lines += ["", "Our Ward clusters, larger dots (entity `clusters/cluster_<c>`):", ""]
+    for c, n in clusters.items():
+        r, g, b = CLUSTER_COLORS[c % len(CLUSTER_COLORS)]
+        lines.append(f"- **{CLUSTER_COLOR_NAMES[c % len(CLUSTER_COLORS)]}** #{r:02x}{g:02x}{b:02x}: "
+                     f"cluster {c}, {_designs(n)}")
+    if paper_means:
+        lines += ["", f"- **black, large, labelled**: the paper's Table 2 means ({len(paper_means)}, "
+                      "entity `paper/cluster_<i>`)"]
+    lines += ["", "Toggle an entity's visibility in the blueprint panel."]
+    return "\n".join(lines)
 
 
 def write_overview_recording(path: Path, outcomes: pd.DataFrame,
@@ -422,8 +498,15 @@ def write_overview_recording(path: Path, outcomes: pd.DataFrame,
     present = set(category)
     ordered = [c for c in CATEGORIES if c in present] + sorted(present - set(CATEGORIES))
 
+    success = category == SUCCESS
+    cluster_sizes = {} if cluster is None else {
+        c: int((success & (cluster == c)).sum()) for c in sorted(set(cluster[success & (cluster >= 0)].tolist()))}
+
     def fill(rec: rr.RecordingStream) -> None:
         seq = [rr.TimeColumn("y_k_index", sequence=np.arange(m))]
+        rec.log("info/legend", rr.TextDocument(overview_legend({c: int((category == c).sum()) for c in ordered},
+                                                               cluster_sizes, sorted(paper_means)),
+                                               media_type=rr.MediaType.MARKDOWN), static=True)
 
         def points(entity: str, mask: np.ndarray, color: tuple[int, int, int], ui_radius: float) -> None:
             rec.log(entity, rr.Points3D.from_fields(colors=[color], radii=rr.Radius.ui_points([ui_radius])),
@@ -435,8 +518,7 @@ def write_overview_recording(path: Path, outcomes: pd.DataFrame,
         for cat in ordered:
             points(f"designs/{cat}", category == cat, CATEGORY_COLORS.get(cat, (0, 0, 0)), 3.0)
         if cluster is not None:
-            success = category == SUCCESS
-            for c in sorted(set(cluster[success & (cluster >= 0)].tolist())):
+            for c in cluster_sizes:
                 points(f"clusters/cluster_{c}", success & (cluster == c), CLUSTER_COLORS[c % len(CLUSTER_COLORS)], 4.0)
         for i, mean in sorted(paper_means.items()):
             x_h, y_h, x_k, y_k = (float(v) for v in mean)
