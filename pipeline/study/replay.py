@@ -9,12 +9,14 @@ has n + 1 states (`trajectory_states`): the Trajectory's rows, row k the state *
 t = k dt (the crouch first), and the state after the last step (`q_end` at `t_end`). State k + 1 is
 the state after step k, the one the outcome rules (maxima, contacts) look at. The 3D world is in
 metres: x forward, z up, y the out-of-plane depth (the robot moves in the x-z plane; y = 0 is its
-mid-plane).
+mid-plane). The blueprint opens the 3D view as a side view along +y, framed on everything the run draws
+(`jump_frame`, `side_eye`); the 3D view draws no text labels (they would cover the links): hovering names
+a mark, and `info/key` says what each mark is.
 
-- `world/ground`              static thin box whose top face is z = 0
+- `world/ground`              static slab whose top face is z = 0, spanning the framed x range
 - `world/threshold`           static line at the jump-height threshold (200 mm), for reference
 - (the wire, the wire points, the CoM, the contact markers and the threshold line lie in the plane
-  y = -(depth/2 + 3 mm), just in front of the links as the default camera sees them, so that the solid
+  y = -(depth/2 + 3 mm), just in front of the links as the side-view camera sees them, so that the solid
   boxes do not hide them)
 - `world/robot/{trunk,thigh,shank,foot}`
                               the link's Table 1 box(es), `link.depth` deep (the trunk's entity also
@@ -40,6 +42,7 @@ mid-plane).
 - `plots/contact`             0/1 foot and body contact as reported by step k, i.e. of state k + 1 at
                               t + dt (rows where a flag changes, plus the first and the last; drawn as steps)
 - `info/jump`                 markdown: the design, the settings and `pipeline.sim.outcome.describe(...)`
+- `info/key`                  markdown: what each mark of the 3D view is
 
 3D geometry is logged every `geometry_period` of simulated time (2 ms by default: every second state
 at dt = 1 ms), at the final state, and at every state where a contact marker appears, moves or goes
@@ -63,6 +66,7 @@ view never shows a stale slice. A second 3D view (infinite visible time range) s
                               in the label)
 - `axes`                      static arrows along x_h, y_h, x_k from the grid's lowest corner
 - `info/y_k`                  markdown per index: the y_k value and the designs per category
+- `info/legend`               static markdown: colour -> category, cluster and paper marker, with counts
 """
 
 from __future__ import annotations
@@ -440,7 +444,7 @@ def overview_blueprint() -> rrb.Blueprint:
                 rrb.Spatial3DView(origin="/", contents=contents, name="all y_k", time_ranges=[everything]),
                 rrb.TextDocumentView(origin="info/y_k", name="y_k slice"),
                 rrb.TextDocumentView(origin="info/legend", name="colours"),
-                row_shares=[4, 1, 4],
+                row_shares=[3, 1, 5],
             ),
             column_shares=[3, 2],
         ),
