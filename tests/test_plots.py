@@ -3,6 +3,8 @@ clusters, and the design-space field is the per-pixel maximum it says it is."""
 
 from __future__ import annotations
 
+from itertools import product
+
 import numpy as np
 import pandas as pd
 import pytest
@@ -11,7 +13,8 @@ from PIL import Image
 
 from pipeline.cli import compose_config
 from pipeline.study import plots
-from pipeline.study.stages.grid import PARAMETERS, make_grid
+
+PARAMETERS = ("x_h", "y_h", "x_k", "y_k")
 
 
 @pytest.fixture(scope="module")
@@ -19,7 +22,9 @@ def smoke() -> tuple[pd.DataFrame, dict]:
     """The 81 smoke-grid designs with made-up outcomes: heights from the coordinates, a few successes,
     one degenerate design and one NaN height."""
     cfg = OmegaConf.to_object(compose_config("pipeline", ["grid=smoke"]))
-    table = make_grid(cfg.grid)
+    axes = [np.arange(lo, hi + 1e-9, cfg.grid.step) for lo, hi in (getattr(cfg.grid, p) for p in PARAMETERS)]
+    table = pd.DataFrame(np.array(list(product(*axes))), columns=list(PARAMETERS))
+    table.insert(0, "design_id", np.arange(len(table)))
     table["height"] = 150.0 + table["x_h"] * 3 + (table["y_h"] + 125) * 2 - table["x_k"] + (table["y_k"] + 239)
     table["category"] = np.where(table["height"] > 240, "success", "too_low")
     table.loc[0, "category"] = "degenerate_geometry"
@@ -53,6 +58,7 @@ def test_plots_write_pngs_for_any_number_of_clusters(smoke, tmp_path, n_clusters
 
 def test_field_slice_is_the_max_over_the_other_coordinates(smoke):
     table, _ = smoke
+    assert len(table) == 81
     grid = plots.field_slice(table, "height", "x_h", "y_h")
     assert list(grid.columns) == sorted(table["x_h"].unique()) and list(grid.index) == sorted(table["y_h"].unique())
     simulated = table[table["category"] != "degenerate_geometry"]
