@@ -125,7 +125,9 @@ def write_outputs(out: Path, r: StudyResults, log=print) -> None:
     write_table(out, "stability", r.stability)
     bounds = {p: (getattr(cfg.grid, p)[0] - 1, getattr(cfg.grid, p)[1] + 1) for p in PARAMETERS}
     plots.pairwise_scatter(out / "pairwise.png", r.solutions, r.labels, bounds)
-    plots.height_map(out / "height.png", r.outcomes, cfg.outcome.height_threshold)
+    threshold = cfg.outcome.height_threshold
+    plots.field_map(out / "height.png", r.outcomes, "height", "jump height min(max heel, max toe) [mm]",
+                    level=threshold, level_label=f"threshold {threshold:g} mm", labels=r.labels)
     plots.energy_histogram(out / "energy.png", r.outcomes)
     plots.loci_plot(out / "loci.png", r.solutions, r.labels, r.loci)
     write_report(out, r)
