@@ -1,18 +1,28 @@
-# jumpwire: `make test` and `make reproduce` each install what they need into .venv/.
+# jumpwire: every target installs what it needs into .venv/, from requirements.lock (`make lock` refreshes it).
 PYTHON ?= python3
 VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: system-deps install test test-slow reproduce demo smoke engines bench view lint clean
+.PHONY: system-deps install lock test test-slow reproduce demo smoke engines bench view lint clean
 
-$(STAMP): pyproject.toml
-	$(PYTHON) -m venv $(VENV)
+LOCK := requirements.lock
+
+# Every dependency (all extras) at the exact version and hashes of the lock, on a venv cleared first so
+# nothing else lingers; then the project itself, editable, without resolving anything again.
+$(STAMP): pyproject.toml $(LOCK)
+	$(PYTHON) -m venv --clear $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet -e ".[dev,dask,mujoco]"
+	$(PY) -m pip install --quiet --require-hashes -r $(LOCK)
+	$(PY) -m pip install --quiet --no-deps -e .
 	touch $(STAMP)
 
 install: $(STAMP)
+
+# Refresh the lock: the newest versions pyproject.toml allows, for CPython 3.11 (CI's Python), with hashes.
+lock: $(STAMP)
+	$(VENV)/bin/uv pip compile pyproject.toml --all-extras --generate-hashes --upgrade --python-version 3.11 \
+	  --custom-compile-command "make lock" --quiet -o $(LOCK)
 
 # ODE (the paper's engine) has no PyPI wheel: Debian's python3-pyode, importable from CPython 3.11.
 system-deps:

@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+import importlib.metadata
+import json
 import os
+import platform
 import signal
 import subprocess
 import sys
@@ -67,6 +70,10 @@ def test_smoke_dag_end_to_end_then_reuse_then_cluster_change(tmp_path):
     assert outcomes["stop_reason"].notna().all()
     report = (out / "report.md").read_text()
     assert "| successful designs | 658 |" in report and "Parameters the paper does not give" in report
+    versions = json.loads((out / "summary.json").read_text())["versions"]
+    assert versions["numpy"] == np.__version__ and versions["pybullet"] == importlib.metadata.version("pybullet")
+    assert versions["python"].endswith(platform.python_version()) and "requirements.lock" in versions
+    assert f"numpy {np.__version__}, " in report and f"pybullet {versions['pybullet']}" in report
 
     again, lines = run(tmp_path, "run2", "replay.enabled=false")
     assert set(stage_status(lines).values()) == {"reused"}, lines

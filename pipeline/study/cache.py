@@ -92,7 +92,7 @@ def _source(module: str) -> Path | None:
     return Path(spec.origin) if spec and spec.origin and spec.origin.endswith(".py") else None
 
 
-def _debian_version(packages: str) -> str:
+def debian_version(packages: str) -> str:
     try:
         return subprocess.run(["dpkg-query", "-W", "-f=${Package}=${Version};", *packages.split()],
                               capture_output=True, text=True, timeout=10).stdout
@@ -122,7 +122,7 @@ def code_version(module: str, engine: str | None = None) -> str:
         todo.extend(_imports(text, "pipeline"))
     versions = []
     if engine == "ode":  # Debian's package, invisible to importlib.metadata
-        versions.append(("ode", _debian_version("python3-pyode libode8")))
+        versions.append(("ode", debian_version("python3-pyode libode8")))
     for lib in LIBRARIES:
         with contextlib.suppress(importlib.metadata.PackageNotFoundError):
             versions.append((lib, importlib.metadata.version(lib)))

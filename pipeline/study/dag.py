@@ -24,6 +24,7 @@ from pipeline.study.stages.cluster import cluster, table2
 from pipeline.study.stages.filter import successes
 from pipeline.study.stages.grid import PARAMETERS, make_grid
 from pipeline.study.stages.stability import compare, neighbours
+from pipeline.study.versions import run_versions
 
 DESIGN_COLUMNS = ["design_id", *PARAMETERS]
 STABILITY_CHUNK = 25  # small chunks: the few hundred re-simulated designs spread over every worker
@@ -111,6 +112,7 @@ def run_study(cfg: PipelineConfig, out: Path, log=print) -> dict:
         "stability": stable,
         "com_ahead_of_toe_mm": com_offset_from_toe(robot),
         "paper_means": PAPER_MEANS,
+        "versions": run_versions(),  # what these numbers came from (Python, numpy, engines, lock)
     }
     summary["wall_time_s"] = write_report(out, cfg, designs, outcomes, solutions, labels, stats, analysed,
                                           stability, cluster_loci, replays, across, summary, runner.timings,

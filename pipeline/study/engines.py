@@ -31,6 +31,7 @@ from pipeline.study.report import markdown_table  # noqa: E402
 from pipeline.study.runner import Runner, jump_slice  # noqa: E402
 from pipeline.study.stages.grid import make_grid  # noqa: E402
 from pipeline.study.stages.stability import jaccard  # noqa: E402
+from pipeline.study.versions import run_versions, versions_line  # noqa: E402
 
 
 def engine_sim(engine: str, dt: float) -> SimConfig:
@@ -141,6 +142,7 @@ def run_compare(cfg: PipelineConfig, out: Path, log=print) -> pd.DataFrame:
 
 Grid: {len(designs):,} designs (step {cfg.grid.step:g} mm); engines {", ".join(map(str, cfg.compare.engines))};
 timesteps {", ".join(f"{d * 1e3:g} ms" for d in cfg.compare.dts)}. Wall time {time.perf_counter() - start:.0f} s.
+Software: {versions_line(run_versions())}.
 
 ## Outcome counts
 

@@ -15,6 +15,7 @@ from pipeline.sim.jumper import settings_line
 from pipeline.study import plots
 from pipeline.study.cache import atomic_write
 from pipeline.study.stages.grid import PARAMETERS
+from pipeline.study.versions import versions_line
 
 
 def markdown_table(table: pd.DataFrame, floatfmt: str = ".2f") -> str:
@@ -170,6 +171,7 @@ def write_report(out: Path, cfg: PipelineConfig, designs: pd.DataFrame, outcomes
     text = f"""# jumpwire report
 
 Settings: {settings_line(cfg)}.
+Software: {versions_line(summary["versions"])}.
 Grid: {len(designs):,} designs (step {cfg.grid.step:g} mm). Wall time of this run: {wall:.1f} s
 (stages: {", ".join(f"{k} {v:.1f} s" for k, v in timings.items())}).
 
