@@ -9,15 +9,18 @@ combination of a multirun sweep) and validates the result; anything wrong is rep
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 import math
 import sys
+import tempfile
 from collections.abc import Callable
 from pathlib import Path
 
 import hydra
 from hydra import compose, initialize_config_dir
 from hydra.core.global_hydra import GlobalHydra
+from hydra.core.hydra_config import HydraConfig
 from hydra.core.override_parser.overrides_parser import OverridesParser
 from omegaconf import DictConfig, OmegaConf
 from omegaconf.errors import OmegaConfBaseException
@@ -53,6 +56,16 @@ def one_line(err: BaseException) -> str:
         choices = [x for x in itertools.takewhile(lambda x: not x.startswith("Config search path"), after)]
         reason = f"{lines[0]} (available: {', '.join(choices)})"
     return f"{key}: {reason}" if key else reason
+
+
+def _with_value(message: str, combo: list[str]) -> str:
+    """`key: rule` -> `key=value: rule` when an override typed that key (Hydra names only the key)."""
+    key, sep, rule = message.partition(": ")
+    if sep and "=" not in key:
+        for text in combo:
+            if text.split("=", 1)[0].lstrip("+~") == key and "=" in text:
+                return f"{text.lstrip('+~')}: {rule}"
+    return message
 
 
 def _user_overrides(args: list[str]) -> list[str]:
@@ -94,6 +107,43 @@ def _combinations(overrides: list[str]) -> list[list[str]]:
     return combos
 
 
+def unknown_keys(node: DictConfig, prefix: str = "") -> list[str]:
+    """Dotted keys of `node` that its dataclass schema does not declare. Hydra's `+key=value` (and
+    `++`) adds keys even to struct configs, and `OmegaConf.to_object` keeps them as stray attributes
+    that no code reads, so a typo would silently run with the default."""
+    schema = node._metadata.object_type
+    fields = {f.name for f in dataclasses.fields(schema)} if dataclasses.is_dataclass(schema) else None
+    found = []
+    for key in node:
+        full = f"{prefix}{key}"
+        if fields is not None and key not in fields:
+            found.append(full)
+            continue
+        child = node._get_node(key)
+        if isinstance(child, DictConfig) and not child._is_none() and not child._is_missing():
+            found.extend(unknown_keys(child, f"{full}."))
+    return found
+
+
+def _override_for(key: str, combo: list[str]) -> str:
+    """The override as typed (without its `+`/`++`) that set `key` or a parent of it; else the key."""
+    for text in reversed(combo):
+        name = text.split("=", 1)[0].lstrip("+~")
+        if key == name or key.startswith(f"{name}."):
+            return text.lstrip("+~") if "=" in text else f"{key}=<deleted>"
+    return key
+
+
+def _reject_unknown(cfg: DictConfig, combo: list[str]) -> None:
+    extra = unknown_keys(cfg)
+    if extra:
+        key = extra[0]
+        parent = key.rpartition(".")[0]
+        schema = (OmegaConf.select(cfg, parent) if parent else cfg)._metadata.object_type
+        raise UsageError(f"{_override_for(key, combo)}: Key '{key.rpartition('.')[2]}' not in "
+                         f"'{schema.__name__}'")
+
+
 def compose_config(config_name: str, overrides: list[str]) -> DictConfig:
     """Compose `conf/<config_name>.yaml` with overrides, outside of any Hydra run (tests use it)."""
     register_schemas()
@@ -102,27 +152,82 @@ def compose_config(config_name: str, overrides: list[str]) -> DictConfig:
         return compose(config_name, overrides=overrides)
 
 
-def check(config_name: str, overrides: list[str], extra_check: Callable[[object], None] | None = None) -> None:
-    """Raise UsageError (one line) if any combination of the overrides is not a valid config."""
-    for combo in _combinations(_user_overrides(overrides)):
+def unusable_dir(path: str | Path, write: bool = True) -> str | None:
+    """Why `path` cannot be (made) a directory to write in, or None: checked before anything runs, so a
+    bad path is one line at start-up instead of a traceback after hours of simulation. Nothing is left
+    behind: writability is tried with a temporary directory in the deepest existing ancestor."""
+    target = Path(path)
+    if target.exists():
+        if not target.is_dir():
+            return "is a file, not a directory"
+        if not write:
+            return None
+    existing = target
+    while not existing.exists() and existing != existing.parent:
+        existing = existing.parent
+    if not existing.is_dir():
+        return f"{existing} is a file, not a directory"
+    try:
+        Path(tempfile.mkdtemp(prefix=".jumpwire-check-", dir=existing)).rmdir()
+    except OSError as err:
+        return f"cannot {'write' if existing == target else 'create a directory'} in {existing} ({err.strerror})"
+    return None
+
+
+def _check_dir(key: str, path: object, write: bool = True) -> None:
+    problem = unusable_dir(str(path), write)
+    if problem is not None:
+        raise UsageError(f"{key}={path}: {problem}")
+
+
+def _check_run_dir(config_name: str, args: list[str], first: list[str], write: bool) -> None:
+    """Hydra's run directory (`hydra.sweep.dir` with -m) as Hydra will resolve it for this command."""
+    multirun = "-m" in args or "--multirun" in args
+    own = [a for a in args if not a.startswith("-") and a not in _user_overrides(args)]
+    register_schemas()
+    GlobalHydra.instance().clear()
+    try:
+        with initialize_config_dir(config_dir=CONF_DIR, version_base="1.3"):
+            cfg = compose(config_name, overrides=[*first, *own], return_hydra_config=True)
+        HydraConfig.instance().set_config(cfg)  # ${hydra:...} and ${now:...} resolve as in the run
+        key = "hydra.sweep.dir" if multirun else "hydra.run.dir"
+        path = OmegaConf.select(cfg, key)
+    except (OmegaConfBaseException, hydra.errors.HydraException, ValueError) as err:
+        raise UsageError(one_line(err)) from err
+    finally:
+        GlobalHydra.instance().clear()
+    _check_dir(key, path, write or multirun)
+
+
+def check(config_name: str, overrides: list[str], extra_check: Callable[[object], None] | None = None,
+          writes_run_dir: bool = True) -> None:
+    """Raise UsageError (one line) if any combination of the overrides is not a valid config, or a
+    directory it would write to (`cache_dir`, the run directory) cannot be used."""
+    combos = _combinations(_user_overrides(overrides))
+    for combo in combos:
         try:
-            cfg = OmegaConf.to_object(compose_config(config_name, combo))
+            composed = compose_config(config_name, combo)
+            _reject_unknown(composed, combo)
+            cfg = OmegaConf.to_object(composed)
         except (OmegaConfBaseException, hydra.errors.HydraException, ValueError) as err:
-            raise UsageError(one_line(err)) from err
+            raise UsageError(_with_value(one_line(err), combo)) from err
         try:
             validate(cfg)
             if extra_check is not None:
                 extra_check(cfg)
         except ConfigError as err:
             raise UsageError(str(err)) from err
+        if hasattr(cfg, "cache_dir"):
+            _check_dir("cache_dir", cfg.cache_dir)
     GlobalHydra.instance().clear()
+    _check_run_dir(config_name, overrides, combos[0], writes_run_dir)
 
 
 def run(config_name: str, task: Callable[[DictConfig], object],
-        extra_check: Callable[[object], None] | None = None) -> None:
+        extra_check: Callable[[object], None] | None = None, writes_run_dir: bool = True) -> None:
     """Validate the command line, then run `task` under `hydra.main` (run dirs, multirun)."""
     try:
-        check(config_name, sys.argv[1:], extra_check)
+        check(config_name, sys.argv[1:], extra_check, writes_run_dir)
     except UsageError as err:
         print(f"error: {err}", file=sys.stderr)
         sys.exit(2)

@@ -36,7 +36,7 @@ def _task(dcfg: DictConfig) -> None:
 
 
 def main() -> None:
-    cli.run("jump", _task, check_inputs)
+    cli.run("jump", _task, check_inputs, writes_run_dir=False)
 
 
 if __name__ == "__main__":

@@ -1,0 +1,111 @@
+"""Input that cannot work is one line and exit status 2 before anything runs, in every entry point:
+keys the schema does not know (with or without Hydra's `+`/`++`), directories that cannot be used."""
+
+from __future__ import annotations
+
+import concurrent.futures
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+FAST = ["grid=smoke", "replay.enabled=false", "stability.factors=[]"]
+
+
+def entry(module: str, *args: str, cwd: Path, timeout: float = 120) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", module, *args], capture_output=True, text=True, cwd=cwd,
+                          timeout=timeout, env={**os.environ, "PYTHONPATH": str(ROOT)})
+
+
+def assert_one_line_error(result: subprocess.CompletedProcess, *named: str) -> str:
+    lines = result.stderr.strip().splitlines()
+    assert result.returncode == 2, (result.args, result.stderr[-2000:])
+    assert len(lines) == 1 and lines[0].startswith("error: "), (result.args, result.stderr)
+    assert all(n in lines[0] for n in named), (result.args, lines[0])
+    assert "Traceback" not in result.stderr and not result.stdout, result.args
+    return lines[0]
+
+
+def run_all(cases: list[tuple[str, list[str]]], cwd_for) -> list[subprocess.CompletedProcess]:
+    with concurrent.futures.ThreadPoolExecutor(4) as pool:
+        return list(pool.map(lambda k: entry(cases[k][0], *cases[k][1], cwd=cwd_for(k)), range(len(cases))))
+
+
+# 3. A key the schema does not know is an error, also when Hydra's `+` or `++` would add it.
+
+UNKNOWN = [
+    ("pipeline.jump", ["sim.dtt=3"], "sim.dtt=3: Key 'dtt' not in 'SimConfig'"),
+    ("pipeline.jump", ["+sim.dtt=3"], "sim.dtt=3: Key 'dtt' not in 'SimConfig'"),
+    ("pipeline.jump", ["++sim.dtt=3"], "sim.dtt=3: Key 'dtt' not in 'SimConfig'"),
+    ("pipeline.jump", ["+foo=1"], "foo=1: Key 'foo' not in 'JumpConfig'"),
+    ("pipeline.jump", ["+robot.thigh.masss=3"], "robot.thigh.masss=3: Key 'masss' not in 'BoxConfig'"),
+    ("pipeline.jump", ["sim=mujoco", "+sim.mujoco.warmstar=true"], "sim.mujoco.warmstar=true: Key 'warmstar'"),
+    ("pipeline", ["+grid.stepp=3"], "grid.stepp=3: Key 'stepp' not in 'GridConfig'"),
+    ("pipeline", ["++cluster.n_clusterz=2"], "cluster.n_clusterz=2: Key 'n_clusterz' not in 'ClusterConfig'"),
+    ("pipeline", ["-m", "+sim.dtt=1,2"], "Key 'dtt' not in 'SimConfig'"),
+    ("pipeline.compare", ["+compare.enginez=[ode]"], "compare.enginez=[ode]: Key 'enginez' not in 'CompareConfig'"),
+]
+
+
+def test_unknown_keys_are_rejected_with_or_without_plus(tmp_path):
+    cases = [(module, [*args, f"cache_dir={tmp_path / str(k) / 'cache'}", f"hydra.run.dir={tmp_path / str(k) / 'out'}",
+                       f"hydra.sweep.dir={tmp_path / str(k) / 'out'}"] if module != "pipeline.jump" else args)
+             for k, (module, args, _) in enumerate(UNKNOWN)]
+    for path in range(len(cases)):
+        (tmp_path / str(path)).mkdir()
+    for result, (_, _, named) in zip(run_all(cases, lambda k: tmp_path / str(k)), UNKNOWN, strict=True):
+        assert_one_line_error(result, named)
+    assert not list(tmp_path.glob("*/out")) and not list(tmp_path.glob("*/cache"))  # nothing started
+
+
+def test_plus_plus_on_a_known_key_still_overrides(tmp_path):
+    result = entry("pipeline.jump", "++sim.dt=0.002", "sim.max_time=0.05", cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    assert "dt 2 ms" in result.stdout
+
+
+def test_unknown_keys_found_in_a_composed_config():
+    from pipeline.cli import compose_config, unknown_keys
+
+    assert unknown_keys(compose_config("pipeline", [])) == []
+    composed = compose_config("pipeline", ["+sim.ode.erpp=1", "+zz=1", "++grid.max_designs=3"])
+    assert unknown_keys(composed) == ["sim.ode.erpp", "zz"]
+
+
+# 4. Directories that cannot be used are named before anything runs.
+
+def test_unusable_directories_are_one_line_before_anything_runs(tmp_path):
+    blocker = tmp_path / "a_file"
+    blocker.write_text("not a directory")
+    cases = [
+        ("pipeline", [f"cache_dir={blocker}"], f"cache_dir={blocker}: is a file, not a directory"),
+        ("pipeline", [f"cache_dir={blocker}/sub"], f"cache_dir={blocker}/sub: {blocker} is a file, not a directory"),
+        ("pipeline", ["cache_dir=/proc/jw"], "cache_dir=/proc/jw: cannot create a directory in /proc"),
+        ("pipeline", [f"hydra.run.dir={blocker}/run"], f"hydra.run.dir={blocker}/run: {blocker} is a file"),
+        ("pipeline", ["-m", "sim.dt=0.001,0.002", f"hydra.sweep.dir={blocker}/x"], f"hydra.sweep.dir={blocker}/x"),
+        ("pipeline.compare", [f"cache_dir={blocker}"], f"cache_dir={blocker}: is a file"),
+        ("pipeline.jump", [f"hydra.run.dir={blocker}/run"], f"hydra.run.dir={blocker}/run: {blocker} is a file"),
+    ]
+    good = {"cache_dir": f"cache_dir={tmp_path / 'cache'}", "hydra.run.dir": f"hydra.run.dir={tmp_path / 'out'}",
+            "hydra.sweep.dir": f"hydra.sweep.dir={tmp_path / 'out'}"}
+    runs = []
+    for module, args, _ in cases:
+        given = {a.split("=", 1)[0] for a in args}
+        extra = [v for k, v in good.items() if k not in given] if module != "pipeline.jump" else []
+        runs.append((module, [*FAST, *args, *extra] if module != "pipeline.jump" else args))
+    for result, (_, _, named) in zip(run_all(runs, lambda k: tmp_path), cases, strict=True):
+        assert_one_line_error(result, named)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a_file"]  # nothing created, nothing left behind
+
+
+def test_unusable_dir_reasons(tmp_path):
+    from pipeline.cli import unusable_dir
+
+    (tmp_path / "f").write_text("")
+    assert unusable_dir(tmp_path) is None and unusable_dir(tmp_path / "new" / "deeper") is None
+    assert unusable_dir(tmp_path / "f") == "is a file, not a directory"
+    assert unusable_dir(tmp_path / "f" / "x" / "y") == f"{tmp_path / 'f'} is a file, not a directory"
+    assert unusable_dir("/proc/jumpwire").startswith("cannot create a directory in /proc (")
+    assert unusable_dir(tmp_path / "f", write=False) == "is a file, not a directory"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["f"]
