@@ -12,11 +12,13 @@ from pipeline.config import ConfigError, PipelineConfig
 
 
 def check_inputs(cfg: PipelineConfig) -> None:
-    """Reject fixed wire points (P0a, P3a) that make every design of the grid degenerate."""
+    """Reject fixed wire points (P0a, P3a) that make every design of the grid degenerate, and an engine
+    whose library cannot be loaded (before the sweep, not in every chunk)."""
     from pipeline.model.robot import build_robot
     from pipeline.model.tendon import check_fixed_points
+    from pipeline.sim.libraries import library_problem
 
-    problem = check_fixed_points(build_robot(cfg.robot))
+    problem = check_fixed_points(build_robot(cfg.robot)) or library_problem(str(cfg.sim.engine))
     if problem is not None:
         raise ConfigError(problem)
 

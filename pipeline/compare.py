@@ -15,7 +15,17 @@ from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, OmegaConf
 
 from pipeline import cli
+from pipeline.config import ConfigError, PipelineConfig
+from pipeline.sim.libraries import library_problem
 from pipeline.study.engines import run_compare
+
+
+def check_inputs(cfg: PipelineConfig) -> None:
+    """Every engine compared must load its library (checked before the first grid runs)."""
+    for i, engine in enumerate(cfg.compare.engines):
+        problem = library_problem(str(engine))
+        if problem is not None:
+            raise ConfigError(problem.replace(f"sim.engine={engine}", f"compare.engines[{i}]={engine}", 1))
 
 
 def _task(dcfg: DictConfig) -> None:
@@ -23,7 +33,7 @@ def _task(dcfg: DictConfig) -> None:
 
 
 def main() -> None:
-    cli.run("pipeline", _task)
+    cli.run("pipeline", _task, check_inputs)
 
 
 if __name__ == "__main__":

@@ -9,6 +9,7 @@ from pipeline.config import ConfigError, JumpConfig
 from pipeline.model.robot import build_robot
 from pipeline.model.tendon import check_fixed_points, check_geometry
 from pipeline.sim.jumper import design_points, settings_line, simulate
+from pipeline.sim.libraries import library_problem
 from pipeline.sim.outcome import describe
 
 
@@ -21,9 +22,9 @@ def check_inputs(cfg: JumpConfig) -> None:
         if reason is not None:
             d = cfg.design
             problem = f"design=({d.x_h}, {d.y_h}, {d.x_k}, {d.y_k}) mm: {reason}"
+    problem = problem or library_problem(str(cfg.sim.engine))
     if problem is not None:
         raise ConfigError(problem)
-
 
 
 def _task(dcfg: DictConfig) -> None:

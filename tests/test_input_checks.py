@@ -1,5 +1,6 @@
 """Input that cannot work is one line and exit status 2 before anything runs, in every entry point:
-keys the schema does not know (with or without Hydra's `+`/`++`), directories that cannot be used."""
+keys the schema does not know (with or without Hydra's `+`/`++`), directories that cannot be used;
+and folders named like an engine's library in the working directory do not shadow it."""
 
 from __future__ import annotations
 
@@ -8,6 +9,9 @@ import os
 import subprocess
 import sys
 from pathlib import Path
+
+import pandas as pd
+import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 FAST = ["grid=smoke", "replay.enabled=false", "stability.factors=[]"]
@@ -109,3 +113,48 @@ def test_unusable_dir_reasons(tmp_path):
     assert unusable_dir("/proc/jumpwire").startswith("cannot create a directory in /proc (")
     assert unusable_dir(tmp_path / "f", write=False) == "is a file, not a directory"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["f"]
+
+
+# 7. Folders named like an engine's library in the working directory do not shadow it.
+
+@pytest.fixture
+def impostors(tmp_path) -> Path:
+    """A working directory with an empty `ode/`, a `mujoco/` package and a `pybullet.py` that would
+    fail loudly if imported."""
+    (tmp_path / "ode").mkdir()
+    (tmp_path / "mujoco").mkdir()
+    (tmp_path / "mujoco" / "__init__.py").write_text("raise RuntimeError('the impostor mujoco was imported')\n")
+    (tmp_path / "pybullet.py").write_text("raise RuntimeError('the impostor pybullet was imported')\n")
+    return tmp_path
+
+
+def test_one_jump_in_each_engine_beside_impostor_folders(impostors):
+    runs = [("pipeline.jump", [f"sim={e}", "sim.max_time=0.3"]) for e in ("ode", "mujoco", "pybullet")]
+    for result, (_, args) in zip(run_all(runs, lambda k: impostors), runs, strict=True):
+        assert result.returncode == 0, (args, result.stderr[-2000:])
+        assert f"engine {args[0][4:]}," in result.stdout and "Traceback" not in result.stderr
+
+
+def test_ode_sweep_in_workers_beside_an_ode_folder(impostors):
+    """The run directory itself is `ode/...`; two chunks of 8 designs run in two loky workers."""
+    result = entry("pipeline", *FAST, "grid.step=30", "sim=ode", "chunk_size=8", "executor.n_jobs=2",
+                   "cache_dir=cache", "hydra.run.dir=ode/run", cwd=impostors)
+    assert result.returncode == 0, result.stderr[-3000:]
+    outcomes = pd.read_parquet(impostors / "ode" / "run" / "outcomes.parquet")
+    assert len(outcomes) == 16 and "engine_crash" not in set(outcomes["category"])
+    means = pd.read_csv(impostors / "ode" / "run" / "paper_means_in_engines.csv")
+    assert not means["category"].str.startswith("unavailable").any()  # all three engines loaded
+
+
+def test_a_library_found_only_in_the_working_directory_is_one_line(tmp_path, monkeypatch):
+    from pipeline.sim import libraries
+
+    (tmp_path / "jwfakeengine").mkdir()
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setattr(libraries, "LIBRARIES", (*libraries.LIBRARIES, "jwfakeengine"))
+    assert libraries.library_problem("jwfakeengine") == (
+        "sim.engine=jwfakeengine: cannot import jwfakeengine: no installed module named 'jwfakeengine' "
+        "(./jwfakeengine in the working directory is not it)")
+    monkeypatch.setattr(libraries, "LIBRARIES", (*libraries.LIBRARIES, "jwnotanywhere"))
+    assert "no module named 'jwnotanywhere'" in libraries.library_problem("jwnotanywhere")
+    assert libraries.library_problem("pybullet") is None and libraries.library_problem("ode") is None
