@@ -12,6 +12,8 @@ from __future__ import annotations
 import dataclasses
 import itertools
 import math
+import os
+import shlex
 import sys
 import tempfile
 from collections.abc import Callable
@@ -200,9 +202,9 @@ def _check_run_dir(config_name: str, args: list[str], first: list[str], write: b
 
 
 def check(config_name: str, overrides: list[str], extra_check: Callable[[object], None] | None = None,
-          writes_run_dir: bool = True) -> None:
+          writes_run_dir: bool = True) -> object:
     """Raise UsageError (one line) if any combination of the overrides is not a valid config, or a
-    directory it would write to (`cache_dir`, the run directory) cannot be used."""
+    directory it would write to (`cache_dir`, the run directory) cannot be used; return the last one."""
     combos = _combinations(_user_overrides(overrides))
     for combo in combos:
         try:
@@ -221,15 +223,33 @@ def check(config_name: str, overrides: list[str], extra_check: Callable[[object]
             _check_dir("cache_dir", cfg.cache_dir)
     GlobalHydra.instance().clear()
     _check_run_dir(config_name, overrides, combos[0], writes_run_dir)
+    return cfg
 
 
 def run(config_name: str, task: Callable[[DictConfig], object],
         extra_check: Callable[[object], None] | None = None, writes_run_dir: bool = True) -> None:
     """Validate the command line, then run `task` under `hydra.main` (run dirs, multirun)."""
+    cfg = None
     try:
-        check(config_name, sys.argv[1:], extra_check, writes_run_dir)
+        cfg = check(config_name, sys.argv[1:], extra_check, writes_run_dir)
+        register_schemas()
+        hydra.main(config_path=CONF_DIR, config_name=config_name, version_base="1.3")(task)()
     except UsageError as err:
         print(f"error: {err}", file=sys.stderr)
         sys.exit(2)
-    register_schemas()
-    hydra.main(config_path=CONF_DIR, config_name=config_name, version_base="1.3")(task)()
+    except KeyboardInterrupt as err:
+        print(interrupted_line(err, getattr(cfg, "cache_dir", None)), file=sys.stderr)
+        sys.exit(130)
+
+
+def interrupted_line(err: KeyboardInterrupt, cache_dir: str | None) -> str:
+    """Ctrl-C is a request, not a crash: one line saying what is kept and the command that resumes."""
+    main = sys.modules.get("__main__")
+    spec = getattr(main, "__spec__", None)
+    module = spec.name.removesuffix(".__main__") if spec is not None else "pipeline"
+    exe = os.path.relpath(sys.executable)
+    again = shlex.join([exe if not exe.startswith("..") else Path(sys.executable).name, "-m", module, *sys.argv[1:]])
+    if cache_dir is None:
+        return f"interrupted: nothing was stored; run it again with: {again}"
+    kept = str(err) or f"every finished stage and simulated chunk is stored in cache_dir={cache_dir}"
+    return f"interrupted: {kept}; the same command resumes from there: {again}"

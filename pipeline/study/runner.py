@@ -50,6 +50,11 @@ class SourceChanged(RuntimeError):
     """A file the simulate stage's code version hashed changed on disk during the sweep."""
 
 
+class Interrupted(KeyboardInterrupt):
+    """Ctrl-C during a simulation stage; its message says how much of the stage is stored (the entry
+    point prints it as its one line)."""
+
+
 def simulation_key(cfg: JumpConfig) -> dict:
     """The config as a simulation depends on it: the other engines' settings blocks left out, so
     tuning MuJoCo does not invalidate pybullet results."""
@@ -158,6 +163,8 @@ class Runner:
                 bar.update(len(table))
                 bar.set_postfix(successes=wins)
 
+            stored = [len(parts) - len(todo), done]  # chunks, designs in the cache
+
             def on_chunk(i: int, table: pd.DataFrame) -> None:
                 nonlocal crashed
                 self._check_sources(engine)  # before storing: was this computed by the hashed code?
@@ -167,12 +174,17 @@ class Runner:
                     results[i] = _round_trip(table)
                     return
                 self.chunks.save(keys[i], table)
+                stored[0] += 1
+                stored[1] += len(table)
                 results[i] = self.chunks.load(keys[i])  # as a re-run will see it: same dtypes, same hashes
                 if results[i] is None:
                     raise OSError(f"chunk {self.chunks.path(keys[i])} did not read back after writing it")
 
             try:
                 self._run_chunks(name, functools.partial(fn, cfg), parts, todo, on_chunk, on_designs)
+            except KeyboardInterrupt as err:
+                raise Interrupted(f"[{name}] {stored[0]} of {len(parts)} chunks ({stored[1]:,} of {n:,} designs) "
+                                  f"are stored in {self.chunks.root}") from err
             finally:
                 bar.close()
         self.timings[name] = time.perf_counter() - start

@@ -1,0 +1,96 @@
+"""Ctrl-C is one line (what is stored, the command that resumes) and exit status 130, not a traceback;
+the workers go with it, and the same command resumes from the stored chunks."""
+
+from __future__ import annotations
+
+import os
+import re
+import shlex
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+# 2401 designs in 49 chunks of 49: long enough to interrupt, each chunk well under a second.
+SWEEP = ["grid=smoke", "grid.step=5", "chunk_size=49", "executor.n_jobs=2", "replay.enabled=false",
+         "stability.factors=[]"]
+
+
+def interrupt(module: str, args: list[str], cwd: Path, ready, timeout: float = 90) -> tuple[int, str, str, int]:
+    """Start `python -m module args` in its own process group, wait until ready(stderr, cwd), then send
+    SIGINT to the whole group, as Ctrl-C in a terminal does (workers included)."""
+    out, err = cwd / "stdout.txt", cwd / "stderr.txt"
+    with out.open("w") as fo, err.open("w") as fe:
+        proc = subprocess.Popen([sys.executable, "-m", module, *args], cwd=cwd, stdout=fo, stderr=fe,
+                                env={**os.environ, "PYTHONPATH": str(ROOT)}, start_new_session=True)
+        try:
+            deadline = time.monotonic() + timeout
+            while not ready(err.read_text(), cwd):
+                assert proc.poll() is None, f"finished before it could be interrupted: {err.read_text()[-2000:]}"
+                assert time.monotonic() < deadline, "never became ready"
+                time.sleep(0.05)
+            os.killpg(proc.pid, signal.SIGINT)
+            code = proc.wait(timeout=60)
+        finally:
+            if proc.poll() is None:
+                os.killpg(proc.pid, signal.SIGKILL)
+    return code, out.read_text(), err.read_text(), proc.pid
+
+
+def group_alive(pgid: int, wait: float = 5.0) -> bool:
+    """Whether any process of the group (the entry point's workers) still runs after `wait` seconds."""
+    deadline = time.monotonic() + wait
+    while time.monotonic() < deadline:
+        try:
+            os.killpg(pgid, 0)
+        except ProcessLookupError:
+            return False
+        time.sleep(0.1)
+    return True
+
+
+def interruption_lines(text: str) -> list[str]:
+    return [line for line in text.replace("\r", "\n").splitlines() if "interrupt" in line.lower()]
+
+
+def test_ctrl_c_on_a_sweep_is_one_line_and_the_same_command_resumes(tmp_path):
+    args = [*SWEEP, "cache_dir=cache", "hydra.run.dir=out"]
+
+    def two_chunks_stored(_: str, cwd: Path) -> bool:
+        return len(list((cwd / "cache" / "chunks").glob("*/*.parquet"))) >= 2
+
+    code, out, err, pgid = interrupt("pipeline", args, tmp_path, two_chunks_stored)
+    assert code == 130, err[-3000:]
+    assert "Traceback" not in err + out
+    lines = interruption_lines(err + out)
+    assert len(lines) == 1, lines
+    match = re.fullmatch(r"interrupted: \[simulate\] (\d+) of 49 chunks \(([\d,]+) of 2,401 designs\) are stored in "
+                         r"cache/chunks; the same command resumes from there: \S*python\S* -m pipeline (.*)", lines[0])
+    assert match, lines[0]
+    stored = int(match.group(1))
+    on_disk = len(list((tmp_path / "cache" / "chunks").glob("*/*.parquet")))
+    assert stored >= 1 and on_disk - stored in (0, 1)  # Ctrl-C may land between a chunk's rename and its count
+    assert int(match.group(2).replace(",", "")) == 49 * stored
+    assert match.group(3) == shlex.join(args)  # quoted for the shell
+    assert not group_alive(pgid)  # the loky workers are gone too
+
+    def simulating(text: str, _: Path) -> bool:
+        return "simulate:" in text
+
+    code, out, err, pgid = interrupt("pipeline", args, tmp_path, simulating)  # the same command again
+    assert code == 130 and "Traceback" not in err and not group_alive(pgid)
+    first_bar = re.search(r"simulate:\s+\d+%\|[^|]*\|\s*(\d+)/2401", err)
+    assert first_bar and int(first_bar.group(1)) >= 49 * on_disk, err[-2000:]  # starts from the stored chunks
+    again = re.search(r"\] (\d+) of 49 chunks", interruption_lines(err)[0])
+    assert again and int(again.group(1)) >= on_disk
+
+
+def test_ctrl_c_on_one_jump_is_one_line(tmp_path):
+    args = ["sim.early_stop=false", "sim.max_time=60"]  # a minute of simulated time: still running when hit
+    code, out, err, _ = interrupt("pipeline.jump", args, tmp_path, lambda text, _: "pybullet build time" in text)
+    assert code == 130 and "Traceback" not in err + out, err
+    lines = interruption_lines(err)
+    assert len(lines) == 1 and lines[0].startswith("interrupted: nothing was stored; run it again with: "), lines
+    assert lines[0].endswith(" -m pipeline.jump sim.early_stop=false sim.max_time=60")
