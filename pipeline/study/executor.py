@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import contextlib
 import os
+import signal
 import sys
 import tempfile
 import uuid
@@ -25,6 +26,7 @@ from pathlib import Path
 from typing import Any, Generic, TypeVar
 
 import joblib
+from joblib.parallel import LokyBackend
 
 from pipeline.config import ExecutorConfig, ExecutorKind
 
@@ -50,6 +52,12 @@ class WorkerCrashed(RuntimeError):
         self.reason = reason
         self.deaths = dict(deaths or {})
         self.suspects = set(suspects or ())
+
+
+def ignore_ctrl_c() -> None:
+    """Worker initializer: Ctrl-C reaches the whole process group, but stopping is the client's job (it
+    ends the pool); a worker interrupted on its own would only print a traceback of its queue wait."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 def _indexed(index: int, fn: Callable[[T], R], chunk: T) -> tuple[int, R]:
@@ -125,8 +133,8 @@ def _loky(fn: Callable[[T], R], chunks: Sequence[T], n_jobs: int) -> Generator[t
     with tempfile.TemporaryDirectory(prefix="jumpwire-running-", ignore_cleanup_errors=True) as marks:
         calls = [joblib.delayed(_tracked)(marks, i, fn, c) for i, c in enumerate(chunks)]
         # batch_size=1: chunks are already coarse (seconds each); auto-batching would only delay on_result.
-        parallel = joblib.Parallel(n_jobs=n_jobs, backend="loky", return_as="generator_unordered", batch_size=1,
-                                   pre_dispatch="2*n_jobs")
+        parallel = joblib.Parallel(n_jobs=n_jobs, backend=LokyBackend(initializer=ignore_ctrl_c),
+                                   return_as="generator_unordered", batch_size=1, pre_dispatch="2*n_jobs")
         try:
             yield from parallel(calls)
         except BrokenProcessPool as err:  # loky's TerminatedWorkerError is one
