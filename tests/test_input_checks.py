@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import concurrent.futures
 import os
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -38,29 +39,37 @@ def run_all(cases: list[tuple[str, list[str]]], cwd_for) -> list[subprocess.Comp
 
 # 3. A key the schema does not know is an error, also when Hydra's `+` or `++` would add it.
 
-UNKNOWN = [
-    ("pipeline.jump", ["sim.dtt=3"], "sim.dtt=3: Key 'dtt' not in 'SimConfig'"),
-    ("pipeline.jump", ["+sim.dtt=3"], "sim.dtt=3: Key 'dtt' not in 'SimConfig'"),
-    ("pipeline.jump", ["++sim.dtt=3"], "sim.dtt=3: Key 'dtt' not in 'SimConfig'"),
-    ("pipeline.jump", ["+foo=1"], "foo=1: Key 'foo' not in 'JumpConfig'"),
-    ("pipeline.jump", ["+robot.thigh.masss=3"], "robot.thigh.masss=3: Key 'masss' not in 'BoxConfig'"),
-    ("pipeline.jump", ["sim=mujoco", "+sim.mujoco.warmstar=true"], "sim.mujoco.warmstar=true: Key 'warmstar'"),
+UNKNOWN = [  # (config, overrides, the one line names)
+    ("jump", ["sim.dtt=3"], "sim.dtt=3: Key 'dtt' not in 'SimConfig'"),
+    ("jump", ["+sim.dtt=3"], "sim.dtt=3: Key 'dtt' not in 'SimConfig'"),
+    ("jump", ["++sim.dtt=3"], "sim.dtt=3: Key 'dtt' not in 'SimConfig'"),
+    ("jump", ["+foo=1"], "foo=1: Key 'foo' not in 'JumpConfig'"),
+    ("jump", ["+robot.thigh.masss=3"], "robot.thigh.masss=3: Key 'masss' not in 'BoxConfig'"),
+    ("jump", ["sim=mujoco", "+sim.mujoco.warmstar=true"], "sim.mujoco.warmstar=true: Key 'warmstar'"),
     ("pipeline", ["+grid.stepp=3"], "grid.stepp=3: Key 'stepp' not in 'GridConfig'"),
     ("pipeline", ["++cluster.n_clusterz=2"], "cluster.n_clusterz=2: Key 'n_clusterz' not in 'ClusterConfig'"),
     ("pipeline", ["-m", "+sim.dtt=1,2"], "Key 'dtt' not in 'SimConfig'"),
-    ("pipeline.compare", ["+compare.enginez=[ode]"], "compare.enginez=[ode]: Key 'enginez' not in 'CompareConfig'"),
+    ("pipeline", ["+compare.enginez=[ode]"], "compare.enginez=[ode]: Key 'enginez' not in 'CompareConfig'"),
 ]
 
 
-def test_unknown_keys_are_rejected_with_or_without_plus(tmp_path):
-    cases = [(module, [*args, f"cache_dir={tmp_path / str(k) / 'cache'}", f"hydra.run.dir={tmp_path / str(k) / 'out'}",
-                       f"hydra.sweep.dir={tmp_path / str(k) / 'out'}"] if module != "pipeline.jump" else args)
-             for k, (module, args, _) in enumerate(UNKNOWN)]
-    for path in range(len(cases)):
-        (tmp_path / str(path)).mkdir()
-    for result, (_, _, named) in zip(run_all(cases, lambda k: tmp_path / str(k)), UNKNOWN, strict=True):
-        assert_one_line_error(result, named)
-    assert not list(tmp_path.glob("*/out")) and not list(tmp_path.glob("*/cache"))  # nothing started
+@pytest.mark.parametrize(("config", "args", "named"), UNKNOWN)
+def test_unknown_keys_are_rejected_with_or_without_plus(config, args, named, tmp_path):
+    from pipeline.cli import UsageError, check
+
+    with pytest.raises(UsageError) as err:
+        check(config, [*args, f"cache_dir={tmp_path / 'cache'}", f"hydra.run.dir={tmp_path / 'out'}"]
+              if config == "pipeline" else args, writes_run_dir=config == "pipeline")
+    assert named in str(err.value) and "\n" not in str(err.value)
+    assert not list(tmp_path.iterdir())
+
+
+def test_every_entry_point_rejects_a_plus_key_in_one_line(tmp_path):
+    cases = [("pipeline.jump", ["+sim.dtt=3"]), ("pipeline", ["+grid.stepp=3"]),
+             ("pipeline.compare", ["++compare.enginez=[ode]"])]
+    for result in run_all(cases, lambda k: tmp_path):
+        assert_one_line_error(result, "Key '", "' not in '")
+    assert not list(tmp_path.iterdir())  # nothing started
 
 
 def test_plus_plus_on_a_known_key_still_overrides(tmp_path):
@@ -80,27 +89,40 @@ def test_unknown_keys_found_in_a_composed_config():
 # 4. Directories that cannot be used are named before anything runs.
 
 def test_unusable_directories_are_one_line_before_anything_runs(tmp_path):
+    from pipeline.cli import UsageError, check
+
     blocker = tmp_path / "a_file"
     blocker.write_text("not a directory")
-    cases = [
-        ("pipeline", [f"cache_dir={blocker}"], f"cache_dir={blocker}: is a file, not a directory"),
-        ("pipeline", [f"cache_dir={blocker}/sub"], f"cache_dir={blocker}/sub: {blocker} is a file, not a directory"),
-        ("pipeline", ["cache_dir=/proc/jw"], "cache_dir=/proc/jw: cannot create a directory in /proc"),
-        ("pipeline", [f"hydra.run.dir={blocker}/run"], f"hydra.run.dir={blocker}/run: {blocker} is a file"),
-        ("pipeline", ["-m", "sim.dt=0.001,0.002", f"hydra.sweep.dir={blocker}/x"], f"hydra.sweep.dir={blocker}/x"),
-        ("pipeline.compare", [f"cache_dir={blocker}"], f"cache_dir={blocker}: is a file"),
-        ("pipeline.jump", [f"hydra.run.dir={blocker}/run"], f"hydra.run.dir={blocker}/run: {blocker} is a file"),
-    ]
     good = {"cache_dir": f"cache_dir={tmp_path / 'cache'}", "hydra.run.dir": f"hydra.run.dir={tmp_path / 'out'}",
             "hydra.sweep.dir": f"hydra.sweep.dir={tmp_path / 'out'}"}
-    runs = []
-    for module, args, _ in cases:
+    cases = [
+        ([f"cache_dir={blocker}"], f"cache_dir={blocker}: is a file, not a directory"),
+        ([f"cache_dir={blocker}/sub"], f"cache_dir={blocker}/sub: {blocker} is a file, not a directory"),
+        (["cache_dir=/proc/jw"], "cache_dir=/proc/jw: cannot create a directory in /proc"),
+        ([f"hydra.run.dir={blocker}/run"], f"hydra.run.dir={blocker}/run: {blocker} is a file"),
+        ([f"hydra.run.dir={blocker}"], f"hydra.run.dir={blocker}: is a file, not a directory"),
+        (["-m", "sim.dt=0.001,0.002", f"hydra.sweep.dir={blocker}/x"], f"hydra.sweep.dir={blocker}/x: {blocker} is"),
+    ]
+    for args, named in cases:
         given = {a.split("=", 1)[0] for a in args}
-        extra = [v for k, v in good.items() if k not in given] if module != "pipeline.jump" else []
-        runs.append((module, [*FAST, *args, *extra] if module != "pipeline.jump" else args))
-    for result, (_, _, named) in zip(run_all(runs, lambda k: tmp_path), cases, strict=True):
-        assert_one_line_error(result, named)
+        with pytest.raises(UsageError, match=re.escape(named)):
+            check("pipeline", [*FAST, *args, *(v for k, v in good.items() if k not in given)])
+    with pytest.raises(UsageError, match=re.escape(f"hydra.run.dir={blocker}/run: {blocker} is a file")):
+        check("jump", [f"hydra.run.dir={blocker}/run"], writes_run_dir=False)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["a_file"]  # nothing created, nothing left behind
+
+
+def test_every_entry_point_names_an_unusable_directory_in_one_line(tmp_path):
+    blocker = tmp_path / "a_file"
+    blocker.write_text("not a directory")
+    cases = [("pipeline", [*FAST, f"cache_dir={blocker}/sub", f"hydra.run.dir={tmp_path / 'out'}"]),
+             ("pipeline.compare", [*FAST, f"cache_dir={tmp_path / 'cache'}", f"hydra.run.dir={blocker}/run"]),
+             ("pipeline.jump", [f"hydra.run.dir={blocker}/run"])]
+    named = [f"cache_dir={blocker}/sub: {blocker} is a file", f"hydra.run.dir={blocker}/run: {blocker} is a file",
+             f"hydra.run.dir={blocker}/run: {blocker} is a file"]
+    for result, name in zip(run_all(cases, lambda k: tmp_path), named, strict=True):
+        assert_one_line_error(result, name)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a_file"]
 
 
 def test_unusable_dir_reasons(tmp_path):
