@@ -15,6 +15,7 @@ from pipeline.sim.jumper import settings_line
 from pipeline.sim.spec import run_spec
 from pipeline.study.cache import atomic_write
 from pipeline.study.results import StudyResults
+from pipeline.study.versions import versions_line
 
 
 def markdown_table(table: pd.DataFrame, floatfmt: str = ".2f") -> str:
@@ -162,6 +163,7 @@ def write_report(out: Path, r: StudyResults) -> None:
     text = f"""# jumpwire report
 
 Settings: {settings_line(run_spec(cfg))}.
+Software: {versions_line(r.versions)}.
 Grid: {len(r.designs):,} designs (step {cfg.grid.step:g} mm). Wall time of this run's stages: {r.elapsed_s:.1f} s
 ({", ".join(f"{k} {v:.1f} s" for k, v in r.timings.items())}).
 

@@ -47,6 +47,11 @@ class SourceChanged(RuntimeError):
     """A file that a job's code version hashed changed on disk during the run."""
 
 
+class Interrupted(KeyboardInterrupt):
+    """Ctrl-C during a chunked stage; its message says how much of the stage is stored (the entry
+    point prints it as its one line)."""
+
+
 @dataclass(frozen=True)
 class ChunkJob:
     """A table processed chunk by chunk in worker processes, as the runner needs to know it.
@@ -159,6 +164,8 @@ class Runner:
                 bar.update(len(rows))
                 bar.set_postfix({job.count_label: counted})
 
+            stored = [len(parts) - len(todo), done]  # chunks, rows in the cache
+
             def on_chunk(i: int, chunk: pd.DataFrame) -> None:
                 nonlocal crashed
                 self._check_sources(job)  # before storing: was this computed by the hashed code?
@@ -168,12 +175,17 @@ class Runner:
                     results[i] = _round_trip(chunk)
                     return
                 self.chunks.save(keys[i], chunk)
+                stored[0] += 1
+                stored[1] += len(chunk)
                 results[i] = self.chunks.load(keys[i])  # as a re-run will see it: same dtypes, same hashes
                 if results[i] is None:
                     raise OSError(f"chunk {self.chunks.path(keys[i])} did not read back after writing it")
 
             try:
                 self._run_chunks(name, job, parts, todo, on_chunk, on_rows)
+            except KeyboardInterrupt as err:
+                raise Interrupted(f"[{name}] {stored[0]} of {len(parts)} chunks ({stored[1]:,} of {n:,} {job.unit}s) "
+                                  f"are stored in {self.chunks.root}") from err
             finally:
                 bar.close()
         self.timings[name] = time.perf_counter() - start
