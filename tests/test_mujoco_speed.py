@@ -13,8 +13,10 @@ from numpy.testing import assert_array_equal
 mujoco = pytest.importorskip("mujoco")
 batch = pytest.importorskip("mujoco.batch")
 
+from pipeline.model.design import design_points  # noqa: E402
 from pipeline.sim.engine.mujoco_engine import MuJoCoEngine, set_profiler  # noqa: E402
 from pipeline.sim.jumper import Jumper  # noqa: E402
+from pipeline.sim.spec import run_spec  # noqa: E402
 from tests.conftest import jump_config  # noqa: E402
 from tests.test_jump import CLUSTERS, grid_sample  # noqa: E402
 
@@ -32,10 +34,11 @@ def _setup():
     eng, m = jumper.engine, jumper.engine.model
     sites = []
     for d in _designs():
-        eng.set_pulleys((d.x_h * 1e-3, d.y_h * 1e-3), (d.x_k * 1e-3, d.y_k * 1e-3))
+        p1a, p2a = design_points(d)
+        eng._move_sites(m, {1: p1a, 2: p2a})
         sites.append(m.site_pos.copy())
     ctrl = np.zeros((len(sites), STEPS, m.nu))
-    ctrl[:, :40, 0] = -jumper.cfg.actuator.tension * np.linspace(0.8, 1.2, len(sites))[:, None]
+    ctrl[:, :40, 0] = -jumper.spec.tension * np.linspace(0.8, 1.2, len(sites))[:, None]
     ctrl[:, :, 1:] = jumper.robot.crouch
     return jumper, np.array(sites), ctrl
 
@@ -89,7 +92,7 @@ def test_batch_equals_the_engines_rollout():
     eng, q0 = jumper.engine, jumper.robot.crouch_pose()
     slots = list(range(len(ctrl)))
     for i, d in enumerate(_designs()):
-        eng.set_pulleys((d.x_h * 1e-3, d.y_h * 1e-3), (d.x_k * 1e-3, d.y_k * 1e-3), slot=i)
+        eng.load(i, jumper.spec.with_design(d))  # the design's pulleys (and the defaults' friction, wire ends)
         eng.start(q0, slot=i)
     block = eng.rollout(slots, -ctrl[:, :, 0])
     b = batch.Batch(eng.model, len(ctrl), nthread=2)
@@ -155,7 +158,7 @@ def test_ground_pairs_report_the_same_contacts():
         seen = []
         for pairs in ("true", "false"):
             cfg = jump_config("sim=mujoco", f"sim.mujoco.ground_pairs={pairs}")
-            eng = MuJoCoEngine(Jumper(cfg).robot, cfg.sim)
+            eng = MuJoCoEngine(run_spec(cfg).physics)
             q = list(eng.robot.crouch_pose())
             out = []
             for dz in (0.0, 0.0004, 0.0015, -0.0002):
@@ -168,7 +171,7 @@ def test_ground_pairs_report_the_same_contacts():
 
 def test_profiler_off_and_on():
     cfg = jump_config("sim=mujoco")
-    eng = MuJoCoEngine(Jumper(cfg).robot, cfg.sim)
+    eng = MuJoCoEngine(run_spec(cfg).physics)
     data = mujoco.MjData(eng.model)  # created after the switch: stays off
     mujoco.mj_step(eng.model, data)
     assert data.timer[mujoco.mjtTimer.mjTIMER_STEP].duration == 0.0
