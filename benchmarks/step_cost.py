@@ -18,6 +18,7 @@ import time
 
 from pipeline.sim.engine.pybullet_engine import SLIDERS, PyBulletEngine, pb
 from pipeline.sim.jumper import Jumper
+from pipeline.sim.spec import run_spec
 from tests.conftest import jump_config
 from tests.test_jump import grid_sample
 
@@ -30,11 +31,8 @@ class RecordingEngine(PyBulletEngine):
 
 def main(n: int) -> None:
     cfg = jump_config()
-    jumper = Jumper(cfg)
-    jumper.engine.close()
-    engine = RecordingEngine(jumper.robot, cfg.sim)
-    jumper.engine = engine
-    jumper._advance_step = engine.advance
+    engine = RecordingEngine(run_spec(cfg).physics)
+    jumper = Jumper(cfg, engine=engine)  # a given TorqueEngine: every run steps in Python on it
     body, client, joints = engine.body, engine.client, engine.joints[SLIDERS:]
     q0 = jumper.robot.crouch_pose()
     ours = bare = floor = 0.0
@@ -60,7 +58,7 @@ def main(n: int) -> None:
             pb.getJointStates(body, engine.joints, physicsClientId=client)
             pb.getContactPoints(body, engine.ground, physicsClientId=client)
         floor += time.process_time() - start
-    print(f"designs {n}, steps {steps} ({steps / n:.0f} per design), dt {cfg.sim.dt * 1e3:g} ms")
+    print(f"designs {n}, steps {steps} ({steps / n:.0f} per design), dt {jumper.spec.dt * 1e3:g} ms")
     print(f"ours  {ours / steps * 1e6:6.2f} us/step  {ours / n * 1e3:6.2f} ms/design")
     print(f"bare  {bare / steps * 1e6:6.2f} us/step  {bare / n * 1e3:6.2f} ms/design")
     print(f"floor {floor / steps * 1e6:6.2f} us/step  (bare + the state read and contact query a closed loop needs)")
