@@ -40,7 +40,7 @@ class Work:
         self.model, self.q0 = m, np.array(self.jumper.robot.crouch_pose())
         self.sites = []
         for tr in self.traces:
-            eng.set_pulleys(tr.p1a, tr.p2a)
+            eng._move_sites(m, {1: tr.p1a, 2: tr.p2a})
             self.sites.append(m.site_pos.copy())
         self.blocks = [-(-len(tr.tension) // BLOCK) for tr in self.traces]
         self.ctrl = np.zeros((len(self.traces), max(self.blocks) * BLOCK, m.nu))

@@ -21,10 +21,11 @@ import time
 import numpy as np
 
 from benchmarks.mujoco_levers import BEFORE
-from benchmarks.mujoco_loop import CountingEngine
+from benchmarks.mujoco_loop import CountingEngine, native_jumper
 from benchmarks.mujoco_traces import Replay, collect
 from pipeline.sim.engine.mujoco_engine import set_profiler
 from pipeline.sim.jumper import NATIVE_SLOTS, Jumper
+from pipeline.sim.spec import run_spec
 from tests.conftest import jump_config
 from tests.test_jump import grid_sample
 
@@ -49,8 +50,9 @@ def main(n: int, rounds: int, overrides: list[str]) -> None:
     setups = {}
     for name, extra in (("before", BEFORE), ("after", overrides)):
         cfg = jump_config("sim=mujoco", *extra)
-        jumper = Jumper(cfg, engine=CountingEngine(Jumper(cfg).robot, cfg.sim, NATIVE_SLOTS))
-        setups[name] = (jumper, Replay(jumper.engine), cfg.sim.mujoco.profiler)
+        physics = run_spec(cfg).physics
+        jumper = native_jumper(cfg, CountingEngine(physics, NATIVE_SLOTS))
+        setups[name] = (jumper, Replay(jumper.engine), physics.mujoco.profiler)
     res = {name: {"ours": [], "inside": [], "floor": []} for name in setups}
     for _ in range(rounds):
         for name, (jumper, replay, profiler) in setups.items():

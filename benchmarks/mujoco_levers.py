@@ -76,7 +76,7 @@ def main(n: int, rounds: int) -> None:
     replays, profiler = {}, {}
     for name, overrides in ADOPTED.items():
         jumper = mujoco_jumper(*overrides)
-        replays[name], profiler[name] = Replay(jumper.engine), jumper.cfg.sim.mujoco.profiler
+        replays[name], profiler[name] = Replay(jumper.engine), jumper.spec.physics.mujoco.profiler
     for name, tweak in REJECTED.items():
         jumper = mujoco_jumper()
         _foot_pair_only(jumper.engine) if tweak == "foot" else tweak(jumper.engine.model)

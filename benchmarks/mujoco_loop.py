@@ -2,15 +2,16 @@
 is untouched): the block length, and re-running a block from the step whose tension was wrong
 instead of from the block's start.
 
-`NativeBatch` simulates up to 32 designs side by side in blocks of BLOCK steps; each block's tension is
-planned (on while the foot has stayed down), and a design whose plan turns out wrong (its lift-off
+`pipeline.sim.native.step_native` simulates up to 32 designs side by side in blocks of BLOCK steps; each
+block's tension is planned (on while the foot has stayed down), and a design whose plan turns out wrong (its lift-off
 falls inside the block) re-runs the whole block from its start. A run's last block also goes on past
 its stop. Variants: BLOCK in BLOCKS x re-run "block" (as now) or "from s" (restore the state the
 first run reached before the first wrong step s, run steps s..end only; the states before s are
-those of the first run, so the result is the same), 100 slots instead of 32, and the engine's protocol
-on `mujoco.batch.Batch` (`BatchEngine`: one model, sensors off, fields recorded). For each: CPU time
-per design (process time, all designs in one `run_many` call), simulated / kept steps, and whether
-every outcome equals the current loop's.
+those of the first run, so the result is the same; `advance_from_divergence` replaces `native._advance`
+for the variant), 100 slots instead of 32, and the engine's protocol on `mujoco.batch.Batch`
+(`BatchEngine`: one model, sensors off, fields recorded). For each: CPU time per design (process time,
+all designs in one `run_many` call), simulated / kept steps, and whether every outcome equals the
+current loop's. The custom engines reach the Jumper through `native_jumper`.
 
     PYTHONPATH=. .venv/bin/python benchmarks/mujoco_loop.py [n_designs] [rounds]
 """
@@ -27,11 +28,12 @@ import numpy as np
 from mujoco import batch
 
 import pipeline.sim.native as native
-from pipeline.model.robot import MM, Placement
+from pipeline.model.robot import Placement, joint_torque
 from pipeline.sim.engine import WireBlock
 from pipeline.sim.engine.mujoco_engine import MuJoCoWireEngine
 from pipeline.sim.jumper import NATIVE_SLOTS, Jumper
 from pipeline.sim.rules import Derived
+from pipeline.sim.spec import RunSpec, run_spec
 from tests.conftest import jump_config
 from tests.test_jump import grid_sample
 
@@ -66,7 +68,7 @@ class CountingEngine(MuJoCoWireEngine):
         q, qd = state[:, :, 1:1 + nq], state[:, :, 1 + nq:]
         theta = np.concatenate((begin[:, None, 4:1 + nq], q[:, :-1, 3:]), axis=1)
         rate = np.concatenate((begin[:, None, 4 + nq:], qd[:, :-1, 3:]), axis=1)
-        pd = self.robot.kp * (self._crouch - theta) - self.robot.kd * rate
+        pd = joint_torque(0.0, self.robot.kp, self.robot.kd, self._crouch, theta, rate)
         return WireBlock(q, qd, sensors[:, :, 0], sensors[:, :, 1:4] - pd)
 
 
@@ -74,8 +76,8 @@ class BatchEngine(CountingEngine):
     """The same protocol on `mujoco.batch.Batch`: one model with site_pos per simulation (no model copy
     per slot), sensors off, the wire length and actuator forces recorded as MjData fields instead."""
 
-    def __init__(self, robot, sim, capacity):
-        super().__init__(robot, sim, capacity)
+    def __init__(self, physics, capacity):
+        super().__init__(physics, capacity)
         model = copy.copy(self.model)
         model.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_SENSOR
         self.batch = batch.Batch(model, capacity, nthread=1)
@@ -84,8 +86,10 @@ class BatchEngine(CountingEngine):
         self._record = (mujoco.mjtState.mjSTATE_FULLPHYSICS, "ten_length", "qfrc_actuator")
         self._bound = [self.batch.bind(f) for f in ("time", "qpos", "qvel")]
 
-    def set_pulleys(self, p1a, p2a, slot=0):
-        for i, p in ((1, p1a), (2, p2a)):
+    def load(self, slot: int, spec: RunSpec) -> None:
+        if spec.physics.friction != self.sim.friction:  # would need geom_friction, pair_friction expanded
+            raise NotImplementedError("BatchEngine: per-run friction")
+        for i, p in enumerate((spec.p0a, spec.p1a, spec.p2a, spec.p3a)):
             origin = self._site_origins[i]
             self._site_pos[slot, self.sites[i]] = (p[0] - origin[0], 0.0, p[1] - origin[1])
 
@@ -107,64 +111,74 @@ class BatchEngine(CountingEngine):
         q, qd = state[:, :, 1:1 + nq], state[:, :, 1 + nq:]
         theta = np.concatenate((begin[:, None, 4:1 + nq], q[:, :-1, 3:]), axis=1)
         rate = np.concatenate((begin[:, None, 4 + nq:], qd[:, :-1, 3:]), axis=1)
-        pd = self.robot.kp * (self._crouch - theta) - self.robot.kd * rate
+        pd = joint_torque(0.0, self.robot.kp, self.robot.kd, self._crouch, theta, rate)
         return WireBlock(q, qd, rec["ten_length"][:, :, 0], rec["qfrc_actuator"][:, :, 3:] - pd)
 
 
-class FromDivergence(native.NativeBatch):
-    """NativeBatch whose re-runs start at the first wrong step (a copy of `_advance`, the re-run changed)."""
+def advance_from_divergence(engine, slots, runs, logs, lengths0, steps):
+    """`pipeline.sim.native._advance` whose re-runs start at the first wrong step (a copy, the re-run
+    changed; needs a `CountingEngine` for the full states inside a block)."""
+    robot, rules = runs[0].spec.robot, runs[0].rules
+    tol = rules.tolerance
+    tension = np.array([run.spec.tension for run in runs])[:, None]
+    stroke = np.array([run.spec.stroke for run in runs])[:, None]
+    stance = np.array([log.stance() for log in logs])
+    length0 = np.array(lengths0)[:, None]
+    k = len(slots)
+    plan = np.where(stance[:, None], tension, 0.0).repeat(steps, axis=1)
+    start = engine.checkpoint(slots).copy()
+    q, qd, length, torque = engine.rollout(slots, plan)
+    full = engine.full.copy()
+    rows = np.arange(k)
+    while True:
+        place = robot.place(q[rows].reshape(-1, 6))
+        foot_low = robot.clearances(place)[0].reshape(len(rows), steps)
+        foot = foot_low <= tol
+        on_ground = np.concatenate((np.ones((len(rows), 1), bool), np.logical_and.accumulate(foot[:, :-1], 1)), 1)
+        wanted = np.where(stance[rows, None] & on_ground & (length0[rows] - length[rows] < stroke[rows]),
+                          tension[rows], 0.0)
+        differ = wanted != plan[rows]
+        wrong = np.flatnonzero(differ.any(axis=1))
+        if not len(wrong):
+            break
+        for j in wrong:
+            r, s = rows[j], int(np.argmax(differ[j]))
+            plan[r, s:] = wanted[j, s]
+            engine.restore([slots[r]], (start[r] if s == 0 else full[r, s - 1])[None])
+            block = engine.rollout([slots[r]], plan[r:r + 1, s:])
+            q[r, s:], qd[r, s:], length[r, s:], torque[r, s:] = (v[0] for v in block)
+            full[r, s:] = engine.full[0]
+        rows = rows[wrong]
+    engine.restore(slots, full[:, -1])
+    place = robot.place(q.reshape(-1, 6))
+    rot, shift = (v.reshape(k, steps, 4) for v in place)
+    foot_low, body_low = (low.reshape(k, steps) for low in robot.clearances(place))
+    theta0 = np.array([log.q[log.n, 3:] for log in logs])
+    turn = np.diff(np.concatenate((theta0[:, None], q[:, :, 3:]), axis=1), axis=1)
+    done = np.array([log.work[log.n] for log in logs])
+    work = np.cumsum(np.concatenate((done[:, None], (torque * turn).sum(axis=2)), axis=1), axis=1)[:, 1:]
+    foot, body = foot_low <= tol, body_low <= tol
+    depth = np.maximum(0.0, -np.minimum(foot_low, body_low))
+    derived = rules.derive(q, qd, depth, Placement(rot.reshape(-1, 4), shift.reshape(-1, 4)))
+    first = np.array([log.n + 1 for log in logs])
+    liftoff = np.where(stance & ~foot.all(axis=1), first + np.argmin(foot, axis=1),
+                       [-1 if log.liftoff is None else log.liftoff for log in logs])
+    for r, log in enumerate(logs):
+        log.write(q[r], qd[r], foot[r], body[r], depth[r], work[r], plan[r],
+                  Derived(*(column[r] for column in derived)))
+        log.liftoff = None if liftoff[r] < 0 else int(liftoff[r])
+    return rules.may_stop_rows(foot, body, derived.unstable, first, liftoff, first + steps - 1)
 
-    def _advance(self, slots, lengths0, steps):
-        jumper, eng = self.jumper, self.engine
-        cfg, robot, tol = jumper.cfg, jumper.robot, jumper.rules.tolerance
-        tension = cfg.actuator.tension
-        stroke = cfg.actuator.stroke * MM if cfg.actuator.stroke_limit else np.inf
-        logs = [self.logs[s] for s in slots]
-        stance = np.array([log.stance() for log in logs])
-        length0 = np.array(lengths0)[:, None]
-        k = len(slots)
-        plan = np.where(stance, tension, 0.0)[:, None].repeat(steps, axis=1)
-        start = eng.checkpoint(slots).copy()
-        q, qd, length, torque = eng.rollout(slots, plan)
-        full = eng.full.copy()
-        rows = np.arange(k)
-        while True:
-            place = robot.place(q[rows].reshape(-1, 6))
-            foot_low = robot.clearances(place)[0].reshape(len(rows), steps)
-            foot = foot_low <= tol
-            on_ground = np.concatenate((np.ones((len(rows), 1), bool), np.logical_and.accumulate(foot[:, :-1], 1)), 1)
-            wanted = np.where(stance[rows, None] & on_ground & (length0[rows] - length[rows] < stroke), tension, 0.0)
-            differ = wanted != plan[rows]
-            wrong = np.flatnonzero(differ.any(axis=1))
-            if not len(wrong):
-                break
-            for j in wrong:
-                r, s = rows[j], int(np.argmax(differ[j]))
-                plan[r, s:] = wanted[j, s]
-                eng.restore([slots[r]], (start[r] if s == 0 else full[r, s - 1])[None])
-                block = eng.rollout([slots[r]], plan[r:r + 1, s:])
-                q[r, s:], qd[r, s:], length[r, s:], torque[r, s:] = (v[0] for v in block)
-                full[r, s:] = eng.full[0]
-            rows = rows[wrong]
-        eng.restore(slots, full[:, -1])
-        place = robot.place(q.reshape(-1, 6))
-        rot, shift = (v.reshape(k, steps, 4) for v in place)
-        foot_low, body_low = (low.reshape(k, steps) for low in robot.clearances(place))
-        theta0 = np.array([log.q[log.n, 3:] for log in logs])
-        turn = np.diff(np.concatenate((theta0[:, None], q[:, :, 3:]), axis=1), axis=1)
-        done = np.array([log.work[log.n] for log in logs])
-        work = np.cumsum(np.concatenate((done[:, None], (torque * turn).sum(axis=2)), axis=1), axis=1)[:, 1:]
-        foot, body = foot_low <= tol, body_low <= tol
-        depth = np.maximum(0.0, -np.minimum(foot_low, body_low))
-        derived = jumper.rules.derive(q, qd, depth, Placement(rot.reshape(-1, 4), shift.reshape(-1, 4)))
-        first = np.array([log.n + 1 for log in logs])
-        liftoff = np.where(stance & ~foot.all(axis=1), first + np.argmin(foot, axis=1),
-                           [-1 if log.liftoff is None else log.liftoff for log in logs])
-        for r, log in enumerate(logs):
-            log.write(q[r], qd[r], foot[r], body[r], depth[r], work[r], plan[r],
-                      Derived(*(column[r] for column in derived)))
-            log.liftoff = None if liftoff[r] < 0 else int(liftoff[r])
-        return jumper.rules.may_stop_rows(foot, body, derived.unstable, first, liftoff, first + steps - 1)
+
+def native_jumper(cfg, engine) -> Jumper:
+    """A Jumper whose native runs step on `engine` (a custom `NativeWireEngine`). `Jumper(cfg, engine=)`
+    takes only a TorqueEngine (and forces the Python loop), so the engine is installed as the one the
+    Jumper would otherwise build lazily for the configuration's Physics (a benchmark-only shortcut
+    through `Jumper._native`; runs whose Physics differ would replace it)."""
+    jumper = Jumper(cfg)
+    jumper._native = (jumper.spec.physics.engine_key(), engine)
+    assert jumper.engine is engine
+    return jumper
 
 
 def same(rows, reference) -> bool:
@@ -173,11 +187,9 @@ def same(rows, reference) -> bool:
 
 
 def run(jumpers: dict, designs, block: int, rerun: str, slots: int = NATIVE_SLOTS, engine: str = "rollout"):
+    original_block, original = native.BLOCK, native._advance  # step_native reads both at call time
     native.BLOCK = block
-    original = native.NativeBatch
-    native.NativeBatch = FromDivergence if rerun == "from s" else original
-    import pipeline.sim.jumper as jumper_module
-    jumper_module.NativeBatch = native.NativeBatch
+    native._advance = advance_from_divergence if rerun == "from s" else original
     jumper = jumpers[slots, engine]
     try:
         jumper.engine.simulated = 0
@@ -185,16 +197,15 @@ def run(jumpers: dict, designs, block: int, rerun: str, slots: int = NATIVE_SLOT
         results = jumper.run_many(designs)
         return time.process_time() - t, jumper.engine.simulated, [o.as_row() for o, _ in results]
     finally:
-        native.NativeBatch = jumper_module.NativeBatch = original
-        native.BLOCK = 48
+        native.BLOCK, native._advance = original_block, original
 
 
 def main(n: int, rounds: int) -> None:
     designs = grid_sample(n, seed=99)
     cfg = jump_config("sim=mujoco")
-    robot = Jumper(cfg).robot
-    jumpers = {(k, "rollout"): Jumper(cfg, engine=CountingEngine(robot, cfg.sim, k)) for k in SLOTS}
-    jumpers[NATIVE_SLOTS, "Batch"] = Jumper(cfg, engine=BatchEngine(robot, cfg.sim, NATIVE_SLOTS))
+    physics = run_spec(cfg).physics
+    jumpers = {(k, "rollout"): native_jumper(cfg, CountingEngine(physics, k)) for k in SLOTS}
+    jumpers[NATIVE_SLOTS, "Batch"] = native_jumper(cfg, BatchEngine(physics, NATIVE_SLOTS))
     _, _, reference = run(jumpers, designs, 48, "block")
     kept = sum(row["steps"] for row in reference)
     variants = [(b, r, NATIVE_SLOTS) for r in ("block", "from s") for b in BLOCKS]

@@ -1,7 +1,7 @@
 """Shared by the MuJoCo speed benchmarks (issue 15): the pipeline's kept trajectories, and replaying
 them bare through `mujoco.rollout`.
 
-`collect` runs designs through the native MuJoCo path (`NativeBatch`, as `Jumper.run_many` does) and keeps,
+`collect` runs designs through the native MuJoCo path (`Jumper.run_many`, recording) and keeps,
 per design, its pulleys, the number of steps its run kept (up to its stop) and the wire tension of each
 of those steps. `replay` runs exactly those steps again in C, one `mujoco.rollout` call per design on
 one compiled model, with no Python per step and nothing simulated past the stop: MuJoCo's own cost
@@ -20,10 +20,9 @@ import mujoco
 import numpy as np
 from mujoco import rollout
 
-from pipeline.model.tendon import Wire, check_geometry
+from pipeline.model.design import design_points
 from pipeline.sim.engine.mujoco_engine import MuJoCoWireEngine
-from pipeline.sim.jumper import Jumper, design_points
-from pipeline.sim.native import NativeBatch
+from pipeline.sim.jumper import Jumper
 from tests.conftest import jump_config
 from tests.test_jump import grid_sample
 
@@ -43,19 +42,16 @@ def mujoco_jumper(*overrides: str) -> Jumper:
 def collect(n: int, seed: int = 99, *overrides: str) -> list[Trace]:
     """The kept trajectories of the simulable designs among `grid_sample(n, seed)`."""
     jumper = mujoco_jumper(*overrides)
-    wires = []
-    for design in grid_sample(n, seed):
-        p1a, p2a = design_points(design)
-        if check_geometry(jumper.robot, p1a, p2a) is None:
-            wires.append(Wire(jumper.robot, p1a, p2a))
-    traces: list[Trace | None] = [None] * len(wires)
-
-    def finish(i, wire, log, stop):
-        traces[i] = Trace(wire.p1a, wire.p2a, log.tension[:stop.k].copy(), log.q[1:stop.k + 1].copy())
-
-    NativeBatch(jumper).simulate(wires, finish)
+    designs = grid_sample(n, seed)
+    traces = []
+    for design, (_, trajectory) in zip(designs, jumper.run_many(designs, record=True), strict=True):
+        if trajectory is None:  # degenerate geometry: not simulated
+            continue
+        # rows 0..k-1 of the recording are the states steps start from; q_end is state k
+        traces.append(Trace(*design_points(design), np.array(trajectory.tension),
+                            np.array([*trajectory.q[1:], trajectory.q_end])))
     jumper.close()
-    return traces  # type: ignore[return-value]
+    return traces
 
 
 class Replay:
@@ -74,7 +70,7 @@ class Replay:
         """(thread CPU seconds inside rollout, steps, max |q - pipeline q|) over all traces."""
         m, cost, steps, err = self.model, 0.0, 0, 0.0
         for tr in traces:
-            self.engine.set_pulleys(tr.p1a, tr.p2a)
+            self.engine._move_sites(m, {1: tr.p1a, 2: tr.p2a})
             k = len(tr.tension)
             ctrl = np.empty((1, k, m.nu))
             ctrl[0, :, 0], ctrl[0, :, 1:] = -tr.tension, self.crouch
