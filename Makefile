@@ -47,6 +47,11 @@ bench: $(STAMP)
 	PYTHONPATH=. $(PY) benchmarks/engine_cost.py
 	PYTHONPATH=. $(PY) benchmarks/convergence.py
 	PYTHONPATH=. $(PY) benchmarks/solver_iterations.py
+	PYTHONPATH=. $(PY) benchmarks/mujoco_levers.py 50 3
+	PYTHONPATH=. $(PY) benchmarks/mujoco_floor.py 50 3
+	PYTHONPATH=. $(PY) benchmarks/mujoco_loop.py 50 2
+	PYTHONPATH=. $(PY) benchmarks/mujoco_batching.py 50 2
+	PYTHONPATH=. $(PY) benchmarks/mujoco_physics_check.py 50
 
 view: $(STAMP)
 	$(PY) -m pipeline.view
