@@ -1,17 +1,17 @@
-"""Wasted steps of the native MuJoCo loop and two loop changes, prototyped here (pipeline/sim/native.py
-is untouched): the block length, and re-running a block from the step whose tension was wrong
-instead of from the block's start.
+"""Wasted steps of the native MuJoCo loop and loop changes: the block length, re-running a block from
+its start instead of from the step whose tension was wrong, more slots, another batching API.
 
 `pipeline.sim.native.step_native` simulates up to 32 designs side by side in blocks of BLOCK steps; each
-block's tension is planned (on while the foot has stayed down), and a design whose plan turns out wrong (its lift-off
-falls inside the block) re-runs the whole block from its start. A run's last block also goes on past
-its stop. Variants: BLOCK in BLOCKS x re-run "block" (as now) or "from s" (restore the state the
-first run reached before the first wrong step s, run steps s..end only; the states before s are
-those of the first run, so the result is the same; `advance_from_divergence` replaces `native._advance`
-for the variant), 100 slots instead of 32, and the engine's protocol on `mujoco.batch.Batch`
-(`BatchEngine`: one model, sensors off, fields recorded). For each: CPU time per design (process time,
-all designs in one `run_many` call), simulated / kept steps, and whether every outcome equals the
-current loop's. The custom engines reach the Jumper through `native_jumper`.
+block's tension is planned (on while the foot has stayed down), and a design whose plan turns out
+wrong (its lift-off falls inside the block) re-runs the block from the first wrong step s (restored
+to the state the first run reached before s; the states before s are those of the first run, so the
+result is the same). A run's last block also goes on past its stop. Variants: BLOCK in BLOCKS x re-run
+"from s" (the pipeline's) or "block" (the whole block again from its start, as before:
+`advance_from_block_start` replaces `native._advance` for the variant), 100 slots instead of 32, and
+the engine's protocol on `mujoco.batch.Batch` (`BatchEngine`: one model, sensors off, fields
+recorded). For each: CPU time per design (process time, all designs in one `run_many` call),
+simulated / kept steps, and whether every outcome equals the pipeline's. The custom engines reach
+the Jumper through `native_jumper`.
 
     PYTHONPATH=. .venv/bin/python benchmarks/mujoco_loop.py [n_designs] [rounds]
 """
@@ -43,8 +43,7 @@ SLOTS = (NATIVE_SLOTS, 100)  # designs side by side (pipeline/sim/jumper.py: NAT
 
 
 class CountingEngine(MuJoCoWireEngine):
-    """The native engine, counting simulated steps and the CPU time inside `mujoco.rollout`, and keeping
-    each call's per-step full states."""
+    """The native engine, counting simulated steps and the CPU time inside `mujoco.rollout`."""
 
     simulated = 0
     inside = 0.0
@@ -63,13 +62,12 @@ class CountingEngine(MuJoCoWireEngine):
                            initial_warmstart=None, state=state, sensordata=sensors)
         self.inside += time.process_time() - t
         self._begin[slots] = state[:, -1]
-        self.full = state
         nq = m.nq
         q, qd = state[:, :, 1:1 + nq], state[:, :, 1 + nq:]
         theta = np.concatenate((begin[:, None, 4:1 + nq], q[:, :-1, 3:]), axis=1)
         rate = np.concatenate((begin[:, None, 4 + nq:], qd[:, :-1, 3:]), axis=1)
         pd = joint_torque(0.0, self.robot.kp, self.robot.kd, self._crouch, theta, rate)
-        return WireBlock(q, qd, sensors[:, :, 0], sensors[:, :, 1:4] - pd)
+        return WireBlock(q, qd, sensors[:, :, 0], sensors[:, :, 1:4] - pd, state)
 
 
 class BatchEngine(CountingEngine):
@@ -107,18 +105,17 @@ class BatchEngine(CountingEngine):
         self.inside += time.process_time() - t
         state = rec[mujoco.mjtState.mjSTATE_FULLPHYSICS]
         self._begin[slots] = state[:, -1]
-        self.full = state
         q, qd = state[:, :, 1:1 + nq], state[:, :, 1 + nq:]
         theta = np.concatenate((begin[:, None, 4:1 + nq], q[:, :-1, 3:]), axis=1)
         rate = np.concatenate((begin[:, None, 4 + nq:], qd[:, :-1, 3:]), axis=1)
         pd = joint_torque(0.0, self.robot.kp, self.robot.kd, self._crouch, theta, rate)
-        return WireBlock(q, qd, rec["ten_length"][:, :, 0], rec["qfrc_actuator"][:, :, 3:] - pd)
+        return WireBlock(q, qd, rec["ten_length"][:, :, 0], rec["qfrc_actuator"][:, :, 3:] - pd, state)
 
 
-def advance_from_divergence(engine, slots, runs, logs, lengths0, steps):
-    """`pipeline.sim.native._advance` whose re-runs start at the first wrong step (a copy, the re-run
-    changed; needs a `CountingEngine` for the full states inside a block)."""
-    robot, rules = runs[0].spec.robot, runs[0].rules
+def advance_from_block_start(engine, slots, runs, logs, lengths0, steps):
+    """`pipeline.sim.native._advance` as it was before re-runs started at the first wrong step: a
+    run whose plan was wrong re-runs the whole block from its start (a copy, for comparison)."""
+    robot, rules = runs[0].spec.robot, runs[0].rules  # shared by every run of the call
     tol = rules.tolerance
     tension = np.array([run.spec.tension for run in runs])[:, None]
     stroke = np.array([run.spec.stroke for run in runs])[:, None]
@@ -126,35 +123,38 @@ def advance_from_divergence(engine, slots, runs, logs, lengths0, steps):
     length0 = np.array(lengths0)[:, None]
     k = len(slots)
     plan = np.where(stance[:, None], tension, 0.0).repeat(steps, axis=1)
-    start = engine.checkpoint(slots).copy()
-    q, qd, length, torque = engine.rollout(slots, plan)
-    full = engine.full.copy()
+    start = engine.checkpoint(slots)
+    q = np.empty((k, steps, 6))
+    qd = np.empty((k, steps, 6))
+    length = np.empty((k, steps))
+    torque = np.empty((k, steps, 3))
+    foot_low = np.empty((k, steps))
+    body_low = np.empty((k, steps))
+    rot = np.empty((k, steps, 4), dtype=complex)
+    shift = np.empty((k, steps, 4), dtype=complex)
     rows = np.arange(k)
-    while True:
-        place = robot.place(q[rows].reshape(-1, 6))
-        foot_low = robot.clearances(place)[0].reshape(len(rows), steps)
-        foot = foot_low <= tol
+    while len(rows):
+        block = engine.rollout([slots[r] for r in rows], plan[rows])
+        q[rows], qd[rows], length[rows], torque[rows] = block[:4]
+        place = robot.place(block.q.reshape(-1, 6))
+        rot[rows], shift[rows] = (v.reshape(len(rows), steps, 4) for v in place)
+        lows = robot.clearances(place)
+        foot_low[rows], body_low[rows] = (low.reshape(len(rows), steps) for low in lows)
+        # step s's tension is decided at the state it starts from: foot down in states 1..s, within stroke
+        foot = foot_low[rows] <= tol
         on_ground = np.concatenate((np.ones((len(rows), 1), bool), np.logical_and.accumulate(foot[:, :-1], 1)), 1)
         wanted = np.where(stance[rows, None] & on_ground & (length0[rows] - length[rows] < stroke[rows]),
                           tension[rows], 0.0)
         differ = wanted != plan[rows]
         wrong = np.flatnonzero(differ.any(axis=1))
-        if not len(wrong):
-            break
         for j in wrong:
-            r, s = rows[j], int(np.argmax(differ[j]))
-            plan[r, s:] = wanted[j, s]
-            engine.restore([slots[r]], (start[r] if s == 0 else full[r, s - 1])[None])
-            block = engine.rollout([slots[r]], plan[r:r + 1, s:])
-            q[r, s:], qd[r, s:], length[r, s:], torque[r, s:] = (v[0] for v in block)
-            full[r, s:] = engine.full[0]
+            s = int(np.argmax(differ[j]))
+            plan[rows[j], s:] = wanted[j, s]
         rows = rows[wrong]
-    engine.restore(slots, full[:, -1])
-    place = robot.place(q.reshape(-1, 6))
-    rot, shift = (v.reshape(k, steps, 4) for v in place)
-    foot_low, body_low = (low.reshape(k, steps) for low in robot.clearances(place))
+        engine.restore([slots[r] for r in rows], start[rows])
     theta0 = np.array([log.q[log.n, 3:] for log in logs])
     turn = np.diff(np.concatenate((theta0[:, None], q[:, :, 3:]), axis=1), axis=1)
+    # a running sum from each slot's work so far, so the rounding does not depend on block boundaries
     done = np.array([log.work[log.n] for log in logs])
     work = np.cumsum(np.concatenate((done[:, None], (torque * turn).sum(axis=2)), axis=1), axis=1)[:, 1:]
     foot, body = foot_low <= tol, body_low <= tol
@@ -189,7 +189,7 @@ def same(rows, reference) -> bool:
 def run(jumpers: dict, designs, block: int, rerun: str, slots: int = NATIVE_SLOTS, engine: str = "rollout"):
     original_block, original = native.BLOCK, native._advance  # step_native reads both at call time
     native.BLOCK = block
-    native._advance = advance_from_divergence if rerun == "from s" else original
+    native._advance = advance_from_block_start if rerun == "block" else original
     jumper = jumpers[slots, engine]
     try:
         jumper.engine.simulated = 0
@@ -206,11 +206,11 @@ def main(n: int, rounds: int) -> None:
     physics = run_spec(cfg).physics
     jumpers = {(k, "rollout"): native_jumper(cfg, CountingEngine(physics, k)) for k in SLOTS}
     jumpers[NATIVE_SLOTS, "Batch"] = native_jumper(cfg, BatchEngine(physics, NATIVE_SLOTS))
-    _, _, reference = run(jumpers, designs, 48, "block")
+    _, _, reference = run(jumpers, designs, native.BLOCK, "from s")
     kept = sum(row["steps"] for row in reference)
-    variants = [(b, r, NATIVE_SLOTS) for r in ("block", "from s") for b in BLOCKS]
-    variants += [(b, r, k) for k in SLOTS[1:] for b, r in ((48, "block"), (48, "from s"), (96, "from s"))]
-    variants += [(48, r, NATIVE_SLOTS, "Batch") for r in ("block", "from s")]
+    variants = [(b, r, NATIVE_SLOTS) for r in ("from s", "block") for b in BLOCKS]
+    variants += [(b, r, k) for k in SLOTS[1:] for b, r in ((48, "from s"), (48, "block"), (96, "from s"))]
+    variants += [(48, r, NATIVE_SLOTS, "Batch") for r in ("from s", "block")]
     cost = {v: [] for v in variants}
     simulated, agree = {}, {}
     for _ in range(rounds):
@@ -218,7 +218,7 @@ def main(n: int, rounds: int) -> None:
             seconds, simulated[v], rows = run(jumpers, designs, *v)
             cost[v].append(seconds / n * 1e3)
             agree[v] = same(rows, reference)
-    base = np.array(cost[48, "block", NATIVE_SLOTS])
+    base = np.array(cost[48, "from s", NATIVE_SLOTS])
     print(f"{n} designs in one run_many call, {kept / n:.0f} kept steps per design, {rounds} rounds")
     print(f"{'block':>5s} {'re-run':>7s} {'slots':>5s} {'engine':>7s} {'ms/design':>9s} {'vs now':>7s} "
           f"{'simulated/kept':>14s} {'same outcomes':>13s}")

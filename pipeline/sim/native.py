@@ -3,8 +3,9 @@
 Each run occupies a slot; all occupied slots advance one block of steps per engine call, and a slot
 whose run has ended takes the next run. Per block the tension of every step is planned (the run's
 tension while the foot has stayed on the ground and the wire is within its stroke, else off) and
-the runs whose states contradict their plan re-run the block from its start with the plan corrected,
-until every plan agrees: the result is that of deciding the tension before every step. The rules of
+the runs whose states contradict their plan re-run the block from the first step whose tension was
+wrong (restored to the state that step starts from, which the plan before it produced) with the plan
+corrected, until every plan agrees: the result is that of deciding the tension before every step. The rules of
 pipeline/sim/rules.py then look at each run's log exactly as for the Python loop. Because a slot's
 state is all its future depends on, a run's result does not depend on its neighbours, on the block
 length or on the batch size (tests/test_native.py checks this). All runs of one call share the
@@ -74,15 +75,24 @@ def _advance(engine: NativeWireEngine, slots: list[int], runs: list[Run], logs: 
     qd = np.empty((k, steps, 6))
     length = np.empty((k, steps))
     torque = np.empty((k, steps, 3))
+    after = np.empty((k, steps, *start.shape[1:]))  # the engine's checkpoints of the block's states 1..steps
     foot_low = np.empty((k, steps))
     body_low = np.empty((k, steps))
     rot = np.empty((k, steps, 4), dtype=complex)
     shift = np.empty((k, steps, 4), dtype=complex)
     rows = np.arange(k)
+    runs_from = {0: rows}  # first step to (re-)run -> the rows that run from it
+    rerun = False
     while len(rows):
-        block = engine.rollout([slots[r] for r in rows], plan[rows])
-        q[rows], qd[rows], length[rows], torque[rows] = block
-        place = robot.place(block.q.reshape(-1, 6))
+        for s, group in runs_from.items():
+            ids = [slots[r] for r in group]
+            if rerun:  # back to the state step s starts from
+                engine.restore(ids, after[group, s - 1] if s else start[group])
+            block = engine.rollout(ids, plan[group, s:])
+            q[group, s:], qd[group, s:] = block.q, block.qd
+            length[group, s:], torque[group, s:] = block.wire_length, block.wire_torque
+            after[group, s:] = block.checkpoints
+        place = robot.place(q[rows].reshape(-1, 6))
         rot[rows], shift[rows] = (v.reshape(len(rows), steps, 4) for v in place)
         lows = robot.clearances(place)
         foot_low[rows], body_low[rows] = (low.reshape(len(rows), steps) for low in lows)
@@ -93,11 +103,15 @@ def _advance(engine: NativeWireEngine, slots: list[int], runs: list[Run], logs: 
                           tension[rows], 0.0)
         differ = wanted != plan[rows]
         wrong = np.flatnonzero(differ.any(axis=1))
+        reruns: dict[int, list[int]] = {}
         for j in wrong:
             s = int(np.argmax(differ[j]))
             plan[rows[j], s:] = wanted[j, s]
+            reruns.setdefault(s, []).append(rows[j])
+        # states 1..s are those of the plan up to s, which stays: re-run from the first wrong step s
+        runs_from = {s: np.array(group) for s, group in sorted(reruns.items())}
         rows = rows[wrong]
-        engine.restore([slots[r] for r in rows], start[rows])
+        rerun = True
     theta0 = np.array([log.q[log.n, 3:] for log in logs])
     turn = np.diff(np.concatenate((theta0[:, None], q[:, :, 3:]), axis=1), axis=1)
     # a running sum from each slot's work so far, so the rounding does not depend on block boundaries

@@ -67,12 +67,15 @@ class Stepped:
 class WireBlock(NamedTuple):
     """n steps of k designs run by a `NativeWireEngine`, each from its state k0. q, qd: states
     k0+1..k0+n (k x n x 6); wire_length: states k0..k0+n-1 (k x n) [m]; wire_torque: the wire's
-    joint torques applied in each step (k x n x 3) [Nm]."""
+    joint torques applied in each step (k x n x 3) [Nm]; checkpoints: the engine's states k0+1..k0+n
+    (k x n x ...), checkpoints[i, s] for `restore` of slot i at state k0+s+1 (a re-run from a step inside
+    the block)."""
 
     q: np.ndarray
     qd: np.ndarray
     wire_length: np.ndarray
     wire_torque: np.ndarray
+    checkpoints: np.ndarray
 
 
 class NativeWireEngine(Protocol):
@@ -98,7 +101,8 @@ class NativeWireEngine(Protocol):
     def checkpoint(self, slots: list[int]) -> np.ndarray:
         """The slots' states, for `restore`."""
 
-    def restore(self, slots: list[int], checkpoint: np.ndarray) -> None: ...
+    def restore(self, slots: list[int], checkpoint: np.ndarray) -> None:
+        """Put the slots back to states from `checkpoint` or a block's `checkpoints` (one row per slot)."""
 
     def close(self) -> None: ...
 

@@ -408,7 +408,7 @@ class MuJoCoWireEngine(MuJoCoModel):
         theta = np.concatenate((begin[:, None, 4:1 + nq], q[:, :-1, 3:]), axis=1)
         rate = np.concatenate((begin[:, None, 4 + nq:], qd[:, :-1, 3:]), axis=1)
         pd = joint_torque(0.0, self.robot.kp, self.robot.kd, self._crouch, theta, rate)
-        return WireBlock(q, qd, sensors[:, :, 0], sensors[:, :, 1:4] - pd)
+        return WireBlock(q, qd, sensors[:, :, 0], sensors[:, :, 1:4] - pd, state)
 
     def checkpoint(self, slots: list[int]) -> np.ndarray:
         return self._begin[slots]
