@@ -76,10 +76,10 @@ def test_ctrl_c_on_a_sweep_is_one_line_and_the_same_command_resumes(tmp_path):
     assert match.group(3) == shlex.join(args)  # quoted for the shell
     assert not group_alive(pgid)  # the loky workers are gone too
 
-    def simulating(text: str, _: Path) -> bool:
-        return "simulate:" in text
+    def one_more_chunk(_: str, cwd: Path) -> bool:  # the workers have started (see the note on Ctrl-C in
+        return len(list((cwd / "cache" / "chunks").glob("*/*.parquet"))) > on_disk  # docs/guarantees.md)
 
-    code, out, err, pgid = interrupt("pipeline", args, tmp_path, simulating)  # the same command again
+    code, out, err, pgid = interrupt("pipeline", args, tmp_path, one_more_chunk)  # the same command again
     assert code == 130 and "Traceback" not in err and not group_alive(pgid)
     first_bar = re.search(r"simulate:\s+\d+%\|[^|]*\|\s*(\d+)/2401", err)
     assert first_bar and int(first_bar.group(1)) >= 49 * on_disk, err[-2000:]  # starts from the stored chunks
