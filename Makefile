@@ -72,3 +72,15 @@ lint: $(STAMP)
 
 clean:
 	rm -rf $(VENV) outputs multirun .cache
+
+# Issue 14: the paper's unknowns (conf/unknowns). Optuna and SALib come with the `dev` extra (the lock).
+.PHONY: sensitivity calibrate
+
+# Morris screening of the unknowns (MuJoCo, 7.5 mm grid): outputs/sensitivity/<overrides>/sensitivity.md
+sensitivity: $(STAMP)
+	$(PY) -m pipeline.sensitivity $(ARGS)
+
+# Optuna calibration against Table 2 (MuJoCo, 5 mm grid); the same command again resumes the study.
+# A small budget: make calibrate ARGS="grid=smoke calibrate.trials=5 calibrate.rerun_step=15"
+calibrate: $(STAMP)
+	$(PY) -m pipeline.calibrate $(ARGS)

@@ -10,6 +10,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field, replace
 from enum import StrEnum
+from typing import Any
 
 from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING
@@ -250,10 +251,78 @@ def axis_length(bounds: list[float], step: float) -> int:
     return int(math.floor((float(bounds[1]) - float(bounds[0])) / step + 1e-9)) + 1
 
 
+# --- The paper's unknowns: sensitivity screening and calibration (issue 14; `pipeline.study.unknowns`). ---
+
+
+@dataclass
+class FrameConfig:
+    """Where the paper's Sigma0 sits relative to ours: a design (x, y) of the paper is simulated at
+    (s x + dx_mm, y + dy_mm), s = -1 if flip_x. Identity by default. Equivalent to shifting (and mirroring)
+    the grid box; `pipeline.study.unknowns.grid_equivalent` writes that box."""
+
+    dx_mm: float = 0.0
+    dy_mm: float = 0.0
+    flip_x: bool = False
+
+
+@dataclass
+class UnknownConfig:
+    """One setting the paper does not state: a config key and its plausible range (conf/unknowns)."""
+
+    key: str = MISSING  # dotted config key; a list element as `robot.stop_lower_deg.0`
+    low: float | None = None  # continuous range [low, high] ...
+    high: float | None = None
+    log: bool = False  # ... sampled on a log scale
+    choices: list[Any] | None = None  # or categorical
+    engine: EngineName | None = None  # only meaningful in this engine (skipped in the others)
+    reason: str = ""
+
+
+@dataclass
+class SensitivityConfig:
+    """`python -m pipeline.sensitivity`: Morris elementary effects on a coarse grid (SALib)."""
+
+    trajectories: int = 4  # r: the screening costs r * (k + 1) sweeps for k unknowns
+    levels: int = 4
+    seed: int = 0
+
+
+@dataclass
+class CalibrateConfig:
+    """`python -m pipeline.calibrate`: Optuna TPE over the unknowns' ranges, objective vs the paper."""
+
+    trials: int = 20  # trials to reach in the study (a resumed study runs only the missing ones)
+    seed: int = 0
+    storage: str = "calibration.db"  # SQLite file in the run directory (resume: same hydra.run.dir)
+    study_name: str = "calibrate"
+    top: int = 3  # best trials re-run on `rerun_step` and in `second_engine`
+    rerun_step: float = 1.5  # [mm] the paper grid
+    second_engine: EngineName | None = EngineName.pybullet  # null: no second-engine check
+    rerun: bool = True
+    evaluate: bool = False  # no search: evaluate the config as composed (e.g. +calibrated=best) and stop
+    setting_file: str | None = None  # with evaluate: a best.yaml merged onto the config first (any path)
+    w_count: float = 1.0  # weights of the objective's three terms
+    w_means: float = 1.0
+    w_sizes: float = 1.0
+    max_distance: float = 10.0  # [paper SDs] cap per cluster mean (and the cost of a missing cluster)
+    sweep_chunk: int = 200  # designs per cached chunk in these sweeps (spread small grids over the cores)
+
+
+@dataclass
+class StudyConfig(PipelineConfig):
+    """The sweep's config plus the frame, the unknowns and the two studies over them."""
+
+    frame: FrameConfig = field(default_factory=FrameConfig)
+    unknowns: dict[str, UnknownConfig] = field(default_factory=dict)
+    sensitivity: SensitivityConfig = field(default_factory=SensitivityConfig)
+    calibrate: CalibrateConfig = field(default_factory=CalibrateConfig)
+
+
 def register_schemas() -> None:
     store = ConfigStore.instance()
     store.store(name="jump_schema", node=JumpConfig)
     store.store(name="pipeline_schema", node=PipelineConfig)
+    store.store(name="study_schema", node=StudyConfig)
 
 
 class ConfigError(ValueError):

@@ -1,0 +1,42 @@
+"""`python -m pipeline.calibrate [overrides]`: the setting of the paper's unknowns closest to Table 2.
+
+Optuna TPE (seeded) over `conf/unknowns/plausible.yaml`; each trial one cached sweep of `grid` (default
+`grid=calib`, 2,401 designs, MuJoCo). The study is an SQLite file in the run directory
+(`outputs/calibrate/<overrides>`, no time stamp): the same command again resumes it, and
+`calibrate.trials=N` raises the budget. `+calibrated=<name> calibrate.evaluate=true` evaluates a stored
+setting (conf/calibrated/<name>.yaml) without searching.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from hydra.core.hydra_config import HydraConfig
+from omegaconf import DictConfig, OmegaConf
+
+from pipeline import cli
+from pipeline.config import ConfigError
+
+
+def check_inputs(cfg) -> None:
+    """Reject fixed wire points (P0a, P3a) that make every design degenerate (as `python -m pipeline`)."""
+    from pipeline.model.robot import build_robot
+    from pipeline.model.tendon import check_fixed_points
+
+    problem = check_fixed_points(build_robot(cfg.robot))
+    if problem is not None:
+        raise ConfigError(problem)
+
+
+def _task(dcfg: DictConfig) -> None:
+    from pipeline.study.calibration import run_calibration
+
+    run_calibration(OmegaConf.to_object(dcfg), Path(HydraConfig.get().runtime.output_dir))
+
+
+def main() -> None:
+    cli.run("calibrate", _task, check_inputs)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,183 @@
+"""The unknowns, the sensitivity screening and the calibration (issue 14)."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import sqlite3
+import subprocess
+import sys
+import time
+from pathlib import Path
+from types import SimpleNamespace
+
+import numpy as np
+import pandas as pd
+import pytest
+from omegaconf import OmegaConf
+
+from pipeline.cli import compose_config
+from pipeline.config import ConfigError, FrameConfig, StudyConfig, TendonModel
+from pipeline.model import paper
+from pipeline.model.design import PARAMETERS, make_grid
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def study_config(*overrides: str) -> StudyConfig:
+    return OmegaConf.to_object(compose_config("calibrate", list(overrides)))
+
+
+def test_every_unknown_has_a_range_and_a_reason_and_applies() -> None:
+    from pipeline.study.unknowns import apply, from_unit
+
+    cfg = study_config()
+    assert len(cfg.unknowns) >= 13
+    for name, u in cfg.unknowns.items():
+        assert u.reason, name
+        assert (u.choices is not None) != (u.low is not None and u.high is not None), name
+        for x in (0.0, 1.0):
+            if u.engine is None or u.engine == cfg.sim.engine:
+                apply(cfg, {name: from_unit(u, x)})  # a valid config at both ends and the middle
+    new = apply(cfg, {"knee_stop": 5.0, "tendon": "eq1", "frame_dy": 12.5})
+    assert new.robot.stop_upper_deg == [120.0, 5.0, 140.0]
+    assert new.tendon.model == TendonModel.eq1 and new.frame.dy_mm == 12.5
+    assert cfg.robot.stop_upper_deg == [120.0, 0.0, 140.0]  # the original is untouched
+    with pytest.raises(ConfigError):
+        apply(cfg, {"friction": -1.0})
+
+
+def test_defaults_are_unchanged_by_the_unknowns() -> None:
+    """The study configs compose the sweep's defaults: nothing the pipeline computes moves."""
+    from pipeline.study.calibration import default_setting
+    from pipeline.study.unknowns import apply
+
+    cfg = study_config("sim=pybullet")
+    base = OmegaConf.to_object(compose_config("pipeline", []))
+    for part in ("robot", "actuator", "tendon", "sim", "outcome", "grid"):
+        if part != "grid":
+            assert getattr(cfg, part) == getattr(base, part), part
+    assert cfg.frame == FrameConfig()
+    assert apply(cfg, default_setting(cfg)).robot == base.robot
+
+
+def test_frame_maps_designs_and_equals_a_shifted_box() -> None:
+    from pipeline.study.unknowns import grid_equivalent, to_ours
+
+    cfg = study_config("grid=smoke")
+    designs = make_grid(cfg.grid)
+    assert to_ours(FrameConfig(), designs).equals(designs)
+    for frame in (FrameConfig(3.0, -7.5, False), FrameConfig(-2.0, 20.0, True)):
+        ours = to_ours(frame, designs)
+        box = grid_equivalent(frame, cfg.grid)
+        shifted = make_grid(type(cfg.grid)(**{**{p: box[p] for p in PARAMETERS}, "step": cfg.grid.step}))
+        a = ours[list(PARAMETERS)].sort_values(list(PARAMETERS)).to_numpy()
+        b = shifted[list(PARAMETERS)].sort_values(list(PARAMETERS)).to_numpy()
+        np.testing.assert_allclose(a, b, atol=1e-9)
+
+
+def _fake_sweep(n_designs: int, means: dict, sizes: dict, sds: dict) -> SimpleNamespace:
+    rows = [{"cluster": k, "size": sizes[k], **{f"{p}_mean": means[k][i] for i, p in enumerate(PARAMETERS)},
+             **{f"{p}_sd": sds[k][i] for i, p in enumerate(PARAMETERS)}} for k in sorted(means)]
+    n = sum(sizes.values())
+    return SimpleNamespace(outcomes=pd.DataFrame(index=range(n_designs)), solutions=pd.DataFrame(index=range(n)),
+                           table=pd.DataFrame(rows))
+
+
+def test_objective_is_zero_for_the_paper_and_matches_one_to_one() -> None:
+    from pipeline.study.unknowns import objective
+
+    cfg = study_config()
+    exact = _fake_sweep(194481, paper.CLUSTER_MEANS, {**paper.CLUSTER_SIZES, 5: 1}, paper.CLUSTER_SDS)
+    exact.table = exact.table[exact.table["cluster"] <= 4]
+    terms = objective(exact, cfg)
+    assert terms["count_term"] == pytest.approx(0.0) and terms["means_term"] == 0.0
+    assert terms["sizes_term"] == pytest.approx(0.0)
+    assert all(terms[f"paper{k}_within_1p5sd"] == 1.0 for k in range(1, 5))
+    # our clusters in another order: matched one to one all the same
+    order = {1: 3, 2: 4, 3: 1, 4: 2}
+    shuffled = _fake_sweep(194481, {order[k]: m for k, m in paper.CLUSTER_MEANS.items()},
+                           {1: 300, 2: 200, 3: 100, 4: 58}, paper.CLUSTER_SDS)
+    terms = objective(shuffled, cfg)
+    assert terms["means_term"] == 0.0 and [terms[f"paper{k}_cluster"] for k in range(1, 5)] == [3, 4, 1, 2]
+    empty = objective(_fake_sweep(2401, {}, {}, {}), cfg)
+    assert empty["means_term"] == cfg.calibrate.max_distance
+    assert empty["sizes_term"] == pytest.approx(sum(paper.CLUSTER_SIZES.values()) / paper.SOLUTIONS)
+
+
+def test_elementary_effects_equal_salib() -> None:
+    from SALib.analyze import morris
+
+    from pipeline.study.sensitivity import elementary_effects, problem, samples
+
+    cfg = study_config()
+    x = samples(cfg)
+    k = problem(cfg)["num_vars"]
+    assert len(x) == cfg.sensitivity.trajectories * (k + 1)
+    y = 3 * x[:, 0] - 2 * x[:, 1] ** 2 + x[:, 2] * x[:, 3]
+    ours = elementary_effects(x, y, k)
+    ref = morris.analyze(problem(cfg), x, y, num_levels=cfg.sensitivity.levels)
+    np.testing.assert_allclose([np.abs(e).mean() for e in ours], ref["mu_star"], rtol=1e-12)
+    assert np.allclose(ours[0], 3.0)
+
+
+def _calibrate(tmp: Path, cache: Path, *extra: str, **popen) -> subprocess.Popen:
+    cmd = [sys.executable, "-m", "pipeline.calibrate", "grid=smoke", "calibrate.rerun=false",
+           "calibrate.sweep_chunk=9", f"hydra.run.dir={tmp / 'run'}", f"cache_dir={cache}", "executor.n_jobs=1",
+           *extra]
+    return subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, **popen)
+
+
+def _complete(db: Path) -> int:
+    with sqlite3.connect(db) as con:
+        return con.execute("select count(*) from trials where state = 'COMPLETE'").fetchone()[0]
+
+
+@pytest.mark.slow
+def test_calibrate_stores_trials_resumes_after_kill_and_best_reproduces(tmp_path: Path) -> None:
+    """`make calibrate` on the smoke grid: trials in SQLite, kill -9 mid-trial, resume, and the best
+    setting written as a config file gives the stored objective exactly (on an empty cache)."""
+    cache = tmp_path / "cache"
+    proc = _calibrate(tmp_path, cache, "calibrate.trials=4", start_new_session=True)
+    lines = []
+    for line in proc.stdout:
+        lines.append(line)
+        if "[calibrate] trial 1 (2/4)" in line:
+            time.sleep(1.0)
+            os.killpg(proc.pid, signal.SIGKILL)  # in the middle of trial 2
+            break
+    proc.wait()
+    db = tmp_path / "run" / "calibration.db"
+    assert 2 <= _complete(db) < 4, "".join(lines)
+    resumed = _calibrate(tmp_path, cache, "calibrate.trials=4")
+    text = resumed.communicate()[0]
+    assert resumed.returncode == 0, text
+    assert "was interrupted: marked failed, its setting queued again" in text
+    with sqlite3.connect(db) as con:
+        assert con.execute("select count(*) from trials where state = 'FAIL'").fetchone()[0] == 1
+    assert _complete(db) == 4
+    summary = json.loads((tmp_path / "run" / "calibration.json").read_text())
+    assert summary["trials"] == 4
+    best_yaml = tmp_path / "run" / "best.yaml"
+    assert best_yaml.read_text().startswith("# @package _global_")
+    check = _calibrate(tmp_path / "eval", tmp_path / "fresh_cache", "calibrate.evaluate=true",
+                       f"calibrate.setting_file={best_yaml}")
+    out = check.communicate()[0]
+    assert check.returncode == 0, out
+    terms = json.loads((tmp_path / "eval" / "run" / "evaluate.json").read_text())
+    assert terms["objective"] == summary["best_value"]
+
+
+@pytest.mark.slow
+def test_sensitivity_writes_ranked_effects(tmp_path: Path) -> None:
+    """`python -m pipeline.sensitivity` on the smoke grid, one trajectory: report, table and plot."""
+    run = subprocess.run([sys.executable, "-m", "pipeline.sensitivity", "grid=smoke", "sensitivity.trajectories=1",
+                          f"hydra.run.dir={tmp_path}", f"cache_dir={tmp_path / 'cache'}"],
+                         cwd=ROOT, capture_output=True, text=True)
+    assert run.returncode == 0, run.stdout + run.stderr
+    table = pd.read_csv(tmp_path / "sensitivity.csv")
+    assert set(table["output"]) == {"successes", "centroid_x_h", "centroid_y_h", "centroid_x_k", "centroid_y_k",
+                                    "mean_height", "fall_share"}
+    assert (tmp_path / "effects.png").stat().st_size > 0
+    assert "## Ranking" in (tmp_path / "sensitivity.md").read_text()
