@@ -292,6 +292,7 @@ class CalibrateConfig:
     """`python -m pipeline.calibrate`: Optuna TPE over the unknowns' ranges, objective vs the paper."""
 
     trials: int = 20  # trials to reach in the study (a resumed study runs only the missing ones)
+    search: list[str] | None = None  # the unknowns searched (names in conf/unknowns); null = all; others at default
     seed: int = 0
     storage: str = "calibration.db"  # SQLite file in the run directory (resume: same hydra.run.dir)
     study_name: str = "calibrate"

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import json
 import os
 import signal
@@ -25,7 +26,9 @@ from pipeline.model.design import PARAMETERS, make_grid
 ROOT = Path(__file__).resolve().parent.parent
 
 
+@functools.cache
 def study_config(*overrides: str) -> StudyConfig:
+    """Composed once per set of overrides (never mutated by the tests: `apply` copies)."""
     return OmegaConf.to_object(compose_config("calibrate", list(overrides)))
 
 
@@ -37,9 +40,9 @@ def test_every_unknown_has_a_range_and_a_reason_and_applies() -> None:
     for name, u in cfg.unknowns.items():
         assert u.reason, name
         assert (u.choices is not None) != (u.low is not None and u.high is not None), name
-        for x in (0.0, 1.0):
-            if u.engine is None or u.engine == cfg.sim.engine:
-                apply(cfg, {name: from_unit(u, x)})  # a valid config at both ends and the middle
+    active = {n: u for n, u in cfg.unknowns.items() if u.engine is None or u.engine == cfg.sim.engine}
+    for x in (0.0, 1.0):  # every unknown at either end of its range at once: a valid config
+        apply(cfg, {name: from_unit(u, x) for name, u in active.items()})
     new = apply(cfg, {"knee_stop": 5.0, "tendon": "eq1", "frame_dy": 12.5})
     assert new.robot.stop_upper_deg == [120.0, 5.0, 140.0]
     assert new.tendon.model == TendonModel.eq1 and new.frame.dy_mm == 12.5
@@ -181,3 +184,24 @@ def test_sensitivity_writes_ranked_effects(tmp_path: Path) -> None:
                                     "mean_height", "fall_share"}
     assert (tmp_path / "effects.png").stat().st_size > 0
     assert "## Ranking" in (tmp_path / "sensitivity.md").read_text()
+
+
+def test_region_counts_successes_on_the_box_bounds() -> None:
+    from pipeline.config import GridConfig
+    from pipeline.study.unknowns import region
+
+    grid = GridConfig(x_h=[0, 30], y_h=[-125, -95], x_k=[-15, 15], y_k=[-238.75, -208.75], step=15)
+    s = pd.DataFrame({"x_h": [0.0, 30.0], "y_h": [-95.0, -95.0], "x_k": [0.0, 15.0], "y_k": [-223.75, -223.75]})
+    r = region(s, grid).set_index("coordinate")
+    assert r.loc["y_h", "on upper bound"] == 2 and r.loc["x_h", "on lower bound"] == 1
+    assert r.loc["y_h", "centroid"] == -95.0 and r.loc["y_k", "on upper bound"] == 0
+
+
+def test_calibration_searches_the_named_unknowns_only() -> None:
+    from pipeline.study.calibration import default_setting, searched
+
+    cfg = study_config("calibrate.search=[friction,tendon]")
+    assert list(searched(cfg)) == ["friction", "tendon"]
+    assert default_setting(cfg) == {"friction": 0.8, "tendon": "wire"}
+    with pytest.raises(ConfigError):
+        searched(study_config("calibrate.search=[friction,no_such_unknown]"))

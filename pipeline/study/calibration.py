@@ -27,7 +27,7 @@ import optuna  # noqa: E402
 import pandas as pd  # noqa: E402
 from omegaconf import OmegaConf  # noqa: E402
 
-from pipeline.config import EngineName, StudyConfig, UnknownConfig, validate  # noqa: E402
+from pipeline.config import ConfigError, EngineName, StudyConfig, UnknownConfig, validate  # noqa: E402
 from pipeline.model import paper  # noqa: E402
 from pipeline.model.design import PARAMETERS  # noqa: E402
 from pipeline.study.cache import atomic_write  # noqa: E402
@@ -45,12 +45,24 @@ from pipeline.study.unknowns import (  # noqa: E402
 )
 
 
+def searched(cfg: StudyConfig) -> dict[str, UnknownConfig]:
+    """The unknowns the calibration searches: `calibrate.search` (all active ones if null)."""
+    active = active_unknowns(cfg)
+    names = cfg.calibrate.search
+    if names is None:
+        return active
+    unknown = [n for n in names if n not in cfg.unknowns]
+    if unknown:
+        raise ConfigError(f"calibrate.search={list(names)}: {', '.join(unknown)} not in conf/unknowns")
+    return {n: active[n] for n in names if n in active}
+
+
 def default_setting(cfg: StudyConfig) -> dict[str, Any]:
     """The unknowns as the config sets them (the default study), clipped into their ranges; MuJoCo's
     null time constant is 2 dt, its effective value."""
     conf = OmegaConf.structured(cfg)
     out = {}
-    for name, u in active_unknowns(cfg).items():
+    for name, u in searched(cfg).items():
         value = OmegaConf.select(conf, u.key)
         if value is None and u.key == "sim.mujoco.solref_timeconst":
             value = 2 * cfg.sim.dt
@@ -109,7 +121,7 @@ def run_calibration(cfg: StudyConfig, out: Path, log=print) -> dict:
     c = cfg.calibrate
     if c.evaluate:
         return evaluate_only(runner, cfg, out, log)
-    unknowns = active_unknowns(cfg)
+    unknowns = searched(cfg)
     study = open_study(cfg, out, log)
     remaining = max(0, c.trials - len(completed(study)))
     log(f"[calibrate] {len(unknowns)} unknowns, {len(completed(study))} trials stored, {remaining} to run "
@@ -169,7 +181,7 @@ def run_calibration(cfg: StudyConfig, out: Path, log=print) -> dict:
 def pipeline_yaml(cfg: StudyConfig, setting: dict[str, Any], header: str) -> str:
     """`best.yaml` for `python -m pipeline` (whose schema has no frame): the frame folded into the grid box.
     The sweep then simulates the same designs; its tables are in our frame (the paper's plus the offset)."""
-    frame_keys = {n for n in setting if active_unknowns(cfg)[n].key.startswith("frame.")}
+    frame_keys = {n for n in setting if cfg.unknowns[n].key.startswith("frame.")}
     rest = {n: v for n, v in setting.items() if n not in frame_keys}
     text = setting_yaml(cfg, rest, header + "\nFor python -m pipeline: the frame is folded into the grid box.")
     frame = apply(cfg, setting).frame
@@ -270,7 +282,7 @@ def plausibility(cfg: StudyConfig, params: dict[str, Any]) -> pd.DataFrame:
     """Where each unknown of a setting sits: its value, the default, its range, the share of the range."""
     defaults = default_setting(cfg)
     rows = []
-    for name, u in active_unknowns(cfg).items():
+    for name, u in searched(cfg).items():
         value = params.get(name)
         if u.choices is not None:
             where = "-"

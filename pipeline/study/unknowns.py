@@ -212,3 +212,21 @@ def engine_config(cfg: StudyConfig, engine: EngineName) -> StudyConfig:
     new.sim = sim
     validate(new)
     return new
+
+
+def region(solutions: pd.DataFrame, grid: GridConfig) -> pd.DataFrame:
+    """Where the success region lies in a (possibly extended) box: per coordinate its centroid, extent, and
+    how many successes sit on the box's lower and upper bound (many there: the box cuts the region), with the
+    offset of the centroid from the paper's size-weighted Table 2 centroid."""
+    ks = sorted(paper.CLUSTER_MEANS)
+    w = np.array([paper.CLUSTER_SIZES[k] for k in ks], dtype=float)
+    centre = (w[:, None] * np.array([paper.CLUSTER_MEANS[k] for k in ks])).sum(axis=0) / w.sum()
+    rows = []
+    for i, p in enumerate(PARAMETERS):
+        lo, hi = (float(b) for b in getattr(grid, p))
+        v = solutions[p].to_numpy(dtype=float)
+        rows.append({"coordinate": p, "box": f"[{lo:g}, {hi:g}]", "centroid": v.mean() if len(v) else math.nan,
+                     "min": v.min() if len(v) else math.nan, "max": v.max() if len(v) else math.nan,
+                     "on lower bound": int(np.isclose(v, lo).sum()), "on upper bound": int(np.isclose(v, hi).sum()),
+                     "paper centroid": centre[i], "offset": (v.mean() - centre[i]) if len(v) else math.nan})
+    return pd.DataFrame(rows)
