@@ -26,4 +26,4 @@ hydra:
       override_dirname:
         kv_sep: "="
         item_sep: ","
-        exclude_keys: [cache_dir, executor.address, executor.n_jobs, calibrate.trials, calibrate.rerun, calibrate.top, calibrate.rerun_step]
+        exclude_keys: [cache_dir, executor.address, executor.n_jobs, calibrate.trials, calibrate.rerun, calibrate.top, calibrate.rerun_step, calibrate.second_engine]
