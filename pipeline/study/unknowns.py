@@ -26,6 +26,7 @@ from pipeline.sim.outcome import DEGENERATE, ENGINE_CRASH, FELL
 from pipeline.study.runner import Runner
 from pipeline.study.stages.cluster import cluster, table2
 from pipeline.study.stages.filter import successes
+from pipeline.study.stages.simulate import simulate
 
 PAPER_GRID_DESIGNS = 21**4  # the paper's 1.5 mm grid over its box
 METRICS = ("successes", "centroid_x_h", "centroid_y_h", "centroid_x_k", "centroid_y_k", "mean_height", "fall_share")
@@ -116,7 +117,7 @@ class Sweep:
 def sweep(runner: Runner, cfg: StudyConfig, name: str = "simulate", chunk: int | None = None) -> Sweep:
     """Simulate `cfg.grid` (paper frame) under `cfg` through the runner's cache; measure it."""
     designs = make_grid(cfg.grid)
-    simulated = runner.simulate(name, jump_slice(cfg), to_ours(cfg.frame, designs), chunk_size=chunk)
+    simulated = simulate(runner, name, jump_slice(cfg), to_ours(cfg.frame, designs), chunk_size=chunk)
     outcomes = simulated.copy()
     outcomes[list(PARAMETERS)] = designs[list(PARAMETERS)].to_numpy()  # back to the paper's frame
     solutions = successes(outcomes, cfg.outcome.height_threshold)
