@@ -9,6 +9,7 @@ defaults:
   - design: cluster1
   - grid: paper
   - executor: local
+  - robust: default
   - _self_
 
 chunk_size: 1000                       # designs per cached chunk: ~5 s of work, little lost on a kill

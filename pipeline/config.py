@@ -221,6 +221,32 @@ class CompareConfig:
 
 
 @dataclass
+class RobustConfig:
+    """The robust stage (conf/robust/default.yaml documents each range and why): an ensemble of full
+    simulations per design, each with its own physical parameters drawn quasi-randomly around the
+    nominal ones; p_success with a Wilson interval; designs sampled only while undecided."""
+
+    enabled: bool = True
+    seed: int = 0  # scrambles the Sobol sequence: the same seed gives byte-identical results
+    pulley_tol: float = 0.5  # [mm] +- per pulley coordinate (x_h, y_h, x_k, y_k), uniform
+    tension_rel: float = 0.05  # +- relative wire tension, uniform
+    friction: list[float] = field(default_factory=lambda: [0.6, 1.0])  # ground friction mu, uniform
+    wire_end_tol: float = 0.5  # [mm] +- per coordinate of the fixed wire ends P0a, P3a, uniform
+    p_min: float = 0.8  # a design is robust if its 95 % interval lies above this
+    confidence: float = 0.95  # of the Wilson interval
+    first_runs: int = 16  # runs per design in the first round
+    round_runs: int = 16  # runs added per later round to designs whose interval straddles p_min
+    max_runs: int = 64  # ensemble size cap per design (the Sobol sequence's length)
+    sequential: bool = True  # false: every design entering gets max_runs (the "full" reference)
+    screen: bool = True  # skip designs whose nominal run cannot succeed (see `screen_margin`)
+    screen_margin: float = 40.0  # [mm] skip if the nominal height is below threshold - this
+    chunk_size: int = 50  # designs per cached robust chunk (x their runs)
+    tolerance_rhos: list[float] = field(default_factory=lambda: [0.25, 0.5, 1.0, 1.5, 2.0, 3.0])  # [mm]
+    tolerance_runs: int = 64  # runs per rho for the tolerance radius (common random numbers)
+    recordings: int = 6  # ensemble members recorded side by side for the best robust design
+
+
+@dataclass
 class PipelineConfig(JumpConfig):
     grid: GridConfig = field(default_factory=GridConfig)
     cluster: ClusterConfig = field(default_factory=ClusterConfig)
@@ -229,6 +255,7 @@ class PipelineConfig(JumpConfig):
     replay: ReplayConfig = field(default_factory=ReplayConfig)
     executor: ExecutorConfig = field(default_factory=ExecutorConfig)
     compare: CompareConfig = field(default_factory=CompareConfig)
+    robust: RobustConfig = field(default_factory=RobustConfig)
     chunk_size: int = 1000  # designs per cached simulation chunk
     cache_dir: str = MISSING  # shared by all runs
 
@@ -337,6 +364,16 @@ def validate_pipeline(cfg: PipelineConfig) -> None:
     _require(cfg.replay.max_successes >= 0, "replay.max_successes", cfg.replay.max_successes, "must be >= 0")
     _require(cfg.replay.failures_per_kind >= 0, "replay.failures_per_kind", cfg.replay.failures_per_kind,
              "must be >= 0")
+    rb = cfg.robust
+    _require(0 < rb.p_min < 1, "robust.p_min", rb.p_min, "must be in (0, 1)")
+    _require(0 < rb.confidence < 1, "robust.confidence", rb.confidence, "must be in (0, 1)")
+    _require(rb.pulley_tol >= 0 and rb.wire_end_tol >= 0, "robust.pulley_tol", rb.pulley_tol, "tolerances must be >= 0")
+    _require(0 <= rb.tension_rel < 1, "robust.tension_rel", rb.tension_rel, "must be in [0, 1)")
+    _require(len(rb.friction) == 2 and 0 <= rb.friction[0] <= rb.friction[1], "robust.friction", rb.friction,
+             "must be [lo, hi] with 0 <= lo <= hi")
+    _require(1 <= rb.first_runs <= rb.max_runs, "robust.first_runs", rb.first_runs, "must be in [1, max_runs]")
+    _require(rb.round_runs >= 1, "robust.round_runs", rb.round_runs, "must be >= 1")
+    _require(rb.chunk_size >= 1, "robust.chunk_size", rb.chunk_size, "must be >= 1")
     ex = cfg.executor
     _require(ex.n_jobs != 0, "executor.n_jobs", ex.n_jobs, "must be >= 1 or negative")
     _require(ex.n_workers >= 1, "executor.n_workers", ex.n_workers, "must be >= 1")

@@ -15,7 +15,7 @@ runs). A `Jumper` keeps one engine per kind of loop for as long as the runs' `Ph
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -89,9 +89,12 @@ class Jumper:
         """Outcome (and with `record` the trajectory) of each design, in order."""
         return self.run_specs([self.spec.with_design(d) for d in designs], record)
 
-    def run_specs(self, specs: Sequence[RunSpec], record: bool = False) -> list[Result]:
+    def run_specs(self, specs: Sequence[RunSpec], record: bool = False,
+                  observe: Callable[[int, Run, StepLog, Stop], None] | None = None) -> list[Result]:
         """Outcome (and with `record` the trajectory) of each run, in order. Runs that share an engine
-        and rules step together; results never depend on which runs go together (tests/test_native.py)."""
+        and rules step together; results never depend on which runs go together (tests/test_native.py).
+        `observe(i, run, log, stop)`, if given, sees run i's log as it ends (the log is valid only during
+        the call): a study reads more of a run than the outcome row (e.g. `rules.landing_margin`)."""
         results: list[Result | None] = [None] * len(specs)
         groups: list[tuple[RunSpec, list[int], list[Run]]] = []
         for i, spec in enumerate(specs):
@@ -112,6 +115,8 @@ class Jumper:
                 spec = run.spec
                 outcome = run.rules.outcome(log, stop, run.wire.length, spec.stroke, spec.tension)
                 results[where[j]] = (outcome, _trajectory(log, run, stop.k) if record else None)
+                if observe is not None:
+                    observe(where[j], run, log, stop)
 
             engine = self._engine_for(first)
             if self._steps_natively(first):

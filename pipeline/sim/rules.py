@@ -24,7 +24,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from pipeline.model.robot import MM, Placement
+from pipeline.model.robot import MM, Placement, Robot
 from pipeline.sim.outcome import FELL, NO_LIFTOFF, SUCCESS, TOO_LOW, UNFINISHED, UNSTABLE, Outcome
 from pipeline.sim.spec import RunSpec
 
@@ -256,6 +256,22 @@ class Rules:
             spring_energy=spring,
             energy_excess=gain + spring - wire_work,
         )
+
+
+def landing_margin(robot: Robot, log: StepLog, stop: Stop) -> float:
+    """How close the landing came to a fall [mm]: the smallest clearance above the ground of trunk,
+    actuator, thigh and shank (`Robot.clearances`, the exact box-plane distance) over the states from
+    the touch-down (or, for a fall before any touch-down, at the fall) to the stop. A fall gives at
+    most `contact_distance`; NaN without touch-down or fall. Not an `Outcome` field: the outcome tables
+    keep their columns; ensembles read it through `Jumper.run_specs(..., observe=...)`."""
+    start = stop.touchdown if stop.touchdown is not None else (stop.k if stop.fell else None)
+    if start is None:
+        return math.nan
+    last = stop.k - 1 if stop.reason == "unstable" else stop.k
+    if last < start:
+        return math.nan
+    body = robot.clearances(robot.place(log.q[start:last + 1]))[1]
+    return float(body.min()) / MM
 
 
 def _first(flags: np.ndarray) -> int | None:

@@ -115,6 +115,17 @@ def run_study(cfg: PipelineConfig, out: Path, log=print) -> dict:
     summary["wall_time_s"] = write_report(out, cfg, designs, outcomes, solutions, labels, stats, analysed,
                                           stability, cluster_loci, replays, across, summary, runner.timings,
                                           start)
+    # ----- robust designs (issue 13): one call and one report section; the lead may re-place this block -----
+    if cfg.robust.enabled:
+        from pipeline.study.robust import robust_section, robust_study
+        robust = robust_study(runner, cfg, outcomes, out, log)
+        report = out / "report.md"
+        text = report.read_text() if report.exists() else ""
+        section = robust_section(robust, threshold)
+        atomic_write(report, lambda tmp: tmp.write_text(text.rstrip() + "\n\n" + section))
+        summary["robust"] = {k: robust[k] for k in ("entered", "runs", "robust", "p_min", "seed", "time_robust_s")}
+        summary["wall_time_s"] = time.perf_counter() - start
+    # ----- end of the robust block -----
     atomic_write(out / "summary.json", lambda tmp: tmp.write_text(json.dumps(summary, indent=2, default=str)))
     log(f"[report] {out / 'report.md'}  ({summary['wall_time_s']:.1f} s in all)")
     return summary

@@ -1,0 +1,163 @@
+"""Checks of the robust stage (issue 13), on any grid and engine, printed as one JSON document.
+
+    python benchmarks/robust_seeds.py screen  [overrides]   # full ensemble (no screening, no sequential
+                                                            # stopping) vs the default: equal robust sets?
+                                                            # largest nominal-height gap of any success
+    python benchmarks/robust_seeds.py seeds   [overrides]   # robust.seed=0 vs 1: Fisher share, Jaccard, (c)
+    python benchmarks/robust_seeds.py dt      [overrides]   # dt vs dt/2: Fisher share on p_success
+    python benchmarks/robust_seeds.py engines [overrides]   # pybullet vs mujoco: Jaccard of robust sets/means
+
+e.g. `python benchmarks/robust_seeds.py seeds sim=mujoco grid=coarse`. Uses the study's cache
+(JUMPWIRE_CACHE), so chunks are shared with `python -m pipeline` runs of the same settings.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+import time
+from dataclasses import replace
+
+import numpy as np
+import pandas as pd
+from omegaconf import OmegaConf
+from scipy.stats import fisher_exact
+
+from pipeline.cli import compose_config
+from pipeline.config import PipelineConfig, jump_slice
+from pipeline.model.design import make_grid
+from pipeline.study.robust import DESIGN_COLUMNS, robust_set, simulate_ensembles
+from pipeline.study.runner import Runner
+from pipeline.study.stages.cluster import cluster, table2
+from pipeline.study.stages.robust import entering
+
+
+def setup(overrides: list[str]) -> tuple[PipelineConfig, Runner, pd.DataFrame]:
+    cfg: PipelineConfig = OmegaConf.to_object(compose_config("pipeline", overrides))
+    runner = Runner(cfg.cache_dir, cfg.executor, cfg.chunk_size, log=lambda m: print(m, file=sys.stderr))
+    outcomes = runner.simulate("simulate", jump_slice(cfg), make_grid(cfg.grid))
+    return cfg, runner, outcomes
+
+
+def ensembles(cfg: PipelineConfig, runner: Runner, outcomes: pd.DataFrame, name: str, dt: float | None = None,
+              **robust) -> pd.DataFrame:
+    rc = replace(cfg.robust, **robust)
+    designs = outcomes.loc[entering(outcomes, cfg.outcome.height_threshold, rc), DESIGN_COLUMNS]
+    return simulate_ensembles(runner, name, jump_slice(cfg, dt), rc, designs.reset_index(drop=True))
+
+
+def jaccard(a: set, b: set) -> float:
+    return len(a & b) / len(a | b) if a | b else float("nan")
+
+
+def fisher_share(a: pd.DataFrame, b: pd.DataFrame) -> tuple[float, int, int]:
+    """Share of the designs in both tables whose two p estimates differ at 5 % (two-sided Fisher)."""
+    both = a.merge(b, on="design_id", suffixes=("_a", "_b"))
+    differ = 0
+    for r in both.itertuples(index=False):
+        table = [[r.successes_a, r.runs_a - r.successes_a], [r.successes_b, r.runs_b - r.successes_b]]
+        if (r.successes_a or r.successes_b) and fisher_exact(table).pvalue < 0.05:
+            differ += 1
+    return (differ / len(both) if len(both) else float("nan")), differ, len(both)
+
+
+def screen(overrides: list[str]) -> dict:
+    cfg, runner, outcomes = setup(overrides)
+    t0 = time.perf_counter()
+    full = ensembles(cfg, runner, outcomes, "robust full", screen=False, sequential=False)
+    t_full = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    fast = ensembles(cfg, runner, outcomes, "robust screened")
+    t_fast = time.perf_counter() - t0
+    p_min, threshold = cfg.robust.p_min, cfg.outcome.height_threshold
+    nominal = full.merge(outcomes[["design_id", "category", "height"]], on="design_id")
+    wins = nominal[nominal["successes"] > 0]
+    return {"designs": len(outcomes), "entered_screened": len(fast), "runs_full": int(full["runs"].sum()),
+            "runs_screened": int(fast["runs"].sum()), "time_full_s": t_full, "time_screened_s": t_fast,
+            "time_simulate_s": runner.timings["simulate"],
+            "robust_full": sorted(robust_set(full, p_min)["design_id"].tolist()),
+            "robust_screened": sorted(robust_set(fast, p_min)["design_id"].tolist()),
+            "equal": set(robust_set(full, p_min)["design_id"]) == set(robust_set(fast, p_min)["design_id"]),
+            "designs_with_a_success": len(wins),
+            "their_nominal_categories": wins["category"].value_counts().to_dict(),
+            "largest_gap_below_threshold_mm": float((threshold - wins["height"]).max()) if len(wins) else None,
+            "skipped_with_a_success": int((~wins["design_id"].isin(fast["design_id"])).sum())}
+
+
+def seeds(overrides: list[str]) -> dict:
+    cfg, runner, outcomes = setup(overrides)
+    t0 = time.perf_counter()
+    a = ensembles(cfg, runner, outcomes, "robust seed 0", seed=0)
+    t_a = time.perf_counter() - t0
+    b = ensembles(cfg, runner, outcomes, "robust seed 1", seed=1)
+    p_min = cfg.robust.p_min
+    share, differ, n = fisher_share(a, b)
+    ra, rb = set(robust_set(a, p_min)["design_id"]), set(robust_set(b, p_min)["design_id"])
+    rec = a.sort_values(["p_low", "p_success", "design_id"], ascending=[False, False, True]).head(5)
+    other = b.set_index("design_id")
+    inside = [{"design_id": int(r.design_id), "p_seed0": r.p_success,
+               "seed1_interval": [float(other.loc[r.design_id, "p_low"]), float(other.loc[r.design_id, "p_high"])],
+               "inside": bool(other.loc[r.design_id, "p_low"] <= r.p_success <= other.loc[r.design_id, "p_high"])}
+              for r in rec.itertuples(index=False)]
+    return {"designs": len(outcomes), "entered": len(a), "runs_seed0": int(a["runs"].sum()),
+            "time_simulate_s": runner.timings["simulate"], "time_robust_seed0_s": t_a,
+            "ratio_robust_to_simulate": t_a / runner.timings["simulate"],
+            "a_fisher_share": share, "differ": differ, "compared": n,
+            "robust_seed0": len(ra), "robust_seed1": len(rb), "b_jaccard": jaccard(ra, rb),
+            "c_recommended": inside, "best_p_seed0": float(a["p_success"].max()) if len(a) else None,
+            "best_p_low_seed0": float(a["p_low"].max()) if len(a) else None}
+
+
+def dt(overrides: list[str]) -> dict:
+    cfg, runner, outcomes = setup(overrides)
+    a = ensembles(cfg, runner, outcomes, "robust dt")
+    designs = a.loc[a["successes"] > 0, DESIGN_COLUMNS]  # where p_success can differ from 0 at all
+    rc = cfg.robust
+    half = simulate_ensembles(runner, "robust dt/2", jump_slice(cfg, cfg.sim.dt / 2), rc,
+                              designs.reset_index(drop=True))
+    share, differ, n = fisher_share(a[a["design_id"].isin(designs["design_id"])], half)
+    # designs with no success at dt: a sample at dt/2 too (does dt/2 find successes where dt has none?)
+    zero = a.loc[a["successes"] == 0, DESIGN_COLUMNS]
+    zero = zero.sample(min(len(zero), 200), random_state=0).sort_values("design_id")
+    half0 = simulate_ensembles(runner, "robust dt/2 zeros", jump_slice(cfg, cfg.sim.dt / 2), rc,
+                               zero.reset_index(drop=True))
+    share0, differ0, n0 = fisher_share(a[a["design_id"].isin(zero["design_id"])], half0)
+    both = a.merge(half, on="design_id", suffixes=("", "_half"))
+    return {"compared_with_success": n, "differ": differ, "fisher_share": share,
+            "mean_abs_dp": float((both["p_success"] - both["p_success_half"]).abs().mean()) if len(both) else None,
+            "corr_p": float(np.corrcoef(both["p_success"], both["p_success_half"])[0, 1]) if len(both) > 2 else None,
+            "zeros_compared": n0, "zeros_differ": differ0, "zeros_share": share0,
+            "zeros_with_success_at_half": int((half0["successes"] > 0).sum()),
+            "robust_dt": len(robust_set(a, rc.p_min)), "robust_dt_half_among_compared": len(robust_set(half, rc.p_min))}
+
+
+def engines(overrides: list[str]) -> dict:
+    out = {}
+    sets, means = {}, {}
+    for engine in ("pybullet", "mujoco"):
+        cfg, runner, outcomes = setup([*overrides, f"sim={engine}"])
+        t0 = time.perf_counter()
+        a = ensembles(cfg, runner, outcomes, f"robust {engine}")
+        r = robust_set(a, cfg.robust.p_min)
+        labels = cluster(cfg.cluster, r[DESIGN_COLUMNS])
+        stats = table2(r, labels, cfg.cluster.n_report)
+        sets[engine] = set(r["design_id"])
+        means[engine] = stats
+        out[engine] = {"entered": len(a), "runs": int(a["runs"].sum()), "robust": len(r),
+                       "best_p": float(a["p_success"].max()) if len(a) else None,
+                       "time_simulate_s": runner.timings["simulate"], "time_robust_s": time.perf_counter() - t0,
+                       "table2": stats.round(2).to_dict(orient="records")}
+    out["jaccard_robust_sets"] = jaccard(sets["pybullet"], sets["mujoco"])
+    # cluster means: matched when within 1.5 mm (the paper's grid step) in every coordinate
+    cols = ["x_h_mean", "y_h_mean", "x_k_mean", "y_k_mean"]
+    pa, mu = means["pybullet"][cols].to_numpy(), means["mujoco"][cols].to_numpy()
+    matched = sum(bool((np.abs(mu - p).max(axis=1) <= 1.5).any()) for p in pa) if len(pa) and len(mu) else 0
+    union = len(pa) + len(mu) - matched
+    out["jaccard_cluster_means_1.5mm"] = matched / union if union else float("nan")
+    return out
+
+
+if __name__ == "__main__":
+    command, rest = sys.argv[1], sys.argv[2:]
+    result = {"screen": screen, "seeds": seeds, "dt": dt, "engines": engines}[command](rest)
+    print(json.dumps(result, indent=2, default=str))

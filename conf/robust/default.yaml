@@ -1,0 +1,23 @@
+# The robust stage: every design that may succeed is simulated again and again, each run a full jump with
+# its own physical parameters, drawn quasi-randomly (scrambled Sobol, seeded) within the ranges below.
+# None of these ranges is in the paper: all are OUR CHOICE, each with its reason.
+enabled: true
+seed: 0
+pulley_tol: 0.5       # [mm] +- per pulley coordinate: a workshop tolerance for drilled/printed pulley seats
+tension_rel: 0.05     # +- 5 % wire tension: a constant-tension actuator (CDU) is set to a few percent
+friction: [0.6, 1.0]  # ground mu: rubber/plastic foot on lab floors; nominal 0.8 is the middle
+wire_end_tol: 0.5     # [mm] +- per coordinate of the wire's fixed ends P0a (actuator) and P3a (foot): the same workshop tolerance
+# Timestep: not a factor (a numerical setting, not a physical uncertainty); benchmarks/robust_seeds.py
+# shows the p_success map at dt and dt/2 agrees within sampling noise (Fisher test per design).
+p_min: 0.8            # robust: 95 % Wilson interval above 0.8 -- a builder wants at least 4 of 5 jumps to work
+confidence: 0.95
+first_runs: 16        # all-success in 16 runs already gives p_low 0.81 > p_min
+round_runs: 16        # runs added per round while the interval straddles p_min
+max_runs: 64          # cap (Sobol balance: a power of two)
+sequential: true      # false: every design entering gets max_runs (the reference the screening is tested against)
+screen: true          # skip designs whose nominal run cannot succeed:
+screen_margin: 40.0   # [mm] nominal no lift-off, degenerate, or height below threshold - 40 mm (measured: README)
+chunk_size: 50        # designs per cached chunk
+tolerance_rhos: [0.25, 0.5, 1.0, 1.5, 2.0, 3.0]   # [mm] pulley tolerances tried for the tolerance radius
+tolerance_runs: 64    # runs per rho (the same Sobol members scaled: common random numbers)
+recordings: 6         # ensemble members recorded side by side for the best design

@@ -1,0 +1,200 @@
+"""Stage: robust designs -- each design's probability of success under the physics the paper leaves open.
+
+Every design that may succeed is simulated as an ensemble: run j of every design has the same
+perturbation u_j (row j of one scrambled Sobol sequence, seeded by `robust.seed`: common random numbers,
+so designs and seeds compare member by member), mapped to its pulleys (+- pulley_tol per coordinate),
+wire tension (+- tension_rel), ground friction (uniform in `friction`) and the wire's fixed ends P0a,
+P3a (+- wire_end_tol per coordinate). Each run is a full simulation of its own `RunSpec`; the runs of a
+chunk's designs go to `Jumper.run_specs` together, one call per round, so MuJoCo runs them side by side
+on one engine (only pulleys, wire ends, tension and friction differ: no model rebuild).
+
+Sequential allocation: a design gets `first_runs` runs, then `round_runs` more per round for as long as
+its Wilson interval straddles `p_min` and it has fewer than `max_runs`. A design's result depends only
+on its own runs, never on its chunk.
+
+Per design: runs, successes, p_success, Wilson interval, jump height quantiles, the landing margin
+(`pipeline.sim.rules.landing_margin`: smallest body clearance after touch-down, mm) and the failure
+counts per outcome category (why runs fail: too low, or the landing).
+"""
+
+from __future__ import annotations
+
+import math
+import threading
+from dataclasses import replace
+
+import joblib
+import numpy as np
+import pandas as pd
+from scipy.stats import norm, qmc
+
+from pipeline.config import DesignConfig, JumpConfig, RobustConfig
+from pipeline.model.design import PARAMETERS
+from pipeline.model.robot import MM
+from pipeline.sim.jumper import Jumper
+from pipeline.sim.outcome import DEGENERATE, ENGINE_CRASH, FELL, NO_LIFTOFF, SUCCESS, TOO_LOW, UNSTABLE
+from pipeline.sim.rules import landing_margin
+from pipeline.sim.spec import RunSpec
+
+FACTORS = ("dx_h", "dy_h", "dx_k", "dy_k", "tension", "friction", "dx_p0a", "dy_p0a", "dx_p3a", "dy_p3a")
+SKIP = (DEGENERATE, NO_LIFTOFF, ENGINE_CRASH)  # nominal outcomes screened out (with a too-low height)
+COUNTED = (TOO_LOW, FELL, NO_LIFTOFF, UNSTABLE)  # failure kinds counted per design; the rest is "other"
+COLUMNS = ["runs", "successes", "p_success", "p_low", "p_high", "height_median", "height_p05", "height_p95",
+           "margin_median", "margin_p05", *(f"n_{c}" for c in COUNTED), "n_other", "decided"]
+
+_local = threading.local()
+
+
+def sobol(rc: RobustConfig, n: int) -> np.ndarray:
+    """The first n ensemble members' perturbations (n x len(FACTORS)) in [0, 1): scrambled Sobol, seeded."""
+    m = max(0, math.ceil(math.log2(max(n, 1))))
+    return qmc.Sobol(d=len(FACTORS), scramble=True, seed=rc.seed).random_base2(m)[:n]
+
+
+def member_spec(base: RunSpec, design: DesignConfig, u: np.ndarray, rc: RobustConfig,
+                pulley_tol: float | None = None) -> RunSpec:
+    """The run of ensemble member u (one row of `sobol`) for a design; `pulley_tol` [mm] overrides rc's."""
+    tol = (rc.pulley_tol if pulley_tol is None else pulley_tol) * MM
+    d = (2.0 * u - 1.0)  # in [-1, 1)
+    p1a = ((design.x_h * MM) + d[0] * tol, (design.y_h * MM) + d[1] * tol)
+    p2a = ((design.x_k * MM) + d[2] * tol, (design.y_k * MM) + d[3] * tol)
+    lo, hi = rc.friction
+    end = rc.wire_end_tol * MM
+    p0a = (base.robot.p0a[0] + d[6] * end, base.robot.p0a[1] + d[7] * end)
+    p3a = (base.robot.p3a[0] + d[8] * end, base.robot.p3a[1] + d[9] * end)
+    return replace(base, p1a=p1a, p2a=p2a, p0a=p0a, p3a=p3a, tension=base.tension * (1.0 + d[4] * rc.tension_rel),
+                   physics=replace(base.physics, friction=float(lo + u[5] * (hi - lo))))
+
+
+def wilson(k: np.ndarray | int, n: np.ndarray | int, confidence: float = 0.95) -> tuple[np.ndarray, np.ndarray]:
+    """Wilson score interval of k successes in n runs (n = 0: [0, 1]); equals scipy's
+    `binomtest(k, n).proportion_ci(method="wilson")` (tests/test_robust.py)."""
+    k, n = np.asarray(k, dtype=float), np.asarray(n, dtype=float)
+    z = norm.ppf(0.5 + confidence / 2)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        p = k / n
+        centre = (p + z * z / (2 * n)) / (1 + z * z / n)
+        half = z / (1 + z * z / n) * np.sqrt(p * (1 - p) / n + z * z / (4 * n * n))
+        low, high = np.clip(centre - half, 0, 1), np.clip(centre + half, 0, 1)
+    empty = n == 0
+    return np.where(empty, 0.0, low), np.where(empty, 1.0, high)
+
+
+def straddles(k: np.ndarray, n: np.ndarray, rc: RobustConfig) -> np.ndarray:
+    """Undecided: the interval holds p_min (neither certainly above nor certainly below)."""
+    low, high = wilson(k, n, rc.confidence)
+    return (low <= rc.p_min) & (high >= rc.p_min)
+
+
+def entering(outcomes: pd.DataFrame, threshold: float, rc: RobustConfig) -> pd.Series:
+    """The screening rule: a design enters the ensemble unless its nominal run never lifted off, is
+    degenerate, crashed, or jumped lower than threshold - screen_margin (the measured largest gap between
+    a nominal height and a design with any ensemble success is far inside it: README, tests)."""
+    if not rc.screen:
+        return pd.Series(True, index=outcomes.index)
+    return ~outcomes["category"].isin(SKIP) & (outcomes["height"] >= threshold - rc.screen_margin)
+
+
+def _jumper(cfg: JumpConfig) -> Jumper:
+    key = joblib.hash(cfg)
+    cached = getattr(_local, "jumper", None)
+    if cached is None or cached[0] != key:
+        if cached is not None:
+            cached[1].close()
+        _local.jumper = (key, Jumper(cfg))
+    return _local.jumper[1]
+
+
+def run_members(jumper: Jumper, specs: list[RunSpec]) -> tuple[list[str], np.ndarray, np.ndarray]:
+    """Category, height [mm] and landing margin [mm] of each run, in one `run_specs` call."""
+    margins = np.full(len(specs), np.nan)
+
+    def observe(i, run, log, stop) -> None:
+        margins[i] = landing_margin(run.spec.robot, log, stop)
+
+    results = jumper.run_specs(specs, observe=observe)
+    return [o.category for o, _ in results], np.array([o.height for o, _ in results]), margins
+
+
+def summarise(categories: list[str], heights: np.ndarray, margins: np.ndarray, rc: RobustConfig) -> dict:
+    """One design's row of COLUMNS from its runs."""
+    n = len(categories)
+    k = sum(c == SUCCESS for c in categories)
+    low, high = wilson(k, n, rc.confidence)
+    h = heights[np.isfinite(heights)]
+    m = margins[np.isfinite(margins)]
+    row = {"runs": n, "successes": k, "p_success": k / n if n else math.nan, "p_low": float(low),
+           "p_high": float(high),
+           "height_median": float(np.median(h)) if len(h) else math.nan,
+           "height_p05": float(np.quantile(h, 0.05)) if len(h) else math.nan,
+           "height_p95": float(np.quantile(h, 0.95)) if len(h) else math.nan,
+           "margin_median": float(np.median(m)) if len(m) else math.nan,
+           "margin_p05": float(np.quantile(m, 0.05)) if len(m) else math.nan}
+    for c in COUNTED:
+        row[f"n_{c}"] = sum(x == c for x in categories)
+    row["n_other"] = n - k - sum(row[f"n_{c}"] for c in COUNTED)
+    row["decided"] = not bool(straddles(np.array([k]), np.array([n]), rc)[0])
+    return row
+
+
+def ensemble(jumper: Jumper, designs: list[DesignConfig], rc: RobustConfig) -> list[dict]:
+    """Each design's ensemble row, sampled sequentially (or, with `sequential=false`, max_runs each)."""
+    u = sobol(rc, rc.max_runs)
+    base = jumper.spec
+    runs: list[tuple[list[str], list[float], list[float]]] = [([], [], []) for _ in designs]
+    target = rc.first_runs if rc.sequential else rc.max_runs
+    active = list(range(len(designs)))
+    while active:
+        specs, owner = [], []
+        for i in active:
+            for j in range(len(runs[i][0]), target):
+                specs.append(member_spec(base, designs[i], u[j], rc))
+                owner.append(i)
+        categories, heights, margins = run_members(jumper, specs)
+        for i, c, h, m in zip(owner, categories, heights, margins, strict=True):
+            runs[i][0].append(c)
+            runs[i][1].append(float(h))
+            runs[i][2].append(float(m))
+        if target >= rc.max_runs:
+            break
+        k = np.array([sum(c == SUCCESS for c in runs[i][0]) for i in active])
+        n = np.array([len(runs[i][0]) for i in active])
+        active = [i for i, s in zip(active, straddles(k, n, rc), strict=True) if s]
+        target = min(rc.max_runs, target + rc.round_runs)
+    return [summarise(c, np.array(h), np.array(m), rc) for c, h, m in runs]
+
+
+def robust_chunk(rc: RobustConfig, cfg: JumpConfig, designs: pd.DataFrame) -> pd.DataFrame:
+    """What a worker runs: the ensemble rows (COLUMNS) of a chunk of designs, keyed by their columns."""
+    chunk = [DesignConfig(*(float(getattr(row, p)) for p in PARAMETERS)) for row in designs.itertuples(index=False)]
+    rows = ensemble(_jumper(cfg), chunk, rc)
+    return pd.concat([designs.reset_index(drop=True), pd.DataFrame(rows, columns=COLUMNS)], axis=1)
+
+
+def tolerance_curve(jumper: Jumper, design: DesignConfig, rc: RobustConfig) -> pd.DataFrame:
+    """p_success and Wilson interval per pulley tolerance rho (rc.tolerance_rhos, mm), the other factors as
+    configured; the same Sobol members at every rho (common random numbers), all runs in one call."""
+    u = sobol(rc, rc.tolerance_runs)
+    specs = [member_spec(jumper.spec, design, row, rc, pulley_tol=rho) for rho in rc.tolerance_rhos for row in u]
+    categories, _, _ = run_members(jumper, specs)
+    n = rc.tolerance_runs
+    rows = []
+    for r, rho in enumerate(rc.tolerance_rhos):
+        k = sum(c == SUCCESS for c in categories[r * n:(r + 1) * n])
+        low, high = wilson(k, n, rc.confidence)
+        rows.append({"rho": rho, "runs": n, "successes": k, "p_success": k / n, "p_low": float(low),
+                     "p_high": float(high)})
+    return pd.DataFrame(rows)
+
+
+def tolerance_radius(curve: pd.DataFrame, p_min: float) -> tuple[float, float]:
+    """(certified, estimated) radius [mm]: the largest rho up to which every smaller rho tried keeps p_low
+    (certified) or p_success (estimated) above p_min; 0 if even the smallest does not."""
+    def largest(column: str) -> float:
+        ok = 0.0
+        for rho, value in zip(curve["rho"], curve[column], strict=True):
+            if value <= p_min:
+                break
+            ok = float(rho)
+        return ok
+    return largest("p_low"), largest("p_success")

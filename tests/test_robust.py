@@ -1,0 +1,128 @@
+"""The robust stage (issue 13): intervals, perturbations, determinism, screening == full ensemble."""
+
+from __future__ import annotations
+
+import io
+from dataclasses import replace
+
+import numpy as np
+import pandas as pd
+import pytest
+from omegaconf import OmegaConf
+from scipy.stats import binomtest
+
+from pipeline.cli import compose_config
+from pipeline.config import DesignConfig, PipelineConfig, RobustConfig, jump_slice
+from pipeline.model.design import PARAMETERS, make_grid
+from pipeline.model.paper import CLUSTER_MEANS
+from pipeline.sim.jumper import Jumper
+from pipeline.sim.outcome import SUCCESS
+from pipeline.study.robust import robust_set
+from pipeline.study.stages import robust as ens
+from tests.conftest import jump_config
+
+
+def pipeline_config(*overrides: str) -> PipelineConfig:
+    return OmegaConf.to_object(compose_config("pipeline", list(overrides)))
+
+
+def test_config_group_and_off():
+    assert pipeline_config().robust.enabled
+    off = pipeline_config("robust=off")
+    assert not off.robust.enabled and off.robust.p_min == RobustConfig().p_min
+
+
+@pytest.mark.parametrize("k,n", [(0, 16), (16, 16), (5, 16), (1, 64), (63, 64), (0, 1), (1, 1)])
+def test_wilson_matches_scipy(k, n):
+    low, high = ens.wilson(k, n)
+    ci = binomtest(k, n).proportion_ci(confidence_level=0.95, method="wilson")
+    assert low == pytest.approx(ci.low, abs=1e-12) and high == pytest.approx(ci.high, abs=1e-12)
+
+
+def test_forced_success_and_failure_give_p_one_and_zero():
+    """A design forced to succeed (or fail) every run: p 1 (0) with the Wilson bounds of n/n (0/n)."""
+    rc = RobustConfig(sequential=False, max_runs=16)
+    n = rc.max_runs
+    ok = ens.summarise([SUCCESS] * n, np.full(n, 250.0), np.full(n, 10.0), rc)
+    bad = ens.summarise(["too_low"] * n, np.full(n, 150.0), np.full(n, np.nan), rc)
+    z2 = 1.959963984540054**2
+    assert ok["p_success"] == 1.0 and ok["p_high"] == 1.0 and ok["p_low"] == pytest.approx(n / (n + z2))
+    assert bad["p_success"] == 0.0 and bad["p_low"] == 0.0 and bad["p_high"] == pytest.approx(z2 / (n + z2))
+    assert bad["n_too_low"] == n and np.isnan(bad["margin_median"])
+
+
+def test_forced_outcomes_through_the_simulator():
+    """Through real runs: a zero tension never lifts off (p 0); the interval is the Wilson one of 0/n."""
+    cfg = jump_config("sim=mujoco", "actuator.tension=0")
+    rc = RobustConfig(sequential=False, max_runs=8, tension_rel=0.0)
+    row = ens.ensemble(Jumper(cfg), [DesignConfig(*CLUSTER_MEANS[1])], rc)[0]
+    assert row["runs"] == 8 and row["successes"] == 0 and row["p_low"] == 0.0
+    assert row["p_high"] == pytest.approx(binomtest(0, 8).proportion_ci(method="wilson").high)
+
+
+def test_perturbations_stay_in_their_ranges():
+    rc = RobustConfig()
+    u = ens.sobol(rc, 64)
+    assert u.shape == (64, len(ens.FACTORS)) and (u >= 0).all() and (u < 1).all()
+    base = Jumper(jump_config("sim=mujoco")).spec
+    design = DesignConfig(*CLUSTER_MEANS[2])
+    for row in u:
+        s = ens.member_spec(base, design, row, rc)
+        assert abs(s.p1a[0] * 1e3 - design.x_h) <= rc.pulley_tol + 1e-9
+        assert abs(s.p2a[1] * 1e3 - design.y_k) <= rc.pulley_tol + 1e-9
+        assert abs(s.tension / base.tension - 1) <= rc.tension_rel + 1e-12
+        assert rc.friction[0] <= s.physics.friction <= rc.friction[1]
+        assert abs(s.p0a[0] - base.robot.p0a[0]) * 1e3 <= rc.wire_end_tol + 1e-9
+        assert s.physics.engine_key() == base.physics.engine_key()  # one engine for all members
+
+
+@pytest.fixture(scope="module")
+def smoke():
+    cfg = pipeline_config("sim=mujoco", "grid=smoke")
+    jcfg = jump_slice(cfg)
+    designs = make_grid(cfg.grid)
+    nominal = pd.DataFrame([o.as_row() for o, _ in Jumper(jcfg).run_many(
+        [DesignConfig(*(float(r[p]) for p in PARAMETERS)) for _, r in designs.iterrows()])])
+    return cfg, jcfg, pd.concat([designs, nominal], axis=1)
+
+
+def test_same_seed_byte_identical_other_seed_differs(smoke):
+    cfg, jcfg, outcomes = smoke
+    designs = outcomes.loc[ens.entering(outcomes, cfg.outcome.height_threshold, cfg.robust),
+                           ["design_id", *PARAMETERS]].head(6).reset_index(drop=True)
+    rc = replace(cfg.robust, max_runs=16)
+
+    def parquet(seed: int, chunks: int) -> bytes:
+        parts = [ens.robust_chunk(replace(rc, seed=seed), jcfg, p) 
+                 for p in (designs.iloc[i::chunks].sort_values("design_id") for i in range(chunks))]
+        buf = io.BytesIO()
+        pd.concat(parts, ignore_index=True).sort_values("design_id").reset_index(drop=True).to_parquet(
+            buf, index=False)
+        return buf.getvalue()
+
+    a = parquet(0, 1)
+    assert a == parquet(0, 3)  # the same seed, chunked differently: the same bytes
+    assert a != parquet(1, 1)
+
+
+def test_screened_equals_full(smoke):
+    """On the smoke grid with the full ensemble for every design (no screening, no sequential stopping):
+    every screened-out design has no success in any run, and the robust set (and every design's decision
+    above / below p_min) equals the screened, sequential one."""
+    cfg, jcfg, outcomes = smoke
+    rc = replace(cfg.robust, max_runs=32, first_runs=16, round_runs=16)
+    all_designs = outcomes[["design_id", *PARAMETERS]]
+    full = ens.robust_chunk(replace(rc, screen=False, sequential=False), jcfg, all_designs)
+    enter = ens.entering(outcomes, cfg.outcome.height_threshold, rc)
+    fast = ens.robust_chunk(rc, jcfg, all_designs[enter].reset_index(drop=True))
+    skipped = full[~full["design_id"].isin(fast["design_id"])]
+    assert (skipped["successes"] == 0).all()
+    assert set(robust_set(full, rc.p_min)["design_id"]) == set(robust_set(fast, rc.p_min)["design_id"])
+    assert int(fast["runs"].sum()) < int(full["runs"].sum())
+
+
+def test_tolerance_radius_rule():
+    curve = pd.DataFrame({"rho": [0.25, 0.5, 1.0, 2.0], "p_low": [0.9, 0.85, 0.7, 0.9],
+                          "p_success": [1.0, 0.95, 0.85, 0.95]})
+    assert ens.tolerance_radius(curve, 0.8) == (0.5, 2.0)
+    assert ens.tolerance_radius(curve.assign(p_low=0.1, p_success=0.1), 0.8) == (0.0, 0.0)
