@@ -38,6 +38,10 @@ demo: $(STAMP)
 smoke: $(STAMP)
 	$(PY) -m pipeline grid=smoke
 
+.PHONY: robust
+robust: $(STAMP)  # the robust stage (and the whole study) on the paper grid in MuJoCo
+	$(PY) -m pipeline grid=paper sim=mujoco
+
 engines: $(STAMP)
 	$(PY) -m pipeline.compare grid=coarse
 

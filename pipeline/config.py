@@ -234,12 +234,13 @@ class RobustConfig:
     wire_end_tol: float = 0.5  # [mm] +- per coordinate of the fixed wire ends P0a, P3a, uniform
     p_min: float = 0.8  # a design is robust if its 95 % interval lies above this
     confidence: float = 0.95  # of the Wilson interval
-    first_runs: int = 16  # runs per design in the first round
-    round_runs: int = 16  # runs added per later round to designs whose interval straddles p_min
+    first_runs: int = 8  # runs per design in the first round
+    round_runs: int = 8  # runs added per later round to designs whose interval straddles p_min
     max_runs: int = 64  # ensemble size cap per design (the Sobol sequence's length)
     sequential: bool = True  # false: every design entering gets max_runs (the "full" reference)
-    screen: bool = True  # skip designs whose nominal run cannot succeed (see `screen_margin`)
-    screen_margin: float = 40.0  # [mm] skip if the nominal height is below threshold - this
+    screen: bool = True  # skip designs whose nominal run cannot succeed (see `screen_below`, `screen_above`)
+    screen_below: float = 25.0  # [mm] skip if the nominal height is below threshold - this ...
+    screen_above: float = 100.0  # [mm] ... or above threshold + this (such jumps always fell: measured)
     chunk_size: int = 50  # designs per cached robust chunk (x their runs)
     tolerance_rhos: list[float] = field(default_factory=lambda: [0.25, 0.5, 1.0, 1.5, 2.0, 3.0])  # [mm]
     tolerance_runs: int = 64  # runs per rho for the tolerance radius (common random numbers)

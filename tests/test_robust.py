@@ -93,7 +93,7 @@ def test_same_seed_byte_identical_other_seed_differs(smoke):
     rc = replace(cfg.robust, max_runs=16)
 
     def parquet(seed: int, chunks: int) -> bytes:
-        parts = [ens.robust_chunk(replace(rc, seed=seed), jcfg, p) 
+        parts = [ens.robust_chunk(replace(rc, seed=seed), jcfg, p)
                  for p in (designs.iloc[i::chunks].sort_values("design_id") for i in range(chunks))]
         buf = io.BytesIO()
         pd.concat(parts, ignore_index=True).sort_values("design_id").reset_index(drop=True).to_parquet(

@@ -11,12 +11,13 @@ wire_end_tol: 0.5     # [mm] +- per coordinate of the wire's fixed ends P0a (act
 # shows the p_success map at dt and dt/2 agrees within sampling noise (Fisher test per design).
 p_min: 0.8            # robust: 95 % Wilson interval above 0.8 -- a builder wants at least 4 of 5 jumps to work
 confidence: 0.95
-first_runs: 16        # all-success in 16 runs already gives p_low 0.81 > p_min
-round_runs: 16        # runs added per round while the interval straddles p_min
+first_runs: 8         # 4 or fewer successes of 8 already put the interval below p_min (Wilson high <= 0.79)
+round_runs: 8         # runs added per round while the interval straddles p_min (16/16 gives p_low 0.81)
 max_runs: 64          # cap (Sobol balance: a power of two)
 sequential: true      # false: every design entering gets max_runs (the reference the screening is tested against)
-screen: true          # skip designs whose nominal run cannot succeed:
-screen_margin: 40.0   # [mm] nominal no lift-off, degenerate, or height below threshold - 40 mm (measured: README)
+screen: true          # skip designs whose nominal run cannot succeed: no lift-off, degenerate, or a height outside
+screen_below: 25.0    # [mm] threshold - 25 mm ... (measured, 7.5 mm grid, full 64-run ensembles: every design with
+screen_above: 100.0   # [mm] ... threshold + 100 mm)  any success had a nominal height of 186-229 mm; README)
 chunk_size: 50        # designs per cached chunk
 tolerance_rhos: [0.25, 0.5, 1.0, 1.5, 2.0, 3.0]   # [mm] pulley tolerances tried for the tolerance radius
 tolerance_runs: 64    # runs per rho (the same Sobol members scaled: common random numbers)

@@ -211,7 +211,8 @@ def robust_study(runner: Runner, cfg: PipelineConfig, outcomes: pd.DataFrame, ou
     enter = ens.entering(outcomes, threshold, rc)
     designs = outcomes.loc[enter, DESIGN_COLUMNS].reset_index(drop=True)
     log(f"[robust] {len(designs):,} of {len(outcomes):,} designs enter the ensemble "
-        f"(screened out: nominal {', '.join(ens.SKIP)}, or height < {threshold - rc.screen_margin:g} mm)")
+        f"(screened out: nominal {', '.join(ens.SKIP)}, or height outside {threshold - rc.screen_below:g}-"
+        f"{threshold + rc.screen_above:g} mm)")
     table = simulate_ensembles(runner, "robust", jcfg, rc, designs)
     table = table.merge(outcomes[["design_id", "category", "height"]].rename(
         columns={"category": "nominal_category", "height": "nominal_height"}), on="design_id", how="left")
