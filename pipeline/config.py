@@ -234,8 +234,8 @@ class RobustConfig:
     wire_end_tol: float = 0.5  # [mm] +- per coordinate of the fixed wire ends P0a, P3a, uniform
     p_min: float = 0.8  # a design is robust if its 95 % interval lies above this
     confidence: float = 0.95  # of the Wilson interval
-    first_runs: int = 8  # runs per design in the first round
-    round_runs: int = 8  # runs added per later round to designs whose interval straddles p_min
+    first_runs: int = 4  # runs per design in the first round
+    round_runs: int = 4  # runs added per later round to designs whose interval straddles p_min
     max_runs: int = 64  # ensemble size cap per design (the Sobol sequence's length)
     sequential: bool = True  # false: every design entering gets max_runs (the "full" reference)
     screen: bool = True  # skip designs whose nominal run cannot succeed (see `screen_below`, `screen_above`)

@@ -11,8 +11,8 @@ wire_end_tol: 0.5     # [mm] +- per coordinate of the wire's fixed ends P0a (act
 # shows the p_success map at dt and dt/2 agrees within sampling noise (Fisher test per design).
 p_min: 0.8            # robust: 95 % Wilson interval above 0.8 -- a builder wants at least 4 of 5 jumps to work
 confidence: 0.95
-first_runs: 8         # 4 or fewer successes of 8 already put the interval below p_min (Wilson high <= 0.79)
-round_runs: 8         # runs added per round while the interval straddles p_min (16/16 gives p_low 0.81)
+first_runs: 4         # 0 or 1 successes of 4 already put the interval below p_min (Wilson high <= 0.70)
+round_runs: 4         # runs added per round while the interval straddles p_min (16/16 gives p_low 0.81)
 max_runs: 64          # cap (Sobol balance: a power of two)
 sequential: true      # false: every design entering gets max_runs (the reference the screening is tested against)
 screen: true          # skip designs whose nominal run cannot succeed: no lift-off, degenerate, or a height outside
