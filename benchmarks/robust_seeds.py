@@ -26,7 +26,7 @@ from scipy.stats import fisher_exact
 from pipeline.cli import compose_config
 from pipeline.config import PipelineConfig, jump_slice
 from pipeline.model.design import make_grid
-from pipeline.study.robust import DESIGN_COLUMNS, robust_set, simulate_ensembles
+from pipeline.study.robust import DESIGN_COLUMNS, best_designs, refine, robust_set, simulate_ensembles
 from pipeline.study.runner import Runner
 from pipeline.study.stages.cluster import cluster, table2
 from pipeline.study.stages.robust import entering
@@ -41,9 +41,11 @@ def setup(overrides: list[str]) -> tuple[PipelineConfig, Runner, pd.DataFrame]:
 
 def ensembles(cfg: PipelineConfig, runner: Runner, outcomes: pd.DataFrame, name: str, dt: float | None = None,
               **robust) -> pd.DataFrame:
+    """The robust stage's table (screened, sequential, refined), as `robust_study` computes it."""
     rc = replace(cfg.robust, **robust)
     designs = outcomes.loc[entering(outcomes, cfg.outcome.height_threshold, rc), DESIGN_COLUMNS]
-    return simulate_ensembles(runner, name, jump_slice(cfg, dt), rc, designs.reset_index(drop=True))
+    table = simulate_ensembles(runner, name, jump_slice(cfg, dt), rc, designs.reset_index(drop=True))
+    return refine(runner, jump_slice(cfg, dt), rc, table)
 
 
 def jaccard(a: set, b: set) -> float:
@@ -93,9 +95,13 @@ def seeds(overrides: list[str]) -> dict:
     p_min = cfg.robust.p_min
     share, differ, n = fisher_share(a, b)
     ra, rb = set(robust_set(a, p_min)["design_id"]), set(robust_set(b, p_min)["design_id"])
-    rec = a.sort_values(["p_low", "p_success", "design_id"], ascending=[False, False, True]).head(5)
-    other = b.set_index("design_id")
-    inside = [{"design_id": int(r.design_id), "p_seed0": r.p_success,
+    rec = best_designs(a, 5)
+    # (c) against the other seed's full ensemble at the same designs (its own sequential rows may hold 4 runs)
+    other = simulate_ensembles(runner, "robust seed 1 at seed 0's best", jump_slice(cfg), replace(
+        cfg.robust, seed=1, sequential=False), rec[DESIGN_COLUMNS].sort_values("design_id").reset_index(drop=True))
+    other = other.set_index("design_id")
+    inside = [{"design_id": int(r.design_id), "p_seed0": r.p_success, "runs_seed0": int(r.runs),
+               "p_seed1": float(other.loc[r.design_id, "p_success"]),
                "seed1_interval": [float(other.loc[r.design_id, "p_low"]), float(other.loc[r.design_id, "p_high"])],
                "inside": bool(other.loc[r.design_id, "p_low"] <= r.p_success <= other.loc[r.design_id, "p_high"])}
               for r in rec.itertuples(index=False)]
@@ -104,6 +110,8 @@ def seeds(overrides: list[str]) -> dict:
             "ratio_robust_to_simulate": t_a / runner.timings["simulate"],
             "a_fisher_share": share, "differ": differ, "compared": n,
             "robust_seed0": len(ra), "robust_seed1": len(rb), "b_jaccard": jaccard(ra, rb),
+            "top5_seed1": best_designs(b, 5)[["design_id", "runs", "successes", "p_success", "p_low"]].to_dict(
+                orient="records"),
             "c_recommended": inside, "best_p_seed0": float(a["p_success"].max()) if len(a) else None,
             "best_p_low_seed0": float(a["p_low"].max()) if len(a) else None}
 

@@ -125,4 +125,4 @@ def test_tolerance_radius_rule():
     curve = pd.DataFrame({"rho": [0.25, 0.5, 1.0, 2.0], "p_low": [0.9, 0.85, 0.7, 0.9],
                           "p_success": [1.0, 0.95, 0.85, 0.95]})
     assert ens.tolerance_radius(curve, 0.8) == (0.5, 2.0)
-    assert ens.tolerance_radius(curve.assign(p_low=0.1, p_success=0.1), 0.8) == (0.0, 0.0)
+    assert all(np.isnan(ens.tolerance_radius(curve.assign(p_low=0.1, p_success=0.1), 0.8)))

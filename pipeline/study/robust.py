@@ -17,7 +17,7 @@ import math
 import sys
 import tempfile
 import time
-from dataclasses import asdict
+from dataclasses import asdict, replace
 from pathlib import Path
 
 import joblib
@@ -44,7 +44,7 @@ DESIGN_COLUMNS = ["design_id", *PARAMETERS]
 def simulation_part(rc: RobustConfig) -> dict:
     """The robust settings the ensemble rows depend on (not the tolerance, plot or recording settings)."""
     data = asdict(rc)
-    for key in ("enabled", "chunk_size", "tolerance_rhos", "tolerance_runs", "recordings"):
+    for key in ("enabled", "chunk_size", "tolerance_rhos", "tolerance_runs", "recordings", "refine"):
         data.pop(key)
     return data
 
@@ -87,6 +87,28 @@ def simulate_ensembles(runner: Runner, name: str, cfg: JumpConfig, rc: RobustCon
     if not results:
         return pd.DataFrame(columns=expected(designs))
     return pd.concat(results, ignore_index=True)
+
+
+BEST = ["p_low", "p_success", "design_id"]  # ranking of designs: highest p_low, then p_success, then lowest id
+
+
+def best_designs(table: pd.DataFrame, n: int) -> pd.DataFrame:
+    return table.sort_values(BEST, ascending=[False, False, True]).head(n)
+
+
+def refine(runner: Runner, cfg: JumpConfig, rc: RobustConfig, table: pd.DataFrame) -> pd.DataFrame:
+    """The table with its `rc.refine` best designs given the full `max_runs` ensemble (members 0..n-1 are
+    the same runs as before: results are deterministic), so the designs a report recommends have precise
+    estimates, not the few runs that sufficed to decide them."""
+    if not rc.refine or not len(table):
+        return table
+    top = best_designs(table, rc.refine)
+    top = top.loc[top["runs"] < rc.max_runs, DESIGN_COLUMNS].sort_values("design_id").reset_index(drop=True)
+    if not len(top):
+        return table
+    full = simulate_ensembles(runner, "robust refine", cfg, replace(rc, sequential=False), top)
+    rest = table[~table["design_id"].isin(full["design_id"])]
+    return pd.concat([rest, full], ignore_index=True).sort_values("design_id").reset_index(drop=True)
 
 
 def robust_set(table: pd.DataFrame, p_min: float) -> pd.DataFrame:
@@ -139,13 +161,12 @@ def radii(tolerance: pd.DataFrame, p_min: float) -> pd.DataFrame:
 def representatives(table: pd.DataFrame, robust: pd.DataFrame, labels: pd.DataFrame, n: int) -> pd.DataFrame:
     """One design per robust cluster (highest p_low, then p_success, then design_id); with no robust design,
     the n designs of highest p_low instead (label "best_k")."""
-    order = ["p_low", "p_success", "design_id"]
     if len(robust):
         data = robust.merge(labels, on="design_id")
-        picks = [g.sort_values(order, ascending=[False, False, True]).iloc[0].assign(label=f"robust_cluster_{c}")
+        picks = [best_designs(g, 1).iloc[0].assign(label=f"robust_cluster_{c}")
                  for c, g in data.groupby("cluster") if c <= n]
         return pd.DataFrame(picks)[DESIGN_COLUMNS + ["label"]].reset_index(drop=True)
-    best = table.sort_values(order, ascending=[False, False, True]).head(n)
+    best = best_designs(table, n)
     return best.assign(label=[f"best_{i + 1}" for i in range(len(best))])[DESIGN_COLUMNS + ["label"]]
 
 
@@ -214,6 +235,7 @@ def robust_study(runner: Runner, cfg: PipelineConfig, outcomes: pd.DataFrame, ou
         f"(screened out: nominal {', '.join(ens.SKIP)}, or height outside {threshold - rc.screen_below:g}-"
         f"{threshold + rc.screen_above:g} mm)")
     table = simulate_ensembles(runner, "robust", jcfg, rc, designs)
+    table = refine(runner, jcfg, rc, table)
     table = table.merge(outcomes[["design_id", "category", "height"]].rename(
         columns={"category": "nominal_category", "height": "nominal_height"}), on="design_id", how="left")
     robust = robust_set(table, rc.p_min)
@@ -239,7 +261,7 @@ def robust_study(runner: Runner, cfg: PipelineConfig, outcomes: pd.DataFrame, ou
     if len(tolerance):
         robust_plots.tolerance_plot(out / "robust_tolerance.png", tolerance, rc.p_min)
     robust_plots.write_robust_overview(out / "robust_overview.rrd", table, PAPER_MEANS)
-    best = table.sort_values(["p_low", "p_success", "design_id"], ascending=[False, False, True]).head(5)
+    best = best_designs(table, 5)
     simulate_time = runner.timings.get("simulate", math.nan)
     return {
         "p_min": rc.p_min, "seed": rc.seed, "entered": len(designs), "designs": len(outcomes),
@@ -250,7 +272,8 @@ def robust_study(runner: Runner, cfg: PipelineConfig, outcomes: pd.DataFrame, ou
         "nominal_successes": int((outcomes["category"] == "success").sum()),
         "nominal_successes_robust": int(robust["nominal_category"].eq("success").sum()),
         "any_success": int((table["successes"] > 0).sum()),
-        "time_robust_s": runner.timings.get("robust", math.nan), "time_simulate_s": simulate_time,
+        "time_robust_s": runner.timings.get("robust", math.nan) + runner.timings.get("robust refine", 0.0),
+        "time_simulate_s": simulate_time,
         "failures": table[[f"n_{c}" for c in ens.COUNTED] + ["n_other"]].sum().to_dict() if len(table) else {},
     }
 
@@ -317,7 +340,9 @@ def robust_section(s: dict, threshold: float) -> str:
                   f"The largest pulley tolerance rho (+-rho mm per coordinate, other factors as above) at which "
                   f"p_success stays above {rc.p_min:g}: certified = 95 % lower bound above it, estimated = point "
                   f"estimate; rho tried: {', '.join(f'{r:g}' for r in rc.tolerance_rhos)} mm, {rc.tolerance_runs} "
-                  "runs each (common random numbers).", "", _md(s["radii"]),
+                  "runs each (common random numbers); NaN: even exact pulleys (rho 0) do not reach it.", "",
+                  _md(s["radii"]), "", _md(s["tolerance"][["design_id", "label", "rho", "runs", "successes",
+                                                          "p_success", "p_low", "p_high"]]),
                   "", "![tolerance](robust_tolerance.png)"]
     lines += ["", "![p_success](robust_p_success.png)", ""]
     if len(s["recordings"]):

@@ -193,9 +193,10 @@ def tolerance_curve(jumper: Jumper, design: DesignConfig, rc: RobustConfig) -> p
 
 def tolerance_radius(curve: pd.DataFrame, p_min: float) -> tuple[float, float]:
     """(certified, estimated) radius [mm]: the largest rho up to which every smaller rho tried keeps p_low
-    (certified) or p_success (estimated) above p_min; 0 if even the smallest does not."""
+    (certified) or p_success (estimated) above p_min; NaN if even the smallest (rho 0: exact pulleys, the
+    other factors still drawn) does not."""
     def largest(column: str) -> float:
-        ok = 0.0
+        ok = math.nan
         for rho, value in zip(curve["rho"], curve[column], strict=True):
             if value <= p_min:
                 break
