@@ -96,12 +96,17 @@ def seeds(overrides: list[str]) -> dict:
     share, differ, n = fisher_share(a, b)
     ra, rb = set(robust_set(a, p_min)["design_id"]), set(robust_set(b, p_min)["design_id"])
     rec = best_designs(a, 5)
-    # (c) against the other seed's full ensemble at the same designs (its own sequential rows may hold 4 runs)
-    other = simulate_ensembles(runner, "robust seed 1 at seed 0's best", jump_slice(cfg), replace(
-        cfg.robust, seed=1, sequential=False), rec[DESIGN_COLUMNS].sort_values("design_id").reset_index(drop=True))
-    other = other.set_index("design_id")
+    # (c) against the other seed's own rows (refined if among its best), and, stricter, against its full
+    # refine_runs ensemble at the same designs
+    other = b.set_index("design_id")
+    strict = simulate_ensembles(runner, "robust seed 1 at seed 0's best", jump_slice(cfg), replace(
+        cfg.robust, seed=1, sequential=False, max_runs=cfg.robust.refine_runs),
+        rec[DESIGN_COLUMNS].sort_values("design_id").reset_index(drop=True)).set_index("design_id")
     inside = [{"design_id": int(r.design_id), "p_seed0": r.p_success, "runs_seed0": int(r.runs),
-               "p_seed1": float(other.loc[r.design_id, "p_success"]),
+               "p_seed1": float(other.loc[r.design_id, "p_success"]), "runs_seed1": int(other.loc[r.design_id, "runs"]),
+               "strict_seed1": [float(strict.loc[r.design_id, c]) for c in ("p_success", "p_low", "p_high")],
+               "strict_inside": bool(strict.loc[r.design_id, "p_low"] <= r.p_success
+                                     <= strict.loc[r.design_id, "p_high"]),
                "seed1_interval": [float(other.loc[r.design_id, "p_low"]), float(other.loc[r.design_id, "p_high"])],
                "inside": bool(other.loc[r.design_id, "p_low"] <= r.p_success <= other.loc[r.design_id, "p_high"])}
               for r in rec.itertuples(index=False)]

@@ -241,7 +241,8 @@ class RobustConfig:
     screen: bool = True  # skip designs whose nominal run cannot succeed (see `screen_below`, `screen_above`)
     screen_below: float = 25.0  # [mm] skip if the nominal height is below threshold - this ...
     screen_above: float = 100.0  # [mm] ... or above threshold + this (such jumps always fell: measured)
-    refine: int = 20  # the designs of highest p_low then get the full max_runs ensemble (precise where it matters)
+    refine: int = 10  # the designs of highest p_low then get refine_runs runs (precise where it matters)
+    refine_runs: int = 256  # runs of a refined design (members 0..refine_runs-1 of the same sequence)
     chunk_size: int = 50  # designs per cached robust chunk (x their runs)
     tolerance_rhos: list[float] = field(default_factory=lambda: [0.0, 0.25, 0.5, 1.0, 2.0])  # [mm]
     tolerance_runs: int = 32  # runs per rho for the tolerance radius (common random numbers)
@@ -376,6 +377,7 @@ def validate_pipeline(cfg: PipelineConfig) -> None:
     _require(1 <= rb.first_runs <= rb.max_runs, "robust.first_runs", rb.first_runs, "must be in [1, max_runs]")
     _require(rb.round_runs >= 1, "robust.round_runs", rb.round_runs, "must be >= 1")
     _require(rb.refine >= 0, "robust.refine", rb.refine, "must be >= 0")
+    _require(rb.refine_runs >= rb.max_runs, "robust.refine_runs", rb.refine_runs, "must be >= max_runs")
     _require(rb.chunk_size >= 1, "robust.chunk_size", rb.chunk_size, "must be >= 1")
     ex = cfg.executor
     _require(ex.n_jobs != 0, "executor.n_jobs", ex.n_jobs, "must be >= 1 or negative")

@@ -18,7 +18,8 @@ sequential: true      # false: every design entering gets max_runs (the referenc
 screen: true          # skip designs whose nominal run cannot succeed: no lift-off, degenerate, or a height outside
 screen_below: 25.0    # [mm] threshold - 25 mm ... (measured, 7.5 mm grid, full 64-run ensembles: every design with
 screen_above: 100.0   # [mm] ... threshold + 100 mm)  any success had a nominal height of 186-229 mm; README)
-refine: 20            # the 20 designs of highest p_low then get all 64 runs: the recommended designs' p is precise
+refine: 10            # the 10 designs of highest p_low then get refine_runs runs: the recommended designs' p is
+refine_runs: 256      # precise (+-0.06), and the few runs that selected them are diluted (winner's curse)
 chunk_size: 50        # designs per cached chunk
 tolerance_rhos: [0.0, 0.25, 0.5, 1.0, 2.0]   # [mm] pulley tolerances tried (0: exact pulleys, other factors drawn)
 tolerance_runs: 32    # runs per rho (the same Sobol members scaled: common random numbers)

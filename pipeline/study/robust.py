@@ -44,7 +44,7 @@ DESIGN_COLUMNS = ["design_id", *PARAMETERS]
 def simulation_part(rc: RobustConfig) -> dict:
     """The robust settings the ensemble rows depend on (not the tolerance, plot or recording settings)."""
     data = asdict(rc)
-    for key in ("enabled", "chunk_size", "tolerance_rhos", "tolerance_runs", "recordings", "refine"):
+    for key in ("enabled", "chunk_size", "tolerance_rhos", "tolerance_runs", "recordings", "refine", "refine_runs"):
         data.pop(key)
     return data
 
@@ -97,16 +97,18 @@ def best_designs(table: pd.DataFrame, n: int) -> pd.DataFrame:
 
 
 def refine(runner: Runner, cfg: JumpConfig, rc: RobustConfig, table: pd.DataFrame) -> pd.DataFrame:
-    """The table with its `rc.refine` best designs given the full `max_runs` ensemble (members 0..n-1 are
-    the same runs as before: results are deterministic), so the designs a report recommends have precise
-    estimates, not the few runs that sufficed to decide them."""
+    """The table with its `rc.refine` best designs given `rc.refine_runs` runs (members 0..n-1 are the same
+    runs as before: results are deterministic), so the designs a report recommends have precise estimates,
+    not the few runs that sufficed to decide them (and that selected them: diluted by the many new runs)."""
     if not rc.refine or not len(table):
         return table
     top = best_designs(table, rc.refine)
-    top = top.loc[top["runs"] < rc.max_runs, DESIGN_COLUMNS].sort_values("design_id").reset_index(drop=True)
+    top = top.loc[top["runs"] < rc.refine_runs, DESIGN_COLUMNS].sort_values("design_id").reset_index(drop=True)
     if not len(top):
         return table
-    full = simulate_ensembles(runner, "robust refine", cfg, replace(rc, sequential=False), top)
+    workers = 2 if runner.executor.n_jobs < 0 else max(1, runner.executor.n_jobs)
+    full = simulate_ensembles(runner, "robust refine", cfg, replace(
+        rc, sequential=False, max_runs=rc.refine_runs, chunk_size=max(1, -(-len(top) // workers))), top)
     rest = table[~table["design_id"].isin(full["design_id"])]
     return pd.concat([rest, full], ignore_index=True).sort_values("design_id").reset_index(drop=True)
 
@@ -322,7 +324,8 @@ def robust_section(s: dict, threshold: float) -> str:
               f"ground friction {rc.friction[0]:g}-{rc.friction[1]:g}, wire ends P0a/P3a +-{rc.wire_end_tol:g} mm per "
               f"coordinate (all OUR CHOICE, conf/robust/default.yaml). The timestep is not a factor (see "
               "benchmarks/robust_seeds.py for dt vs dt/2). Runs per design: "
-              f"{rc.first_runs}, then +{rc.round_runs} while the interval straddles p_min, up to {rc.max_runs}.", "",
+              f"{rc.first_runs}, then +{rc.round_runs} while the interval straddles p_min, up to {rc.max_runs}; "
+              f"the {rc.refine} designs of highest p_low then get {rc.refine_runs}.", "",
               "Most reliable designs (robust.parquet has all):", "",
               _md(best[DESIGN_COLUMNS + ["runs", "successes", "p_success", "p_low", "p_high", "height_median",
                                          "height_p05", "height_p95", "margin_median", "n_too_low", "n_fell"]]), "",
