@@ -136,7 +136,17 @@ def dt(overrides: list[str]) -> dict:
                                zero.reset_index(drop=True))
     share0, differ0, n0 = fisher_share(a[a["design_id"].isin(zero["design_id"])], half0)
     both = a.merge(half, on="design_id", suffixes=("", "_half"))
-    return {"compared_with_success": n, "differ": differ, "fisher_share": share,
+    # the refined designs (refine_runs each at dt) at dt/2 with as many runs: a test with power
+    top = a.loc[a["runs"] >= rc.refine_runs, DESIGN_COLUMNS].reset_index(drop=True)
+    half_top = simulate_ensembles(runner, "robust dt/2 refined", jump_slice(cfg, cfg.sim.dt / 2), replace(
+        rc, sequential=False, max_runs=rc.refine_runs, chunk_size=5), top)
+    share_top, differ_top, n_top = fisher_share(a[a["design_id"].isin(top["design_id"])], half_top)
+    pairs = a.merge(half_top, on="design_id", suffixes=("", "_half"))
+    return {"refined_compared": n_top, "refined_differ": differ_top, "refined_share": share_top,
+            "refined_p": pairs[["design_id", "p_success", "p_success_half", "p_low_half", "p_high_half"]].round(3)
+            .to_dict(orient="records"),
+            "refined_corr_p": float(np.corrcoef(pairs["p_success"], pairs["p_success_half"])[0, 1])
+            if len(pairs) > 2 else None,"compared_with_success": n, "differ": differ, "fisher_share": share,
             "mean_abs_dp": float((both["p_success"] - both["p_success_half"]).abs().mean()) if len(both) else None,
             "corr_p": float(np.corrcoef(both["p_success"], both["p_success_half"])[0, 1]) if len(both) > 2 else None,
             "zeros_compared": n0, "zeros_differ": differ0, "zeros_share": share0,
