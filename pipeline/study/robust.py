@@ -33,9 +33,10 @@ from pipeline.sim.jumper import Jumper, settings_line
 from pipeline.study.cache import atomic_write, code_version
 from pipeline.study.executor import map_chunks
 from pipeline.study.replay import write_jump_recording
-from pipeline.study.runner import Runner, simulation_key
+from pipeline.study.runner import Runner
 from pipeline.study.stages import robust as ens
 from pipeline.study.stages.cluster import cluster, table2
+from pipeline.study.stages.simulate import simulation_key
 
 ROBUST_MODULE = "pipeline.study.stages.robust"
 DESIGN_COLUMNS = ["design_id", *PARAMETERS]
