@@ -142,8 +142,15 @@ def dt(overrides: list[str]) -> dict:
         rc, sequential=False, max_runs=rc.refine_runs, chunk_size=5), top)
     share_top, differ_top, n_top = fisher_share(a[a["design_id"].isin(top["design_id"])], half_top)
     pairs = a.merge(half_top, on="design_id", suffixes=("", "_half"))
+    quarter = simulate_ensembles(runner, "robust dt/4 refined", jump_slice(cfg, cfg.sim.dt / 4), replace(
+        rc, sequential=False, max_runs=rc.refine_runs, chunk_size=5), top)
+    share_q, differ_q, n_q = fisher_share(half_top, quarter)
+    pairs = pairs.merge(quarter[["design_id", "p_success"]].rename(columns={"p_success": "p_success_quarter"}),
+                        on="design_id")
     return {"refined_compared": n_top, "refined_differ": differ_top, "refined_share": share_top,
-            "refined_p": pairs[["design_id", "p_success", "p_success_half", "p_low_half", "p_high_half"]].round(3)
+            "refined_half_vs_quarter_differ": differ_q, "refined_half_vs_quarter_share": share_q,
+            "refined_p": pairs[["design_id", "p_success", "p_success_half", "p_low_half", "p_high_half",
+                                "p_success_quarter"]].round(3)
             .to_dict(orient="records"),
             "refined_corr_p": float(np.corrcoef(pairs["p_success"], pairs["p_success_half"])[0, 1])
             if len(pairs) > 2 else None,"compared_with_success": n, "differ": differ, "fisher_share": share,
