@@ -4,7 +4,8 @@ Reads the sweep's configuration back from RUN_DIR/.hydra/config.yaml (`pipeline.
 design in RUN_DIR/outcomes.parquet and runs the robust ensemble at each pulley tolerance rho of
 `robust.tolerance_rhos` (common random numbers): prints p_success with its 95 % Wilson interval per rho
 and the largest rho at which p_success stays above `robust.p_min` (certified: the interval's lower bound;
-estimated: the point estimate). `--rho 0.5,1,2` overrides the tolerances tried. Exit 2 on bad input.
+estimated: the point estimate). `--rho 0.5,1,2` overrides the tolerances tried, `--p-min 0.3` the p to stay
+above. Exit 2 on bad input.
 """
 
 from __future__ import annotations
@@ -27,6 +28,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("run_dir", type=Path)
     parser.add_argument("design_id", type=int)
     parser.add_argument("--rho", default=None, help="comma-separated pulley tolerances [mm]")
+    parser.add_argument("--p-min", type=float, default=None, help="the p to stay above (default robust.p_min)")
     args = parser.parse_args(argv)
     try:
         cfg = load_config(args.run_dir)
@@ -46,8 +48,10 @@ def main(argv: list[str] | None = None) -> int:
     print(f"design {args.design_id}: x_h {design.x_h:g}, y_h {design.y_h:g}, x_k {design.x_k:g}, "
           f"y_k {design.y_k:g} mm; engine {cfg.sim.engine}, dt {cfg.sim.dt:g} s, seed {rc.seed}")
     print(curve.to_string(index=False, float_format=lambda v: f"{v:.3f}"))
-    certified, estimated = tolerance_radius(curve, rc.p_min)
-    print(f"tolerance radius (p above {rc.p_min:g}): certified {certified:g} mm, estimated {estimated:g} mm")
+    p_min = rc.p_min if args.p_min is None else args.p_min
+    certified, estimated = tolerance_radius(curve, p_min)
+    print(f"tolerance radius (p above {p_min:g}): certified {certified:g} mm, estimated {estimated:g} mm "
+          "(nan: not even at the smallest rho tried)")
     return 0
 
 

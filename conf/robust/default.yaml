@@ -7,8 +7,9 @@ pulley_tol: 0.5       # [mm] +- per pulley coordinate: a workshop tolerance for 
 tension_rel: 0.05     # +- 5 % wire tension: a constant-tension actuator (CDU) is set to a few percent
 friction: [0.6, 1.0]  # ground mu: rubber/plastic foot on lab floors; nominal 0.8 is the middle
 wire_end_tol: 0.5     # [mm] +- per coordinate of the wire's fixed ends P0a (actuator) and P3a (foot): the same workshop tolerance
-# Timestep: not a factor (a numerical setting, not a physical uncertainty); benchmarks/robust_seeds.py
-# shows the p_success map at dt and dt/2 agrees within sampling noise (Fisher test per design).
+# Timestep: not a factor (a numerical setting, not a physical uncertainty). `benchmarks/robust_seeds.py dt`
+# tests whether the p_success map at dt and dt/2 agrees within sampling noise: on the coarse grid in MuJoCo it
+# does NOT for the best designs (docs/robust.md): p_success is conditional on sim.dt.
 p_min: 0.8            # robust: 95 % Wilson interval above 0.8 -- a builder wants at least 4 of 5 jumps to work
 confidence: 0.95
 first_runs: 4         # 0 or 1 successes of 4 already put the interval below p_min (Wilson high <= 0.70)

@@ -103,7 +103,7 @@ def refine(runner: Runner, cfg: JumpConfig, rc: RobustConfig, table: pd.DataFram
     not the few runs that sufficed to decide them (and that selected them: diluted by the many new runs)."""
     if not rc.refine or not len(table):
         return table
-    top = best_designs(table, rc.refine)
+    top = best_designs(table[table["successes"] > 0], rc.refine)  # a design without a success stays at p 0
     top = top.loc[top["runs"] < rc.refine_runs, DESIGN_COLUMNS].sort_values("design_id").reset_index(drop=True)
     if not len(top):
         return table
@@ -267,7 +267,7 @@ def robust_study(runner: Runner, cfg: PipelineConfig, outcomes: pd.DataFrame, ou
     best = best_designs(table, 5)
     simulate_time = runner.timings.get("simulate", math.nan)
     return {
-        "p_min": rc.p_min, "seed": rc.seed, "entered": len(designs), "designs": len(outcomes),
+        "p_min": rc.p_min, "seed": rc.seed, "dt": cfg.sim.dt, "entered": len(designs), "designs": len(outcomes),
         "runs": int(table["runs"].sum()), "robust": len(robust), "robust_ids": robust["design_id"].tolist(),
         "table2": stats, "labels": labels, "paper": paper, "best": best, "radii": rad, "tolerance": tolerance,
         "distances": distances_to_paper(stats) if len(stats) else pd.DataFrame(),
@@ -323,8 +323,9 @@ def robust_section(s: dict, threshold: float) -> str:
               "Each run is a full simulation with its own parameters (scrambled Sobol, seed "
               f"{rc.seed}): pulleys +-{rc.pulley_tol:g} mm per coordinate, tension +-{100 * rc.tension_rel:g} %, "
               f"ground friction {rc.friction[0]:g}-{rc.friction[1]:g}, wire ends P0a/P3a +-{rc.wire_end_tol:g} mm per "
-              f"coordinate (all OUR CHOICE, conf/robust/default.yaml). The timestep is not a factor (see "
-              "benchmarks/robust_seeds.py for dt vs dt/2). Runs per design: "
+              f"coordinate (all OUR CHOICE, conf/robust/default.yaml). The timestep is not a factor, and p_success is "
+              f"conditional on dt = {s['dt'] * 1e3:g} ms: on the coarse grid in MuJoCo the best designs' p differs "
+              "significantly at dt/2 (docs/robust.md, `benchmarks/robust_seeds.py dt`). Runs per design: "
               f"{rc.first_runs}, then +{rc.round_runs} while the interval straddles p_min, up to {rc.max_runs}; "
               f"the {rc.refine} designs of highest p_low then get {rc.refine_runs}.", "",
               "Most reliable designs (robust.parquet has all):", "",
