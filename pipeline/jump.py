@@ -10,6 +10,7 @@ from pipeline.model.design import design_points
 from pipeline.model.robot import build_robot
 from pipeline.model.tendon import check_fixed_points, check_geometry
 from pipeline.sim.jumper import settings_line, simulate
+from pipeline.sim.libraries import library_problem
 from pipeline.sim.outcome import describe
 from pipeline.sim.spec import run_spec
 
@@ -23,9 +24,9 @@ def check_inputs(cfg: JumpConfig) -> None:
         if reason is not None:
             d = cfg.design
             problem = f"design=({d.x_h}, {d.y_h}, {d.x_k}, {d.y_k}) mm: {reason}"
+    problem = problem or library_problem(str(cfg.sim.engine))
     if problem is not None:
         raise ConfigError(problem)
-
 
 
 def _task(dcfg: DictConfig) -> None:
@@ -38,7 +39,7 @@ def _task(dcfg: DictConfig) -> None:
 
 
 def main() -> None:
-    cli.run("jump", _task, check_inputs)
+    cli.run("jump", _task, check_inputs, writes_run_dir=False)
 
 
 if __name__ == "__main__":

@@ -25,6 +25,7 @@ from pipeline.study.runner import ChunkJob, Runner, Stage
 from pipeline.study.stages import analytic, cluster, recordings, stability
 from pipeline.study.stages.filter import successes
 from pipeline.study.stages.simulate import simulation
+from pipeline.study.versions import run_versions
 
 DESIGN_COLUMNS = ["design_id", *PARAMETERS]
 STABILITY_CHUNK = 25  # small chunks: the few hundred re-simulated designs spread over every worker
@@ -89,7 +90,7 @@ def run_study(cfg: PipelineConfig, out: Path, log=print) -> dict:
         labels=values["cluster"], table2=values["table2"], analysed=values["analytic"], loci=values["loci"],
         stability=values["stability"], replays=replays, replay_files=files, engines=values["engines"],
         com_ahead_of_toe_mm=analytic.com_offset_from_toe(spec.robot), timings=dict(runner.timings),
-        elapsed_s=time.perf_counter() - start)
+        elapsed_s=time.perf_counter() - start, versions=run_versions())
     log(f"[filter] {len(results.solutions):,} successes of {len(results.designs):,} designs")
     write_outputs(out, results, log)
     summary = summarise(results, time.perf_counter() - start)
@@ -158,4 +159,5 @@ def summarise(r: StudyResults, wall_time: float) -> dict:
         "com_ahead_of_toe_mm": r.com_ahead_of_toe_mm,
         "paper_means": PAPER_MEANS,
         "wall_time_s": wall_time,
+        "versions": r.versions,  # what these numbers came from (Python, numpy, engines, lock)
     }

@@ -28,3 +28,4 @@ class StudyResults:
     com_ahead_of_toe_mm: float
     timings: dict[str, float]  # [s] per stage
     elapsed_s: float  # [s] from the start of the run to the end of its stages
+    versions: dict[str, str]  # the software these numbers came from (`pipeline.study.versions`)

@@ -1,0 +1,182 @@
+"""Input that cannot work is one line and exit status 2 before anything runs, in every entry point:
+keys the schema does not know (with or without Hydra's `+`/`++`), directories that cannot be used;
+and folders named like an engine's library in the working directory do not shadow it."""
+
+from __future__ import annotations
+
+import concurrent.futures
+import os
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import pandas as pd
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+FAST = ["grid=smoke", "replay.enabled=false", "stability.factors=[]"]
+
+
+def entry(module: str, *args: str, cwd: Path, timeout: float = 120) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", module, *args], capture_output=True, text=True, cwd=cwd,
+                          timeout=timeout, env={**os.environ, "PYTHONPATH": str(ROOT)})
+
+
+def assert_one_line_error(result: subprocess.CompletedProcess, *named: str) -> str:
+    lines = result.stderr.strip().splitlines()
+    assert result.returncode == 2, (result.args, result.stderr[-2000:])
+    assert len(lines) == 1 and lines[0].startswith("error: "), (result.args, result.stderr)
+    assert all(n in lines[0] for n in named), (result.args, lines[0])
+    assert "Traceback" not in result.stderr and not result.stdout, result.args
+    return lines[0]
+
+
+def run_all(cases: list[tuple[str, list[str]]], cwd_for) -> list[subprocess.CompletedProcess]:
+    with concurrent.futures.ThreadPoolExecutor(4) as pool:
+        return list(pool.map(lambda k: entry(cases[k][0], *cases[k][1], cwd=cwd_for(k)), range(len(cases))))
+
+
+# 3. A key the schema does not know is an error, also when Hydra's `+` or `++` would add it.
+
+UNKNOWN = [  # (config, overrides, the one line names)
+    ("jump", ["sim.dtt=3"], "sim.dtt=3: Key 'dtt' not in 'SimConfig'"),
+    ("jump", ["+sim.dtt=3"], "sim.dtt=3: Key 'dtt' not in 'SimConfig'"),
+    ("jump", ["++sim.dtt=3"], "sim.dtt=3: Key 'dtt' not in 'SimConfig'"),
+    ("jump", ["+foo=1"], "foo=1: Key 'foo' not in 'JumpConfig'"),
+    ("jump", ["+robot.thigh.masss=3"], "robot.thigh.masss=3: Key 'masss' not in 'BoxConfig'"),
+    ("jump", ["sim=mujoco", "+sim.mujoco.warmstar=true"], "sim.mujoco.warmstar=true: Key 'warmstar'"),
+    ("pipeline", ["+grid.stepp=3"], "grid.stepp=3: Key 'stepp' not in 'GridConfig'"),
+    ("pipeline", ["++cluster.n_clusterz=2"], "cluster.n_clusterz=2: Key 'n_clusterz' not in 'ClusterConfig'"),
+    ("pipeline", ["-m", "+sim.dtt=1,2"], "Key 'dtt' not in 'SimConfig'"),
+    ("pipeline", ["+compare.enginez=[ode]"], "compare.enginez=[ode]: Key 'enginez' not in 'CompareConfig'"),
+]
+
+
+@pytest.mark.parametrize(("config", "args", "named"), UNKNOWN)
+def test_unknown_keys_are_rejected_with_or_without_plus(config, args, named, tmp_path):
+    from pipeline.cli import UsageError, check
+
+    with pytest.raises(UsageError) as err:
+        check(config, [*args, f"cache_dir={tmp_path / 'cache'}", f"hydra.run.dir={tmp_path / 'out'}"]
+              if config == "pipeline" else args, writes_run_dir=config == "pipeline")
+    assert named in str(err.value) and "\n" not in str(err.value)
+    assert not list(tmp_path.iterdir())
+
+
+def test_every_entry_point_rejects_a_plus_key_in_one_line(tmp_path):
+    cases = [("pipeline.jump", ["+sim.dtt=3"]), ("pipeline", ["+grid.stepp=3"]),
+             ("pipeline.compare", ["++compare.enginez=[ode]"])]
+    for result in run_all(cases, lambda k: tmp_path):
+        assert_one_line_error(result, "Key '", "' not in '")
+    assert not list(tmp_path.iterdir())  # nothing started
+
+
+def test_plus_plus_on_a_known_key_still_overrides(tmp_path):
+    result = entry("pipeline.jump", "++sim.dt=0.002", "sim.max_time=0.05", cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    assert "dt 2 ms" in result.stdout
+
+
+def test_unknown_keys_found_in_a_composed_config():
+    from pipeline.cli import compose_config, unknown_keys
+
+    assert unknown_keys(compose_config("pipeline", [])) == []
+    composed = compose_config("pipeline", ["+sim.ode.erpp=1", "+zz=1", "++grid.max_designs=3"])
+    assert unknown_keys(composed) == ["sim.ode.erpp", "zz"]
+
+
+# 4. Directories that cannot be used are named before anything runs.
+
+def test_unusable_directories_are_one_line_before_anything_runs(tmp_path):
+    from pipeline.cli import UsageError, check
+
+    blocker = tmp_path / "a_file"
+    blocker.write_text("not a directory")
+    good = {"cache_dir": f"cache_dir={tmp_path / 'cache'}", "hydra.run.dir": f"hydra.run.dir={tmp_path / 'out'}",
+            "hydra.sweep.dir": f"hydra.sweep.dir={tmp_path / 'out'}"}
+    cases = [
+        ([f"cache_dir={blocker}"], f"cache_dir={blocker}: is a file, not a directory"),
+        ([f"cache_dir={blocker}/sub"], f"cache_dir={blocker}/sub: {blocker} is a file, not a directory"),
+        (["cache_dir=/proc/jw"], "cache_dir=/proc/jw: cannot create a directory in /proc"),
+        ([f"hydra.run.dir={blocker}/run"], f"hydra.run.dir={blocker}/run: {blocker} is a file"),
+        ([f"hydra.run.dir={blocker}"], f"hydra.run.dir={blocker}: is a file, not a directory"),
+        (["-m", "sim.dt=0.001,0.002", f"hydra.sweep.dir={blocker}/x"], f"hydra.sweep.dir={blocker}/x: {blocker} is"),
+    ]
+    for args, named in cases:
+        given = {a.split("=", 1)[0] for a in args}
+        with pytest.raises(UsageError, match=re.escape(named)):
+            check("pipeline", [*FAST, *args, *(v for k, v in good.items() if k not in given)])
+    with pytest.raises(UsageError, match=re.escape(f"hydra.run.dir={blocker}/run: {blocker} is a file")):
+        check("jump", [f"hydra.run.dir={blocker}/run"], writes_run_dir=False)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a_file"]  # nothing created, nothing left behind
+
+
+def test_every_entry_point_names_an_unusable_directory_in_one_line(tmp_path):
+    blocker = tmp_path / "a_file"
+    blocker.write_text("not a directory")
+    cases = [("pipeline", [*FAST, f"cache_dir={blocker}/sub", f"hydra.run.dir={tmp_path / 'out'}"]),
+             ("pipeline.compare", [*FAST, f"cache_dir={tmp_path / 'cache'}", f"hydra.run.dir={blocker}/run"]),
+             ("pipeline.jump", [f"hydra.run.dir={blocker}/run"])]
+    named = [f"cache_dir={blocker}/sub: {blocker} is a file", f"hydra.run.dir={blocker}/run: {blocker} is a file",
+             f"hydra.run.dir={blocker}/run: {blocker} is a file"]
+    for result, name in zip(run_all(cases, lambda k: tmp_path), named, strict=True):
+        assert_one_line_error(result, name)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a_file"]
+
+
+def test_unusable_dir_reasons(tmp_path):
+    from pipeline.cli import unusable_dir
+
+    (tmp_path / "f").write_text("")
+    assert unusable_dir(tmp_path) is None and unusable_dir(tmp_path / "new" / "deeper") is None
+    assert unusable_dir(tmp_path / "f") == "is a file, not a directory"
+    assert unusable_dir(tmp_path / "f" / "x" / "y") == f"{tmp_path / 'f'} is a file, not a directory"
+    assert unusable_dir("/proc/jumpwire").startswith("cannot create a directory in /proc (")
+    assert unusable_dir(tmp_path / "f", write=False) == "is a file, not a directory"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["f"]
+
+
+# 7. Folders named like an engine's library in the working directory do not shadow it.
+
+@pytest.fixture
+def impostors(tmp_path) -> Path:
+    """A working directory with an empty `ode/`, a `mujoco/` package and a `pybullet.py` that would
+    fail loudly if imported."""
+    (tmp_path / "ode").mkdir()
+    (tmp_path / "mujoco").mkdir()
+    (tmp_path / "mujoco" / "__init__.py").write_text("raise RuntimeError('the impostor mujoco was imported')\n")
+    (tmp_path / "pybullet.py").write_text("raise RuntimeError('the impostor pybullet was imported')\n")
+    return tmp_path
+
+
+def test_one_jump_in_each_engine_beside_impostor_folders(impostors):
+    runs = [("pipeline.jump", [f"sim={e}", "sim.max_time=0.3"]) for e in ("ode", "mujoco", "pybullet")]
+    for result, (_, args) in zip(run_all(runs, lambda k: impostors), runs, strict=True):
+        assert result.returncode == 0, (args, result.stderr[-2000:])
+        assert f"engine {args[0][4:]}," in result.stdout and "Traceback" not in result.stderr
+
+
+def test_ode_sweep_in_workers_beside_an_ode_folder(impostors):
+    """The run directory itself is `ode/...`; two chunks of 8 designs run in two loky workers."""
+    result = entry("pipeline", *FAST, "grid.step=30", "sim=ode", "chunk_size=8", "executor.n_jobs=2",
+                   "cache_dir=cache", "hydra.run.dir=ode/run", cwd=impostors)
+    assert result.returncode == 0, result.stderr[-3000:]
+    outcomes = pd.read_parquet(impostors / "ode" / "run" / "outcomes.parquet")
+    assert len(outcomes) == 16 and "engine_crash" not in set(outcomes["category"])
+    means = pd.read_csv(impostors / "ode" / "run" / "paper_means_in_engines.csv")
+    assert not means["category"].str.startswith("unavailable").any()  # all three engines loaded
+
+
+def test_a_library_found_only_in_the_working_directory_is_one_line(tmp_path, monkeypatch):
+    from pipeline.sim import libraries
+
+    (tmp_path / "jwfakeengine").mkdir()
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setattr(libraries, "LIBRARIES", (*libraries.LIBRARIES, "jwfakeengine"))
+    assert libraries.library_problem("jwfakeengine") == (
+        "sim.engine=jwfakeengine: cannot import jwfakeengine: no installed module named 'jwfakeengine' "
+        "(./jwfakeengine in the working directory is not it)")
+    monkeypatch.setattr(libraries, "LIBRARIES", (*libraries.LIBRARIES, "jwnotanywhere"))
+    assert "no module named 'jwnotanywhere'" in libraries.library_problem("jwnotanywhere")
+    assert libraries.library_problem("pybullet") is None and libraries.library_problem("ode") is None
