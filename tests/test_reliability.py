@@ -21,7 +21,8 @@ import pytest
 from pipeline.sim.outcome import ENGINE_CRASH
 from pipeline.study.stages.simulate import simulate, simulate_chunk
 
-SMOKE = ["grid=smoke", "chunk_size=20", "executor.n_jobs=2", "replay.enabled=false", "stability.factors=[]"]
+SMOKE = ["grid=smoke", "chunk_size=20", "executor.n_jobs=2", "replay.enabled=false", "stability.factors=[]",
+         "robust=off"]  # these tests count the nominal stages' cache entries
 BAD_DESIGN = 40  # the smoke grid's centre (a real simulation), first design of its third chunk
 EDIT_AT = 5  # design_id at which `editing_chunk` edits the file named by EDITED
 EDITED = "JUMPWIRE_TEST_EDITED"
