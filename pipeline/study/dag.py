@@ -94,6 +94,17 @@ def run_study(cfg: PipelineConfig, out: Path, log=print) -> dict:
     log(f"[filter] {len(results.solutions):,} successes of {len(results.designs):,} designs")
     write_outputs(out, results, log)
     summary = summarise(results, time.perf_counter() - start)
+    # ----- robust designs (issue 13): one call and one report section; the lead may re-place this block -----
+    if cfg.robust.enabled:
+        from pipeline.study.robust import robust_section, robust_study
+        robust = robust_study(runner, cfg, results.outcomes, out, log)
+        report = out / "report.md"
+        text = report.read_text() if report.exists() else ""
+        section = robust_section(robust, cfg.outcome.height_threshold)
+        atomic_write(report, lambda tmp: tmp.write_text(text.rstrip() + "\n\n" + section))
+        summary["robust"] = {k: robust[k] for k in ("entered", "runs", "robust", "p_min", "seed", "time_robust_s")}
+        summary["wall_time_s"] = time.perf_counter() - start
+    # ----- end of the robust block -----
     atomic_write(out / "summary.json", lambda tmp: tmp.write_text(json.dumps(summary, indent=2, default=str)))
     log(f"[report] {out / 'report.md'}  ({summary['wall_time_s']:.1f} s in all)")
     return summary

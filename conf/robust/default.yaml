@@ -1,0 +1,27 @@
+# The robust stage: every design that may succeed is simulated again and again, each run a full jump with
+# its own physical parameters, drawn quasi-randomly (scrambled Sobol, seeded) within the ranges below.
+# None of these ranges is in the paper: all are OUR CHOICE, each with its reason.
+enabled: true
+seed: 0
+pulley_tol: 0.5       # [mm] +- per pulley coordinate: a workshop tolerance for drilled/printed pulley seats
+tension_rel: 0.05     # +- 5 % wire tension: a constant-tension actuator (CDU) is set to a few percent
+friction: [0.6, 1.0]  # ground mu: rubber/plastic foot on lab floors; nominal 0.8 is the middle
+wire_end_tol: 0.5     # [mm] +- per coordinate of the wire's fixed ends P0a (actuator) and P3a (foot): the same workshop tolerance
+# Timestep: not a factor (a numerical setting, not a physical uncertainty). `benchmarks/robust_seeds.py dt`
+# tests whether the p_success map at dt and dt/2 agrees within sampling noise: on the coarse grid in MuJoCo it
+# does NOT for the best designs (docs/robust.md): p_success is conditional on sim.dt.
+p_min: 0.8            # robust: 95 % Wilson interval above 0.8 -- a builder wants at least 4 of 5 jumps to work
+confidence: 0.95
+first_runs: 4         # 0 or 1 successes of 4 already put the interval below p_min (Wilson high <= 0.70)
+round_runs: 4         # runs added per round while the interval straddles p_min (16/16 gives p_low 0.81)
+max_runs: 64          # cap (Sobol balance: a power of two)
+sequential: true      # false: every design entering gets max_runs (the reference the screening is tested against)
+screen: true          # skip designs whose nominal run cannot succeed: no lift-off, degenerate, or a height outside
+screen_below: 25.0    # [mm] threshold - 25 mm ... (measured, 7.5 mm grid, full 64-run ensembles: every design with
+screen_above: 100.0   # [mm] ... threshold + 100 mm)  any success had a nominal height of 186-229 mm; README)
+refine: 10            # the 10 designs of highest p_low then get refine_runs runs: the recommended designs' p is
+refine_runs: 256      # precise (+-0.06), and the few runs that selected them are diluted (winner's curse)
+chunk_size: 50        # designs per cached chunk
+tolerance_rhos: [0.0, 0.25, 0.5, 1.0, 2.0]   # [mm] pulley tolerances tried (0: exact pulleys, other factors drawn)
+tolerance_runs: 32    # runs per rho (the same Sobol members scaled: common random numbers)
+recordings: 6         # ensemble members recorded side by side for the best design
