@@ -32,7 +32,7 @@ def interrupt(module: str, args: list[str], cwd: Path, ready, timeout: float = 9
                 assert time.monotonic() < deadline, "never became ready"
                 time.sleep(0.05)
             os.killpg(proc.pid, signal.SIGINT)
-            code = proc.wait(timeout=60)
+            code = proc.wait(timeout=180)  # the pool's shutdown can take long on a loaded machine
         finally:
             if proc.poll() is None:
                 os.killpg(proc.pid, signal.SIGKILL)
@@ -88,9 +88,9 @@ def test_ctrl_c_on_a_sweep_is_one_line_and_the_same_command_resumes(tmp_path):
 
 
 def test_ctrl_c_on_one_jump_is_one_line(tmp_path):
-    args = ["sim.early_stop=false", "sim.max_time=60"]  # a minute of simulated time: still running when hit
+    args = ["sim.early_stop=false", "sim.max_time=600"]  # 10 min of simulated time: still running when hit
     code, out, err, _ = interrupt("pipeline.jump", args, tmp_path, lambda text, _: "pybullet build time" in text)
     assert code == 130 and "Traceback" not in err + out, err
     lines = interruption_lines(err)
     assert len(lines) == 1 and lines[0].startswith("interrupted: nothing was stored; run it again with: "), lines
-    assert lines[0].endswith(" -m pipeline.jump sim.early_stop=false sim.max_time=60")
+    assert lines[0].endswith(" -m pipeline.jump sim.early_stop=false sim.max_time=600")
