@@ -18,13 +18,20 @@ SWEEP = ["grid=smoke", "grid.step=5", "chunk_size=49", "executor.n_jobs=2", "rep
          "stability.factors=[]"]
 
 
+def _default_ctrl_c() -> None:
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def interrupt(module: str, args: list[str], cwd: Path, ready, timeout: float = 90) -> tuple[int, str, str, int]:
     """Start `python -m module args` in its own process group, wait until ready(stderr, cwd), then send
     SIGINT to the whole group, as Ctrl-C in a terminal does (workers included)."""
     out, err = cwd / "stdout.txt", cwd / "stderr.txt"
     with out.open("w") as fo, err.open("w") as fe:
+        # SIGINT back to its default in the child, as in a terminal: a runner that starts the tests in the
+        # background (nohup, `&` in a script) hands them SIGINT ignored, and the child would inherit that
         proc = subprocess.Popen([sys.executable, "-m", module, *args], cwd=cwd, stdout=fo, stderr=fe,
-                                env={**os.environ, "PYTHONPATH": str(ROOT)}, start_new_session=True)
+                                env={**os.environ, "PYTHONPATH": str(ROOT)}, start_new_session=True,
+                                preexec_fn=_default_ctrl_c)
         try:
             deadline = time.monotonic() + timeout
             while not ready(err.read_text(), cwd):
