@@ -20,10 +20,8 @@ counts per outcome category (why runs fail: too low, or the landing).
 from __future__ import annotations
 
 import math
-import threading
 from dataclasses import replace
 
-import joblib
 import numpy as np
 import pandas as pd
 from scipy.stats import norm, qmc
@@ -35,6 +33,7 @@ from pipeline.sim.jumper import Jumper
 from pipeline.sim.outcome import DEGENERATE, ENGINE_CRASH, FELL, NO_LIFTOFF, SUCCESS, TOO_LOW, UNSTABLE
 from pipeline.sim.rules import landing_margin
 from pipeline.sim.spec import RunSpec
+from pipeline.study.stages.simulate import process_jumper
 
 FACTORS = ("dx_h", "dy_h", "dx_k", "dy_k", "tension", "friction", "dx_p0a", "dy_p0a", "dx_p3a", "dy_p3a")
 SKIP = (DEGENERATE, NO_LIFTOFF, ENGINE_CRASH)  # nominal outcomes screened out (with a too-low height)
@@ -42,7 +41,6 @@ COUNTED = (TOO_LOW, FELL, NO_LIFTOFF, UNSTABLE)  # failure kinds counted per des
 COLUMNS = ["runs", "successes", "p_success", "p_low", "p_high", "height_median", "height_p05", "height_p95",
            "margin_median", "margin_p05", *(f"n_{c}" for c in COUNTED), "n_other", "decided"]
 
-_local = threading.local()
 
 
 def sobol(rc: RobustConfig, n: int) -> np.ndarray:
@@ -97,16 +95,6 @@ def entering(outcomes: pd.DataFrame, threshold: float, rc: RobustConfig) -> pd.S
     height = outcomes["height"]
     return (~outcomes["category"].isin(SKIP) & (height >= threshold - rc.screen_below)
             & (height <= threshold + rc.screen_above))
-
-
-def _jumper(cfg: JumpConfig) -> Jumper:
-    key = joblib.hash(cfg)
-    cached = getattr(_local, "jumper", None)
-    if cached is None or cached[0] != key:
-        if cached is not None:
-            cached[1].close()
-        _local.jumper = (key, Jumper(cfg))
-    return _local.jumper[1]
 
 
 def run_members(jumper: Jumper, specs: list[RunSpec]) -> tuple[list[str], np.ndarray, np.ndarray]:
@@ -171,7 +159,7 @@ def ensemble(jumper: Jumper, designs: list[DesignConfig], rc: RobustConfig) -> l
 def robust_chunk(rc: RobustConfig, cfg: JumpConfig, designs: pd.DataFrame) -> pd.DataFrame:
     """What a worker runs: the ensemble rows (COLUMNS) of a chunk of designs, keyed by their columns."""
     chunk = [DesignConfig(*(float(getattr(row, p)) for p in PARAMETERS)) for row in designs.itertuples(index=False)]
-    rows = ensemble(_jumper(cfg), chunk, rc)
+    rows = ensemble(process_jumper(cfg), chunk, rc)
     return pd.concat([designs.reset_index(drop=True), pd.DataFrame(rows, columns=COLUMNS)], axis=1)
 
 

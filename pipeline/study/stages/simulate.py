@@ -29,7 +29,8 @@ _local = threading.local()  # one client per thread: dask workers may run severa
 ChunkFn = Callable[[JumpConfig, pd.DataFrame], pd.DataFrame]
 
 
-def _jumper(cfg: JumpConfig) -> Jumper:
+def process_jumper(cfg: JumpConfig) -> Jumper:
+    """This process's (thread's) Jumper for `cfg`, kept across the chunks it receives."""
     key = joblib.hash(cfg)
     cached = getattr(_local, "jumper", None)
     if cached is None or cached[0] != key:
@@ -42,7 +43,7 @@ def _jumper(cfg: JumpConfig) -> Jumper:
 def simulate_chunk(cfg: JumpConfig, designs: pd.DataFrame) -> pd.DataFrame:
     """Outcome rows (every `Outcome` field) for the designs, keyed by design_id and coordinates."""
     chunk = [DesignConfig(*(float(getattr(row, p)) for p in PARAMETERS)) for row in designs.itertuples(index=False)]
-    rows = [outcome.as_row() for outcome, _ in _jumper(cfg).run_many(chunk)]
+    rows = [outcome.as_row() for outcome, _ in process_jumper(cfg).run_many(chunk)]
     table = pd.DataFrame(rows, columns=Outcome.columns())
     return pd.concat([designs.reset_index(drop=True), table], axis=1)
 
