@@ -8,19 +8,8 @@ from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, OmegaConf
 
 from pipeline import cli
-from pipeline.config import ConfigError, PipelineConfig
-
-
-def check_inputs(cfg: PipelineConfig) -> None:
-    """Reject fixed wire points (P0a, P3a) that make every design of the grid degenerate, and an engine
-    whose library cannot be loaded (before the sweep, not in every chunk)."""
-    from pipeline.model.robot import build_robot
-    from pipeline.model.tendon import check_fixed_points
-    from pipeline.sim.libraries import library_problem
-
-    problem = check_fixed_points(build_robot(cfg.robot)) or library_problem(str(cfg.sim.engine))
-    if problem is not None:
-        raise ConfigError(problem)
+from pipeline.config import PipelineConfig
+from pipeline.sim.checks import check_sweep_inputs
 
 
 def _task(dcfg: DictConfig) -> None:
@@ -31,7 +20,7 @@ def _task(dcfg: DictConfig) -> None:
 
 
 def main() -> None:
-    cli.run("pipeline", _task, check_inputs)
+    cli.run("pipeline", _task, check_sweep_inputs)
 
 
 if __name__ == "__main__":

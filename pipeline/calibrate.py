@@ -15,17 +15,7 @@ from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, OmegaConf
 
 from pipeline import cli
-from pipeline.config import ConfigError
-
-
-def check_inputs(cfg) -> None:
-    """Reject fixed wire points (P0a, P3a) that make every design degenerate (as `python -m pipeline`)."""
-    from pipeline.model.robot import build_robot
-    from pipeline.model.tendon import check_fixed_points
-
-    problem = check_fixed_points(build_robot(cfg.robot))
-    if problem is not None:
-        raise ConfigError(problem)
+from pipeline.sim.checks import check_sweep_inputs
 
 
 def _task(dcfg: DictConfig) -> None:
@@ -35,7 +25,7 @@ def _task(dcfg: DictConfig) -> None:
 
 
 def main() -> None:
-    cli.run("calibrate", _task, check_inputs)
+    cli.run("calibrate", _task, check_sweep_inputs)
 
 
 if __name__ == "__main__":
