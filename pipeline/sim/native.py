@@ -64,43 +64,26 @@ def _advance(engine: NativeWireEngine, slots: list[int], runs: list[Run], logs: 
     """One block for the slots; per slot, whether a rule may have fired in it (`Rules.may_stop_rows`)."""
     robot, rules = runs[0].spec.robot, runs[0].rules  # shared by every run of the call
     tol = rules.tolerance
-    tension = np.array([run.spec.tension for run in runs])[:, None]
-    stroke = np.array([run.spec.stroke for run in runs])[:, None]
     stance = np.array([log.stance() for log in logs])
-    length0 = np.array(lengths0)[:, None]
-    k = len(slots)
-    plan = np.where(stance[:, None], tension, 0.0).repeat(steps, axis=1)
+    tension = np.array([run.spec.tension for run in runs])
+    plan = np.zeros((len(slots), steps))
+    plan[stance] = tension[stance, None]
     start = engine.checkpoint(slots)
-    q = np.empty((k, steps, 6))
-    qd = np.empty((k, steps, 6))
-    length = np.empty((k, steps))
-    torque = np.empty((k, steps, 3))
-    after = np.empty((k, steps, *start.shape[1:]))  # the engine's checkpoints of the block's states 1..steps
-    foot_low = np.empty((k, steps))
-    body_low = np.empty((k, steps))
-    rot = np.empty((k, steps, 4), dtype=complex)
-    shift = np.empty((k, steps, 4), dtype=complex)
-    rows = np.arange(k)
-    runs_from = {0: rows}  # first step to (re-)run -> the rows that run from it
-    rerun = False
+    block = engine.rollout(slots, plan)
+    q, qd, length, torque, after = block  # the first run's arrays; re-runs overwrite their rows from s on
+    rot, shift = (v.reshape(len(slots), steps, 4) for v in robot.place(q.reshape(-1, 6)))
+    foot_low, body_low = (low.reshape(len(slots), steps) for low in robot.clearances(Placement(
+        rot.reshape(-1, 4), shift.reshape(-1, 4))))
+    # only runs in stance can have a wrong plan: from lift-off on the wire stays off
+    rows = np.flatnonzero(stance)
+    stroke = np.array([runs[r].spec.stroke for r in rows])[:, None]
+    length0 = np.array([lengths0[r] for r in rows])[:, None]
+    tension = tension[rows, None]
     while len(rows):
-        for s, group in runs_from.items():
-            ids = [slots[r] for r in group]
-            if rerun:  # back to the state step s starts from
-                engine.restore(ids, after[group, s - 1] if s else start[group])
-            block = engine.rollout(ids, plan[group, s:])
-            q[group, s:], qd[group, s:] = block.q, block.qd
-            length[group, s:], torque[group, s:] = block.wire_length, block.wire_torque
-            after[group, s:] = block.checkpoints
-        place = robot.place(q[rows].reshape(-1, 6))
-        rot[rows], shift[rows] = (v.reshape(len(rows), steps, 4) for v in place)
-        lows = robot.clearances(place)
-        foot_low[rows], body_low[rows] = (low.reshape(len(rows), steps) for low in lows)
         # step s's tension is decided at the state it starts from: foot down in states 1..s, within stroke
         foot = foot_low[rows] <= tol
         on_ground = np.concatenate((np.ones((len(rows), 1), bool), np.logical_and.accumulate(foot[:, :-1], 1)), 1)
-        wanted = np.where(stance[rows, None] & on_ground & (length0[rows] - length[rows] < stroke[rows]),
-                          tension[rows], 0.0)
+        wanted = np.where(on_ground & (length0 - length[rows] < stroke), tension, 0.0)
         differ = wanted != plan[rows]
         wrong = np.flatnonzero(differ.any(axis=1))
         reruns: dict[int, list[int]] = {}
@@ -109,9 +92,17 @@ def _advance(engine: NativeWireEngine, slots: list[int], runs: list[Run], logs: 
             plan[rows[j], s:] = wanted[j, s]
             reruns.setdefault(s, []).append(rows[j])
         # states 1..s are those of the plan up to s, which stays: re-run from the first wrong step s
-        runs_from = {s: np.array(group) for s, group in sorted(reruns.items())}
-        rows = rows[wrong]
-        rerun = True
+        for s, group in sorted(reruns.items()):
+            engine.restore([slots[r] for r in group], after[group, s - 1] if s else start[group])
+            block = engine.rollout([slots[r] for r in group], plan[group, s:])
+            q[group, s:], qd[group, s:] = block.q, block.qd
+            length[group, s:], torque[group, s:] = block.wire_length, block.wire_torque
+            after[group, s:] = block.checkpoints
+            place = robot.place(block.q.reshape(-1, 6))
+            rot[group, s:], shift[group, s:] = (v.reshape(len(group), steps - s, 4) for v in place)
+            lows = robot.clearances(place)
+            foot_low[group, s:], body_low[group, s:] = (low.reshape(len(group), steps - s) for low in lows)
+        rows, stroke, length0, tension = rows[wrong], stroke[wrong], length0[wrong], tension[wrong]
     theta0 = np.array([log.q[log.n, 3:] for log in logs])
     turn = np.diff(np.concatenate((theta0[:, None], q[:, :, 3:]), axis=1), axis=1)
     # a running sum from each slot's work so far, so the rounding does not depend on block boundaries
