@@ -21,7 +21,7 @@ import numpy as np
 
 from pipeline.model.robot import Placement
 from pipeline.sim.engine import NativeWireEngine
-from pipeline.sim.rules import Derived, StepLog
+from pipeline.sim.rules import StepLogs
 from pipeline.sim.stepping import Finish, Run
 
 BLOCK = 48  # steps per engine call; a run's steps past its stop are waste, ~BLOCK / 2 on average
@@ -29,7 +29,10 @@ BLOCK = 48  # steps per engine call; a run's steps past its stop are waste, ~BLO
 
 def step_native(engine: NativeWireEngine, runs: Sequence[Run], finish: Finish) -> None:
     """The stepping contract (pipeline.sim.stepping) for an engine that runs the wire natively."""
-    logs: list[StepLog | None] = [None] * engine.capacity
+    if not runs:
+        return
+    bank = StepLogs(engine.capacity, runs[0].rules.max_steps)  # every run of the call has the same rules
+    logs = bank.logs
     pending = deque(enumerate(runs))
     free = list(range(engine.capacity))[::-1]
     active: dict[int, tuple[int, Run, float]] = {}  # slot -> (run index, run, wire length at the crouch)
@@ -39,16 +42,14 @@ def step_native(engine: NativeWireEngine, runs: Sequence[Run], finish: Finish) -
             i, run = pending.popleft()
             robot = run.spec.robot
             log = logs[slot]
-            if log is None or log.capacity != run.rules.max_steps:
-                log = logs[slot] = StepLog(run.rules.max_steps)
             engine.load(slot, run.spec)
             engine.start(robot.crouch_pose(), slot)
             log.start(*engine.state(slot))
             active[slot] = (i, run, run.wire.length(robot.crouch))
         slots = sorted(active)
         steps = min(BLOCK, min(active[s][1].rules.max_steps - logs[s].n for s in slots))
-        may_stop = _advance(engine, slots, [active[s][1] for s in slots], [logs[s] for s in slots],
-                            [active[s][2] for s in slots], steps)
+        may_stop = _advance(engine, bank, slots, [active[s][1] for s in slots], [active[s][2] for s in slots],
+                            steps)
         for r in np.flatnonzero(may_stop):
             slot = slots[r]
             i, run, _ = active[slot]
@@ -59,10 +60,11 @@ def step_native(engine: NativeWireEngine, runs: Sequence[Run], finish: Finish) -
                 free.append(slot)
 
 
-def _advance(engine: NativeWireEngine, slots: list[int], runs: list[Run], logs: list[StepLog],
-             lengths0: list[float], steps: int) -> np.ndarray:
+def _advance(engine: NativeWireEngine, bank: StepLogs, slots: list[int], runs: list[Run], lengths0: list[float],
+             steps: int) -> np.ndarray:
     """One block for the slots; per slot, whether a rule may have fired in it (`Rules.may_stop_rows`)."""
     robot, rules = runs[0].spec.robot, runs[0].rules  # shared by every run of the call
+    logs = [bank.logs[s] for s in slots]
     tol = rules.tolerance
     stance = np.array([log.stance() for log in logs])
     tension = np.array([run.spec.tension for run in runs])
@@ -103,19 +105,18 @@ def _advance(engine: NativeWireEngine, slots: list[int], runs: list[Run], logs: 
             lows = robot.clearances(place)
             foot_low[group, s:], body_low[group, s:] = (low.reshape(len(group), steps - s) for low in lows)
         rows, stroke, length0, tension = rows[wrong], stroke[wrong], length0[wrong], tension[wrong]
-    theta0 = np.array([log.q[log.n, 3:] for log in logs])
-    turn = np.diff(np.concatenate((theta0[:, None], q[:, :, 3:]), axis=1), axis=1)
+    n = np.array([log.n for log in logs])
+    turn = np.diff(np.concatenate((bank.q[slots, n, None, 3:], q[:, :, 3:]), axis=1), axis=1)
     # a running sum from each slot's work so far, so the rounding does not depend on block boundaries
-    done = np.array([log.work[log.n] for log in logs])
+    done = bank.work[slots, n]
     work = np.cumsum(np.concatenate((done[:, None], (torque * turn).sum(axis=2)), axis=1), axis=1)[:, 1:]
     foot, body = foot_low <= tol, body_low <= tol
     depth = np.maximum(0.0, -np.minimum(foot_low, body_low))
     derived = rules.derive(q, qd, depth, Placement(rot.reshape(-1, 4), shift.reshape(-1, 4)))
-    first = np.array([log.n + 1 for log in logs])
+    first = n + 1
     liftoff = np.where(stance & ~foot.all(axis=1), first + np.argmin(foot, axis=1),
                        [-1 if log.liftoff is None else log.liftoff for log in logs])
-    for r, log in enumerate(logs):
-        log.write(q[r], qd[r], foot[r], body[r], depth[r], work[r], plan[r],
-                  Derived(*(column[r] for column in derived)))
-        log.liftoff = None if liftoff[r] < 0 else int(liftoff[r])
+    bank.write(slots, n, q, qd, foot, body, depth, work, plan, derived)
+    for log, lo in zip(logs, liftoff.tolist(), strict=True):
+        log.liftoff = None if lo < 0 else lo
     return rules.may_stop_rows(foot, body, derived.unstable, first, liftoff, first + steps - 1)

@@ -44,19 +44,15 @@ class StepLog:
     """Preallocated per-state arrays of one jump, reused across designs. Row k is the state after
     k steps (row 0: the crouch); foot/body/depth of row k are the contacts found at that state;
     work[k] is the tendon work done in steps 1..k; tension[k] is the tension during step k + 1;
-    the `Derived` fields are those of state k (rows 1..n)."""
+    the `Derived` fields are those of state k (rows 1..n). The arrays are row `row` of a `StepLogs`
+    (by default one of its own)."""
 
-    def __init__(self, max_steps: int):
+    def __init__(self, max_steps: int, bank: StepLogs | None = None, row: int = 0):
+        bank = StepLogs(1, max_steps, logs=False) if bank is None else bank
         self.capacity = max_steps
-        rows = max_steps + 1
-        self.q = np.zeros((rows, 6))
-        self.qd = np.zeros((rows, 6))
-        self.foot = np.zeros(rows, dtype=bool)
-        self.body = np.zeros(rows, dtype=bool)
-        self.depth = np.zeros(rows)
-        self.work = np.zeros(rows)
-        self.tension = np.zeros(rows)
-        self.derived = Derived(*(np.zeros(rows) for _ in range(5)), np.zeros(rows, dtype=bool))
+        self.q, self.qd, self.foot, self.body = bank.q[row], bank.qd[row], bank.foot[row], bank.body[row]
+        self.depth, self.work, self.tension = bank.depth[row], bank.work[row], bank.tension[row]
+        self.derived = Derived(*(column[row] for column in bank.derived))
         self.start((0.0,) * 6, (0.0,) * 6)
 
     def write(self, q: np.ndarray, qd: np.ndarray, foot: np.ndarray, body: np.ndarray, depth: np.ndarray,
@@ -77,6 +73,34 @@ class StepLog:
 
     def stance(self) -> bool:
         return self.liftoff is None
+
+
+class StepLogs:
+    """`count` StepLogs (`logs`) whose arrays are the rows of shared ones (count x rows x ...): a loop
+    that advances many runs a block at a time (pipeline/sim/native.py) writes the block of all of them
+    with one assignment per field instead of one call per run."""
+
+    def __init__(self, count: int, max_steps: int, logs: bool = True):
+        shape = (count, max_steps + 1)
+        self.capacity = max_steps
+        self.q, self.qd = np.zeros((*shape, 6)), np.zeros((*shape, 6))
+        self.foot, self.body = np.zeros(shape, dtype=bool), np.zeros(shape, dtype=bool)
+        self.depth, self.work, self.tension = np.zeros(shape), np.zeros(shape), np.zeros(shape)
+        self.derived = Derived(*(np.zeros(shape) for _ in range(5)), np.zeros(shape, dtype=bool))
+        self.logs = [StepLog(max_steps, self, i) for i in range(count)] if logs else []
+
+    def write(self, which: np.ndarray, n: np.ndarray, q: np.ndarray, qd: np.ndarray, foot: np.ndarray,
+              body: np.ndarray, depth: np.ndarray, work: np.ndarray, tension: np.ndarray, derived: Derived) -> None:
+        """`StepLog.write` of one m-step block (k x m arrays) for each of the k logs `which`, whose states
+        so far are `n`; their `n` advance by m."""
+        rows = np.asarray(which)[:, None]
+        cols = n[:, None] + np.arange(1, q.shape[1] + 1)
+        self.q[rows, cols], self.qd[rows, cols], self.foot[rows, cols], self.body[rows, cols] = q, qd, foot, body
+        self.depth[rows, cols], self.work[rows, cols], self.tension[rows, cols - 1] = depth, work, tension
+        for column, values in zip(self.derived, derived, strict=True):
+            column[rows, cols] = values
+        for i, m in zip(which, (n + q.shape[1]).tolist(), strict=True):
+            self.logs[i].n = m
 
 
 @dataclass(frozen=True)
