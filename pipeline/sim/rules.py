@@ -93,14 +93,16 @@ class StepLogs:
               body: np.ndarray, depth: np.ndarray, work: np.ndarray, tension: np.ndarray, derived: Derived) -> None:
         """`StepLog.write` of one m-step block (k x m arrays) for each of the k logs `which`, whose states
         so far are `n`; their `n` advance by m."""
-        rows = np.asarray(which)[:, None]
-        cols = n[:, None] + np.arange(1, q.shape[1] + 1)
-        self.q[rows, cols], self.qd[rows, cols], self.foot[rows, cols], self.body[rows, cols] = q, qd, foot, body
-        self.depth[rows, cols], self.work[rows, cols], self.tension[rows, cols - 1] = depth, work, tension
-        for column, values in zip(self.derived, derived, strict=True):
-            column[rows, cols] = values
-        for i, m in zip(which, (n + q.shape[1]).tolist(), strict=True):
-            self.logs[i].n = m
+        m, rows = q.shape[1], self.q.shape[1]
+        at = ((np.asarray(which) * rows + n)[:, None] + np.arange(1, m + 1)).ravel()  # flat indices: fastest
+        for array, values in ((self.q, q), (self.qd, qd), (self.foot, foot), (self.body, body), (self.depth, depth),
+                             (self.work, work), *zip(self.derived, derived, strict=True)):
+            wide = array.ndim == 3
+            flat = array.reshape(len(array) * rows, -1) if wide else array.reshape(-1)
+            flat[at] = values.reshape(len(at), -1) if wide else values.reshape(-1)
+        self.tension.reshape(-1)[at - 1] = tension.reshape(-1)
+        for i, done in zip(which, (n + m).tolist(), strict=True):
+            self.logs[i].n = done
 
 
 @dataclass(frozen=True)
