@@ -134,6 +134,7 @@ class Rules:
         self.max_speed = limits.unstable_speed
         self.max_rate = limits.unstable_speed / robot.lengths[3]  # [rad/s] a foot tip faster than unstable_speed
         self.max_depth = limits.unstable_penetration
+        self._speed_limits = np.array([self.max_speed] * 2 + [self.max_rate] * 4)  # over qd's six rates
 
     @staticmethod
     def key(spec: RunSpec) -> tuple:
@@ -147,10 +148,10 @@ class Rules:
         place = self.robot.place(q.reshape(-1, 6)) if place is None else place
         heel, toe, com = self.robot.heights_of(place)
         kinetic, potential = self.robot.energies(place, qd.reshape(-1, 6), self.gravity)
+        # elementwise, then one reduction: numpy's reductions over an axis of 2..6 cost more than the tests
         with np.errstate(invalid="ignore"):
-            unstable = (~np.isfinite(q).all(axis=-1) | ~np.isfinite(qd).all(axis=-1) | (depth > self.max_depth)
-                        | (np.abs(qd[..., :2]).max(axis=-1) > self.max_speed)
-                        | (np.abs(qd[..., 2:]).max(axis=-1) > self.max_rate))
+            fine = np.isfinite(q) & np.isfinite(qd) & (np.abs(qd) <= self._speed_limits)
+            unstable = ~fine.all(axis=-1) | (depth > self.max_depth)
         return Derived(*(v.reshape(shape) for v in (heel, toe, com, kinetic, potential)), unstable)
 
     def may_stop(self, log: StepLog, since: int) -> bool:
