@@ -9,7 +9,7 @@ import random
 import numpy as np
 import pytest
 
-from pipeline.model.robot import Robot
+from pipeline.model.robot import Robot, _row_sum, _running_sum
 
 
 def test_joint_positions_match_the_paper(robot: Robot):
@@ -112,3 +112,16 @@ def test_the_one_state_paths_equal_the_block_placement(robot: Robot):
             assert math.dist(robot.world_point(tuple(state), k, p), (z.real, z.imag)) < 1e-15
             on_link = robot.body_point((origins, rotations), k, complex(*p))
             assert abs(on_link - robot.points(sigma0, k, p)[i, 0]) < 1e-15
+
+
+@pytest.mark.parametrize("n", [1, 7, 1536])
+def test_column_sums_are_numpys_bit_for_bit(n: int):
+    """`energies` adds its 4 links column by column instead of np.cumsum / sum(axis=1) (cheaper on
+    these short rows): the same bits as numpy, over magnitudes from 1e-8 to 1e8, also on views."""
+    rng = np.random.default_rng(n)
+    x = rng.normal(size=(n, 9)) * 10.0 ** rng.integers(-8, 8, (n, 9))
+    for rows in (x[:, :4], x[:, 2:6], np.ascontiguousarray(x[:, 5:])):
+        assert np.array_equal(_row_sum(rows), rows.sum(axis=1))
+        assert np.array_equal(_running_sum(rows), np.cumsum(rows, axis=1))
+        z = rows + 1j * rows[::-1]
+        assert np.array_equal(_running_sum(z), np.cumsum(z, axis=1))

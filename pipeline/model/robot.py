@@ -184,13 +184,14 @@ class Robot:
         coms = rot * self._com_local + shift  # (n x 4) link centres of mass
         pivots = shift.copy()
         pivots[:, 0] = coms[:, 0]
-        spin = np.cumsum(qd[:, 2:6], axis=1)  # absolute angular rate of each link
-        moment = np.cumsum(qd[:, 2:6] * pivots, axis=1)
+        rates = qd[:, 2:6]
+        spin = _running_sum(rates)  # absolute angular rate of each link
+        moment = _running_sum(rates * pivots)
         velocity = (qd[:, 0] + 1j * qd[:, 1])[:, None] + 1j * (coms * spin - moment)
         # elementwise products and sums, not matrix products: BLAS would spin up threads for these tiny
         # shapes (one process then burned two cores for the work of one)
         kinetic = ((velocity.real**2 + velocity.imag**2) * (0.5 * self._masses) + spin**2 * (0.5 * self._inertias))
-        return kinetic.sum(axis=1), (coms.imag * (gravity * self._masses)).sum(axis=1)
+        return _row_sum(kinetic), _row_sum(coms.imag * (gravity * self._masses))
 
     def mechanical_energy(self, q: tuple[float, ...], qd: tuple[float, ...], gravity: float) -> tuple[float, float]:
         """(kinetic, gravitational potential) energy [J] of the robot's links at one state (q, qd)."""
@@ -317,6 +318,22 @@ def build_robot(cfg: RobotConfig) -> Robot:
         kp=float(cfg.kp),
         kd=float(cfg.kd),
     )
+
+
+def _running_sum(x: np.ndarray) -> np.ndarray:
+    """np.cumsum(x, axis=1) of an (n x 4) array, column by column: the same additions in the same
+    order (bit-identical), at a fraction of the cost of numpy's scan along an axis this short."""
+    out = np.empty_like(x)
+    out[:, 0] = x[:, 0]
+    for k in (1, 2, 3):
+        np.add(out[:, k - 1], x[:, k], out=out[:, k])
+    return out
+
+
+def _row_sum(x: np.ndarray) -> np.ndarray:
+    """x.sum(axis=1) of an (n x 4) array: numpy adds such a short contiguous row left to right, so
+    this gives the same bits (tests/test_robot.py checks), without the reduction's overhead."""
+    return ((x[:, 0] + x[:, 1]) + x[:, 2]) + x[:, 3]
 
 
 def joint_torque(wire: float | np.ndarray, kp: float, kd: float, target: float | np.ndarray,
