@@ -43,7 +43,8 @@ class Version:
         else:
             root = folder / rev.replace("/", "_")
             root.mkdir()
-            archive = subprocess.run(["git", "archive", rev, "pipeline", "conf"], check=True, capture_output=True).stdout
+            archive = subprocess.run(["git", "archive", rev, "pipeline", "conf"], check=True,
+                                     capture_output=True).stdout
             subprocess.run(["tar", "-x", "-C", str(root)], input=archive, check=True)
         for name in [n for n in sys.modules if _own(n)]:
             del sys.modules[name]

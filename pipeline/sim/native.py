@@ -71,7 +71,7 @@ def _advance(engine: NativeWireEngine, bank: StepLogs, slots: list[int], runs: l
     plan = np.zeros((len(slots), steps))
     plan[stance] = tension[stance, None]
     start = engine.checkpoint(slots)
-    block = engine.rollout(slots, plan)
+    block = engine.rollout(slots, plan, torques=stance)
     q, qd, length, torque, after = block  # the first run's arrays; re-runs overwrite their rows from s on
     rot, shift = (v.reshape(len(slots), steps, 4) for v in robot.place(q.reshape(-1, 6)))
     foot_low, body_low = (low.reshape(len(slots), steps) for low in robot.clearances(Placement(
@@ -106,10 +106,7 @@ def _advance(engine: NativeWireEngine, bank: StepLogs, slots: list[int], runs: l
             foot_low[group, s:], body_low[group, s:] = (low.reshape(len(group), steps - s) for low in lows)
         rows, stroke, length0, tension = rows[wrong], stroke[wrong], length0[wrong], tension[wrong]
     n = np.array([log.n for log in logs])
-    turn = np.diff(np.concatenate((bank.q[slots, n, None, 3:], q[:, :, 3:]), axis=1), axis=1)
-    # a running sum from each slot's work so far, so the rounding does not depend on block boundaries
-    done = bank.work[slots, n]
-    work = np.cumsum(np.concatenate((done[:, None], (torque * turn).sum(axis=2)), axis=1), axis=1)[:, 1:]
+    work = _work(bank, slots, n, q, torque, stance)
     foot, body = foot_low <= tol, body_low <= tol
     depth = np.maximum(0.0, -np.minimum(foot_low, body_low))
     derived = rules.derive(q, qd, depth, Placement(rot.reshape(-1, 4), shift.reshape(-1, 4)))
@@ -120,3 +117,19 @@ def _advance(engine: NativeWireEngine, bank: StepLogs, slots: list[int], runs: l
     for log, lo in zip(logs, liftoff.tolist(), strict=True):
         log.liftoff = None if lo < 0 else lo
     return rules.may_stop_rows(foot, body, derived.unstable, first, liftoff, first + steps - 1)
+
+
+def _work(bank: StepLogs, slots: list[int], n: np.ndarray, q: np.ndarray, torque: np.ndarray,
+          stance: np.ndarray) -> np.ndarray:
+    """The wire's work after each state of the block (k x steps): a running sum from each slot's work
+    so far, so the rounding does not depend on block boundaries. Only the work up to lift-off is ever
+    read (`Rules.outcome`), so the slots in flight keep theirs (their torques are not computed)."""
+    done = bank.work[slots, n]
+    work = np.repeat(done[:, None], q.shape[1], axis=1)
+    rows = np.flatnonzero(stance)
+    if len(rows):
+        at = np.asarray(slots)[rows]
+        turn = np.diff(np.concatenate((bank.q[at, n[rows], None, 3:], q[rows, :, 3:]), axis=1), axis=1)
+        steps = (torque[rows] * turn).sum(axis=2)
+        work[rows] = np.cumsum(np.concatenate((done[rows, None], steps), axis=1), axis=1)[:, 1:]
+    return work

@@ -390,7 +390,7 @@ class MuJoCoWireEngine(MuJoCoModel):
         nq = self.model.nq
         return tuple(self._begin[slot, 1:1 + nq].tolist()), tuple(self._begin[slot, 1 + nq:].tolist())
 
-    def rollout(self, slots: list[int], tensions: np.ndarray) -> WireBlock:
+    def rollout(self, slots: list[int], tensions: np.ndarray, torques: np.ndarray | None = None) -> WireBlock:
         m, (k, n) = self.model, tensions.shape
         ctrl = np.empty((k, n, m.nu))
         ctrl[:, :, 0] = -tensions
@@ -398,17 +398,24 @@ class MuJoCoWireEngine(MuJoCoModel):
         state = np.empty((k, n, self._begin.shape[1]))
         sensors = np.empty((k, n, m.nsensordata))
         begin = self._begin[slots]
-        self._pool.rollout([self._models[s] for s in slots], [self.data], begin, ctrl,
-                           control_spec=mujoco.mjtState.mjSTATE_CTRL.value, skip_checks=True, nstep=n,
-                           initial_warmstart=None, state=state, sensordata=sensors)
+        self._simulate(slots, begin, ctrl, state, sensors)
         self._begin[slots] = state[:, -1]
         nq = m.nq
         q, qd = state[:, :, 1:1 + nq], state[:, :, 1 + nq:]
+        rows = np.ones(k, bool) if torques is None else torques
         # MuJoCo evaluates sensors before integrating: row s belongs to the state step s starts from
-        theta = np.concatenate((begin[:, None, 4:1 + nq], q[:, :-1, 3:]), axis=1)
-        rate = np.concatenate((begin[:, None, 4 + nq:], qd[:, :-1, 3:]), axis=1)
-        pd = joint_torque(0.0, self.robot.kp, self.robot.kd, self._crouch, theta, rate)
-        return WireBlock(q, qd, sensors[:, :, 0], sensors[:, :, 1:4] - pd, state)
+        theta = np.concatenate((begin[rows, None, 4:1 + nq], q[rows, :-1, 3:]), axis=1)
+        rate = np.concatenate((begin[rows, None, 4 + nq:], qd[rows, :-1, 3:]), axis=1)
+        wire = np.zeros((k, n, 3))
+        wire[rows] = sensors[rows, :, 1:4] - joint_torque(0.0, self.robot.kp, self.robot.kd, self._crouch, theta, rate)
+        return WireBlock(q, qd, sensors[:, :, 0], wire, state)
+
+    def _simulate(self, slots: list[int], begin: np.ndarray, ctrl: np.ndarray, state: np.ndarray,
+                  sensors: np.ndarray) -> None:
+        """The slots' steps in C: states and sensor values into `state`, `sensors`."""
+        self._pool.rollout([self._models[s] for s in slots], [self.data], begin, ctrl,
+                           control_spec=mujoco.mjtState.mjSTATE_CTRL.value, skip_checks=True, nstep=ctrl.shape[1],
+                           initial_warmstart=None, state=state, sensordata=sensors)
 
     def checkpoint(self, slots: list[int]) -> np.ndarray:
         return self._begin[slots]
