@@ -89,10 +89,13 @@ class StepLogs:
         self.derived = Derived(*(np.zeros(shape) for _ in range(5)), np.zeros(shape, dtype=bool))
         self.logs = [StepLog(max_steps, self, i) for i in range(count)] if logs else []
 
-    def write(self, which: np.ndarray, n: np.ndarray, q: np.ndarray, qd: np.ndarray, foot: np.ndarray,
-              body: np.ndarray, depth: np.ndarray, work: np.ndarray, tension: np.ndarray, derived: Derived) -> None:
+    def write(self, which: list[int], n: np.ndarray, kept: np.ndarray, q: np.ndarray, qd: np.ndarray,
+              foot: np.ndarray, body: np.ndarray, depth: np.ndarray, work: np.ndarray, tension: np.ndarray,
+              derived: Derived) -> None:
         """`StepLog.write` of one m-step block (k x m arrays) for each of the k logs `which`, whose states
-        so far are `n`; their `n` advance by m."""
+        so far are `n`, of which the first `kept` states stay: their `n` advance by `kept`. The states
+        after those are written too (one assignment per field is cheaper than cutting rows), beyond the
+        log's n, where the next block overwrites them and no rule looks."""
         m, rows = q.shape[1], self.q.shape[1]
         at = ((np.asarray(which) * rows + n)[:, None] + np.arange(1, m + 1)).ravel()  # flat indices: fastest
         for array, values in ((self.q, q), (self.qd, qd), (self.foot, foot), (self.body, body), (self.depth, depth),
@@ -101,7 +104,7 @@ class StepLogs:
             flat = array.reshape(len(array) * rows, -1) if wide else array.reshape(-1)
             flat[at] = values.reshape(len(at), -1) if wide else values.reshape(-1)
         self.tension.reshape(-1)[at - 1] = tension.reshape(-1)
-        for i, done in zip(which, (n + m).tolist(), strict=True):
+        for i, done in zip(which, (n + kept).tolist(), strict=True):
             self.logs[i].n = done
 
 
