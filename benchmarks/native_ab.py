@@ -3,7 +3,7 @@
 Each version is a git revision (or `.` for the working tree) whose `pipeline` package and `conf/` are
 extracted to a temporary folder and imported under its own module objects: `sys.modules` is switched
 to a version's modules while it runs, so both versions' jumpers live side by side and machine load hits
-them alike. Per round every version runs the same designs (`run_many` in groups of GROUP, process
+them alike. Per round every version runs the same designs (`run_many` in groups of --group, process
 CPU time); printed: median CPU time per design of each, the median ratio to the first version within
 a round, and whether every outcome row equals the first version's, field by field (bit for bit).
 
@@ -63,17 +63,17 @@ class Version:
             sys.path.remove(str(root))
         self.modules = {n: m for n, m in sys.modules.items() if _own(n)}
 
-    def run(self, designs: list[tuple]) -> tuple[float, list[dict]]:
-        """(CPU seconds, outcome rows) of the designs."""
+    def run(self, designs: list[tuple], group: int = GROUP) -> tuple[float, list[dict]]:
+        """(CPU seconds, outcome rows) of the designs, `group` designs per `run_many` call."""
         for name in [n for n in sys.modules if _own(n)]:
             del sys.modules[name]
         sys.modules.update(self.modules)
         self.set_profiler(self.profiler)
         specs = [self.design(*d) for d in designs]
         cost, rows = 0.0, []
-        for first in range(0, len(specs), GROUP):
+        for first in range(0, len(specs), group):
             t = time.process_time()
-            results = self.jumper.run_many(specs[first:first + GROUP])
+            results = self.jumper.run_many(specs[first:first + group])
             cost += time.process_time() - t
             rows += [o.as_row() for o, _ in results]
         return cost, rows
@@ -99,6 +99,7 @@ def main() -> None:
     parser.add_argument("--n", type=int, default=300)
     parser.add_argument("--rounds", type=int, default=7)
     parser.add_argument("--seed", type=int, default=99)
+    parser.add_argument("--group", type=int, default=GROUP, help="designs per run_many call (a sweep's chunk)")
     args, overrides = parser.parse_known_args()
     overrides = [o for o in overrides if o != "--"]
     work = designs(args.n, args.seed)
@@ -112,13 +113,13 @@ def main() -> None:
             order = versions if r % 2 == 0 else versions[::-1]
             rows = {}
             for v in order:
-                c, rows[v.rev] = v.run(work)
+                c, rows[v.rev] = v.run(work, args.group)
                 cost[v.rev].append(c / args.n)
             base = rows[versions[0].rev]
             for v in versions[1:]:
                 identical[v.rev] &= all(_same(a, b) for a, b in zip(base, rows[v.rev], strict=True))
     first = np.array(cost[versions[0].rev])
-    print(f"{args.n} designs (seed {args.seed}), {args.rounds} rounds, groups of {GROUP}; "
+    print(f"{args.n} designs (seed {args.seed}), {args.rounds} rounds, groups of {args.group}; "
           f"overrides: {' '.join(overrides) or 'none'}")
     for v in versions:
         c = np.array(cost[v.rev])
