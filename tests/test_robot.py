@@ -116,12 +116,13 @@ def test_the_one_state_paths_equal_the_block_placement(robot: Robot):
 
 @pytest.mark.parametrize("n", [1, 7, 1536])
 def test_column_sums_are_numpys_bit_for_bit(n: int):
-    """`energies` adds its 4 links column by column instead of np.cumsum / sum(axis=1) (cheaper on
-    these short rows): the same bits as numpy, over magnitudes from 1e-8 to 1e8, also on views."""
+    """`place` and `energies` add 3 or 4 columns one by one instead of np.cumsum / sum(axis=1) (cheaper
+    on such short rows): the same bits as numpy, over magnitudes from 1e-8 to 1e8, also on views."""
     rng = np.random.default_rng(n)
     x = rng.normal(size=(n, 9)) * 10.0 ** rng.integers(-8, 8, (n, 9))
-    for rows in (x[:, :4], x[:, 2:6], np.ascontiguousarray(x[:, 5:])):
-        assert np.array_equal(_row_sum(rows), rows.sum(axis=1))
+    for rows in (x[:, :4], x[:, 2:6], np.ascontiguousarray(x[:, 5:]), x[:, 6:]):
+        if rows.shape[1] == 4:
+            assert np.array_equal(_row_sum(rows), rows.sum(axis=1))
         assert np.array_equal(_running_sum(rows), np.cumsum(rows, axis=1))
         z = rows + 1j * rows[::-1]
         assert np.array_equal(_running_sum(z), np.cumsum(z, axis=1))

@@ -125,7 +125,7 @@ class Robot:
         """Absolute angle [rad] of each link (n x 4) in the world for every row of q (n x 6)."""
         angles = np.empty((len(q), 4))
         angles[:, 0] = q[:, 2]
-        angles[:, 1:] = q[:, 2:3] + np.cumsum(q[:, 3:6], axis=1)
+        angles[:, 1:] = q[:, 2:3] + _running_sum(q[:, 3:6])
         return angles
 
     def place(self, q: np.ndarray) -> Placement:
@@ -321,11 +321,11 @@ def build_robot(cfg: RobotConfig) -> Robot:
 
 
 def _running_sum(x: np.ndarray) -> np.ndarray:
-    """np.cumsum(x, axis=1) of an (n x 4) array, column by column: the same additions in the same
-    order (bit-identical), at a fraction of the cost of numpy's scan along an axis this short."""
+    """np.cumsum(x, axis=1) of an (n x m) array with few columns, column by column: the same additions
+    in the same order (bit-identical), at a fraction of the cost of numpy's scan along so short an axis."""
     out = np.empty_like(x)
     out[:, 0] = x[:, 0]
-    for k in (1, 2, 3):
+    for k in range(1, x.shape[1]):
         np.add(out[:, k - 1], x[:, k], out=out[:, k])
     return out
 
