@@ -51,6 +51,7 @@ def step_native(engine: NativeWireEngine, runs: Sequence[Run], finish: Finish) -
         return
     robot, rules = runs[0].spec.robot, runs[0].rules  # shared by every run of the call
     bank = StepLogs(engine.capacity, rules.max_steps)
+    crouch = robot.crouch_pose()
     logs = bank.logs
     wires = _Wires(engine.capacity)
     pending = deque(enumerate(runs))
@@ -61,7 +62,7 @@ def step_native(engine: NativeWireEngine, runs: Sequence[Run], finish: Finish) -
             slot = free.pop()
             i, run = pending.popleft()
             engine.load(slot, run.spec)
-            engine.start(robot.crouch_pose(), slot)
+            engine.start(crouch, slot)
             logs[slot].start(*engine.state(slot))
             wires.load(slot, run)
             active[slot] = i
