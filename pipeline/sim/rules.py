@@ -43,7 +43,8 @@ class Derived(NamedTuple):
 class StepLog:
     """Preallocated per-state arrays of one jump, reused across designs. Row k is the state after
     k steps (row 0: the crouch); foot/body/depth of row k are the contacts found at that state;
-    work[k] is the tendon work done in steps 1..k; tension[k] is the tension during step k + 1;
+    work[k] is the tendon work done in steps 1..k (read only up to lift-off: the native loop stops
+    adding after the block that holds it); tension[k] is the tension during step k + 1;
     the `Derived` fields are those of state k (rows 1..n). The arrays are row `row` of a `StepLogs`
     (by default one of its own)."""
 
