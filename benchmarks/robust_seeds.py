@@ -30,12 +30,13 @@ from pipeline.study.robust import DESIGN_COLUMNS, best_designs, refine, robust_s
 from pipeline.study.runner import Runner
 from pipeline.study.stages.cluster import cluster, table2
 from pipeline.study.stages.robust import entering
+from pipeline.study.stages.simulate import simulate
 
 
 def setup(overrides: list[str]) -> tuple[PipelineConfig, Runner, pd.DataFrame]:
     cfg: PipelineConfig = OmegaConf.to_object(compose_config("pipeline", overrides))
     runner = Runner(cfg.cache_dir, cfg.executor, cfg.chunk_size, log=lambda m: print(m, file=sys.stderr))
-    outcomes = runner.simulate("simulate", jump_slice(cfg), make_grid(cfg.grid))
+    outcomes = simulate(runner, "simulate", jump_slice(cfg), make_grid(cfg.grid))
     return cfg, runner, outcomes
 
 

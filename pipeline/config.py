@@ -238,6 +238,7 @@ class RobustConfig:
     tension_rel: float = 0.05  # +- relative wire tension, uniform
     friction: list[float] = field(default_factory=lambda: [0.6, 1.0])  # ground friction mu, uniform
     wire_end_tol: float = 0.5  # [mm] +- per coordinate of the fixed wire ends P0a, P3a, uniform
+    dt_factors: list[int] = field(default_factory=lambda: [1, 2])  # timesteps sim.dt / f, balanced over members
     p_min: float = 0.8  # a design is robust if its 95 % interval lies above this
     confidence: float = 0.95  # of the Wilson interval
     first_runs: int = 4  # runs per design in the first round

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import io
 from dataclasses import replace
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -17,6 +18,7 @@ from pipeline.model.design import PARAMETERS, make_grid
 from pipeline.model.paper import CLUSTER_MEANS
 from pipeline.sim.jumper import Jumper
 from pipeline.sim.outcome import SUCCESS
+from pipeline.sim.spec import run_spec
 from pipeline.study.robust import robust_set
 from pipeline.study.stages import robust as ens
 from tests.conftest import jump_config
@@ -61,7 +63,7 @@ def test_forced_outcomes_through_the_simulator():
 
 
 def test_perturbations_stay_in_their_ranges():
-    rc = RobustConfig()
+    rc = RobustConfig(dt_factors=[1])
     u = ens.sobol(rc, 64)
     assert u.shape == (64, len(ens.FACTORS)) and (u >= 0).all() and (u < 1).all()
     base = Jumper(jump_config("sim=mujoco")).spec
@@ -74,6 +76,51 @@ def test_perturbations_stay_in_their_ranges():
         assert rc.friction[0] <= s.physics.friction <= rc.friction[1]
         assert abs(s.p0a[0] - base.robot.p0a[0]) * 1e3 <= rc.wire_end_tol + 1e-9
         assert s.physics.engine_key() == base.physics.engine_key()  # one engine for all members
+
+
+def test_dt_levels_balanced_and_their_physics_that_of_the_config_at_that_dt():
+    rc = RobustConfig(dt_factors=[1, 2])
+    u = ens.sobol(rc, 256)
+    assert u.shape == (256, len(ens.FACTORS) + 1)
+    levels = np.array([ens.dt_level(row, rc) for row in u])
+    for n in (2, 4, 8, 12, 64, 256):  # every prefix a design can hold (runs come in rounds of 4)
+        assert (levels[:n] == 0).sum() == n // 2
+    cfg = jump_config("sim=mujoco")
+    base = run_spec(cfg)
+    half = run_spec(jump_config("sim=mujoco", f"sim.dt={cfg.sim.dt / 2}")).physics
+    design = DesignConfig(*CLUSTER_MEANS[2])
+    for row, level in zip(u[:8], levels[:8], strict=True):
+        s = ens.member_spec(base, design, row, rc)
+        assert s.physics.engine_key() == (base.physics if level == 0 else half).engine_key()
+    with pytest.raises(ValueError, match="dt_factors"):
+        ens.sobol(RobustConfig(dt_factors=[1, 1.5]), 4)
+
+
+@pytest.mark.parametrize("engine", ["pybullet", "mujoco", "ode"])
+def test_runs_of_two_timesteps_in_one_call(engine):
+    """Runs at dt and dt/2 mixed in one `run_specs` call: each result, in order, is the one of its spec run
+    alone, and a run at dt/2 is the run of the configuration at dt/2 (the timestep really changes)."""
+    cfg = jump_config(f"sim={engine}")
+    rc = RobustConfig(dt_factors=[1, 2])
+    jumper = Jumper(cfg)
+    designs = [DesignConfig(*CLUSTER_MEANS[4]), DesignConfig(*CLUSTER_MEANS[1])]
+    specs = [ens.member_spec(jumper.spec, d, row, rc) for d in designs for row in ens.sobol(rc, 4)]
+    assert len({s.dt for s in specs}) == 2
+    together = jumper.run_specs(specs)
+    alone = [Jumper(cfg).run_specs([s])[0] for s in specs]
+    assert [o.as_row() for o, _ in together] == [o.as_row() for o, _ in alone]
+    nominal = replace(jumper.spec.with_design(designs[0]), physics=replace(jumper.spec.physics, dt=cfg.sim.dt / 2))
+    at_half = Jumper(jump_config(f"sim={engine}", f"sim.dt={cfg.sim.dt / 2}")).run(designs[0])[0]
+    assert jumper.run_specs([nominal])[0][0].as_row() == at_half.as_row()
+
+
+def test_levels_columns_add_up(smoke):
+    cfg, jcfg, outcomes = smoke
+    designs = outcomes.loc[outcomes["design_id"].isin([74, 11]), ["design_id", *PARAMETERS]].reset_index(drop=True)
+    table = ens.robust_chunk(replace(cfg.robust, dt_factors=[1, 2], max_runs=16, sequential=False), jcfg, designs)
+    assert list(table.columns[-4:]) == ["runs_dt1", "successes_dt1", "runs_dt2", "successes_dt2"]
+    assert (table["runs_dt1"] == 8).all() and (table["runs_dt1"] + table["runs_dt2"] == table["runs"]).all()
+    assert (table["successes_dt1"] + table["successes_dt2"] == table["successes"]).all()
 
 
 @pytest.fixture(scope="module")
@@ -126,3 +173,31 @@ def test_tolerance_radius_rule():
                           "p_success": [1.0, 0.95, 0.85, 0.95]})
     assert ens.tolerance_radius(curve, 0.8) == (0.5, 2.0)
     assert all(np.isnan(ens.tolerance_radius(curve.assign(p_low=0.1, p_success=0.1), 0.8)))
+
+
+# The pre-change fixtures: `python -m pipeline grid=smoke sim=mujoco robust.max_runs=16 robust.refine=2
+# robust.refine_runs=32 robust.tolerance_runs=8 robust.recordings=0 replay.enabled=false stability.factors=[]`
+# (+ robust.sequential=false for the _full one), run by the commit before dt became a factor (fca7c37);
+# their robust.parquet is copied to tests/fixtures.
+FIXED_DT = ["grid=smoke", "sim=mujoco", "robust.max_runs=16", "robust.refine=2", "robust.refine_runs=32",
+            "robust.tolerance_runs=8", "robust.recordings=0", "replay.enabled=false", "stability.factors=[]",
+            "robust.dt_factors=[1]"]
+
+
+@pytest.mark.parametrize("fixture,extra", [("robust_smoke_mujoco.parquet", []),
+                                           ("robust_smoke_mujoco_full.parquet", ["robust.sequential=false"])])
+def test_one_dt_level_reproduces_the_fixed_dt_study(tmp_path, fixture, extra):
+    """robust.dt_factors=[1]: robust.parquet holds exactly the rows the code before dt became a factor wrote."""
+    from pipeline.study.dag import run_study
+
+    cfg = pipeline_config(*FIXED_DT, *extra, f"cache_dir={tmp_path / 'cache'}")
+    run_study(cfg, tmp_path / "run", log=lambda _: None)
+    ours = pd.read_parquet(tmp_path / "run" / "robust.parquet")
+    before = pd.read_parquet(Path(__file__).parent / "fixtures" / fixture)
+    pd.testing.assert_frame_equal(ours, before, check_exact=True)
+
+    def serialised(table: pd.DataFrame) -> bytes:
+        buf = io.BytesIO()
+        table.to_parquet(buf, index=False)
+        return buf.getvalue()
+    assert serialised(ours) == serialised(before)

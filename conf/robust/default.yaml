@@ -7,9 +7,12 @@ pulley_tol: 0.5       # [mm] +- per pulley coordinate: a workshop tolerance for 
 tension_rel: 0.05     # +- 5 % wire tension: a constant-tension actuator (CDU) is set to a few percent
 friction: [0.6, 1.0]  # ground mu: rubber/plastic foot on lab floors; nominal 0.8 is the middle
 wire_end_tol: 0.5     # [mm] +- per coordinate of the wire's fixed ends P0a (actuator) and P3a (foot): the same workshop tolerance
-# Timestep: not a factor (a numerical setting, not a physical uncertainty). `benchmarks/robust_seeds.py dt`
-# tests whether the p_success map at dt and dt/2 agrees within sampling noise: on the coarse grid in MuJoCo it
-# does NOT for the best designs (docs/robust.md): p_success is conditional on sim.dt.
+# Timestep: a factor, runs at sim.dt / f for f in dt_factors, one more Sobol dimension picking each member's
+# level (balanced: with 2 levels every 2 consecutive members hold one of each). OUR CHOICE: [1, 2], because
+# p_success at dt and dt/2 does NOT agree within sampling noise (coarse grid, MuJoCo, 7 of 10 refined designs
+# differ; docs/robust.md), so a p that holds for one dt is not an answer; dt/2 runs cost ~2x, [1, 2] keeps the
+# stage near the 1.5x cost target (docs/robust.md). [1]: the fixed-dt study, results identical to before.
+dt_factors: [1, 2]
 p_min: 0.8            # robust: 95 % Wilson interval above 0.8 -- a builder wants at least 4 of 5 jumps to work
 confidence: 0.95
 first_runs: 4         # 0 or 1 successes of 4 already put the interval below p_min (Wilson high <= 0.70)

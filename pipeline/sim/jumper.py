@@ -9,8 +9,9 @@ engine and torque model (pipeline/sim/python_loop.py), or the engine's own wire 
 MuJoCo (pipeline/sim/native.py). Both record into a `StepLog`; pipeline/sim/rules.py decides the
 outcome: a fall (trunk, actuator, thigh or shank touching the ground) is terminal, and the early-stop
 rules end a run only when its outcome can no longer change (tests/test_jump.py compares with full-length
-runs). A `Jumper` keeps one engine per kind of loop for as long as the runs' `Physics` stay the same
-(but for the friction, which engines set per run).
+runs). A `Jumper` keeps one engine per kind of loop and `Physics.engine_key()` (everything but the
+friction, which engines set per run), up to `ENGINES_KEPT` of them: an ensemble whose runs differ in
+the timestep alternates between a few engines without rebuilding them.
 """
 
 from __future__ import annotations
@@ -32,6 +33,7 @@ from pipeline.sim.spec import Physics, RunSpec, run_spec
 from pipeline.sim.stepping import Run
 
 NATIVE_SLOTS = 32  # designs side by side in an engine that runs the wire natively
+ENGINES_KEPT = 4  # engines a Jumper keeps open (least recently used closed first)
 
 
 @dataclass
@@ -65,9 +67,9 @@ class Jumper:
     def __init__(self, cfg: JumpConfig, engine: TorqueEngine | None = None):
         self.spec = run_spec(cfg)
         self.robot = self.spec.robot
-        self._torque: tuple[Physics, TorqueEngine] | None = (
-            None if engine is None else (self.spec.physics.engine_key(), engine))
-        self._native: tuple[Physics, NativeWireEngine] | None = None
+        # ((native?, engine key), engine), least recently used first (a Physics is not hashable)
+        self._engines: list[tuple[tuple[bool, Physics], TorqueEngine | NativeWireEngine]] = (
+            [] if engine is None else [((False, self.spec.physics.engine_key()), engine)])
         self._python_only = engine is not None  # a given engine: every run steps in Python on it
         self._rules: dict[tuple, Rules] = {}
 
@@ -77,10 +79,9 @@ class Jumper:
         return self._engine_for(self.spec)
 
     def close(self) -> None:
-        for held in (self._torque, self._native):
-            if held is not None:
-                held[1].close()
-        self._torque = self._native = None
+        for _, engine in self._engines:
+            engine.close()
+        self._engines.clear()
 
     def run(self, design: DesignConfig, record: bool = False) -> Result:
         return self.run_many([design], record)[0]
@@ -92,7 +93,8 @@ class Jumper:
     def run_specs(self, specs: Sequence[RunSpec], record: bool = False,
                   observe: Callable[[int, Run, StepLog, Stop], None] | None = None) -> list[Result]:
         """Outcome (and with `record` the trajectory) of each run, in order. Runs that share an engine
-        and rules step together; results never depend on which runs go together (tests/test_native.py).
+        and rules step together (runs of several timesteps: one group, and one engine, per timestep);
+        results never depend on which runs go together (tests/test_native.py, tests/test_robust.py).
         `observe(i, run, log, stop)`, if given, sees run i's log as it ends (the log is valid only during
         the call): a study reads more of a run than the outcome row (e.g. `rules.landing_margin`)."""
         results: list[Result | None] = [None] * len(specs)
@@ -141,20 +143,21 @@ class Jumper:
         return self._rules[key]
 
     def _engine_for(self, spec: RunSpec) -> TorqueEngine | NativeWireEngine:
-        """The engine for the spec's loop and Physics, built (and the previous one closed) if needed."""
-        if self._steps_natively(spec):
-            if self._native is None or self._native[0] != spec.physics.engine_key():
-                if self._native is not None:
-                    self._native[1].close()
-                self._native = (spec.physics.engine_key(), native_engine(spec.physics, NATIVE_SLOTS))
-            return self._native[1]
-        if self._torque is None or self._torque[0] != spec.physics.engine_key():
+        """The engine for the spec's loop and Physics: a kept one, or a new one (closing the least
+        recently used beyond `ENGINES_KEPT`)."""
+        native = self._steps_natively(spec)
+        key = (native, spec.physics.engine_key())
+        kept = next((i for i, (k, _) in enumerate(self._engines) if k == key), None)
+        if kept is not None:
+            engine = self._engines.pop(kept)[1]
+        else:
             if self._python_only:
                 raise ValueError("a Jumper given an engine runs only its own configuration's Physics")
-            if self._torque is not None:
-                self._torque[1].close()
-            self._torque = (spec.physics.engine_key(), torque_engine(spec.physics))
-        return self._torque[1]
+            engine = native_engine(spec.physics, NATIVE_SLOTS) if native else torque_engine(spec.physics)
+            while len(self._engines) >= ENGINES_KEPT:
+                self._engines.pop(0)[1].close()
+        self._engines.append((key, engine))  # most recently used last
+        return engine
 
 
 def _trajectory(log: StepLog, run: Run, k: int) -> Trajectory:

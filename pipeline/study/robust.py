@@ -23,6 +23,7 @@ from pathlib import Path
 import joblib
 import numpy as np
 import pandas as pd
+from scipy.stats import fisher_exact
 from tqdm import tqdm
 
 from pipeline.config import DesignConfig, JumpConfig, PipelineConfig, RobustConfig, jump_slice
@@ -59,7 +60,7 @@ def simulate_ensembles(runner: Runner, name: str, cfg: JumpConfig, rc: RobustCon
     size = rc.chunk_size
     parts = [designs.iloc[i:i + size] for i in range(0, len(designs), size)]
     keys = [joblib.hash(("robust", version, simulation_key(cfg), part_rc, p.to_numpy())) for p in parts]
-    expected = lambda p: list(p.columns) + ens.COLUMNS  # noqa: E731
+    expected = lambda p: list(p.columns) + ens.columns(rc)  # noqa: E731
     results: list[pd.DataFrame | None] = []
     for key, p in zip(keys, parts, strict=True):
         table = runner.chunks.load(key)
@@ -128,7 +129,7 @@ def paper_means_ensemble(cfg: JumpConfig, rc: RobustConfig) -> pd.DataFrame:
         rows = ens.ensemble(jumper, designs, full)
     finally:
         jumper.close()
-    table = pd.DataFrame(rows, columns=ens.COLUMNS)
+    table = pd.DataFrame(rows, columns=ens.columns(rc))
     table.insert(0, "paper_cluster", list(PAPER_MEANS))
     for i, p in enumerate(PARAMETERS):
         table.insert(1 + i, p, [m[i] for m in PAPER_MEANS.values()])
@@ -225,6 +226,29 @@ def distances_to_paper(stats: pd.DataFrame) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
+def dt_comparison(table: pd.DataFrame, rc: RobustConfig, dt: float) -> pd.DataFrame:
+    """How p moves with dt, from the ensemble's own runs: per dt level, the runs and successes over all
+    designs and over the refined ones (rc.refine_runs runs each), and how many refined designs' p at
+    that level differs from the first level's (two-sided Fisher exact test at 5 %)."""
+    factors = ens.dt_factors(rc)
+    if len(factors) < 2 or not len(table):
+        return pd.DataFrame()
+    refined = table[table["runs"] >= rc.refine_runs]
+    first = factors[0]
+    rows = []
+    for f in factors:
+        differ = sum(
+            fisher_exact([[r[f"successes_dt{f}"], r[f"runs_dt{f}"] - r[f"successes_dt{f}"]],
+                          [r[f"successes_dt{first}"], r[f"runs_dt{first}"] - r[f"successes_dt{first}"]]]).pvalue < 0.05
+            for _, r in refined.iterrows()) if f != first else 0
+        k, n = int(table[f"successes_dt{f}"].sum()), int(table[f"runs_dt{f}"].sum())
+        kr, nr = int(refined[f"successes_dt{f}"].sum()), int(refined[f"runs_dt{f}"].sum())
+        rows.append({"dt_ms": dt / f * 1e3, "factor": f, "runs": n, "successes": k, "p_all": k / n if n else math.nan,
+                     "refined_runs": nr, "refined_successes": kr, "p_refined": kr / nr if nr else math.nan,
+                     "refined_differ_from_first": differ, "refined": len(refined)})
+    return pd.DataFrame(rows)
+
+
 def robust_study(runner: Runner, cfg: PipelineConfig, outcomes: pd.DataFrame, out: Path, log=print) -> dict:
     """The whole robust stage (see the module docstring); returns the summary `robust_section` reads."""
     from pipeline.study import robust_plots  # matplotlib only when the stage runs
@@ -271,7 +295,7 @@ def robust_study(runner: Runner, cfg: PipelineConfig, outcomes: pd.DataFrame, ou
         "runs": int(table["runs"].sum()), "robust": len(robust), "robust_ids": robust["design_id"].tolist(),
         "table2": stats, "labels": labels, "paper": paper, "best": best, "radii": rad, "tolerance": tolerance,
         "distances": distances_to_paper(stats) if len(stats) else pd.DataFrame(),
-        "recordings": recordings, "ranges": rc,
+        "recordings": recordings, "ranges": rc, "dt_levels": dt_comparison(table, rc, cfg.sim.dt),
         "nominal_successes": int((outcomes["category"] == "success").sum()),
         "nominal_successes_robust": int(robust["nominal_category"].eq("success").sum()),
         "any_success": int((table["successes"] > 0).sum()),
@@ -291,6 +315,36 @@ def _md(table: pd.DataFrame, floatfmt: str = ".2f") -> str:
         return format(v, floatfmt) if isinstance(v, float) else str(v)
     body = ("| " + " | ".join(cell(v) for v in row) + " |" for row in table.itertuples(index=False))
     return "\n".join([head, rule, *body])
+
+
+def _dt_text(s: dict) -> str:
+    """The timestep's part of the ensemble, and how p moves with it (from the same runs)."""
+    rc: RobustConfig = s["ranges"]
+    factors = ens.dt_factors(rc)
+    if len(factors) == 1:
+        return (f"The timestep is not a factor (`robust.dt_factors` = {factors}): p_success is conditional on "
+                f"dt = {s['dt'] / factors[0] * 1e3:g} ms, and on the coarse grid in MuJoCo the best designs' p differs "
+                "significantly at dt/2 (docs/robust.md).")
+    levels = s["dt_levels"]
+    text = ("The timestep is a factor too: each run at one of dt = "
+            + ", ".join(f"{s['dt'] / f * 1e3:g}" for f in factors)
+            + " ms, balanced (one more Sobol dimension), because p at dt and dt/2 differs by more than sampling "
+            "noise (docs/robust.md); p_success is the average over these timesteps.")
+    if len(levels):
+        refined = int(levels.iloc[0]["refined"])
+
+        def level(r) -> str:
+            part = f"dt {r.dt_ms:g} ms: {r.successes:,} of {r.runs:,} runs succeed (p {r.p_all:.3f})"
+            return part + (f", in the {refined} refined designs {r.refined_successes:,} of {r.refined_runs:,} "
+                           f"(p {r.p_refined:.2f})" if refined else "")
+        text += (" **How p moves with dt (the same runs split by level):** "
+                 + "; ".join(level(r) for r in levels.itertuples(index=False)) + ".")
+        if refined:
+            differ = "; ".join(f"{int(r.refined_differ_from_first)} at dt {r.dt_ms:g} ms"
+                               for r in levels.iloc[1:].itertuples(index=False))
+            text += (f" Refined designs whose p differs from their p at dt {levels.iloc[0]['dt_ms']:g} ms "
+                     f"(Fisher, 5 %): {differ} of {refined}.")
+    return text
 
 
 def robust_section(s: dict, threshold: float) -> str:
@@ -323,14 +377,13 @@ def robust_section(s: dict, threshold: float) -> str:
               "Each run is a full simulation with its own parameters (scrambled Sobol, seed "
               f"{rc.seed}): pulleys +-{rc.pulley_tol:g} mm per coordinate, tension +-{100 * rc.tension_rel:g} %, "
               f"ground friction {rc.friction[0]:g}-{rc.friction[1]:g}, wire ends P0a/P3a +-{rc.wire_end_tol:g} mm per "
-              f"coordinate (all OUR CHOICE, conf/robust/default.yaml). The timestep is not a factor, and p_success is "
-              f"conditional on dt = {s['dt'] * 1e3:g} ms: on the coarse grid in MuJoCo the best designs' p differs "
-              "significantly at dt/2 (docs/robust.md, `benchmarks/robust_seeds.py dt`). Runs per design: "
+              f"coordinate (all OUR CHOICE, conf/robust/default.yaml). {_dt_text(s)} Runs per design: "
               f"{rc.first_runs}, then +{rc.round_runs} while the interval straddles p_min, up to {rc.max_runs}; "
               f"the {rc.refine} designs of highest p_low then get {rc.refine_runs}.", "",
               "Most reliable designs (robust.parquet has all):", "",
               _md(best[DESIGN_COLUMNS + ["runs", "successes", "p_success", "p_low", "p_high", "height_median",
-                                         "height_p05", "height_p95", "margin_median", "n_too_low", "n_fell"]]), "",
+                                         "height_p05", "height_p95", "margin_median", "n_too_low", "n_fell"]
+                   + [c for c in best.columns if c.startswith(("runs_dt", "successes_dt"))]]), "",
               "Landing margin: the smallest clearance [mm] of trunk, actuator, thigh and shank above the ground from "
               "touch-down to the end of the run (<= contact distance: a fall).", "",
               "### Robust Table 2", "", _md(s["table2"]), "",

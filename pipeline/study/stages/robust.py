@@ -4,9 +4,13 @@ Every design that may succeed is simulated as an ensemble: run j of every design
 perturbation u_j (row j of one scrambled Sobol sequence, seeded by `robust.seed`: common random numbers,
 so designs and seeds compare member by member), mapped to its pulleys (+- pulley_tol per coordinate),
 wire tension (+- tension_rel), ground friction (uniform in `friction`) and the wire's fixed ends P0a,
-P3a (+- wire_end_tol per coordinate). Each run is a full simulation of its own `RunSpec`; the runs of a
-chunk's designs go to `Jumper.run_specs` together, one call per round, so MuJoCo runs them side by side
-on one engine (only pulleys, wire ends, tension and friction differ: no model rebuild).
+P3a (+- wire_end_tol per coordinate) and, with several `dt_factors`, the timestep sim.dt / factor (one
+more Sobol dimension picks the level; with two levels every 2 consecutive members hold one of each, so
+a design's runs are balanced). With one level (`dt_factors: [1]`) the sequence has no dt dimension: the
+other factors' columns, and every result, are those of the code before dt became a factor
+(tests/test_robust.py). Each run is a full simulation of its own `RunSpec`; the runs of a chunk's
+designs go to `Jumper.run_specs` together, one call per round, so MuJoCo runs those of one timestep
+side by side on one engine (only pulleys, wire ends, tension and friction differ: no model rebuild).
 
 Sequential allocation: a design gets `first_runs` runs, then `round_runs` more per round for as long as
 its Wilson interval straddles `p_min` and it has fewer than `max_runs`. A design's result depends only
@@ -14,7 +18,8 @@ on its own runs, never on its chunk.
 
 Per design: runs, successes, p_success, Wilson interval, jump height quantiles, the landing margin
 (`pipeline.sim.rules.landing_margin`: smallest body clearance after touch-down, mm) and the failure
-counts per outcome category (why runs fail: too low, or the landing).
+counts per outcome category (why runs fail: too low, or the landing); with several dt levels also the
+runs and successes per level (`runs_dt2`, `successes_dt2`, ...: how p moves with dt, from the same runs).
 """
 
 from __future__ import annotations
@@ -36,22 +41,48 @@ from pipeline.sim.spec import RunSpec
 from pipeline.study.stages.simulate import process_jumper
 
 FACTORS = ("dx_h", "dy_h", "dx_k", "dy_k", "tension", "friction", "dx_p0a", "dy_p0a", "dx_p3a", "dy_p3a")
+DT_DIMENSION = len(FACTORS)  # the Sobol column that picks a member's dt level (only with several levels)
 SKIP = (DEGENERATE, NO_LIFTOFF, ENGINE_CRASH)  # nominal outcomes screened out (with a too-low height)
 COUNTED = (TOO_LOW, FELL, NO_LIFTOFF, UNSTABLE)  # failure kinds counted per design; the rest is "other"
 COLUMNS = ["runs", "successes", "p_success", "p_low", "p_high", "height_median", "height_p05", "height_p95",
            "margin_median", "margin_p05", *(f"n_{c}" for c in COUNTED), "n_other", "decided"]
 
 
+def dt_factors(rc: RobustConfig) -> list[int]:
+    """The timestep divisors of the ensemble (sim.dt / factor), checked: distinct integers >= 1."""
+    factors = [int(f) for f in rc.dt_factors]
+    if not factors or any(f < 1 or f != g for f, g in zip(factors, rc.dt_factors, strict=True)) \
+            or len(set(factors)) != len(factors):
+        raise ValueError(f"robust.dt_factors must be distinct integers >= 1 (divisors of sim.dt), got {rc.dt_factors}")
+    return factors
+
+
+def columns(rc: RobustConfig) -> list[str]:
+    """A design's row: COLUMNS, then (with several dt levels) runs and successes per level."""
+    factors = dt_factors(rc)
+    if len(factors) == 1:
+        return list(COLUMNS)
+    return [*COLUMNS, *(f"{kind}_dt{f}" for f in factors for kind in ("runs", "successes"))]
+
 
 def sobol(rc: RobustConfig, n: int) -> np.ndarray:
-    """The first n ensemble members' perturbations (n x len(FACTORS)) in [0, 1): scrambled Sobol, seeded."""
+    """The first n ensemble members' perturbations (n x len(FACTORS), + 1 column for the dt level with
+    several levels) in [0, 1): scrambled Sobol, seeded."""
     m = max(0, math.ceil(math.log2(max(n, 1))))
-    return qmc.Sobol(d=len(FACTORS), scramble=True, seed=rc.seed).random_base2(m)[:n]
+    d = len(FACTORS) + (len(dt_factors(rc)) > 1)
+    return qmc.Sobol(d=d, scramble=True, seed=rc.seed).random_base2(m)[:n]
+
+
+def dt_level(u: np.ndarray, rc: RobustConfig) -> int:
+    """Index into `dt_factors` of member u (0 with one level)."""
+    factors = dt_factors(rc)
+    return 0 if len(factors) == 1 else min(int(u[DT_DIMENSION] * len(factors)), len(factors) - 1)
 
 
 def member_spec(base: RunSpec, design: DesignConfig, u: np.ndarray, rc: RobustConfig,
                 pulley_tol: float | None = None) -> RunSpec:
-    """The run of ensemble member u (one row of `sobol`) for a design; `pulley_tol` [mm] overrides rc's."""
+    """The run of ensemble member u (one row of `sobol`) for a design; `pulley_tol` [mm] overrides rc's.
+    The member's timestep is base.dt / its dt factor (`base` is the configuration's spec at sim.dt)."""
     tol = (rc.pulley_tol if pulley_tol is None else pulley_tol) * MM
     d = (2.0 * u - 1.0)  # in [-1, 1)
     p1a = ((design.x_h * MM) + d[0] * tol, (design.y_h * MM) + d[1] * tol)
@@ -60,8 +91,12 @@ def member_spec(base: RunSpec, design: DesignConfig, u: np.ndarray, rc: RobustCo
     end = rc.wire_end_tol * MM
     p0a = (base.robot.p0a[0] + d[6] * end, base.robot.p0a[1] + d[7] * end)
     p3a = (base.robot.p3a[0] + d[8] * end, base.robot.p3a[1] + d[9] * end)
+    physics = replace(base.physics, friction=float(lo + u[5] * (hi - lo)))
+    factor = dt_factors(rc)[dt_level(u, rc)]
+    if factor != 1:
+        physics = replace(physics, dt=base.physics.dt / factor)
     return replace(base, p1a=p1a, p2a=p2a, p0a=p0a, p3a=p3a, tension=base.tension * (1.0 + d[4] * rc.tension_rel),
-                   physics=replace(base.physics, friction=float(lo + u[5] * (hi - lo))))
+                   physics=physics)
 
 
 def wilson(k: np.ndarray | int, n: np.ndarray | int, confidence: float = 0.95) -> tuple[np.ndarray, np.ndarray]:
@@ -109,7 +144,8 @@ def run_members(jumper: Jumper, specs: list[RunSpec]) -> tuple[list[str], np.nda
 
 
 def summarise(categories: list[str], heights: np.ndarray, margins: np.ndarray, rc: RobustConfig) -> dict:
-    """One design's row of COLUMNS from its runs."""
+    """One design's row of `columns(rc)` from its runs, which are members 0..n-1 (so their dt levels are
+    those of the first n Sobol rows)."""
     n = len(categories)
     k = sum(c == SUCCESS for c in categories)
     low, high = wilson(k, n, rc.confidence)
@@ -126,6 +162,13 @@ def summarise(categories: list[str], heights: np.ndarray, margins: np.ndarray, r
         row[f"n_{c}"] = sum(x == c for x in categories)
     row["n_other"] = n - k - sum(row[f"n_{c}"] for c in COUNTED)
     row["decided"] = not bool(straddles(np.array([k]), np.array([n]), rc)[0])
+    factors = dt_factors(rc)
+    if len(factors) > 1:
+        levels = [dt_level(row, rc) for row in sobol(rc, n)]
+        for i, f in enumerate(factors):
+            mine = [c for c, level in zip(categories, levels, strict=True) if level == i]
+            row[f"runs_dt{f}"] = len(mine)
+            row[f"successes_dt{f}"] = sum(c == SUCCESS for c in mine)
     return row
 
 
@@ -160,7 +203,7 @@ def robust_chunk(rc: RobustConfig, cfg: JumpConfig, designs: pd.DataFrame) -> pd
     """What a worker runs: the ensemble rows (COLUMNS) of a chunk of designs, keyed by their columns."""
     chunk = [DesignConfig(*(float(getattr(row, p)) for p in PARAMETERS)) for row in designs.itertuples(index=False)]
     rows = ensemble(process_jumper(cfg), chunk, rc)
-    return pd.concat([designs.reset_index(drop=True), pd.DataFrame(rows, columns=COLUMNS)], axis=1)
+    return pd.concat([designs.reset_index(drop=True), pd.DataFrame(rows, columns=columns(rc))], axis=1)
 
 
 def tolerance_curve(jumper: Jumper, design: DesignConfig, rc: RobustConfig) -> pd.DataFrame:
