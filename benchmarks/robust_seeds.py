@@ -42,7 +42,7 @@ def setup(overrides: list[str]) -> tuple[PipelineConfig, Runner, pd.DataFrame]:
 
 def ensembles(cfg: PipelineConfig, runner: Runner, outcomes: pd.DataFrame, name: str, dt: float | None = None,
               **robust) -> pd.DataFrame:
-    """The robust stage's table (screened, sequential, refined), as `robust_study` computes it."""
+    """The robust stage's table (screened, sequential, refined), as the robust stages compute it."""
     rc = replace(cfg.robust, **robust)
     designs = outcomes.loc[entering(outcomes, cfg.outcome.height_threshold, rc), DESIGN_COLUMNS]
     table = simulate_ensembles(runner, name, jump_slice(cfg, dt), rc, designs.reset_index(drop=True))

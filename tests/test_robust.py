@@ -193,6 +193,10 @@ def test_one_dt_level_reproduces_the_fixed_dt_study(tmp_path, fixture, extra):
     cfg = pipeline_config(*FIXED_DT, *extra, f"cache_dir={tmp_path / 'cache'}")
     run_study(cfg, tmp_path / "run", log=lambda _: None)
     ours = pd.read_parquet(tmp_path / "run" / "robust.parquet")
+    again: list[str] = []  # the robust stages are cached by the runner: a second run reuses every chunk
+    run_study(cfg, tmp_path / "again", log=again.append)
+    assert any(line.startswith("[robust] computed 0 of 1 chunks, reused 1") for line in again)
+    assert (tmp_path / "again" / "robust.parquet").read_bytes() == (tmp_path / "run" / "robust.parquet").read_bytes()
     before = pd.read_parquet(Path(__file__).parent / "fixtures" / fixture)
     pd.testing.assert_frame_equal(ours, before, check_exact=True)
 
@@ -201,3 +205,20 @@ def test_one_dt_level_reproduces_the_fixed_dt_study(tmp_path, fixture, extra):
         table.to_parquet(buf, index=False)
         return buf.getvalue()
     assert serialised(ours) == serialised(before)
+
+
+def test_robust_is_declared_stages_of_the_study_and_off_skips_them():
+    from pipeline.study.dag import stages
+
+    on = {s.name: s for s in stages(pipeline_config())}
+    assert on["robust"].chunked and on["robust refine"].chunked and "robust recordings" in on
+    assert not [s.name for s in stages(pipeline_config("robust=off")) if s.name.startswith("robust")]
+
+
+def test_crashed_designs_are_rows_without_runs_and_not_cached():
+    rc = RobustConfig()
+    job = ens.ensemble_job(jump_config("sim=mujoco"), rc)
+    designs = pd.DataFrame({"design_id": [3, 4], **{p: [0.0, 1.0] for p in PARAMETERS}})
+    rows = job.crashed(designs)
+    assert list(rows.columns) == ["design_id", *PARAMETERS, *job.columns] and (rows["runs"] == 0).all()
+    assert job.crashes(rows) == 2 and rows["p_low"].eq(0).all() and rows["p_high"].eq(1).all()

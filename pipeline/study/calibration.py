@@ -31,7 +31,7 @@ from pipeline.config import ConfigError, EngineName, StudyConfig, UnknownConfig,
 from pipeline.model import paper  # noqa: E402
 from pipeline.model.design import PARAMETERS  # noqa: E402
 from pipeline.study.cache import atomic_write  # noqa: E402
-from pipeline.study.report import markdown_table  # noqa: E402
+from pipeline.study.markdown import markdown_table  # noqa: E402
 from pipeline.study.runner import Runner  # noqa: E402
 from pipeline.study.unknowns import (  # noqa: E402
     Sweep,

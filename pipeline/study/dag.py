@@ -1,6 +1,7 @@
 """The whole study as declared stages: grid -> simulate -> filter -> cluster -> analytic -> stability ->
-recordings -> engines, run (or reused) by the generic runner, then written out: tables, plots,
-recordings, report.md and summary.json, all from one `StudyResults`."""
+recordings -> engines -> robust (`pipeline.study.robust.stages`; none with `robust=off`), run (or
+reused) by the generic runner, then written out: tables, plots, recordings, report.md and summary.json,
+all from one `StudyResults`."""
 
 from __future__ import annotations
 
@@ -15,7 +16,7 @@ from pipeline.config import JumpConfig, PipelineConfig, jump_slice
 from pipeline.model.design import PARAMETERS, make_grid
 from pipeline.model.paper import CLUSTER_MEANS as PAPER_MEANS
 from pipeline.sim.spec import run_spec
-from pipeline.study import plots
+from pipeline.study import plots, robust
 from pipeline.study.cache import atomic_write
 from pipeline.study.engines import paper_means_in_engines
 from pipeline.study.replay import write_overview_recording
@@ -69,6 +70,7 @@ def stages(cfg: PipelineConfig) -> list[Stage]:
         Stage("replay", recordings.render if cfg.replay.enabled else _no_replays,
               ("jump", "simulate", "replay picks")),
         Stage("engines", paper_means_in_engines, ("jump", "engine_names", "dts")),
+        *robust.stages(cfg),
     ]
 
 
@@ -83,28 +85,19 @@ def run_study(cfg: PipelineConfig, out: Path, log=print) -> dict:
         "jump": jump, "spec": spec, "grid_cfg": cfg.grid, "cluster_cfg": cfg.cluster, "analytic_cfg": cfg.analytic,
         "stability_cfg": cfg.stability, "replay_cfg": cfg.replay, "threshold": cfg.outcome.height_threshold,
         "factors": list(cfg.stability.factors), "engine_names": [str(e) for e in cfg.compare.engines],
-        "dts": [cfg.sim.dt]})
+        "dts": [cfg.sim.dt], "robust_cfg": cfg.robust, "robust_workers": robust.workers(runner)})
     replays, files = values["replay"]
     results = StudyResults(
         cfg=cfg, designs=values["grid"], outcomes=values["simulate"], solutions=values["filter"],
         labels=values["cluster"], table2=values["table2"], analysed=values["analytic"], loci=values["loci"],
         stability=values["stability"], replays=replays, replay_files=files, engines=values["engines"],
         com_ahead_of_toe_mm=analytic.com_offset_from_toe(spec.robot), timings=dict(runner.timings),
-        elapsed_s=time.perf_counter() - start, versions=run_versions())
+        elapsed_s=time.perf_counter() - start, versions=run_versions(), robust=robust.results(cfg, values))
     log(f"[filter] {len(results.solutions):,} successes of {len(results.designs):,} designs")
+    if results.robust is not None:
+        log(robust.headline(results.robust, len(results.outcomes), cfg.outcome.height_threshold))
     write_outputs(out, results, log)
     summary = summarise(results, time.perf_counter() - start)
-    # ----- robust designs (issue 13): one call and one report section; the lead may re-place this block -----
-    if cfg.robust.enabled:
-        from pipeline.study.robust import robust_section, robust_study
-        robust = robust_study(runner, cfg, results.outcomes, out, log)
-        report = out / "report.md"
-        text = report.read_text() if report.exists() else ""
-        section = robust_section(robust, cfg.outcome.height_threshold)
-        atomic_write(report, lambda tmp: tmp.write_text(text.rstrip() + "\n\n" + section))
-        summary["robust"] = {k: robust[k] for k in ("entered", "runs", "robust", "p_min", "seed", "time_robust_s")}
-        summary["wall_time_s"] = time.perf_counter() - start
-    # ----- end of the robust block -----
     atomic_write(out / "summary.json", lambda tmp: tmp.write_text(json.dumps(summary, indent=2, default=str)))
     log(f"[report] {out / 'report.md'}  ({summary['wall_time_s']:.1f} s in all)")
     return summary
@@ -135,6 +128,8 @@ def write_outputs(out: Path, r: StudyResults, log=print) -> None:
     write_table(out, "table2", r.table2)
     write_table(out, "analytic", r.analysed)
     write_table(out, "stability", r.stability)
+    if r.robust is not None:
+        robust.write_outputs(out, r.robust, r.outcomes, {p: list(getattr(cfg.grid, p)) for p in PARAMETERS})
     bounds = {p: (getattr(cfg.grid, p)[0] - 1, getattr(cfg.grid, p)[1] + 1) for p in PARAMETERS}
     plots.pairwise_scatter(out / "pairwise.png", r.solutions, r.labels, bounds)
     threshold = cfg.outcome.height_threshold
@@ -160,4 +155,5 @@ def summarise(r: StudyResults, wall_time: float) -> dict:
         "paper_means": PAPER_MEANS,
         "wall_time_s": wall_time,
         "versions": r.versions,  # what these numbers came from (Python, numpy, engines, lock)
+        **({"robust": robust.summary(r.robust, r.timings)} if r.robust is not None else {}),
     }

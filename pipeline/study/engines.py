@@ -34,7 +34,7 @@ from pipeline.sim.engine import EngineUnavailable  # noqa: E402
 from pipeline.sim.jumper import Jumper  # noqa: E402
 from pipeline.sim.outcome import DEGENERATE, SUCCESS  # noqa: E402
 from pipeline.study.cache import atomic_write  # noqa: E402
-from pipeline.study.report import markdown_table  # noqa: E402
+from pipeline.study.markdown import markdown_table  # noqa: E402
 from pipeline.study.runner import Runner  # noqa: E402
 from pipeline.study.stages.simulate import simulate  # noqa: E402
 from pipeline.study.stages.stability import jaccard  # noqa: E402

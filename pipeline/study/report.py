@@ -14,20 +14,10 @@ from pipeline.model.design import PARAMETERS
 from pipeline.sim.jumper import settings_line
 from pipeline.sim.spec import run_spec
 from pipeline.study.cache import atomic_write
+from pipeline.study.markdown import markdown_table
 from pipeline.study.results import StudyResults
+from pipeline.study.robust_report import robust_section
 from pipeline.study.versions import versions_line
-
-
-def markdown_table(table: pd.DataFrame, floatfmt: str = ".2f") -> str:
-    if table.empty:
-        return "_(none)_"
-    cols = list(table.columns)
-    lines = ["| " + " | ".join(map(str, cols)) + " |", "|" + "---|" * len(cols)]
-    for row in table.itertuples(index=False):
-        cells = [format(v, floatfmt) if isinstance(v, float) and not math.isnan(v) else
-                 ("-" if isinstance(v, float) else str(v)) for v in row]
-        lines.append("| " + " | ".join(cells) + " |")
-    return "\n".join(lines)
 
 
 def _paper_vs_ours(stats: pd.DataFrame, solutions: pd.DataFrame) -> pd.DataFrame:
@@ -243,4 +233,6 @@ Stability of the outcome under a smaller timestep (re-simulated at dt / factor):
 Files: `outcomes.parquet` (every design), `successes.csv/.parquet` (with cluster labels),
 `table2.csv/.parquet`, `analytic.csv/.parquet`, `stability.csv/.parquet`, `summary.json`.
 """
+    if r.robust is not None:
+        text = text.rstrip() + "\n\n" + robust_section(r.robust, r.outcomes, cfg, r.timings)
     atomic_write(out / "report.md", lambda tmp: tmp.write_text(text))

@@ -27,7 +27,7 @@ from SALib.sample import morris as morris_sample  # noqa: E402
 
 from pipeline.config import StudyConfig  # noqa: E402
 from pipeline.study.cache import atomic_write  # noqa: E402
-from pipeline.study.report import markdown_table  # noqa: E402
+from pipeline.study.markdown import markdown_table  # noqa: E402
 from pipeline.study.runner import Runner  # noqa: E402
 from pipeline.study.unknowns import METRICS, active_unknowns, apply, from_unit, sweep  # noqa: E402
 

@@ -24,8 +24,9 @@ runs and successes per level (`runs_dt2`, `successes_dt2`, ...: how p moves with
 
 from __future__ import annotations
 
+import functools
 import math
-from dataclasses import replace
+from dataclasses import asdict, replace
 
 import numpy as np
 import pandas as pd
@@ -38,7 +39,9 @@ from pipeline.sim.jumper import Jumper
 from pipeline.sim.outcome import DEGENERATE, ENGINE_CRASH, FELL, NO_LIFTOFF, SUCCESS, TOO_LOW, UNSTABLE
 from pipeline.sim.rules import landing_margin
 from pipeline.sim.spec import RunSpec
-from pipeline.study.stages.simulate import process_jumper
+from pipeline.study.cache import changed_sources, code_version
+from pipeline.study.runner import ChunkJob
+from pipeline.study.stages.simulate import process_jumper, simulation_key
 
 FACTORS = ("dx_h", "dy_h", "dx_k", "dy_k", "tension", "friction", "dx_p0a", "dy_p0a", "dx_p3a", "dy_p3a")
 DT_DIMENSION = len(FACTORS)  # the Sobol column that picks a member's dt level (only with several levels)
@@ -204,6 +207,40 @@ def robust_chunk(rc: RobustConfig, cfg: JumpConfig, designs: pd.DataFrame) -> pd
     chunk = [DesignConfig(*(float(getattr(row, p)) for p in PARAMETERS)) for row in designs.itertuples(index=False)]
     rows = ensemble(process_jumper(cfg), chunk, rc)
     return pd.concat([designs.reset_index(drop=True), pd.DataFrame(rows, columns=columns(rc))], axis=1)
+
+
+def crash_rows(rc: RobustConfig, designs: pd.DataFrame) -> pd.DataFrame:
+    """What `robust_chunk` would have returned for designs that crashed their worker twice: no runs."""
+    row = summarise([], np.empty(0), np.empty(0), rc)
+    return pd.concat([designs.reset_index(drop=True), pd.DataFrame([row] * len(designs), columns=columns(rc))],
+                     axis=1)
+
+
+def simulation_part(rc: RobustConfig) -> dict:
+    """The robust settings the ensemble rows depend on (not the tolerance, plot or recording settings)."""
+    data = asdict(rc)
+    for key in ("enabled", "chunk_size", "tolerance_rhos", "tolerance_runs", "recordings", "refine", "refine_runs"):
+        data.pop(key)
+    return data
+
+
+def _with_success(table: pd.DataFrame) -> int:
+    return int((table["successes"] > 0).sum())
+
+
+def _crashed(table: pd.DataFrame) -> int:
+    return int((table["runs"] == 0).sum())
+
+
+def ensemble_job(cfg: JumpConfig, rc: RobustConfig) -> ChunkJob:
+    """The runner's job for the ensembles of designs under `cfg` and `rc` (crash retries, progress,
+    resume and per-chunk caching as for the simulate stage)."""
+    engine = str(cfg.sim.engine)
+    return ChunkJob(fn=functools.partial(robust_chunk, rc, cfg), version=code_version(__name__, engine),
+                    key=("robust", simulation_key(cfg), simulation_part(rc)), columns=columns(rc),
+                    crashed=functools.partial(crash_rows, rc), crashed_label="no runs (runs 0)",
+                    count=_with_success, count_label="with a success", crashes=_crashed, unit="design",
+                    changed=functools.partial(changed_sources, __name__, engine))
 
 
 def tolerance_curve(jumper: Jumper, design: DesignConfig, rc: RobustConfig) -> pd.DataFrame:
