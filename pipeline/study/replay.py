@@ -75,6 +75,7 @@ import hashlib
 import os
 import uuid
 from collections.abc import Callable, Sequence
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -300,6 +301,114 @@ def trajectory_states(traj: Trajectory) -> tuple[np.ndarray, np.ndarray, np.ndar
     return t, q, taut
 
 
+@dataclass(frozen=True)
+class JumpScene:
+    """What the 3D view of one recorded jump draws, computed once from its trajectory: the single-jump
+    recording and the side-by-side ensemble recording (`pipeline.study.ensemble_replay`) share it."""
+
+    robot: Robot
+    wire: Wire
+    t: np.ndarray  # [s] the m state times (`trajectory_states`)
+    qs: np.ndarray  # (m, 6) the states
+    taut: np.ndarray  # (m,) a step pulls from this state
+    geo: dict[str, np.ndarray]  # `kinematics` of the states
+    n: int  # steps
+    rows: np.ndarray  # the states whose 3D frame is logged
+    after: np.ndarray  # (n,) the state each step's contact flags describe
+    t_after: np.ndarray  # (n,) [s] its time
+    on: np.ndarray  # (n, 4) foot-box corners drawn as contact points
+    body_contact: np.ndarray  # (n,)
+    lo: np.ndarray  # world (x, z) corners [m] of everything drawn (`jump_frame`)
+    hi: np.ndarray
+    depth: float  # [m] the deepest link
+    front: float  # [m] the y of the overlay plane, the viewer's side of the links
+
+
+def jump_scene(robot: Robot, wire: Wire, traj: Trajectory, geometry_period: float = GEOMETRY_PERIOD) -> JumpScene:
+    """The `JumpScene` of a recorded run (`simulate(..., record=True)` with this robot and wire)."""
+    n = len(traj.t)
+    if n == 0:
+        raise ValueError("empty trajectory: nothing to replay")
+    t, qs, taut = trajectory_states(traj)  # m = n + 1 states (n after a blow-up)
+    m = len(t)
+    geo = kinematics(robot, wire, qs)
+    foot_contact = np.asarray(traj.foot_contact, dtype=bool)
+    body_contact = np.asarray(traj.body_contact, dtype=bool)
+    after = np.minimum(np.arange(n) + 1, m - 1)  # the state each step's contact flags describe
+    t_after = t[1:] if m > n else t + traj.dt  # [s] the time of the state each step's flags describe
+    # contact markers: foot-box corners on the ground while the foot touches, the body's lowest corner
+    heights = geo["foot_corners"][after, :, 1]
+    on = foot_contact[:, None] & (heights <= np.maximum(CONTACT_MARK, heights.min(axis=1, keepdims=True)))
+    stride = max(1, round(geometry_period / traj.dt))
+    rows = np.unique(np.r_[np.arange(0, m, stride), m - 1, after[_changes(on)], after[_changes(body_contact)]])
+    depth = max(link.depth for link in robot.links)
+    lo, hi = jump_frame(geo)
+    return JumpScene(robot=robot, wire=wire, t=t, qs=qs, taut=taut, geo=geo, n=n, rows=rows, after=after,
+                     t_after=t_after, on=on, body_contact=body_contact, lo=lo, hi=hi, depth=depth,
+                     front=-depth / 2 - OVERLAY_GAP)
+
+
+def log_scene(rec: rr.RecordingStream, root: str, s: JumpScene, threshold_mm: float,
+              link_colors: dict[str, tuple[int, int, int]] | None = None, link_label: str | None = None) -> None:
+    """The jump's 3D entities under `root` (ground, threshold, links, wire points, wire, CoM, contact
+    markers; module docstring). `link_colors` overrides LINK_COLORS; `link_label` is shown on hovering a link."""
+    robot, wire, geo, t, rows = s.robot, s.wire, s.geo, s.t, s.rows
+    depth, front = s.depth, s.front
+    colors = LINK_COLORS if link_colors is None else link_colors
+    at_rows = [rr.TimeColumn("sim_time", duration=t[rows])]
+    x_lo, x_hi = float(s.lo[0]), float(s.hi[0])
+    rec.log(f"{root}/ground", rr.Boxes3D(centers=[((x_lo + x_hi) / 2, 0.0, -GROUND_THICKNESS / 2)],
+                                         half_sizes=[((x_hi - x_lo) / 2, depth / 2 + OVERLAY_GAP,
+                                                      GROUND_THICKNESS / 2)],
+                                         colors=[(120, 100, 80)], fill_mode="solid"), static=True)
+    z = threshold_mm * MM
+    rec.log(f"{root}/threshold", rr.LineStrips3D([[(x_lo, front, z), (x_hi, front, z)]], colors=[(200, 60, 60)],
+                                                 radii=[0.0008], labels=[f"threshold {threshold_mm:g} mm"],
+                                                 show_labels=False), static=True)
+    wire_ends = (robot.p0a, wire.p1a, wire.p2a, robot.p3a)
+    for k, name in enumerate(LINKS):
+        link = robot.links[k]
+        entity = f"{root}/robot/{name}"
+        label = {} if link_label is None else {"labels": [link_label] * len(link.boxes), "show_labels": False}
+        rec.log(entity, rr.Boxes3D(centers=[_local(robot, k, c) for c, _, _ in link.boxes],
+                                   half_sizes=[(sx / 2, link.depth / 2, sy / 2) for _, sx, sy in link.boxes],
+                                   colors=[colors[name]], fill_mode="solid", **label), static=True)
+        rec.send_columns(entity, indexes=at_rows, columns=rr.Transform3D.columns(
+            translation=_xz(geo["link_origin"][rows, k]), quaternion=_quat_xz(geo["link_angle"][rows, k])))
+        rec.log(f"{entity}/P{k}a", rr.Points3D([_local(robot, k, wire_ends[k], front)], radii=[0.004],
+                                               colors=[(30, 30, 30)], labels=[f"P{k}a"],
+                                               show_labels=False), static=True)
+
+    rec.send_columns(f"{root}/wire", indexes=at_rows,
+                     columns=rr.LineStrips3D.columns(strips=_xz(geo["wire"][rows], front)))
+    change = _changes(s.taut[rows])
+    rec.send_columns(f"{root}/wire", indexes=[rr.TimeColumn("sim_time", duration=t[rows][change])],
+                     columns=rr.LineStrips3D.columns(colors=[TAUT if v else SLACK for v in s.taut[rows][change]],
+                                                     radii=np.full(len(change), 0.0012)))
+    rec.log(f"{root}/com", rr.Points3D.from_fields(radii=[0.006], colors=[(0, 0, 0)], labels=["CoM"],
+                                                   show_labels=False), static=True)
+    rec.send_columns(f"{root}/com", indexes=at_rows,
+                     columns=rr.Points3D.columns(positions=_xz(geo["com"][rows], front)))
+
+    # contact markers, logged at the state they describe (t + dt) whenever they change
+    on, after, body_contact = s.on, s.after, s.body_contact
+    foot_change, body_change = _changes(on), _changes(body_contact)
+    foot_local = np.asarray([_local(robot, 3, c, front) for c in box_corners(*robot.links[3].boxes[0])])
+    rec.log(f"{root}/robot/foot/contact", rr.Points3D.from_fields(radii=[0.005], colors=[(40, 200, 60)]),
+            static=True)
+    rec.send_columns(f"{root}/robot/foot/contact",
+                     indexes=[rr.TimeColumn("sim_time", duration=s.t_after[foot_change])],
+                     columns=rr.Points3D.columns(positions=np.concatenate(
+                         [foot_local[on[k]] for k in foot_change]).reshape(-1, 3))
+                     .partition(on[foot_change].sum(axis=1)))
+    rec.log(f"{root}/contact/body", rr.Points3D.from_fields(radii=[0.012], colors=[(230, 20, 20)],
+                                                            labels=["body contact"], show_labels=False), static=True)
+    rec.send_columns(f"{root}/contact/body", indexes=[rr.TimeColumn("sim_time", duration=s.t_after[body_change])],
+                     columns=rr.Points3D.columns(positions=_xz(np.asarray(
+                         [geo["body_low"][after[k]] for k in body_change if body_contact[k]]).reshape(-1, 2),
+                         front)).partition(body_contact[body_change].astype(int)))
+
+
 def write_jump_recording(path: Path, jumper_robot: Robot, wire: Wire, traj: Trajectory, outcome: Outcome,
                          design: DesignConfig, settings: str, threshold_mm: float,
                          geometry_period: float = GEOMETRY_PERIOD) -> Path:
@@ -308,16 +417,12 @@ def write_jump_recording(path: Path, jumper_robot: Robot, wire: Wire, traj: Traj
     `traj` comes from `simulate(cfg, design, record=True)` with this robot and wire; `settings` is
     `pipeline.sim.jumper.settings_line(spec)`; `threshold_mm` is `cfg.outcome.height_threshold`."""
     robot = jumper_robot
-    n = len(traj.t)
-    if n == 0:
-        raise ValueError("empty trajectory: nothing to replay")
-    t, qs, taut = trajectory_states(traj)  # m = n + 1 states (n after a blow-up)
+    scene = jump_scene(robot, wire, traj, geometry_period)
+    t, qs, geo, n = scene.t, scene.qs, scene.geo, scene.n
     m = len(t)
-    dt = traj.dt
-    geo = kinematics(robot, wire, qs)
     tension = np.asarray(traj.tension, dtype=float)
     foot_contact = np.asarray(traj.foot_contact, dtype=bool)
-    body_contact = np.asarray(traj.body_contact, dtype=bool)
+    body_contact = scene.body_contact
     length = np.asarray(traj.wire_length, dtype=float)
     if m > n:
         try:
@@ -326,75 +431,13 @@ def write_jump_recording(path: Path, jumper_robot: Robot, wire: Wire, traj: Traj
             final = np.nan
         length = np.r_[length, final]
     travel = (wire.length(robot.crouch) - length) / MM
-    after = np.minimum(np.arange(n) + 1, m - 1)  # the state each step's contact flags describe
-    t_after = t[1:] if m > n else t + dt  # [s] the time of the state each step's flags describe
-
-    # contact markers: foot-box corners on the ground while the foot touches, the body's lowest corner
-    heights = geo["foot_corners"][after, :, 1]
-    on = foot_contact[:, None] & (heights <= np.maximum(CONTACT_MARK, heights.min(axis=1, keepdims=True)))
-    foot_change, body_change = _changes(on), _changes(body_contact)
-    stride = max(1, round(geometry_period / dt))
-    rows = np.unique(np.r_[np.arange(0, m, stride), m - 1, after[foot_change], after[body_change]])
-
-    depth = max(link.depth for link in robot.links)
-    front = -depth / 2 - OVERLAY_GAP  # the viewer's side of the links
-    lo, hi = jump_frame(geo)
 
     def fill(rec: rr.RecordingStream) -> None:
-        at_rows = [rr.TimeColumn("sim_time", duration=t[rows])]
-        x_lo, x_hi = float(lo[0]), float(hi[0])
         rec.log("world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
-        rec.log("world/ground", rr.Boxes3D(centers=[((x_lo + x_hi) / 2, 0.0, -GROUND_THICKNESS / 2)],
-                                           half_sizes=[((x_hi - x_lo) / 2, depth / 2 + OVERLAY_GAP,
-                                                        GROUND_THICKNESS / 2)],
-                                           colors=[(120, 100, 80)], fill_mode="solid"), static=True)
-        z = threshold_mm * MM
-        rec.log("world/threshold", rr.LineStrips3D([[(x_lo, front, z), (x_hi, front, z)]], colors=[(200, 60, 60)],
-                                                   radii=[0.0008], labels=[f"threshold {threshold_mm:g} mm"],
-                                                   show_labels=False), static=True)
+        log_scene(rec, "world", scene, threshold_mm)
         rec.log("info/jump", rr.TextDocument(jump_markdown(design, settings, outcome, threshold_mm),
                                              media_type=rr.MediaType.MARKDOWN), static=True)
         rec.log("info/key", rr.TextDocument(view_key(threshold_mm), media_type=rr.MediaType.MARKDOWN), static=True)
-
-        wire_ends = (robot.p0a, wire.p1a, wire.p2a, robot.p3a)
-        for k, name in enumerate(LINKS):
-            link = robot.links[k]
-            entity = f"world/robot/{name}"
-            rec.log(entity, rr.Boxes3D(centers=[_local(robot, k, c) for c, _, _ in link.boxes],
-                                       half_sizes=[(sx / 2, link.depth / 2, sy / 2) for _, sx, sy in link.boxes],
-                                       colors=[LINK_COLORS[name]], fill_mode="solid"), static=True)
-            rec.send_columns(entity, indexes=at_rows, columns=rr.Transform3D.columns(
-                translation=_xz(geo["link_origin"][rows, k]), quaternion=_quat_xz(geo["link_angle"][rows, k])))
-            rec.log(f"{entity}/P{k}a", rr.Points3D([_local(robot, k, wire_ends[k], front)], radii=[0.004],
-                                                   colors=[(30, 30, 30)], labels=[f"P{k}a"],
-                                                   show_labels=False), static=True)
-
-        rec.send_columns("world/wire", indexes=at_rows,
-                         columns=rr.LineStrips3D.columns(strips=_xz(geo["wire"][rows], front)))
-        change = _changes(taut[rows])
-        rec.send_columns("world/wire", indexes=[rr.TimeColumn("sim_time", duration=t[rows][change])],
-                         columns=rr.LineStrips3D.columns(colors=[TAUT if v else SLACK for v in taut[rows][change]],
-                                                         radii=np.full(len(change), 0.0012)))
-        rec.log("world/com", rr.Points3D.from_fields(radii=[0.006], colors=[(0, 0, 0)], labels=["CoM"],
-                                                     show_labels=False), static=True)
-        rec.send_columns("world/com", indexes=at_rows,
-                         columns=rr.Points3D.columns(positions=_xz(geo["com"][rows], front)))
-
-        # contact markers, logged at the state they describe (t + dt) whenever they change
-        foot_local = np.asarray([_local(robot, 3, c, front) for c in box_corners(*robot.links[3].boxes[0])])
-        rec.log("world/robot/foot/contact", rr.Points3D.from_fields(radii=[0.005], colors=[(40, 200, 60)]),
-                static=True)
-        rec.send_columns("world/robot/foot/contact",
-                         indexes=[rr.TimeColumn("sim_time", duration=t_after[foot_change])],
-                         columns=rr.Points3D.columns(positions=np.concatenate(
-                             [foot_local[on[k]] for k in foot_change]).reshape(-1, 3))
-                         .partition(on[foot_change].sum(axis=1)))
-        rec.log("world/contact/body", rr.Points3D.from_fields(radii=[0.012], colors=[(230, 20, 20)],
-                                                              labels=["body contact"], show_labels=False), static=True)
-        rec.send_columns("world/contact/body", indexes=[rr.TimeColumn("sim_time", duration=t_after[body_change])],
-                         columns=rr.Points3D.columns(positions=_xz(np.asarray(
-                             [geo["body_low"][after[k]] for k in body_change if body_contact[k]]).reshape(-1, 2),
-                             front)).partition(body_contact[body_change].astype(int)))
 
         # plots
         _series_style(rec, "plots/height", HEIGHT_SERIES, [(200, 120, 30), (40, 120, 200), (60, 60, 60), (200, 60, 60)])
@@ -411,10 +454,10 @@ def write_jump_recording(path: Path, jumper_robot: Robot, wire: Wire, traj: Traj
         change = np.unique(np.r_[_changes(flags), n - 1])
         _series_style(rec, "plots/contact", CONTACT_SERIES, [(40, 200, 60), (230, 20, 20)],
                       interpolation_mode="stepafter")
-        _scalars(rec, "plots/contact", t_after[change], flags[change])
+        _scalars(rec, "plots/contact", scene.t_after[change], flags[change])
 
     name = f"jump ({design.x_h:g}, {design.y_h:g}, {design.x_k:g}, {design.y_k:g}) mm: {outcome.category}"
-    return _write(path, jump_recording_id(design, settings), name, jump_blueprint(side_eye(lo, hi)), fill)
+    return _write(path, jump_recording_id(design, settings), name, jump_blueprint(side_eye(scene.lo, scene.hi)), fill)
 
 
 # ----- a whole sweep ------------------------------------------------------------------------------

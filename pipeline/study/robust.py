@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import math
 import tempfile
+from collections.abc import Sequence
 from dataclasses import asdict, replace
 from pathlib import Path
 from typing import Any
@@ -27,9 +28,11 @@ from pipeline.config import ClusterConfig, DesignConfig, JumpConfig, PipelineCon
 from pipeline.model.design import PARAMETERS
 from pipeline.model.paper import CLUSTER_MEANS as PAPER_MEANS
 from pipeline.model.paper import CLUSTER_SDS as PAPER_SDS
-from pipeline.sim.jumper import Jumper, settings_line
+from pipeline.sim.jumper import Jumper
+from pipeline.sim.outcome import SUCCESS
+from pipeline.sim.rules import landing_margin
 from pipeline.study.cache import atomic_write
-from pipeline.study.replay import write_jump_recording
+from pipeline.study.ensemble_replay import Member, members_table, write_members_recording
 from pipeline.study.results import RobustResults
 from pipeline.study.runner import ChunkJob, Runner, Stage
 from pipeline.study.stages import robust as ens
@@ -151,37 +154,51 @@ def representatives(table: pd.DataFrame, robust: pd.DataFrame, labels: pd.DataFr
     return best.assign(label=[f"best_{i + 1}" for i in range(len(best))])[DESIGN_COLUMNS + ["label"]]
 
 
+def pick_members(categories: Sequence[str], n: int) -> list[int]:
+    """Up to n member indices showing every outcome present: round-robin over the outcome kinds (success
+    first, then in order of first appearance), each kind's members in Sobol order."""
+    kinds = sorted(dict.fromkeys(categories), key=lambda c: c != SUCCESS)
+    queues = {k: [i for i, c in enumerate(categories) if c == k] for k in kinds}
+    picked: list[int] = []
+    while len(picked) < n and any(queues.values()):
+        for k in kinds:
+            if queues[k] and len(picked) < n:
+                picked.append(queues[k].pop(0))
+    return sorted(picked)
+
+
 def record_members(cfg: JumpConfig, rc: RobustConfig, picks: pd.DataFrame, threshold: float
                    ) -> tuple[pd.DataFrame, dict[str, bytes]]:
-    """Recordings of the first `rc.recordings` ensemble members of one design (one file per member: the
-    same design, its own pulleys, tension, friction and wire ends), to see why some land and some fall."""
-    if not len(picks):
+    """One side-by-side recording (`pipeline.study.ensemble_replay`) of `rc.recordings` ensemble members of
+    the first picked design: of its first 4 x recordings members, a mix of every outcome (`pick_members`),
+    so a user sees why some land and some fall."""
+    if not len(picks) or rc.recordings <= 0:
         return pd.DataFrame(), {}
     pick = picks.iloc[0]
-    jumper = Jumper(cfg)
     design = DesignConfig(*(float(pick[p]) for p in PARAMETERS))
-    u = ens.sobol(rc, max(rc.recordings, 1))[:rc.recordings]
+    jumper = Jumper(cfg)
+    u = ens.sobol(rc, 4 * rc.recordings)
     specs = [ens.member_spec(jumper.spec, design, row, rc) for row in u]
-    entries, files = [], {}
+    margins = np.full(len(specs), np.nan)
+
+    def observe(i: int, run: Any, log: Any, stop: Any) -> None:
+        margins[i] = landing_margin(run.spec.robot, log, stop)
+
     try:
-        results = jumper.run_specs(specs, record=True)
-        with tempfile.TemporaryDirectory() as tmp:
-            for j, (spec, (outcome, traj)) in enumerate(zip(specs, results, strict=True)):
-                if traj is None or not traj.t:
-                    continue
-                name = (f"replay/robust_{pick['label']}_design_{int(pick['design_id'])}_member_{j}_"
-                        f"{outcome.category}.rrd")
-                path = Path(tmp) / name
-                path.parent.mkdir(parents=True, exist_ok=True)
-                write_jump_recording(path, spec.robot, spec.wire(), traj, outcome, design,
-                                     settings_line(spec) + f" (ensemble member {j})", threshold)
-                files[name] = path.read_bytes()
-                entries.append({"design_id": int(pick["design_id"]), "member": j, "category": outcome.category,
-                                "height": outcome.height, "tension": spec.tension,
-                                "friction": spec.physics.friction, "recording": name})
+        results = jumper.run_specs(specs, record=True, observe=observe)
     finally:
         jumper.close()
-    return pd.DataFrame(entries), files
+    usable = [j for j, (_, traj) in enumerate(results) if traj is not None and traj.t]
+    chosen = [usable[k] for k in pick_members([results[j][0].category for j in usable], rc.recordings)]
+    members = [Member(j, specs[j], results[j][0], results[j][1], float(margins[j])) for j in chosen]
+    if not members:
+        return pd.DataFrame(), {}
+    name = f"replay/robust_{pick['label']}_design_{int(pick['design_id'])}_members.rrd"
+    with tempfile.TemporaryDirectory() as tmp:
+        path = write_members_recording(Path(tmp) / "members.rrd", members, design, jumper.spec.with_design(design),
+                                       f"{pick['label']} (design {int(pick['design_id'])})", threshold)
+        data = path.read_bytes()
+    return members_table(members, design, jumper.spec, int(pick["design_id"]), name), {name: data}
 
 
 def _write(out: Path, name: str, table: pd.DataFrame, csv: bool = True) -> None:

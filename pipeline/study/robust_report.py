@@ -109,6 +109,9 @@ def robust_section(r: RobustResults, outcomes: pd.DataFrame, cfg: PipelineConfig
                   "", "![tolerance](robust_tolerance.png)"]
     lines += ["", "![p_success](robust_p_success.png)", ""]
     if len(r.recordings):
-        lines += ["Recordings of ensemble members of the first design above: "
-                  + ", ".join(f"[{m.category}]({m.recording})" for m in r.recordings.itertuples(index=False)), ""]
+        members = r.recordings
+        lines += [f"[{members['recording'].iloc[0]}]({members['recording'].iloc[0]}): {len(members)} ensemble members "
+                  f"of design {int(members['design_id'].iloc[0])} side by side, each coloured by its outcome "
+                  "(green success, orange fell, blue too low), its parameters on hover and in the members panel:", "",
+                  markdown_table(members.drop(columns=["design_id", "recording"])), ""]
     return "\n".join(lines)
