@@ -1,0 +1,59 @@
+"""`python -m pipeline.robust RUN_DIR DESIGN_ID`: the tolerance curve of a design of a finished smoke sweep,
+and one-line errors (exit 2) for bad input."""
+
+from __future__ import annotations
+
+import shutil
+import subprocess
+import sys
+
+import pandas as pd
+import pytest
+
+SWEEP = ["grid=smoke", "sim=mujoco", "robust.max_runs=16", "robust.refine=0", "robust.tolerance_runs=8",
+         "robust.recordings=0", "replay.enabled=false", "stability.factors=[]"]
+
+
+def run(*args: str) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", *args], capture_output=True, text=True, timeout=900)
+
+
+@pytest.fixture(scope="module")
+def run_dir(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("robust_cli")
+    done = run("pipeline", *SWEEP, f"cache_dir={tmp / 'cache'}", f"hydra.run.dir={tmp / 'run'}")
+    assert done.returncode == 0, done.stderr[-2000:]
+    return tmp / "run"
+
+
+def test_prints_and_writes_the_tolerance_curve(run_dir):
+    design = int(pd.read_parquet(run_dir / "robust.parquet")["design_id"].iloc[0])
+    done = run("pipeline.robust", str(run_dir), str(design), "--rho", "0,0.5,2", "--p-min", "0.05")
+    assert done.returncode == 0, done.stderr
+    assert f"design {design}:" in done.stdout and "tolerance radius (p above 0.05)" in done.stdout
+    curve = pd.read_csv(run_dir / f"robust_tolerance_design_{design}.csv")
+    assert curve["rho"].tolist() == [0.0, 0.5, 2.0] and (curve["runs"] == 8).all()
+    assert ((curve["p_low"] <= curve["p_success"]) & (curve["p_success"] <= curve["p_high"])).all()
+    for rho, p in zip(curve["rho"], curve["p_success"], strict=True):  # the printed table is the written one
+        assert any(line.split()[:1] == [f"{rho:.3f}"] and f"{p:.3f}" in line for line in done.stdout.splitlines())
+
+
+@pytest.mark.parametrize("case", ["missing run dir", "no robust results", "unknown design", "bad rho"])
+def test_bad_input_is_one_line_and_exit_2(run_dir, tmp_path, case):
+    target, design, extra = run_dir, "0", []
+    if case == "missing run dir":
+        target = tmp_path / "nowhere"
+    elif case == "no robust results":
+        target = tmp_path / "nominal_only"
+        shutil.copytree(run_dir, target)
+        (target / "robust.parquet").unlink()
+    elif case == "unknown design":
+        design = "999999"
+    else:
+        extra = ["--rho", "0.5,abc"]
+    done = run("pipeline.robust", str(target), design, *extra)
+    assert done.returncode == 2 and done.stdout == ""
+    lines = done.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error: "), done.stderr
+    assert {"missing run dir": "no such run directory", "no robust results": "no robust results",
+            "unknown design": "design_id=999999", "bad rho": "--rho"}[case] in lines[0]
