@@ -84,6 +84,8 @@ def screen(overrides: list[str]) -> dict:
             "designs_with_a_success": len(wins),
             "their_nominal_categories": wins["category"].value_counts().to_dict(),
             "largest_gap_below_threshold_mm": float((threshold - wins["height"]).max()) if len(wins) else None,
+            "nominal_height_range_of_successes_mm": [float(wins["height"].min()), float(wins["height"].max())]
+            if len(wins) else None,
             "skipped_with_a_success": int((~wins["design_id"].isin(fast["design_id"])).sum())}
 
 

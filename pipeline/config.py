@@ -241,15 +241,15 @@ class RobustConfig:
     dt_factors: list[int] = field(default_factory=lambda: [1, 2])  # timesteps sim.dt / f, balanced over members
     p_min: float = 0.8  # a design is robust if its 95 % interval lies above this
     confidence: float = 0.95  # of the Wilson interval
-    first_runs: int = 4  # runs per design in the first round
+    first_runs: int = 2  # runs per design in the first round
     round_runs: int = 4  # runs added per later round to designs whose interval straddles p_min
     max_runs: int = 64  # ensemble size cap per design (the Sobol sequence's length)
     sequential: bool = True  # false: every design entering gets max_runs (the "full" reference)
     screen: bool = True  # skip designs whose nominal run cannot succeed (see `screen_below`, `screen_above`)
-    screen_below: float = 25.0  # [mm] skip if the nominal height is below threshold - this ...
-    screen_above: float = 100.0  # [mm] ... or above threshold + this (such jumps always fell: measured)
+    screen_below: float = 35.0  # [mm] skip if the nominal height is below threshold - this ...
+    screen_above: float = 60.0  # [mm] ... or above threshold + this (no success there: measured)
     refine: int = 10  # the designs of highest p_low then get refine_runs runs (precise where it matters)
-    refine_runs: int = 256  # runs of a refined design (members 0..refine_runs-1 of the same sequence)
+    refine_runs: int = 128  # runs of a refined design (members 0..refine_runs-1 of the same sequence)
     chunk_size: int = 50  # designs per cached robust chunk (x their runs)
     tolerance_rhos: list[float] = field(default_factory=lambda: [0.0, 0.25, 0.5, 1.0, 2.0])  # [mm]
     tolerance_runs: int = 32  # runs per rho for the tolerance radius (common random numbers)

@@ -179,15 +179,16 @@ def test_tolerance_radius_rule():
 # robust.refine_runs=32 robust.tolerance_runs=8 robust.recordings=0 replay.enabled=false stability.factors=[]`
 # (+ robust.sequential=false for the _full one), run by the commit before dt became a factor (fca7c37);
 # their robust.parquet is copied to tests/fixtures.
-FIXED_DT = ["grid=smoke", "sim=mujoco", "robust.max_runs=16", "robust.refine=2", "robust.refine_runs=32",
-            "robust.tolerance_runs=8", "robust.recordings=0", "replay.enabled=false", "stability.factors=[]",
-            "robust.dt_factors=[1]"]
+FIXED_DT = ["grid=smoke", "sim=mujoco", "robust=fixed_dt", "robust.max_runs=16", "robust.refine=2",
+            "robust.refine_runs=32", "robust.tolerance_runs=8", "robust.recordings=0", "replay.enabled=false",
+            "stability.factors=[]"]
 
 
 @pytest.mark.parametrize("fixture,extra", [("robust_smoke_mujoco.parquet", []),
                                            ("robust_smoke_mujoco_full.parquet", ["robust.sequential=false"])])
 def test_one_dt_level_reproduces_the_fixed_dt_study(tmp_path, fixture, extra):
-    """robust.dt_factors=[1]: robust.parquet holds exactly the rows the code before dt became a factor wrote."""
+    """robust=fixed_dt (dt_factors [1] and the earlier sampling settings): robust.parquet holds exactly the rows
+    the code before dt became a factor wrote."""
     from pipeline.study.dag import run_study
 
     cfg = pipeline_config(*FIXED_DT, *extra, f"cache_dir={tmp_path / 'cache'}")
