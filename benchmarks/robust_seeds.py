@@ -4,7 +4,8 @@
                                                             # stopping) vs the default: equal robust sets?
                                                             # largest nominal-height gap of any success
     python benchmarks/robust_seeds.py seeds   [overrides]   # robust.seed=0 vs 1: Fisher share, Jaccard, (c)
-    python benchmarks/robust_seeds.py dt      [overrides]   # dt vs dt/2: Fisher share on p_success
+    python benchmarks/robust_seeds.py dt      [overrides]   # dt vs dt/2: Fisher share on p_success (with
+                                                            # robust=fixed_dt: each ensemble at one dt)
     python benchmarks/robust_seeds.py engines [overrides]   # pybullet vs mujoco: Jaccard of robust sets/means
 
 e.g. `python benchmarks/robust_seeds.py seeds sim=mujoco grid=coarse`. Uses the study's cache
@@ -166,7 +167,7 @@ def dt(overrides: list[str]) -> dict:
 
 def engines(overrides: list[str]) -> dict:
     out = {}
-    sets, means = {}, {}
+    sets, means, tables = {}, {}, {}
     for engine in ("pybullet", "mujoco"):
         cfg, runner, outcomes = setup([*overrides, f"sim={engine}"])
         t0 = time.perf_counter()
@@ -176,11 +177,25 @@ def engines(overrides: list[str]) -> dict:
         stats = table2(r, labels, cfg.cluster.n_report)
         sets[engine] = set(r["design_id"])
         means[engine] = stats
+        tables[engine] = a
+        top = best_designs(a, 1)
         out[engine] = {"entered": len(a), "runs": int(a["runs"].sum()), "robust": len(r),
                        "best_p": float(a["p_success"].max()) if len(a) else None,
+                       "best": top[[*DESIGN_COLUMNS, "runs", "successes", "p_success", "p_low", "p_high"]].to_dict(
+                           orient="records"),
+                       "nominal_successes": int((outcomes["category"] == "success").sum()),
+                       "designs_with_a_success": int((a["successes"] > 0).sum()),
                        "time_simulate_s": runner.timings["simulate"], "time_robust_s": time.perf_counter() - t0,
                        "table2": stats.round(2).to_dict(orient="records")}
     out["jaccard_robust_sets"] = jaccard(sets["pybullet"], sets["mujoco"])
+    wins = {e: set(t.loc[t["successes"] > 0, "design_id"]) for e, t in tables.items()}
+    out["designs_with_a_success_shared"] = len(wins["pybullet"] & wins["mujoco"])
+    out["jaccard_designs_with_a_success"] = jaccard(wins["pybullet"], wins["mujoco"])
+    both = tables["pybullet"].merge(tables["mujoco"], on="design_id", suffixes=("_pb", "_mj"))
+    out["designs_in_both_ensembles"] = len(both)
+    for column in ("height_median", "p_success"):
+        pair = both[[f"{column}_pb", f"{column}_mj"]].dropna()
+        out[f"corr_{column}"] = float(np.corrcoef(pair.to_numpy().T)[0, 1]) if len(pair) > 2 else None
     # cluster means: matched when within 1.5 mm (the paper's grid step) in every coordinate
     cols = ["x_h_mean", "y_h_mean", "x_k_mean", "y_k_mean"]
     pa, mu = means["pybullet"][cols].to_numpy(), means["mujoco"][cols].to_numpy()
