@@ -81,9 +81,10 @@ def test_smoke_dag_end_to_end_then_reuse_then_cluster_change(tmp_path):
     assert set(stage_status(lines).values()) == {"reused"}, lines
     assert pd.read_parquet(tmp_path / "run2" / "outcomes.parquet").equals(outcomes)
 
-    _, lines = run(tmp_path, "run3", "replay.enabled=false", "cluster.n_clusters=2")
+    _, lines = run(tmp_path, "run3", "replay.enabled=false", "cluster.n_clusters=2", "compare.engines=[]")
     status = stage_status(lines)
     assert status["cluster"] == "computed"
+    assert "were not run in other engines" in (tmp_path / "run3" / "report.md").read_text()
     assert status["simulate"] == status["stability dt/2"] == status["grid"] == "reused"
 
     _, lines = run(tmp_path, "run4", "replay.enabled=false", "sim.dt=0.002")

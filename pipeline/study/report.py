@@ -112,6 +112,9 @@ def _loci_text(cluster_loci: dict, cfg: PipelineConfig) -> str:
 def _engines_text(across: pd.DataFrame, engine: str) -> str:
     """Which conclusions hold in every engine: the paper's cluster means are cheap to run everywhere; the
     grid-wide comparison is `python -m pipeline.compare` (`make engines`)."""
+    if across.empty:
+        return ("The paper's cluster means were not run in other engines (`compare.engines` is empty); "
+                "`make engines` compares whole grids across engines.")
     ran = across[~across["category"].str.startswith("unavailable")]
     fails = ran.groupby("engine")["category"].apply(lambda c: (c != "success").all())
     verdict = ("in every engine" if fails.all() else
