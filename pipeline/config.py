@@ -25,6 +25,9 @@ class TendonModel(StrEnum):
     eq1_per_link = "eq1_per_link"  # Eq. (1) read as per-link (absolute-angle) torques
 
 
+FALL_PARTS = ("trunk", "actuator", "thigh", "shank")  # what `outcome.fall_links` may name
+
+
 @dataclass
 class BoxConfig:
     """A link of Table 1: `width` x `depth` x `height` [mm] and `mass` [g]."""
@@ -45,6 +48,9 @@ class RobotConfig:
     actuator_center: list[float] = MISSING  # [mm] in Sigma0
     p0a: list[float] = MISSING  # [mm] wire origin on the actuator, Sigma0
     p3a: list[float] = MISSING  # [mm] wire end on the foot, Sigma0 at theta = 0
+    # the foot box relative to the ankle (conf/robot/paper.yaml says why; `pipeline.model.robot.build_robot`)
+    foot_behind_ankle: float = 0.0  # [mm] how far the box reaches behind the ankle along the foot (0: heel at it)
+    foot_side: float = -1.0  # where the thickness lies across the ankle line: -1 behind, +1 in front, 0 centred
     crouch_deg: list[float] = MISSING  # theta1..3 before lift-off
     stop_lower_deg: list[float] = MISSING
     stop_upper_deg: list[float] = MISSING
@@ -131,6 +137,8 @@ class OutcomeConfig:
     settle_time: float = MISSING  # [s]
     unstable_speed: float = MISSING  # [m/s]
     unstable_penetration: float = MISSING  # [mm]
+    # the links whose ground contact is a fall (conf/outcome/paper.yaml); the foot's never is
+    fall_links: list[str] = field(default_factory=lambda: list(FALL_PARTS))
 
 
 @dataclass
@@ -332,6 +340,7 @@ class CalibrateConfig:
     rerun: bool = True
     evaluate: bool = False  # no search: evaluate the config as composed (e.g. +calibrated=best) and stop
     setting_file: str | None = None  # with evaluate: a best.yaml merged onto the config first (any path)
+    start_from: str | None = None  # a new study tries this best.yaml's setting second (after the default)
     w_count: float = 1.0  # weights of the objective's three terms
     w_means: float = 1.0
     w_sizes: float = 1.0
@@ -376,6 +385,9 @@ def validate(cfg: JumpConfig) -> None:
     for key in ("actuator_center", "p0a", "p3a"):
         value = list(getattr(robot, key))
         _require(len(value) == 2, f"robot.{key}", value, "must be [x, y] in mm")
+    _require(0 <= robot.foot_behind_ankle < robot.foot.width, "robot.foot_behind_ankle", robot.foot_behind_ankle,
+             f"must be in [0, robot.foot.width={robot.foot.width}) mm")
+    _require(-1 <= robot.foot_side <= 1, "robot.foot_side", robot.foot_side, "must be in [-1, 1]")
     for key in ("crouch_deg", "stop_lower_deg", "stop_upper_deg"):
         value = list(getattr(robot, key))
         _require(len(value) == 3, f"robot.{key}", value, "must list three joint angles")
@@ -410,6 +422,12 @@ def validate(cfg: JumpConfig) -> None:
     _require(out.settle_time > 0, "outcome.settle_time", out.settle_time, "must be > 0")
     _require(out.unstable_speed > 0, "outcome.unstable_speed", out.unstable_speed, "must be > 0")
     _require(out.unstable_penetration > 0, "outcome.unstable_penetration", out.unstable_penetration, "must be > 0")
+    links = list(out.fall_links)
+    _require(set(links) <= set(FALL_PARTS) and len(set(links)) == len(links), "outcome.fall_links", links,
+             f"must name each of {list(FALL_PARTS)} at most once (the foot's contact is never a fall)")
+    _require(("trunk" in links) == ("actuator" in links), "outcome.fall_links", links,
+             "must hold trunk and actuator both or neither: they are one rigid body in every engine "
+             "(pybullet's contact points do not say which of a link's boxes touched)")
     if isinstance(cfg, PipelineConfig):
         validate_pipeline(cfg)
 

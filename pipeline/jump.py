@@ -16,9 +16,10 @@ from pipeline.sim.spec import run_spec
 
 
 def check_inputs(cfg: JumpConfig) -> None:
-    """Reject fixed wire points, and a single design, whose wire has no defined torque."""
+    """Reject fixed wire points, and a single design, whose wire has no defined torque, and a crouch with a
+    link in the ground."""
     robot = build_robot(cfg.robot)
-    problem = check_fixed_points(robot)
+    problem = check_fixed_points(robot) or robot.crouch_problem()
     if problem is None:
         reason = check_geometry(robot, *design_points(cfg.design))
         if reason is not None:

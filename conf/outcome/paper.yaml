@@ -7,3 +7,6 @@ settle_speed: 0.02        # [m/s] after touch-down, "settled" = every link CoM s
 settle_time: 0.1          # [s] ... continuously for this long, with only the foot on the ground
 unstable_speed: 50.0      # [m/s] any link faster than this is a numerical blow-up
 unstable_penetration: 10.0  # [mm] a contact deeper than this is a numerical blow-up
+# OUR CHOICE: the links whose ground contact is a fall ("lands without falling down", Section 3.1, names
+# none): every link but the foot. trunk and actuator are one rigid body, so both or neither.
+fall_links: [trunk, actuator, thigh, shank]

@@ -10,7 +10,15 @@ actuator: {width: 13.0, depth: 20.0, height: 48.0, mass: 28.0}    # Table 1 (SMC
 # its lower face: centre = P0a + (0, height/2). The paper gives only P0a.
 actuator_center: [-11.5, -54.0]
 p0a: [-11.5, -78.0]          # Section 3.1: origin of the pulling force, fixed on the trunk
-p3a: [-15.0, -320.0]         # Section 3.1: wire end on the foot (a corner of the foot box)
+p3a: [-15.0, -320.0]         # Section 3.1: wire end on the foot (a corner of the foot box); relative to the
+                             # ankle (0, -320): 15 mm behind its axis, level with it. It does not follow the box below.
+# OUR CHOICE, the foot box relative to the ankle (Table 1 gives only 60 x 15 mm; pipeline/model/robot.py):
+# the paper's height is measured at the heel ("pastern", the ankle's region) and its toe is on the foot's
+# axis l4 from the ankle (Section 4), and P3a sits 15 mm (the thickness) behind the axis level with the
+# ankle: so the ankle at the box's back end, the thickness behind the axis, P3a at the box's corner.
+# The text does not say more (we have no dimensioned figure); conf/unknowns/plausible.yaml varies both.
+foot_behind_ankle: 0.0       # [mm] how far the foot box reaches behind the ankle along the foot (0: heel under the ankle)
+foot_side: -1.0              # which side of the ankle line the 15 mm thickness lies: -1 behind (X < 0 at theta = 0, below the axis in the crouch), +1 in front (the axis on the sole), 0 centred
 crouch_deg: [120.0, -100.0, 140.0]   # Section 3.1: joint angles before lift-off
 # Joint stops [deg]. The crouch angles are the stops on the folding side (Section 3.1 starts there;
 # without them the wire folds the ankle through the foot). OUR CHOICE: the opposite stops at the

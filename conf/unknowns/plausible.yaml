@@ -2,7 +2,6 @@
 # ALL RANGES ARE OUR CHOICE. The defaults (conf/robot, conf/sim, conf/outcome, ...) are untouched: these
 # ranges are only read by `python -m pipeline.sensitivity` and `python -m pipeline.calibrate`.
 # `engine:` marks a key that only one engine reads; the studies skip it in the others.
-# Not covered (need model changes): the foot geometry (heel/toe/P3a relative to the ankle), the fall rule.
 friction:
   key: sim.friction
   low: 0.4
@@ -88,3 +87,27 @@ frame_flip:
   key: frame.flip_x
   choices: [false, true]
   reason: "which way x points: forward (ours) or backward (P0a behind the trunk either way)"
+foot_behind:
+  key: robot.foot_behind_ankle
+  low: 0.0
+  high: 15.0
+  reason: "[mm] how far the foot box reaches behind the ankle (heel behind it): 0 (ours, the paper's 'pastern' heel at the ankle) to a quarter of the 60 mm foot"
+foot_side:
+  key: robot.foot_side
+  low: -1.0
+  high: 1.0
+  reason: "which side of the ankle line the 15 mm thickness lies: -1 behind/below in the crouch (ours, P3a on the box) to +1 in front (the ankle axis on the sole, the paper's toe on the ground)"
+p3a_across:
+  key: robot.p3a.0
+  low: -20.0
+  high: -10.0
+  reason: "[mm] P3a across the foot, from the ankle axis: the paper's -15 (the thickness) +- 5 mm for a bracket on either face"
+p3a_along:
+  key: robot.p3a.1
+  low: -330.0
+  high: -315.0
+  reason: "[mm] P3a along the foot (the ankle is at -320): the paper's level with the ankle, 10 mm towards the toe to 5 mm behind"
+fall_links:
+  key: outcome.fall_links
+  choices: [[trunk, actuator, thigh, shank], [trunk, actuator, thigh], [trunk, actuator]]
+  reason: "which links touching the ground are a fall ('lands without falling down' names none): every link but the foot (ours), or a shank (knee) or also a thigh touching is still a landing"

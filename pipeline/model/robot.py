@@ -10,29 +10,38 @@ the trunk's centre of mass (trunk + actuator, one rigid body) and the angle psi 
 from the vertical; the generalised coordinates are q = (x, z, psi, theta1, theta2, theta3), which is
 also how the engines parameterise the robot.
 
-Foot (our decision, Table 1 gives only its 60 x 15 mm box): at theta = 0 the foot box spans
-x in [-15, 0], y in [-380, -320] mm, i.e. the ankle sits at one corner of the foot, the foot's
-length l4 = 60 mm runs along the link axis and its 15 mm thickness lies behind the axis. P3a =
-(-15, -320) is then the box's other corner at the ankle end, 15 mm across the thickness, as the
-paper's fixed P3a suggests. In the crouch the foot lies flat and that thickness is below the axis:
-the ankle is 15 mm above the ground, the paper's toe (on the axis, l4 from the ankle) is 15 mm
-straight above the ground contact. We measure heights at the ground-side corners: the heel (under
-the ankle, where P3a is) and the toe (under the paper's toe). In the crouch the offset between the
+Foot (our decision, Table 1 gives only its 60 x 15 mm box; `robot.foot_behind_ankle`, `robot.foot_side`):
+by default at theta = 0 the foot box spans x in [-15, 0], y in [-380, -320] mm, i.e. the ankle sits at
+one corner of the foot, the foot's length l4 = 60 mm runs along the link axis and its 15 mm thickness
+lies behind the axis (foot_side = -1; +1 puts it in front, 0 centres it on the axis; foot_behind_ankle
+slides the box along the axis so that it reaches that far behind the ankle). P3a = (-15, -320) is then
+the box's other corner at the ankle end, 15 mm across the thickness, as the paper's fixed P3a suggests
+(P3a is its own key, `robot.p3a`, and does not follow the box). In the crouch the foot lies flat and the
+thickness behind the axis is below it: the ankle is 15 mm above the ground, the paper's toe (on the
+axis, l4 from the ankle) is 15 mm straight above the ground contact. We measure heights at the
+ground-side corners (the box's face on its -X side, which is down in the crouch): the heel (by default
+under the ankle, where P3a is) and the toe (under the paper's toe). In the crouch the offset between the
 paper's toe and ours is vertical, so a vertical toe force has the same joint torques at either.
+
+Falls (`outcome.fall_links`): `Robot.fall` says per link whether its ground contact is a fall (by
+default trunk with actuator, thigh and shank; never the foot). `clearances`, the rules' landing
+margin and every engine's contact classification read it, so they split foot / fall / neither alike.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import NamedTuple
 
 import numpy as np
 
-from pipeline.config import RobotConfig
+from pipeline.config import FALL_PARTS, RobotConfig
 
 MM = 1e-3
 LINKS = ("trunk", "thigh", "shank", "foot")
+PARTS_OF_LINK = (("trunk", "actuator"), ("thigh",), ("shank",), ("foot",))  # `outcome.fall_links` names
 Point = tuple[float, float]
 Pose = tuple[tuple[complex, complex, complex, complex], tuple[complex, complex, complex, complex]]
 
@@ -52,6 +61,15 @@ def _rotate(p: Point, angle: float) -> Point:
 def _box_inertia(mass: float, a: float, b: float) -> float:
     """Moment of inertia of an a x b box about its centre, axis perpendicular to the plane."""
     return mass * (a * a + b * b) / 12.0
+
+
+class Clearances(NamedTuple):
+    """Lowest point [m] above the ground, per placed state, of the foot, of the links whose contact is a
+    fall (+inf if none is), and of every box (the deepest penetration is -lowest)."""
+
+    foot: np.ndarray
+    fall: np.ndarray
+    lowest: np.ndarray
 
 
 class Placement(NamedTuple):
@@ -92,6 +110,7 @@ class Robot:
     stop_upper: tuple[float, float, float]
     kp: float
     kd: float
+    fall: tuple[bool, bool, bool, bool] = (True, True, True, False)  # per link: its ground contact is a fall
 
     def __post_init__(self) -> None:
         # Complex-number copies of the geometry for `pose` (per step) and the trajectory arrays.
@@ -107,6 +126,7 @@ class Robot:
         # the same geometry as arrays over the links, for `place` and the trajectory functions
         object.__setattr__(self, "_corner_link", np.array([k for k, _ in corners]))
         object.__setattr__(self, "_corner_offsets", np.array([c for _, c in corners]))
+        object.__setattr__(self, "_corner_fall", np.array([self.fall[k] for k, _ in corners]))
         object.__setattr__(self, "_links_to_next", (refs[1], refs[2] - refs[1], refs[3] - refs[2]))
         object.__setattr__(self, "_com_local", np.array([complex(*link.com) - refs[k]
                                                          for k, link in enumerate(self.links)]))
@@ -168,12 +188,18 @@ class Robot:
                 self.coms(place).imag)
 
     def clearances(self, place: Placement) -> tuple[np.ndarray, np.ndarray]:
-        """Lowest point [m] of the foot and of the rest of the robot (trunk, actuator, thigh, shank)
-        above the ground, per placed state: a box's lowest point is one of its corners, so this is
-        the exact box-plane distance that an engine's contact query measures."""
+        """Lowest point [m] of the foot and of the links whose contact is a fall (by default trunk,
+        actuator, thigh, shank) above the ground, per placed state: a box's lowest point is one of its
+        corners, so this is the exact box-plane distance that an engine's contact query measures."""
+        low = self.ground_clearances(place)
+        return low.foot, low.fall
+
+    def ground_clearances(self, place: Placement) -> Clearances:
+        """`clearances` and the lowest point of any box, from one placement of the corners."""
         z = self.corners(place)[0].imag
-        foot = self._corner_link == 3
-        return z[:, foot].min(axis=1), z[:, ~foot].min(axis=1)
+        foot, fall = self._corner_link == 3, self._corner_fall
+        lowest_fall = z[:, fall].min(axis=1) if fall.any() else np.full(len(z), np.inf)
+        return Clearances(z[:, foot].min(axis=1), lowest_fall, z.min(axis=1))
 
     def energies(self, place: Placement, qd: np.ndarray, gravity: float) -> tuple[np.ndarray, np.ndarray]:
         """(kinetic, gravitational potential) energy [J] of the links per placed state and rates qd.
@@ -229,6 +255,18 @@ class Robot:
         heel = self.world_point((0.0, 0.0, psi, *theta), 3, self.heel)
         return (-heel[0], -heel[1], psi, *theta)
 
+    def crouch_problem(self) -> str | None:
+        """Why the crouch cannot be simulated, or None: a link other than the foot in the ground when the
+        foot stands flat (e.g. the thickness in front of the ankle line drops the ankle, and with it the
+        shank's 20 mm box, onto the ground: `robot.foot_side`)."""
+        z = self.corners(self.place(np.array([self.crouch_pose()])))[0].imag[0]
+        for k, name in enumerate(LINKS[:3]):
+            low = z[self._corner_link == k].min()
+            if low < 0:
+                return (f"robot.crouch_deg / robot.foot_side: with the foot flat on the ground in the crouch the "
+                        f"{name}'s box lies {-low / MM:.2f} mm in it")
+        return None
+
     def world_point(self, q: tuple[float, ...], link: int, p: Point) -> Point:
         """World (x, z) of the body point p (Sigma0 at theta = 0) of `link` at one state, in real arithmetic:
         engines place their bodies with it and every run starts from the state it gives (the crouch), so
@@ -263,8 +301,9 @@ def _vec(values: list[float] | tuple[float, ...]) -> Point:
     return (float(values[0]) * MM, float(values[1]) * MM)
 
 
-def build_robot(cfg: RobotConfig) -> Robot:
-    """Convert the Table 1 configuration (mm, g, deg) into the SI model."""
+def build_robot(cfg: RobotConfig, fall_links: Sequence[str] = FALL_PARTS) -> Robot:
+    """Convert the Table 1 configuration (mm, g, deg) into the SI model; `fall_links` (outcome.fall_links)
+    names the parts whose ground contact is a fall."""
     l1, l2, l3 = cfg.trunk.height * MM, cfg.thigh.height * MM, cfg.shank.height * MM
     l4, foot_thickness = cfg.foot.width * MM, cfg.foot.height * MM
     hip, knee, ankle = (0.0, -l1), (0.0, -l1 - l2), (0.0, -l1 - l2 - l3)
@@ -298,7 +337,12 @@ def build_robot(cfg: RobotConfig) -> Robot:
     )
     thigh = box_link("thigh", hip, l2, cfg.thigh.width * MM, cfg.thigh)
     shank = box_link("shank", knee, l3, cfg.shank.width * MM, cfg.shank)
-    foot_centre = (ankle[0] - foot_thickness / 2, ankle[1] - l4 / 2)
+    # the foot box: across the ankle line on the side foot_side, reaching foot_behind_ankle behind the ankle;
+    # its ground-side face (-X) holds heel and toe (at the defaults -1 and 0 these are the same floats as the
+    # plain ankle[0] - thickness / 2 etc.: x * 2 / 2 and a + 0.0 are exact)
+    side, behind = float(cfg.foot_side), cfg.foot_behind_ankle * MM
+    foot_centre = (ankle[0] + side * foot_thickness / 2, ankle[1] + behind - l4 / 2)
+    sole = ankle[0] + (side - 1.0) * foot_thickness / 2
     foot_mass = cfg.foot.mass * 1e-3
     foot = Link("foot", foot_mass, _box_inertia(foot_mass, foot_thickness, l4), foot_centre,
                 ((foot_centre, foot_thickness, l4),), cfg.foot.depth * MM)
@@ -309,13 +353,14 @@ def build_robot(cfg: RobotConfig) -> Robot:
         lengths=(l1, l2, l3, l4),
         p0a=_vec(cfg.p0a),
         p3a=_vec(cfg.p3a),
-        heel=(ankle[0] - foot_thickness, ankle[1]),
-        toe=(ankle[0] - foot_thickness, ankle[1] - l4),
+        heel=(sole, ankle[1] + behind),
+        toe=(sole, ankle[1] + behind - l4),
         crouch=tuple(rad(a) for a in cfg.crouch_deg),
         stop_lower=tuple(rad(a) for a in cfg.stop_lower_deg),
         stop_upper=tuple(rad(a) for a in cfg.stop_upper_deg),
         kp=float(cfg.kp),
         kd=float(cfg.kd),
+        fall=tuple(any(part in fall_links for part in parts) for parts in PARTS_OF_LINK),
     )
 
 

@@ -77,7 +77,8 @@ def _advance(engine: NativeWireEngine, slots: list[int], runs: list[Run], logs: 
     torque = np.empty((k, steps, 3))
     after = np.empty((k, steps, *start.shape[1:]))  # the engine's checkpoints of the block's states 1..steps
     foot_low = np.empty((k, steps))
-    body_low = np.empty((k, steps))
+    body_low = np.empty((k, steps))  # the links whose contact is a fall (Robot.fall)
+    any_low = np.empty((k, steps))  # every box, for the penetration depth
     rot = np.empty((k, steps, 4), dtype=complex)
     shift = np.empty((k, steps, 4), dtype=complex)
     rows = np.arange(k)
@@ -94,8 +95,8 @@ def _advance(engine: NativeWireEngine, slots: list[int], runs: list[Run], logs: 
             after[group, s:] = block.checkpoints
         place = robot.place(q[rows].reshape(-1, 6))
         rot[rows], shift[rows] = (v.reshape(len(rows), steps, 4) for v in place)
-        lows = robot.clearances(place)
-        foot_low[rows], body_low[rows] = (low.reshape(len(rows), steps) for low in lows)
+        lows = robot.ground_clearances(place)
+        foot_low[rows], body_low[rows], any_low[rows] = (low.reshape(len(rows), steps) for low in lows)
         # step s's tension is decided at the state it starts from: foot down in states 1..s, within stroke
         foot = foot_low[rows] <= tol
         on_ground = np.concatenate((np.ones((len(rows), 1), bool), np.logical_and.accumulate(foot[:, :-1], 1)), 1)
@@ -118,7 +119,7 @@ def _advance(engine: NativeWireEngine, slots: list[int], runs: list[Run], logs: 
     done = np.array([log.work[log.n] for log in logs])
     work = np.cumsum(np.concatenate((done[:, None], (torque * turn).sum(axis=2)), axis=1), axis=1)[:, 1:]
     foot, body = foot_low <= tol, body_low <= tol
-    depth = np.maximum(0.0, -np.minimum(foot_low, body_low))
+    depth = np.maximum(0.0, -any_low)
     derived = rules.derive(q, qd, depth, Placement(rot.reshape(-1, 4), shift.reshape(-1, 4)))
     first = np.array([log.n + 1 for log in logs])
     liftoff = np.where(stance & ~foot.all(axis=1), first + np.argmin(foot, axis=1),

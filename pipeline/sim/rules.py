@@ -7,9 +7,9 @@ before it, so deciding per block gives exactly the outcome of checking after eve
 is cut at the first state where a rule fires, and states simulated past it are ignored.
 
 Per state k (after step k), in this order, the first rule that fires ends the run:
-unstable (non-finite state, absurd speed or penetration; the state is not counted), fell (trunk,
-actuator, thigh or shank in contact), touch-down with the jump height not above the threshold,
-landed and settled (only the foot in contact and kinetic energy below `settle_speed` for
+unstable (non-finite state, absurd speed or penetration; the state is not counted), fell (a link of
+`outcome.fall_links` in contact: by default trunk, actuator, thigh or shank), touch-down with the jump
+height not above the threshold, landed and settled (only the foot in contact and kinetic energy below `settle_speed` for
 `settle_time`), no lift-off by `liftoff_timeout`. Without early stopping only the first two end a
 run before `max_time`. A wire that degenerates in stance (no defined torque) ends it as unstable.
 """
@@ -259,8 +259,9 @@ class Rules:
 
 
 def landing_margin(robot: Robot, log: StepLog, stop: Stop) -> float:
-    """How close the landing came to a fall [mm]: the smallest clearance above the ground of trunk,
-    actuator, thigh and shank (`Robot.clearances`, the exact box-plane distance) over the states from
+    """How close the landing came to a fall [mm]: the smallest clearance above the ground of the links
+    whose contact is a fall (`Robot.fall`, by default trunk, actuator, thigh and shank; `Robot.clearances`,
+    the exact box-plane distance; +inf if no link counts) over the states from
     the touch-down (or, for a fall before any touch-down, at the fall) to the stop. A fall gives at
     most `contact_distance`; NaN without touch-down or fall. Not an `Outcome` field: the outcome tables
     keep their columns; ensembles read it through `Jumper.run_specs(..., observe=...)`."""

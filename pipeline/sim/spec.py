@@ -96,9 +96,10 @@ def run_spec(cfg: JumpConfig, design: DesignConfig | None = None) -> RunSpec:
     """The spec of `cfg` for `design` (default `cfg.design`)."""
     sim, out, act = cfg.sim, cfg.outcome, cfg.actuator
     physics = Physics(
-        engine=EngineName(sim.engine), robot=build_robot(cfg.robot), dt=float(sim.dt), gravity=float(sim.gravity),
-        friction=float(sim.friction), restitution=float(sim.restitution), solver_iterations=int(sim.solver_iterations),
-        max_joint_velocity=float(sim.max_joint_velocity), slider_mass=float(sim.slider_mass),
+        engine=EngineName(sim.engine), robot=build_robot(cfg.robot, out.fall_links), dt=float(sim.dt),
+        gravity=float(sim.gravity), friction=float(sim.friction), restitution=float(sim.restitution),
+        solver_iterations=int(sim.solver_iterations), max_joint_velocity=float(sim.max_joint_velocity),
+        slider_mass=float(sim.slider_mass),
         mujoco=copy.deepcopy(sim.mujoco), ode=copy.deepcopy(sim.ode))
     limits = Limits(
         height_threshold=out.height_threshold * MM, contact_distance=out.contact_distance * MM,

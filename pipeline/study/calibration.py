@@ -3,10 +3,11 @@ closest to the paper (`pipeline.study.unknowns.objective`: count, Table 2 means,
 
 Each trial is one cached sweep of `cfg.grid` (a coarse grid in a fast engine). The study lives in an SQLite
 file in the run directory: running the same command again resumes it (a trial killed mid-sweep is run again
-with the same setting, its finished chunks reused). The first trial is the default setting. The best few are
-re-run on a finer grid (`calibrate.rerun_step`) and in a second engine. Writes calibration.md,
-calibration_trials.csv, best.yaml (pass back with `+calibrated=best` once copied to conf/calibrated/), the
-grid-equivalent best_pipeline.yaml for `python -m pipeline`, and Optuna's plots.
+with the same setting, its finished chunks reused). The first trial is the default setting (the second,
+with `calibrate.start_from`, a stored best). The best few are re-run on a finer grid (`calibrate.rerun_step`)
+and in a second engine. Writes calibration.md, calibration_trials.csv, best.yaml (pass back with
+`+calibrated=best` once copied to conf/calibrated/), the grid-equivalent best_pipeline.yaml for
+`python -m pipeline`, and Optuna's plots.
 """
 
 from __future__ import annotations
@@ -37,6 +38,7 @@ from pipeline.study.unknowns import (  # noqa: E402
     Sweep,
     active_unknowns,
     apply,
+    choice_label,
     engine_config,
     grid_equivalent,
     objective,
@@ -67,8 +69,8 @@ def default_setting(cfg: StudyConfig) -> dict[str, Any]:
         if value is None and u.key == "sim.mujoco.solref_timeconst":
             value = 2 * cfg.sim.dt
         if u.choices is not None:
-            value = value.value if hasattr(value, "value") else value
-            if value in list(u.choices):
+            value = choice_label(value)
+            if value in [choice_label(c) for c in u.choices]:
                 out[name] = value
         elif value is not None:
             out[name] = float(min(max(float(value), u.low), u.high))
@@ -79,7 +81,7 @@ def suggest(trial: optuna.Trial, unknowns: dict[str, UnknownConfig]) -> dict[str
     setting = {}
     for name, u in unknowns.items():
         if u.choices is not None:
-            setting[name] = trial.suggest_categorical(name, list(u.choices))
+            setting[name] = trial.suggest_categorical(name, [choice_label(c) for c in u.choices])
         else:
             setting[name] = trial.suggest_float(name, float(u.low), float(u.high), log=bool(u.log))
     return setting
@@ -106,7 +108,16 @@ def open_study(cfg: StudyConfig, out: Path, log=print) -> optuna.Study:
         log(f"[calibrate] trial {t.number} was interrupted: marked failed, its setting queued again")
     if not study.get_trials(deepcopy=False):
         study.enqueue_trial(default_setting(cfg), user_attrs={"default": True})
+        if c.start_from:  # e.g. an earlier study's best over fewer unknowns, the new ones at their defaults
+            study.enqueue_trial(default_setting(merged(cfg, c.start_from)), user_attrs={"start_from": c.start_from})
     return study
+
+
+def merged(cfg: StudyConfig, path: str) -> StudyConfig:
+    """`cfg` with a setting file (a best.yaml, `# @package _global_`) merged onto it; validated."""
+    new = OmegaConf.to_object(OmegaConf.merge(OmegaConf.structured(cfg), OmegaConf.load(path)))
+    validate(new)
+    return new
 
 
 def completed(study: optuna.Study) -> list[optuna.trial.FrozenTrial]:
@@ -222,9 +233,7 @@ def evaluate_only(runner: Runner, cfg: StudyConfig, out: Path, log) -> dict:
     """The composed config as one trial (no search): its objective, for checking a stored best.yaml
     (`+calibrated=<name>` or `calibrate.setting_file=<path>`)."""
     if cfg.calibrate.setting_file:
-        cfg = OmegaConf.to_object(OmegaConf.merge(OmegaConf.structured(cfg),
-                                                  OmegaConf.load(cfg.calibrate.setting_file)))
-        validate(cfg)
+        cfg = merged(cfg, cfg.calibrate.setting_file)
     result, terms = evaluate(runner, cfg, {}, "evaluate")
     atomic_write(out / "evaluate.json", lambda tmp: tmp.write_text(json.dumps(terms, indent=2)))
     atomic_write(out / "evaluate_table2.csv", lambda tmp: result.table.to_csv(tmp, index=False))

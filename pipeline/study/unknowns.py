@@ -12,14 +12,24 @@ from __future__ import annotations
 import copy
 import math
 from dataclasses import dataclass, field
+from enum import Enum
 from typing import Any
 
 import numpy as np
 import pandas as pd
-from omegaconf import OmegaConf
+from omegaconf import ListConfig, OmegaConf
 from scipy.optimize import linear_sum_assignment
 
-from pipeline.config import EngineName, FrameConfig, GridConfig, StudyConfig, UnknownConfig, jump_slice, validate
+from pipeline.config import (
+    ConfigError,
+    EngineName,
+    FrameConfig,
+    GridConfig,
+    StudyConfig,
+    UnknownConfig,
+    jump_slice,
+    validate,
+)
 from pipeline.model import paper
 from pipeline.model.design import PARAMETERS, make_grid
 from pipeline.sim.outcome import DEGENERATE, ENGINE_CRASH, FELL
@@ -35,6 +45,22 @@ METRICS = ("successes", "centroid_x_h", "centroid_y_h", "centroid_x_k", "centroi
 def active_unknowns(cfg: StudyConfig) -> dict[str, UnknownConfig]:
     """The unknowns the configured engine reads (an engine-specific key is skipped in the others)."""
     return {name: u for name, u in cfg.unknowns.items() if u.engine is None or u.engine == cfg.sim.engine}
+
+
+def choice_label(value: Any) -> Any:
+    """A categorical value as Optuna stores it (a scalar): a list choice such as `outcome.fall_links`'
+    [trunk, actuator] as 'trunk+actuator', an enum as its value, a scalar as it is."""
+    if isinstance(value, list | tuple | ListConfig):
+        return "+".join(str(v) for v in value)
+    return value.value if isinstance(value, Enum) else value
+
+
+def choice_value(u: UnknownConfig, value: Any) -> Any:
+    """The config value of a categorical unknown's choice given as itself or as its `choice_label`."""
+    for c in u.choices:
+        if choice_label(c) == choice_label(value):
+            return list(c) if isinstance(c, list | tuple | ListConfig) else c
+    raise ConfigError(f"{u.key}={value}: not one of the choices {list(u.choices)}")
 
 
 def from_unit(u: UnknownConfig, x: float) -> Any:
@@ -54,7 +80,8 @@ def apply(cfg: StudyConfig, setting: dict[str, Any]) -> StudyConfig:
         return copy.deepcopy(cfg)
     conf = OmegaConf.structured(cfg)
     for name, value in setting.items():
-        OmegaConf.update(conf, cfg.unknowns[name].key, value, merge=False)
+        u = cfg.unknowns[name]
+        OmegaConf.update(conf, u.key, value if u.choices is None else choice_value(u, value), merge=False)
     new: StudyConfig = OmegaConf.to_object(conf)
     validate(new)
     return new

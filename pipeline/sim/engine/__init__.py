@@ -24,7 +24,7 @@ class Contacts(NamedTuple):
     """Ground contacts at one state."""
 
     foot: bool  # the foot touches the ground
-    body: bool  # trunk, actuator, thigh or shank touches the ground (a fall)
+    body: bool  # a link whose contact is a fall (`Robot.fall`: by default trunk, actuator, thigh, shank) touches
     depth: float  # deepest penetration [m] (>= 0)
 
 

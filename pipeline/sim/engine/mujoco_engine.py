@@ -217,6 +217,7 @@ class MuJoCoModel:
         m.site_sameframe[self.sites] = 0
         self._margin = sim.mujoco.detect_margin
         self._geom_body = m.geom_bodyid.tolist()
+        self._fall_bodies = frozenset(b for b, fall in zip(self.bodies, robot.fall, strict=True) if fall)
         self._split = m.opt.integrator != mujoco.mjtIntegrator.mjINT_RK4
 
     def _place(self, q: State) -> None:
@@ -334,14 +335,15 @@ class MuJoCoEngine(MuJoCoModel, Stepped):
         depth = 0.0
         if n:
             con = d.contact
-            bodyid = self._geom_body
+            bodyid, falls = self._geom_body, self._fall_bodies
             for dist, g1, g2 in zip(con.dist[:n].tolist(), con.geom1[:n].tolist(), con.geom2[:n].tolist(),
                                     strict=True):
                 if dist > tolerance:
                     continue
-                if bodyid[g2 if g1 == self.ground else g1] == self.foot:
+                b = bodyid[g2 if g1 == self.ground else g1]
+                if b == self.foot:
                     foot = True
-                else:
+                elif b in falls:
                     body = True
                 depth = max(depth, -dist)
         return Contacts(foot, body, depth)

@@ -147,6 +147,8 @@ class OdeEngine(Stepped):
             self.hinges.append(hinge)
         foot_body = self.bodies[3]
         self._is_foot = [b is foot_body for b in self._geom_body]
+        falls = [body for body, fall in zip(self.bodies, robot.fall, strict=True) if fall]  # Robot.fall
+        self._is_fall = [any(b is f for f in falls) for b in self._geom_body]
 
         # surface of every contact joint
         mode = ode.ContactApprox1 | ode.ContactMu2 | ode.ContactSoftERP | ode.ContactSoftCFM
@@ -222,11 +224,11 @@ class OdeEngine(Stepped):
     def contacts(self, tolerance: float) -> Contacts:
         foot = body = False
         lowest = math.inf
-        for bottom, is_foot in zip(self._bottom, self._is_foot, strict=True):
+        for bottom, is_foot, is_fall in zip(self._bottom, self._is_foot, self._is_fall, strict=True):
             if bottom <= tolerance:
                 if is_foot:
                     foot = True
-                else:
+                elif is_fall:
                     body = True
                 lowest = min(lowest, bottom)
         return Contacts(foot, body, max(0.0, -lowest) if lowest < math.inf else 0.0)

@@ -103,6 +103,8 @@ class PyBulletEngine:
         self.robot = sim.robot
         self.sim = sim
         self._urdf = robot_urdf(sim.robot, sim.slider_mass)
+        # pybullet link index of robot link k is TRUNK + k; the contacts that are a fall (Robot.fall)
+        self._fall = frozenset(TRUNK + k for k, fall in enumerate(sim.robot.fall) if fall)
         self._build()
 
     def _build(self) -> None:
@@ -193,9 +195,9 @@ class PyBulletEngine:
         points = pb.getContactPoints(self.body, self.ground, physicsClientId=self.client)
         return self._classify(points, tolerance) if points else NO_CONTACT
 
-    @staticmethod
-    def _classify(points: tuple, tolerance: float) -> Contacts:
+    def _classify(self, points: tuple, tolerance: float) -> Contacts:
         foot = body = False
+        fall = self._fall
         depth = 0.0
         for point in points:
             distance = point[8]
@@ -204,7 +206,7 @@ class PyBulletEngine:
                     depth = -distance
                 if point[3] == FOOT:
                     foot = True
-                else:
+                elif point[3] in fall:
                     body = True
         return Contacts(foot, body, depth)
 
