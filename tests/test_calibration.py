@@ -22,6 +22,7 @@ from pipeline.cli import compose_config
 from pipeline.config import ConfigError, FrameConfig, StudyConfig, TendonModel
 from pipeline.model import paper
 from pipeline.model.design import PARAMETERS, make_grid
+from pipeline.model.robot import build_robot
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -41,8 +42,9 @@ def test_every_unknown_has_a_range_and_a_reason_and_applies() -> None:
         assert u.reason, name
         assert (u.choices is not None) != (u.low is not None and u.high is not None), name
     active = {n: u for n, u in cfg.unknowns.items() if u.engine is None or u.engine == cfg.sim.engine}
-    for x in (0.0, 1.0):  # every unknown at either end of its range at once: a valid config
-        apply(cfg, {name: from_unit(u, x) for name, u in active.items()})
+    for x in (0.0, 1.0):  # every unknown at either end of its range at once: a valid config and crouch
+        new = apply(cfg, {name: from_unit(u, x) for name, u in active.items()})
+        assert build_robot(new.robot).crouch_problem() is None, x
     new = apply(cfg, {"knee_stop": 5.0, "tendon": "eq1", "frame_dy": 12.5})
     assert new.robot.stop_upper_deg == [120.0, 5.0, 140.0]
     assert new.tendon.model == TendonModel.eq1 and new.frame.dy_mm == 12.5
@@ -205,3 +207,37 @@ def test_calibration_searches_the_named_unknowns_only() -> None:
     assert default_setting(cfg) == {"friction": 0.8, "tendon": "wire"}
     with pytest.raises(ConfigError):
         searched(study_config("calibrate.search=[friction,no_such_unknown]"))
+
+
+def test_a_list_choice_goes_through_optuna_as_its_label(tmp_path: Path) -> None:
+    """outcome.fall_links' choices are lists, which Optuna cannot store: the study sees 'a+b' labels,
+    `apply` and the written best.yaml the lists; an unknown label is refused."""
+    from pipeline.study.calibration import default_setting
+    from pipeline.study.unknowns import apply, choice_label, setting_yaml
+
+    cfg = study_config("calibrate.search=[fall_links,foot_side]")
+    u = cfg.unknowns["fall_links"]
+    assert [choice_label(c) for c in u.choices] == ["trunk+actuator+thigh+shank", "trunk+actuator+thigh",
+                                                     "trunk+actuator"]
+    assert default_setting(cfg) == {"fall_links": "trunk+actuator+thigh+shank", "foot_side": -1.0}
+    assert apply(cfg, {"fall_links": "trunk+actuator"}).outcome.fall_links == ["trunk", "actuator"]
+    assert apply(cfg, {"fall_links": ["trunk", "actuator"]}).outcome.fall_links == ["trunk", "actuator"]
+    path = tmp_path / "best.yaml"
+    path.write_text(setting_yaml(cfg, {"fall_links": "trunk+actuator", "foot_side": -0.75}))
+    stored = OmegaConf.load(path)
+    assert list(stored.outcome.fall_links) == ["trunk", "actuator"] and stored.robot.foot_side == -0.75
+    with pytest.raises(ConfigError):
+        apply(cfg, {"fall_links": "trunk+shank"})
+
+
+def test_a_new_study_tries_the_start_setting_second(tmp_path: Path) -> None:
+    """calibrate.start_from: the default first, then the stored best (its searched keys; the rest at their
+    defaults), so a study over more unknowns starts where an earlier one ended."""
+    from pipeline.study.calibration import open_study
+
+    cfg = study_config("calibrate.search=[frame_dy,foot_side,fall_links]",
+                       f"calibrate.start_from={ROOT / 'conf' / 'calibrated' / 'best.yaml'}")
+    study = open_study(cfg, tmp_path, log=lambda _: None)
+    first, second = (t.system_attrs["fixed_params"] for t in study.get_trials(deepcopy=False))  # queued
+    assert first == {"frame_dy": 0.0, "foot_side": -1.0, "fall_links": "trunk+actuator+thigh+shank"}
+    assert second["frame_dy"] == pytest.approx(12.737357954745939) and second["foot_side"] == -1.0

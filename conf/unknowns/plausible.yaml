@@ -95,8 +95,8 @@ foot_behind:
 foot_side:
   key: robot.foot_side
   low: -1.0
-  high: 1.0
-  reason: "which side of the ankle line the 15 mm thickness lies: -1 behind/below in the crouch (ours, P3a on the box) to +1 in front (the ankle axis on the sole, the paper's toe on the ground)"
+  high: -0.5
+  reason: "which side of the ankle line the 15 mm thickness lies: -1 behind, below the axis in the crouch (ours, P3a on the box) to -0.5 (a quarter of it in front); beyond, the crouch puts the shank's 20 mm box within 3.6 mm of the ground, at 0 on it, at +1 (thickness in front) 7.7 mm into it"
 p3a_across:
   key: robot.p3a.0
   low: -20.0
