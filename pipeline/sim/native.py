@@ -89,7 +89,8 @@ def _advance(engine: NativeWireEngine, bank: StepLogs, wires: _Wires, robot: Rob
     start = engine.checkpoint(slots)
     q, qd, length, torque, after = engine.rollout(slots, plan, torques=stance)
     place = robot.place(q.reshape(-1, 6))
-    foot_low, body_low = (low.reshape(k, steps) for low in robot.clearances(place))
+    # body: the links whose contact is a fall (Robot.fall); any: every box, for the penetration depth
+    foot_low, body_low, any_low = (low.reshape(k, steps) for low in robot.ground_clearances(place))
     foot = foot_low <= rules.tolerance
     kept = np.full(k, steps)  # states of the block that stay
     rows = np.flatnonzero(stance)  # from lift-off on the wire stays off: no other plan can be wrong
@@ -113,7 +114,7 @@ def _advance(engine: NativeWireEngine, bank: StepLogs, wires: _Wires, robot: Rob
     liftoff = np.where(lifted, n + 1 + np.argmax(off, axis=1), [-1 if log.liftoff is None else log.liftoff
                                                                 for log in logs])
     body = body_low <= rules.tolerance
-    depth = np.maximum(0.0, -np.minimum(foot_low, body_low))
+    depth = np.maximum(0.0, -any_low)
     derived = rules.derive(q, qd, depth, place)
     bank.write(slots, n, kept, q, qd, foot, body, depth, _work(bank, slots, n, q, torque, stance), plan, derived)
     for log, lo in zip(logs, liftoff.tolist(), strict=True):
