@@ -15,11 +15,11 @@ from scipy.stats import binomtest
 from pipeline.cli import compose_config
 from pipeline.config import DesignConfig, PipelineConfig, RobustConfig, jump_slice
 from pipeline.model.design import PARAMETERS, make_grid
-from pipeline.model.paper import CLUSTER_MEANS
+from pipeline.model.paper import CLUSTER_MEANS, CLUSTER_SDS
 from pipeline.sim.jumper import Jumper
 from pipeline.sim.outcome import SUCCESS
 from pipeline.sim.spec import run_spec
-from pipeline.study.robust import robust_set
+from pipeline.study.robust import distances_to_paper, robust_set
 from pipeline.study.stages import robust as ens
 from tests.conftest import jump_config
 
@@ -173,6 +173,25 @@ def test_tolerance_radius_rule():
                           "p_success": [1.0, 0.95, 0.85, 0.95]})
     assert ens.tolerance_radius(curve, 0.8) == (0.5, 2.0)
     assert all(np.isnan(ens.tolerance_radius(curve.assign(p_low=0.1, p_success=0.1), 0.8)))
+
+
+def test_distances_to_the_paper_means_in_paper_sds():
+    """A design at paper mean 1 is 0 SD from it; one SD off in x_h and two in y_k is sqrt(5) from it;
+    without a robust cluster the cluster columns are empty, the best-design columns are not."""
+    sd = np.array(CLUSTER_SDS[1])
+    at, off = np.array(CLUSTER_MEANS[1]), np.array(CLUSTER_MEANS[1]) + sd * [1, 0, 0, 2]
+    table = pd.DataFrame({"design_id": [7, 8, 9], **{p: [at[i], off[i], 0.0] for i, p in enumerate(PARAMETERS)},
+                          "successes": [3, 5, 0], "p_success": [0.3, 0.5, 0.0], "p_low": [0.1, 0.2, 0.0],
+                          "p_high": [0.6, 0.8, 0.1], "runs": [10, 10, 10]})
+    none = distances_to_paper(pd.DataFrame(), table, 10).set_index("paper_cluster")
+    assert none.loc[1, "nearest_best_design"] == 7 and none.loc[1, "distance_sd_best"] == 0.0
+    assert none["nearest_robust_cluster"].isna().all() and none["distance_sd"].isna().all()
+    only_off = distances_to_paper(pd.DataFrame(), table, 1).set_index("paper_cluster")  # the best by p_low: 8
+    assert only_off.loc[1, "nearest_best_design"] == 8
+    assert only_off.loc[1, "distance_sd_best"] == pytest.approx(np.sqrt(5))
+    stats = pd.DataFrame({"cluster": [4], **{f"{p}_mean": [off[i]] for i, p in enumerate(PARAMETERS)}})
+    robust = distances_to_paper(stats, table, 10).set_index("paper_cluster")
+    assert robust.loc[1, "nearest_robust_cluster"] == 4 and robust.loc[1, "distance_sd"] == pytest.approx(np.sqrt(5))
 
 
 # The pre-change fixtures: `python -m pipeline grid=smoke sim=mujoco robust.max_runs=16 robust.refine=2

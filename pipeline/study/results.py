@@ -21,7 +21,7 @@ class RobustResults:
     paper: pd.DataFrame  # the paper's cluster means under the same ensemble
     tolerance: pd.DataFrame  # p_success per pulley tolerance rho of the picked designs
     radii: pd.DataFrame  # their tolerance radii
-    distances: pd.DataFrame  # each paper mean to the nearest robust cluster mean, in paper SDs
+    distances: pd.DataFrame  # each paper mean to the nearest robust cluster mean and best design, in paper SDs
     recordings: pd.DataFrame  # the recorded ensemble members
     recording_files: dict[str, bytes]
     dt_levels: pd.DataFrame  # p per dt level from the same runs (empty with one level)

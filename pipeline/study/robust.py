@@ -207,19 +207,33 @@ def _write(out: Path, name: str, table: pd.DataFrame, csv: bool = True) -> None:
         atomic_write(out / f"{name}.csv", lambda tmp: table.to_csv(tmp, index=False))
 
 
-def distances_to_paper(stats: pd.DataFrame) -> pd.DataFrame:
-    """Each paper cluster mean's distance to the nearest robust cluster mean, in units of the paper's SDs
-    (sqrt of the sum over the four coordinates of (difference / paper SD)^2)."""
+def _nearest(mean: np.ndarray, sd: np.ndarray, points: np.ndarray) -> tuple[int | None, float]:
+    """Index of the nearest point to `mean` and its distance in units of the paper's SDs (sqrt of the sum
+    over the four coordinates of (difference / SD)^2); (None, NaN) without points."""
+    if not len(points):
+        return None, math.nan
+    d = np.sqrt((((points - mean) / sd) ** 2).sum(axis=1))
+    i = int(np.argmin(d))
+    return i, float(d[i])
+
+
+def distances_to_paper(stats: pd.DataFrame, table: pd.DataFrame, n_best: int) -> pd.DataFrame:
+    """Each paper cluster mean's distance, in paper SDs, to the nearest robust cluster mean and to the
+    nearest of the `n_best` designs the report recommends (highest p_low with a success): the second
+    still says how far the paper's clusters lie from our best region when no design is robust."""
+    best = best_designs(table[table["successes"] > 0], n_best)
+    ours = stats[[f"{p}_mean" for p in PARAMETERS]].to_numpy() if len(stats) else np.empty((0, 4))
     rows = []
     for k, mean in PAPER_MEANS.items():
-        sd = np.array(PAPER_SDS[k])
-        best, which = math.inf, None
-        for row in stats.itertuples(index=False):
-            ours = np.array([getattr(row, f"{p}_mean") for p in PARAMETERS])
-            d = float(np.sqrt((((ours - np.array(mean)) / sd) ** 2).sum()))
-            if d < best:
-                best, which = d, int(row.cluster)
-        rows.append({"paper_cluster": k, "nearest_robust_cluster": which, "distance_sd": best})
+        m, sd = np.array(mean), np.array(PAPER_SDS[k])
+        c, d_cluster = _nearest(m, sd, ours)
+        b, d_best = _nearest(m, sd, best[list(PARAMETERS)].to_numpy())
+        rows.append({"paper_cluster": k,
+                     "nearest_robust_cluster": None if c is None else int(stats.iloc[c]["cluster"]),
+                     "distance_sd": d_cluster,
+                     "nearest_best_design": None if b is None else int(best.iloc[b]["design_id"]),
+                     "best_p_success": math.nan if b is None else float(best.iloc[b]["p_success"]),
+                     "distance_sd_best": d_best})
     return pd.DataFrame(rows)
 
 
@@ -319,7 +333,7 @@ def results(cfg: PipelineConfig, values: dict[str, Any]) -> RobustResults | None
         rc=rc, entered=len(values["robust designs"]), table=table, labels=labels, table2=stats,
         paper=values["robust paper means"], tolerance=tolerance,
         radii=radii(tolerance, rc.p_min) if len(tolerance) else pd.DataFrame(),
-        distances=distances_to_paper(stats) if len(stats) else pd.DataFrame(),
+        distances=distances_to_paper(stats, table, rc.refine) if len(table) else pd.DataFrame(),
         recordings=recordings, recording_files=files, dt_levels=dt_comparison(table, rc, cfg.sim.dt))
 
 

@@ -96,7 +96,8 @@ def robust_section(r: RobustResults, outcomes: pd.DataFrame, cfg: PipelineConfig
               markdown_table(r.paper[["paper_cluster", *PARAMETERS, "runs", "successes", "p_success", "p_low", "p_high",
                               "height_median", "n_too_low", "n_fell"]])]
     if len(r.distances):
-        lines += ["", "Distance of each paper mean to the nearest robust cluster mean, in paper SDs:", "",
+        lines += ["", "Distance of each paper mean, in paper SDs, to the nearest robust cluster mean (none without a "
+                  f"robust design) and to the nearest of the {rc.refine} recommended designs (highest p_low):", "",
                   markdown_table(r.distances)]
     if len(r.radii):
         lines += ["", "### Tolerance radius", "",
