@@ -258,6 +258,7 @@ class RobustConfig:
     screen_above: float = 60.0  # [mm] ... or above threshold + this (no success there: measured)
     refine: int = 10  # the designs of highest p_low then get refine_runs runs (precise where it matters)
     refine_runs: int = 128  # runs of a refined design (members 0..refine_runs-1 of the same sequence)
+    refine_rounds: int = 3  # refine again while the best designs include unrefined ones (winner's curse)
     chunk_size: int = 50  # designs per cached robust chunk (x their runs)
     tolerance_rhos: list[float] = field(default_factory=lambda: [0.0, 0.25, 0.5, 1.0, 2.0])  # [mm]
     tolerance_runs: int = 32  # runs per rho for the tolerance radius (common random numbers)
@@ -472,6 +473,7 @@ def validate_pipeline(cfg: PipelineConfig) -> None:
     _require(rb.round_runs >= 1, "robust.round_runs", rb.round_runs, "must be >= 1")
     _require(rb.refine >= 0, "robust.refine", rb.refine, "must be >= 0")
     _require(rb.refine_runs >= rb.max_runs, "robust.refine_runs", rb.refine_runs, "must be >= max_runs")
+    _require(rb.refine_rounds >= 1, "robust.refine_rounds", rb.refine_rounds, "must be >= 1")
     _require(rb.chunk_size >= 1, "robust.chunk_size", rb.chunk_size, "must be >= 1")
     ex = cfg.executor
     _require(ex.n_jobs != 0, "executor.n_jobs", ex.n_jobs, "must be >= 1 or negative")

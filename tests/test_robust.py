@@ -235,6 +235,28 @@ def test_robust_is_declared_stages_of_the_study_and_off_skips_them():
     assert not [s.name for s in stages(pipeline_config("robust=off")) if s.name.startswith("robust")]
 
 
+def test_later_refine_rounds_take_the_designs_that_rise_once_the_best_are_refined():
+    """Winner's curse: design 1 led on 10 runs and falls back once refined; round 2 then refines design 2,
+    which now leads, and a round after that has nothing left to refine among the best."""
+    from pipeline.study import robust as study_robust
+
+    cfg = pipeline_config("robust.refine=1", "robust.refine_rounds=3")
+    assert [s.name for s in study_robust.stages(cfg) if s.name.startswith("robust refine")] == [
+        "robust refine", "robust refine 2", "robust refine 3"]
+    rc, jump = cfg.robust, jump_slice(cfg)
+    row = {p: 0.0 for p in PARAMETERS}
+    table = pd.DataFrame([{"design_id": 1, **row, "runs": 10, "successes": 8, "p_success": 0.8, "p_low": 0.49},
+                          {"design_id": 2, **row, "runs": 10, "successes": 6, "p_success": 0.6, "p_low": 0.31}])
+    _, first, _ = study_robust._refine(jump, rc, 2, table)
+    assert first["design_id"].tolist() == [1]
+    refined_1 = table.iloc[[0]].assign(runs=rc.refine_runs, successes=26, p_success=0.2, p_low=0.14)
+    _, second, _ = study_robust._refine(jump, rc, 2, table, refined_1)
+    assert second["design_id"].tolist() == [2]
+    refined_2 = table.iloc[[1]].assign(runs=rc.refine_runs, successes=64, p_success=0.5, p_low=0.41)
+    _, third, _ = study_robust._refine(jump, rc, 2, table, refined_1, refined_2)
+    assert third.empty
+
+
 def test_crashed_designs_are_rows_without_runs_and_not_cached():
     rc = RobustConfig()
     job = ens.ensemble_job(jump_config("sim=mujoco"), rc)

@@ -9,3 +9,4 @@ first_runs: 4
 screen_below: 25.0
 screen_above: 100.0
 refine_runs: 256
+refine_rounds: 1

@@ -84,12 +84,21 @@ def workers(runner: Runner) -> int:
 
 
 def refine(runner: Runner, cfg: JumpConfig, rc: RobustConfig, table: pd.DataFrame) -> pd.DataFrame:
-    """`with_refined` of the table and its refined designs' full ensembles (benchmarks use it)."""
-    top = to_refine(table, rc)
-    if not len(top):
-        return table
-    return with_refined(table, simulate_ensembles(runner, "robust refine", cfg,
-                                                  refine_config(rc, len(top), workers(runner)), top))
+    """`with_refined` of the table and its refined designs' full ensembles, `rc.refine_rounds` rounds
+    (benchmarks use it; the study runs the same rounds as declared stages)."""
+    for name in refine_stage_names(rc):
+        top = to_refine(table, rc)
+        if not len(top):
+            break
+        table = with_refined(table, simulate_ensembles(runner, name, cfg,
+                                                       refine_config(rc, len(top), workers(runner)), top))
+    return table
+
+
+def refine_stage_names(rc: RobustConfig) -> list[str]:
+    """Round 1 keeps the stage's old name (and cache); later rounds refine the designs that the refined
+    estimates let rise into the best (those estimates fall back from the few runs that selected them)."""
+    return ["robust refine", *(f"robust refine {r}" for r in range(2, rc.refine_rounds + 1))]
 
 
 def robust_set(table: pd.DataFrame, p_min: float) -> pd.DataFrame:
@@ -269,16 +278,23 @@ def _ensembles(jump: JumpConfig, rc: RobustConfig, designs: pd.DataFrame) -> tup
     return ens.ensemble_job(jump, rc), designs, rc.chunk_size
 
 
-def _refine(jump: JumpConfig, rc: RobustConfig, n_workers: int, table: pd.DataFrame
+def _refined_so_far(table: pd.DataFrame, rounds: tuple[pd.DataFrame, ...]) -> pd.DataFrame:
+    for refined in rounds:
+        table = with_refined(table, refined)
+    return table
+
+
+def _refine(jump: JumpConfig, rc: RobustConfig, n_workers: int, table: pd.DataFrame, *rounds: pd.DataFrame
             ) -> tuple[ChunkJob, pd.DataFrame, int]:
-    top = to_refine(table, rc)
+    """One refine round: the best designs not yet refined, given the earlier rounds' refined rows."""
+    top = to_refine(_refined_so_far(table, rounds), rc)
     full = refine_config(rc, len(top), n_workers)
     return ens.ensemble_job(jump, full), top, full.chunk_size
 
 
-def with_nominal(table: pd.DataFrame, refined: pd.DataFrame, outcomes: pd.DataFrame) -> pd.DataFrame:
-    """The ensemble table with the refined rows, the nominal category and height of each design."""
-    return with_refined(table, refined).merge(outcomes[["design_id", "category", "height"]].rename(
+def with_nominal(outcomes: pd.DataFrame, table: pd.DataFrame, *rounds: pd.DataFrame) -> pd.DataFrame:
+    """The ensemble table with every round's refined rows, the nominal category and height of each design."""
+    return _refined_so_far(table, rounds).merge(outcomes[["design_id", "category", "height"]].rename(
         columns={"category": "nominal_category", "height": "nominal_height"}), on="design_id", how="left")
 
 
@@ -307,11 +323,13 @@ def stages(cfg: PipelineConfig) -> list[Stage]:
     if not cfg.robust.enabled:
         return []
     record = record_members if cfg.replay.enabled and cfg.robust.recordings > 0 else _no_recordings
+    rounds = refine_stage_names(cfg.robust)
     return [
         Stage("robust designs", entering_designs, ("simulate", "threshold", "robust_cfg")),
         Stage("robust", _ensembles, ("jump", "robust_cfg", "robust designs"), chunked=True),
-        Stage("robust refine", _refine, ("jump", "robust_cfg", "robust_workers", "robust"), chunked=True),
-        Stage("robust table", with_nominal, ("robust", "robust refine", "simulate")),
+        *(Stage(name, _refine, ("jump", "robust_cfg", "robust_workers", "robust", *rounds[:r]), chunked=True)
+          for r, name in enumerate(rounds)),
+        Stage("robust table", with_nominal, ("simulate", "robust", *rounds)),
         Stage("robust cluster", robust_labels, ("cluster_cfg", "robust_cfg", "robust table")),
         Stage("robust table2", robust_table2, ("cluster_cfg", "robust_cfg", "robust table", "robust cluster")),
         Stage("robust paper means", paper_means_ensemble, ("jump", "robust_cfg")),

@@ -86,7 +86,10 @@ def robust_section(r: RobustResults, outcomes: pd.DataFrame, cfg: PipelineConfig
               f"ground friction {rc.friction[0]:g}-{rc.friction[1]:g}, wire ends P0a/P3a +-{rc.wire_end_tol:g} mm per "
               f"coordinate (all OUR CHOICE, conf/robust/default.yaml). {_dt_text(r, cfg.sim.dt)} Runs per design: "
               f"{rc.first_runs}, then +{rc.round_runs} while the interval straddles p_min, up to {rc.max_runs}; "
-              f"the {rc.refine} designs of highest p_low then get {rc.refine_runs}.", "",
+              f"the {rc.refine} designs of highest p_low then get {rc.refine_runs}"
+              + (f", again for up to {rc.refine_rounds} rounds while unrefined designs rise among the best "
+                 f"({int((r.table['runs'] >= rc.refine_runs).sum())} designs refined)" if rc.refine_rounds > 1 else "")
+              + ".", "",
               "Most reliable designs (robust.parquet has all):", "",
               markdown_table(best[BEST_COLUMNS + [c for c in best.columns if c.startswith(LEVEL_COLUMNS)]]), "",
               "Landing margin: the smallest clearance [mm] of trunk, actuator, thigh and shank above the ground from "
