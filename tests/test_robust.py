@@ -257,6 +257,14 @@ def test_later_refine_rounds_take_the_designs_that_rise_once_the_best_are_refine
     assert third.empty
 
 
+def test_the_stage_cost_counts_every_refine_round_and_nothing_else():
+    from pipeline.study.robust import stage_time
+
+    timings = {"simulate": 9.0, "robust designs": 4.0, "robust": 2.0, "robust refine": 1.0, "robust refine 2": 0.5,
+               "robust tolerance": 7.0}
+    assert stage_time(timings) == 3.5
+
+
 def test_crashed_designs_are_rows_without_runs_and_not_cached():
     rc = RobustConfig()
     job = ens.ensemble_job(jump_config("sim=mujoco"), rc)

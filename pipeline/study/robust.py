@@ -389,5 +389,7 @@ def headline(r: RobustResults, designs: int, threshold: float) -> str:
 
 
 def stage_time(timings: dict[str, float]) -> float:
-    """The ensemble's cost [s]: its chunked stages (ensembles and refine), as compared with `simulate`."""
-    return timings.get("robust", math.nan) + timings.get("robust refine", 0.0)
+    """The ensemble's cost [s]: its chunked stages (ensembles and every refine round), as compared with
+    `simulate`."""
+    return timings.get("robust", math.nan) + sum(t for name, t in timings.items()
+                                                 if name.startswith("robust refine"))

@@ -75,8 +75,8 @@ def robust_section(r: RobustResults, outcomes: pd.DataFrame, cfg: PipelineConfig
     f = table[[f"n_{c}" for c in COUNTED] + ["n_other"]].sum().to_dict() if len(table) else {}
     cost, simulate = stage_time(timings), timings.get("simulate", math.nan)
     lines += ["", f"{r.entered:,} of {len(outcomes):,} designs entered the ensemble, {int(table['runs'].sum()):,} runs "
-              f"in all (robust stage {cost:.1f} s vs nominal simulate {simulate:.1f} s in this run: "
-              f"{cost / simulate:.2f}x; a stage reused from the cache takes ~0 s). "
+              f"in all (in this run the robust stage took {cost:.1f} s, the nominal simulate stage {simulate:.1f} s: "
+              f"{cost / simulate:.2f}x, the stage's cost only if neither was reused from the cache). "
               f"{int((table['successes'] > 0).sum()):,} designs succeeded at least once; of the "
               f"{int((outcomes['category'] == SUCCESS).sum())} nominal successes "
               f"{int(robust['nominal_category'].eq(SUCCESS).sum())} are robust. Failed runs: "
