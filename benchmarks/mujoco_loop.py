@@ -98,9 +98,9 @@ def native_jumper(cfg, engine) -> Jumper:
     """A Jumper whose native runs step on `engine` (a custom `NativeWireEngine`). `Jumper(cfg, engine=)`
     takes only a TorqueEngine (and forces the Python loop), so the engine is installed as the one the
     Jumper would otherwise build lazily for the configuration's Physics (a benchmark-only shortcut
-    through `Jumper._native`; runs whose Physics differ would replace it)."""
+    through `Jumper._engines`; runs whose Physics differ would get an engine of their own)."""
     jumper = Jumper(cfg)
-    jumper._native = (jumper.spec.physics.engine_key(), engine)
+    jumper._engines = [((True, jumper.spec.physics.engine_key()), engine)]
     assert jumper.engine is engine
     return jumper
 
