@@ -7,7 +7,7 @@ points; every hinge turns about (0, -1, 0), i.e. counter-clockwise in the world 
 come from `Robot` through `<inertial>` elements (nothing is recomputed from the boxes); the boxes only
 collide, with the ground plane and not with each other.
 
-Defaults that would distort this 100 g robot are replaced (see /work/shared/TOOL-NOTES.md): MuJoCo's
+Defaults that would distort this 100 g robot are replaced (see the shared TOOL-NOTES.md): MuJoCo's
 soft constraints (`solref 0.02 1`) let the joint stops give by many degrees under the wire, so contacts
 and joint limits get a stiff `solref` (sim.mujoco.solref_timeconst, clamped by MuJoCo to >= 2 dt) and a
 near-hard `solimp` (sim.mujoco.solimp). MuJoCo has no restitution (a damping ratio of 1 means no bounce), so
