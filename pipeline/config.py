@@ -259,7 +259,7 @@ class RobustConfig:
     refine: int = 10  # the designs of highest p_low then get refine_runs runs (precise where it matters)
     refine_runs: int = 128  # runs of a refined design (members 0..refine_runs-1 of the same sequence)
     refine_rounds: int = 3  # refine again while the best designs include unrefined ones (winner's curse)
-    chunk_size: int = 50  # designs per cached robust chunk (x their runs)
+    chunk_size: int = 200  # designs per cached robust chunk (x their runs)
     tolerance_rhos: list[float] = field(default_factory=lambda: [0.0, 0.25, 0.5, 1.0, 2.0])  # [mm]
     tolerance_runs: int = 32  # runs per rho for the tolerance radius (common random numbers)
     recordings: int = 6  # ensemble members recorded side by side for the best robust design

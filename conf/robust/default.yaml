@@ -29,7 +29,7 @@ refine_runs: 128      # precise (+-0.08 at p 0.3; 64 per dt level), the few runs
                       # curse); 256 would cost ~0.6-1.0x the nominal simulate stage on its own (docs/robust.md)
 refine_rounds: 3      # refine again (up to 3 rounds) while the best designs by p_low include unrefined ones: the
                       # refined estimates fall back (winner's curse) and let designs decided on 10 runs rise to the top
-chunk_size: 50        # designs per cached chunk
+chunk_size: 200       # designs per cached chunk: larger ones keep MuJoCo's 32 slots busy in the later rounds
 tolerance_rhos: [0.0, 0.25, 0.5, 1.0, 2.0]   # [mm] pulley tolerances tried (0: exact pulleys, other factors drawn)
 tolerance_runs: 32    # runs per rho (the same Sobol members scaled: common random numbers)
 recordings: 6         # ensemble members recorded side by side for the best design

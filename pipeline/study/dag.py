@@ -19,6 +19,7 @@ from pipeline.sim.spec import run_spec
 from pipeline.study import plots, robust
 from pipeline.study.cache import atomic_write
 from pipeline.study.engines import paper_means_in_engines
+from pipeline.study.executor import worker_count
 from pipeline.study.replay import write_overview_recording
 from pipeline.study.report import write_report
 from pipeline.study.results import StudyResults
@@ -29,19 +30,26 @@ from pipeline.study.stages.simulate import simulation
 from pipeline.study.versions import run_versions
 
 DESIGN_COLUMNS = ["design_id", *PARAMETERS]
-STABILITY_CHUNK = 25  # small chunks: the few hundred re-simulated designs spread over every worker
+STABILITY_CHUNK = 25  # the smallest chunk: a few hundred re-simulated designs spread over every worker
+CHUNKS_PER_WORKER = 8  # larger samples: as few chunks as balance the workers (MuJoCo fills its 32 slots)
 
 
 def _simulate_all(jump: JumpConfig, designs: pd.DataFrame) -> tuple[ChunkJob, pd.DataFrame, None]:
     return simulation(jump), designs, None
 
 
+def spread_chunk(designs: int, workers: int, largest: int) -> int:
+    """Chunk size for a stage of few designs: about CHUNKS_PER_WORKER chunks per worker, within
+    [STABILITY_CHUNK, largest]: chunks of 25 leave most of MuJoCo's 32 slots idle (docs/performance.md)."""
+    return max(STABILITY_CHUNK, min(largest, -(-designs // (CHUNKS_PER_WORKER * workers))))
+
+
 def _finer(cfg: PipelineConfig, factor: int):
     """The chunked stage that re-simulates the stability sample at dt / factor."""
     finer = jump_slice(cfg, cfg.sim.dt / factor)
 
-    def stage(sample: pd.DataFrame) -> tuple[ChunkJob, pd.DataFrame, int]:
-        return simulation(finer), sample[DESIGN_COLUMNS], STABILITY_CHUNK
+    def stage(sample: pd.DataFrame, workers: int) -> tuple[ChunkJob, pd.DataFrame, int]:
+        return simulation(finer), sample[DESIGN_COLUMNS], spread_chunk(len(sample), workers, cfg.chunk_size)
 
     return stage
 
@@ -63,8 +71,8 @@ def stages(cfg: PipelineConfig) -> list[Stage]:
         Stage("analytic", analytic.analyse_sample, ("spec", "analytic_cfg", "simulate", "filter")),
         Stage("loci", analytic.cluster_loci, ("spec", "analytic", "cluster", "table2")),
         Stage("stability sample", stability.sample, ("stability_cfg", "grid_cfg", "simulate", "filter")),
-        *(Stage(name, _finer(cfg, f), ("stability sample",), chunked=True) for name, f in zip(finer, factors,
-                                                                                              strict=True)),
+        *(Stage(name, _finer(cfg, f), ("stability sample", "workers"), chunked=True)
+          for name, f in zip(finer, factors, strict=True)),
         Stage("stability", stability.summarise, ("stability sample", "threshold", "factors", *finer)),
         Stage("replay picks", recordings.select, ("simulate", "cluster", "table2", "replay_cfg")),
         Stage("replay", recordings.render if cfg.replay.enabled else _no_replays,
@@ -85,7 +93,7 @@ def run_study(cfg: PipelineConfig, out: Path, log=print) -> dict:
         "jump": jump, "spec": spec, "grid_cfg": cfg.grid, "cluster_cfg": cfg.cluster, "analytic_cfg": cfg.analytic,
         "stability_cfg": cfg.stability, "replay_cfg": cfg.replay, "threshold": cfg.outcome.height_threshold,
         "factors": list(cfg.stability.factors), "engine_names": [str(e) for e in cfg.compare.engines],
-        "dts": [cfg.sim.dt], "robust_cfg": cfg.robust, "robust_workers": robust.workers(runner)})
+        "dts": [cfg.sim.dt], "robust_cfg": cfg.robust, "workers": worker_count(runner.executor)})
     replays, files = values["replay"]
     results = StudyResults(
         cfg=cfg, designs=values["grid"], outcomes=values["simulate"], solutions=values["filter"],

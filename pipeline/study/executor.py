@@ -129,6 +129,14 @@ def _stream(fn: Callable[[T], R], chunks: Sequence[T], cfg: ExecutorConfig, isol
     yield from _dask(fn, chunks, cfg)
 
 
+def worker_count(cfg: ExecutorConfig) -> int:
+    """How many chunks run at once: loky's processes (n_jobs < 0 counts back from all cores, as joblib
+    does) or the dask LocalCluster's threads (for a remote scheduler the same numbers, a guess)."""
+    if cfg.kind == ExecutorKind.dask:
+        return max(1, cfg.n_workers * cfg.threads_per_worker)
+    return max(1, joblib.cpu_count() + 1 + cfg.n_jobs if cfg.n_jobs < 0 else cfg.n_jobs)
+
+
 def _loky(fn: Callable[[T], R], chunks: Sequence[T], n_jobs: int) -> Generator[tuple[int, R], None, None]:
     with tempfile.TemporaryDirectory(prefix="jumpwire-running-", ignore_cleanup_errors=True) as marks:
         calls = [joblib.delayed(_tracked)(marks, i, fn, c) for i, c in enumerate(chunks)]

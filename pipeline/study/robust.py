@@ -33,6 +33,7 @@ from pipeline.sim.outcome import SUCCESS
 from pipeline.sim.rules import landing_margin
 from pipeline.study.cache import atomic_write
 from pipeline.study.ensemble_replay import Member, members_table, write_members_recording
+from pipeline.study.executor import worker_count
 from pipeline.study.results import RobustResults
 from pipeline.study.runner import ChunkJob, Runner, Stage
 from pipeline.study.stages import robust as ens
@@ -79,10 +80,6 @@ def with_refined(table: pd.DataFrame, refined: pd.DataFrame) -> pd.DataFrame:
     return pd.concat([rest, refined], ignore_index=True).sort_values("design_id").reset_index(drop=True)
 
 
-def workers(runner: Runner) -> int:
-    return 2 if runner.executor.n_jobs < 0 else max(1, runner.executor.n_jobs)
-
-
 def refine(runner: Runner, cfg: JumpConfig, rc: RobustConfig, table: pd.DataFrame) -> pd.DataFrame:
     """`with_refined` of the table and its refined designs' full ensembles, `rc.refine_rounds` rounds
     (benchmarks use it; the study runs the same rounds as declared stages)."""
@@ -91,7 +88,7 @@ def refine(runner: Runner, cfg: JumpConfig, rc: RobustConfig, table: pd.DataFram
         if not len(top):
             break
         table = with_refined(table, simulate_ensembles(runner, name, cfg,
-                                                       refine_config(rc, len(top), workers(runner)), top))
+                                                       refine_config(rc, len(top), worker_count(runner.executor)), top))
     return table
 
 
@@ -319,7 +316,7 @@ def _no_recordings(*_: Any) -> tuple[pd.DataFrame, dict[str, bytes]]:
 
 def stages(cfg: PipelineConfig) -> list[Stage]:
     """The robust study's stages (inputs: the study values `jump`, `threshold`, `cluster_cfg`, `robust_cfg`,
-    `robust_workers` and the nominal `simulate` stage); none with `robust=off`."""
+    `workers` and the nominal `simulate` stage); none with `robust=off`."""
     if not cfg.robust.enabled:
         return []
     record = record_members if cfg.replay.enabled and cfg.robust.recordings > 0 else _no_recordings
@@ -327,7 +324,7 @@ def stages(cfg: PipelineConfig) -> list[Stage]:
     return [
         Stage("robust designs", entering_designs, ("simulate", "threshold", "robust_cfg")),
         Stage("robust", _ensembles, ("jump", "robust_cfg", "robust designs"), chunked=True),
-        *(Stage(name, _refine, ("jump", "robust_cfg", "robust_workers", "robust", *rounds[:r]), chunked=True)
+        *(Stage(name, _refine, ("jump", "robust_cfg", "workers", "robust", *rounds[:r]), chunked=True)
           for r, name in enumerate(rounds)),
         Stage("robust table", with_nominal, ("simulate", "robust", *rounds)),
         Stage("robust cluster", robust_labels, ("cluster_cfg", "robust_cfg", "robust table")),

@@ -73,7 +73,16 @@ def sobol(rc: RobustConfig, n: int) -> np.ndarray:
     several levels) in [0, 1): scrambled Sobol, seeded."""
     m = max(0, math.ceil(math.log2(max(n, 1))))
     d = len(FACTORS) + (len(dt_factors(rc)) > 1)
-    return qmc.Sobol(d=d, scramble=True, seed=rc.seed).random_base2(m)[:n]
+    return _sobol_points(d, int(rc.seed), m)[:n]
+
+
+@functools.lru_cache(maxsize=16)
+def _sobol_points(d: int, seed: int, m: int) -> np.ndarray:
+    """2^m scrambled Sobol points, read-only: drawing them costs ~0.7 ms, more than a run's bookkeeping,
+    and every design's row needs them again (`summarise`)."""
+    points = qmc.Sobol(d=d, scramble=True, seed=seed).random_base2(m)
+    points.flags.writeable = False
+    return points
 
 
 def dt_level(u: np.ndarray, rc: RobustConfig) -> int:
@@ -106,7 +115,7 @@ def wilson(k: np.ndarray | int, n: np.ndarray | int, confidence: float = 0.95) -
     """Wilson score interval of k successes in n runs (n = 0: [0, 1]); equals scipy's
     `binomtest(k, n).proportion_ci(method="wilson")` (tests/test_robust.py)."""
     k, n = np.asarray(k, dtype=float), np.asarray(n, dtype=float)
-    z = norm.ppf(0.5 + confidence / 2)
+    z = _normal_quantile(0.5 + confidence / 2)
     with np.errstate(invalid="ignore", divide="ignore"):
         p = k / n
         centre = (p + z * z / (2 * n)) / (1 + z * z / n)
@@ -114,6 +123,11 @@ def wilson(k: np.ndarray | int, n: np.ndarray | int, confidence: float = 0.95) -
         low, high = np.clip(centre - half, 0, 1), np.clip(centre + half, 0, 1)
     empty = n == 0
     return np.where(empty, 0.0, low), np.where(empty, 1.0, high)
+
+
+@functools.lru_cache(maxsize=8)
+def _normal_quantile(p: float) -> float:
+    return float(norm.ppf(p))  # scipy's ppf costs ~0.1 ms a call; an ensemble asks for the same few p
 
 
 def straddles(k: np.ndarray, n: np.ndarray, rc: RobustConfig) -> np.ndarray:
@@ -154,11 +168,11 @@ def summarise(categories: list[str], heights: np.ndarray, margins: np.ndarray, r
     low, high = wilson(k, n, rc.confidence)
     h = heights[np.isfinite(heights)]
     m = margins[np.isfinite(margins)]
+    h05, h95 = np.quantile(h, [0.05, 0.95]) if len(h) else (math.nan, math.nan)  # one call: the same values
     row = {"runs": n, "successes": k, "p_success": k / n if n else math.nan, "p_low": float(low),
            "p_high": float(high),
            "height_median": float(np.median(h)) if len(h) else math.nan,
-           "height_p05": float(np.quantile(h, 0.05)) if len(h) else math.nan,
-           "height_p95": float(np.quantile(h, 0.95)) if len(h) else math.nan,
+           "height_p05": float(h05), "height_p95": float(h95),
            "margin_median": float(np.median(m)) if len(m) else math.nan,
            "margin_p05": float(np.quantile(m, 0.05)) if len(m) else math.nan}
     for c in COUNTED:
