@@ -20,7 +20,8 @@ import pytest
 
 from pipeline.config import DesignConfig, ExecutorConfig, ExecutorKind, JumpConfig
 from pipeline.sim.jumper import Jumper
-from pipeline.study.executor import map_chunks
+from pipeline.study.dag import STABILITY_CHUNK, spread_chunk
+from pipeline.study.executor import map_chunks, worker_count
 from tests.conftest import jump_config
 
 try:
@@ -167,3 +168,22 @@ def test_jump_rows_local_and_dask_agree(cluster):
     assert json.dumps(map_chunks(fn, chunks, LOCAL2)) == serial
     assert json.dumps(map_chunks(fn, chunks, ExecutorConfig(kind=ExecutorKind.dask,
                                                             address=cluster.scheduler_address))) == serial
+
+
+def test_worker_count_follows_the_executor(monkeypatch):
+    """Chunks that run at once: joblib's n_jobs semantics (-1 all cores, -2 all but one), dask's LocalCluster."""
+    import joblib
+
+    monkeypatch.setattr(joblib, "cpu_count", lambda: 8)
+    assert worker_count(ExecutorConfig(n_jobs=-1)) == 8
+    assert worker_count(ExecutorConfig(n_jobs=-2)) == 7
+    assert worker_count(ExecutorConfig(n_jobs=-20)) == 1
+    assert worker_count(ExecutorConfig(n_jobs=3)) == 3
+    assert worker_count(ExecutorConfig(kind=ExecutorKind.dask, n_workers=3, threads_per_worker=2)) == 6
+
+
+def test_spread_chunk_balances_and_stays_in_bounds():
+    assert spread_chunk(100, 2, 1000) == STABILITY_CHUNK  # few designs: the smallest chunk
+    size = spread_chunk(3139, 2, 1000)
+    assert -(-3139 // size) == 16  # 8 chunks per worker
+    assert spread_chunk(10**6, 2, 1000) == 1000  # never above the configured chunk size
