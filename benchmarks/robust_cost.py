@@ -24,8 +24,8 @@ import pandas as pd
 from pipeline.config import RobustConfig
 from pipeline.model.design import PARAMETERS
 from pipeline.sim.engine import mujoco_engine
-from pipeline.study.stages.robust import entering, robust_chunk
-from pipeline.study.stages.simulate import simulate_chunk
+from pipeline.analyses.robust.ensemble import entering, robust_chunk
+from pipeline.stages.simulate import simulate_chunk
 from tests.conftest import jump_config
 from tests.test_jump import grid_sample
 

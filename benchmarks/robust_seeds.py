@@ -27,11 +27,11 @@ from scipy.stats import fisher_exact
 from pipeline.cli import compose_config
 from pipeline.config import PipelineConfig, jump_slice
 from pipeline.model.design import make_grid
-from pipeline.study.robust import DESIGN_COLUMNS, best_designs, refine, robust_set, simulate_ensembles
-from pipeline.study.runner import Runner
-from pipeline.study.stages.cluster import cluster, table2
-from pipeline.study.stages.robust import entering
-from pipeline.study.stages.simulate import simulate
+from pipeline.analyses.robust.stages import DESIGN_COLUMNS, best_designs, refine, robust_set, simulate_ensembles
+from pipeline.execution.runner import Runner
+from pipeline.stages.cluster import cluster, table2
+from pipeline.analyses.robust.ensemble import entering
+from pipeline.stages.simulate import simulate
 
 
 def setup(overrides: list[str]) -> tuple[PipelineConfig, Runner, pd.DataFrame]:

@@ -22,8 +22,8 @@ from omegaconf import OmegaConf
 from pipeline.cli import compose_config
 from pipeline.config import jump_slice
 from pipeline.model.design import make_grid
-from pipeline.study.runner import Runner
-from pipeline.study.stages.simulate import simulate
+from pipeline.execution.runner import Runner
+from pipeline.stages.simulate import simulate
 
 
 def rate(cfg, designs) -> float:

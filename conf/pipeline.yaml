@@ -18,7 +18,7 @@ cache_dir: ${oc.env:JUMPWIRE_CACHE,.cache/jumpwire}   # shared by every run (rel
 hydra:
   callbacks:
     summary:
-      _target_: pipeline.study.multirun.MultirunSummary   # multirun: summary.csv across the jobs
+      _target_: pipeline.cli.multirun.MultirunSummary   # multirun: summary.csv across the jobs
   run:
     dir: outputs/${now:%Y-%m-%d}/${now:%H-%M-%S}_${hydra.job.override_dirname}
   sweep:

@@ -1,4 +1,4 @@
-"""`python -m pipeline [overrides]`: the whole study in the Hydra run directory."""
+"""`python -m pipeline [overrides]`: the whole study, written into the Hydra run directory."""
 
 from __future__ import annotations
 
@@ -13,10 +13,12 @@ from pipeline.sim.checks import check_sweep_inputs
 
 
 def _task(dcfg: DictConfig) -> None:
-    from pipeline.study.dag import run_study  # imported here: bad input is reported before this costly import
+    from pipeline.report.write import write_study  # imported here: bad input is reported before these imports
+    from pipeline.study.dag import run_study
 
     cfg: PipelineConfig = OmegaConf.to_object(dcfg)
-    run_study(cfg, Path(HydraConfig.get().runtime.output_dir))
+    results = run_study(cfg, cli.engine_specs(cfg, cfg.compare.engines))
+    write_study(Path(HydraConfig.get().runtime.output_dir), results)
 
 
 def main() -> None:

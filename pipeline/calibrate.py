@@ -15,13 +15,20 @@ from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, OmegaConf
 
 from pipeline import cli
+from pipeline.config import StudyConfig
 from pipeline.sim.checks import check_sweep_inputs
 
 
 def _task(dcfg: DictConfig) -> None:
-    from pipeline.study.calibration import run_calibration
+    from pipeline.analyses.calibration import run_calibration
 
-    run_calibration(OmegaConf.to_object(dcfg), Path(HydraConfig.get().runtime.output_dir))
+    cfg: StudyConfig = OmegaConf.to_object(dcfg)
+    c = cfg.calibrate
+    if c.evaluate and c.setting_file:
+        cfg = cli.merge_setting(cfg, c.setting_file)
+    start_from = cli.merge_setting(cfg, c.start_from) if c.start_from else None
+    second = cli.engine_sim(str(c.second_engine)) if c.second_engine is not None else None
+    run_calibration(cfg, Path(HydraConfig.get().runtime.output_dir), second, start_from)
 
 
 def main() -> None:

@@ -15,9 +15,9 @@ from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, OmegaConf
 
 from pipeline import cli
+from pipeline.analyses.compare import run_compare
 from pipeline.config import ConfigError, PipelineConfig
 from pipeline.sim.libraries import library_problem
-from pipeline.study.engines import run_compare
 
 
 def check_inputs(cfg: PipelineConfig) -> None:
@@ -29,7 +29,8 @@ def check_inputs(cfg: PipelineConfig) -> None:
 
 
 def _task(dcfg: DictConfig) -> None:
-    run_compare(OmegaConf.to_object(dcfg), Path(HydraConfig.get().runtime.output_dir))
+    cfg: PipelineConfig = OmegaConf.to_object(dcfg)
+    run_compare(cfg, cli.engine_specs(cfg, cfg.compare.engines), Path(HydraConfig.get().runtime.output_dir))
 
 
 def main() -> None:

@@ -32,10 +32,11 @@ def check_inputs(cfg: JumpConfig) -> None:
 
 def _task(dcfg: DictConfig) -> None:
     cfg: JumpConfig = OmegaConf.to_object(dcfg)
-    outcome, _ = simulate(cfg)
+    spec = run_spec(cfg)
+    outcome, _ = simulate(spec)
     d = cfg.design
     print(f"design          x_h {d.x_h:g}, y_h {d.y_h:g}, x_k {d.x_k:g}, y_k {d.y_k:g} mm")
-    print(f"settings        {settings_line(run_spec(cfg))}")
+    print(f"settings        {settings_line(spec)}")
     print(describe(outcome, cfg.outcome.height_threshold))
 
 

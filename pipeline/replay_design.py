@@ -1,15 +1,10 @@
 """Replay one design of a finished sweep on demand: `python -m pipeline.replay_design RUN_DIR DESIGN_ID`.
 
-RUN_DIR is the Hydra run directory of `python -m pipeline` (one job's directory for a multirun). The
-sweep's own configuration is read back from `RUN_DIR/.hydra/config.yaml` and merged onto the typed
-`PipelineConfig`, the design's row is looked up in `RUN_DIR/outcomes.parquet`, and the design is
-simulated again with trajectory recording, exactly as the sweep simulated it (`jump_slice`). Simulations
-are deterministic, so the fresh outcome must equal the table's row in every `Outcome` field (NaN equals
-NaN); the recording is written to `RUN_DIR/replay/design_<id>.rrd` (or `--out FILE.rrd`) either way.
-
-Exit status: 0 when the outcome matches, 1 when it does not (the differing fields are printed), 2 for
-bad input (no such run directory, no saved config, no outcome table, an unknown design id, a design that
-was not simulated): one line `error: ...` on stderr.
+The sweep's own configuration is read back from RUN_DIR/.hydra/config.yaml, the design's row from
+RUN_DIR/outcomes.parquet, and the design simulated again with its trajectory: simulations are
+deterministic, so the outcome must equal the row in every field. The recording goes to
+RUN_DIR/replay/design_<id>.rrd (or --out FILE.rrd). Exit 0 when the outcome matches, 1 when it does not
+(the differing fields are printed), 2 for bad input (one line `error: ...`).
 """
 
 from __future__ import annotations
@@ -18,7 +13,33 @@ import argparse
 import sys
 from pathlib import Path
 
-from pipeline.study.rundir import ReplayInputError, replay
+from pipeline.cli.rundir import ReplayInputError, load_config, load_row
+from pipeline.model.design import design_of
+from pipeline.sim.outcome import Outcome
+from pipeline.sim.spec import run_spec
+from pipeline.stages.recordings import record_design
+
+
+def replay(run_dir: Path, design_id: int, out: Path | None) -> tuple[Path, dict, Outcome, object]:
+    """(recording, {field: (table value, replayed value)} of the fields that differ, outcome, design)."""
+    cfg = load_config(run_dir)
+    row = load_row(run_dir, design_id)
+    if out is not None and Path(out).suffix != ".rrd":
+        raise ReplayInputError(f"--out={out}: must end in .rrd")
+    path = Path(out) if out is not None else Path(run_dir) / "replay" / f"design_{int(design_id)}.rrd"
+    design = design_of(row)
+    try:
+        written, outcome = record_design(run_spec(cfg), design, path)
+    except ValueError as err:
+        raise ReplayInputError(f"design_id={design_id}: {err}") from err
+    return written, outcome.differences(row), outcome, design
+
+
+def replay_design(run_dir: Path, design_id: int, out: Path | None = None) -> tuple[Path, dict]:
+    """Re-simulate design `design_id` of the sweep in `run_dir` and write its recording; returns the
+    recording's path and the fields that differ from the sweep's row (empty: reproduced exactly)."""
+    path, diff, _, _ = replay(Path(run_dir), design_id, out)
+    return path, diff
 
 
 class _Parser(argparse.ArgumentParser):

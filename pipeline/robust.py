@@ -1,6 +1,6 @@
 """Tolerance radius of one design of a finished sweep: `python -m pipeline.robust RUN_DIR DESIGN_ID`.
 
-Reads the sweep's configuration back from RUN_DIR/.hydra/config.yaml (`pipeline.study.rundir`), finds the
+Reads the sweep's configuration back from RUN_DIR/.hydra/config.yaml (`pipeline.cli.rundir`), finds the
 design in RUN_DIR/outcomes.parquet and runs the robust ensemble at each pulley tolerance rho of
 `robust.tolerance_rhos` (common random numbers): prints p_success with its 95 % Wilson interval per rho
 and the largest rho at which p_success stays above `robust.p_min` (certified: the interval's lower bound;
@@ -20,11 +20,11 @@ from pathlib import Path
 
 from omegaconf import OmegaConf
 
-from pipeline.config import DesignConfig, jump_slice
-from pipeline.model.design import PARAMETERS
+from pipeline.analyses.robust.ensemble import tolerance_curve, tolerance_radius
+from pipeline.cli.rundir import CONFIG, ReplayInputError, load_config, load_row
+from pipeline.model.design import design_of
 from pipeline.sim.jumper import Jumper
-from pipeline.study.rundir import CONFIG, ReplayInputError, load_config, load_row
-from pipeline.study.stages.robust import tolerance_curve, tolerance_radius
+from pipeline.sim.spec import run_spec
 
 ROBUST_TABLE = "robust.parquet"
 
@@ -62,8 +62,8 @@ def main(argv: list[str] | None = None) -> int:
     saved = OmegaConf.load(args.run_dir / CONFIG)
     if "dt_factors" not in saved.get("robust", {}):
         rc = replace(rc, dt_factors=[1])  # saved before the timestep was a factor: its runs were all at sim.dt
-    design = DesignConfig(*(float(row[p]) for p in PARAMETERS))
-    jumper = Jumper(jump_slice(cfg))
+    design = design_of(row)
+    jumper = Jumper(run_spec(cfg))
     try:
         curve = tolerance_curve(jumper, design, rc)
     finally:

@@ -18,7 +18,7 @@ from pipeline.sim.checks import check_sweep_inputs
 
 
 def _task(dcfg: DictConfig) -> None:
-    from pipeline.study.sensitivity import run_sensitivity
+    from pipeline.analyses.sensitivity import run_sensitivity
 
     run_sensitivity(OmegaConf.to_object(dcfg), Path(HydraConfig.get().runtime.output_dir))
 

@@ -5,13 +5,27 @@ from __future__ import annotations
 import pytest
 from omegaconf import OmegaConf
 
-from pipeline.cli import compose_config
-from pipeline.config import JumpConfig
+from pipeline.cli import compose_config, engine_specs
+from pipeline.config import JumpConfig, PipelineConfig
 from pipeline.model.robot import Robot, build_robot
+from pipeline.sim.spec import RunSpec, run_spec
 
 
 def jump_config(*overrides: str) -> JumpConfig:
     return OmegaConf.to_object(compose_config("jump", list(overrides)))
+
+
+def jump_spec(*overrides: str) -> RunSpec:
+    """The run specification of `python -m pipeline.jump` with these overrides."""
+    return run_spec(jump_config(*overrides))
+
+
+def study(cfg: PipelineConfig, out, log=print) -> dict:
+    """What `python -m pipeline` does with a composed config: run the study, write it into `out`."""
+    from pipeline.report.write import write_study
+    from pipeline.study.dag import run_study
+
+    return write_study(out, run_study(cfg, engine_specs(cfg, cfg.compare.engines), log), log)
 
 
 @pytest.fixture(scope="session")

@@ -34,7 +34,7 @@ def study_config(*overrides: str) -> StudyConfig:
 
 
 def test_every_unknown_has_a_range_and_a_reason_and_applies() -> None:
-    from pipeline.study.unknowns import apply, from_unit
+    from pipeline.analyses.unknowns import apply, from_unit
 
     cfg = study_config()
     assert len(cfg.unknowns) >= 13
@@ -55,8 +55,8 @@ def test_every_unknown_has_a_range_and_a_reason_and_applies() -> None:
 
 def test_defaults_are_unchanged_by_the_unknowns() -> None:
     """The study configs compose the sweep's defaults: nothing the pipeline computes moves."""
-    from pipeline.study.calibration import default_setting
-    from pipeline.study.unknowns import apply
+    from pipeline.analyses.calibration import default_setting
+    from pipeline.analyses.unknowns import apply
 
     cfg = study_config("sim=pybullet")
     base = OmegaConf.to_object(compose_config("pipeline", []))
@@ -68,7 +68,7 @@ def test_defaults_are_unchanged_by_the_unknowns() -> None:
 
 
 def test_frame_maps_designs_and_equals_a_shifted_box() -> None:
-    from pipeline.study.unknowns import grid_equivalent, to_ours
+    from pipeline.analyses.unknowns import grid_equivalent, to_ours
 
     cfg = study_config("grid=smoke")
     designs = make_grid(cfg.grid)
@@ -91,7 +91,7 @@ def _fake_sweep(n_designs: int, means: dict, sizes: dict, sds: dict) -> SimpleNa
 
 
 def test_objective_is_zero_for_the_paper_and_matches_one_to_one() -> None:
-    from pipeline.study.unknowns import objective
+    from pipeline.analyses.unknowns import objective
 
     cfg = study_config()
     exact = _fake_sweep(194481, paper.CLUSTER_MEANS, {**paper.CLUSTER_SIZES, 5: 1}, paper.CLUSTER_SDS)
@@ -114,7 +114,7 @@ def test_objective_is_zero_for_the_paper_and_matches_one_to_one() -> None:
 def test_elementary_effects_equal_salib() -> None:
     from SALib.analyze import morris
 
-    from pipeline.study.sensitivity import elementary_effects, problem, samples
+    from pipeline.analyses.sensitivity import elementary_effects, problem, samples
 
     cfg = study_config()
     x = samples(cfg)
@@ -189,8 +189,8 @@ def test_sensitivity_writes_ranked_effects(tmp_path: Path) -> None:
 
 
 def test_region_counts_successes_on_the_box_bounds() -> None:
+    from pipeline.analyses.unknowns import region
     from pipeline.config import GridConfig
-    from pipeline.study.unknowns import region
 
     grid = GridConfig(x_h=[0, 30], y_h=[-125, -95], x_k=[-15, 15], y_k=[-238.75, -208.75], step=15)
     s = pd.DataFrame({"x_h": [0.0, 30.0], "y_h": [-95.0, -95.0], "x_k": [0.0, 15.0], "y_k": [-223.75, -223.75]})
@@ -200,7 +200,7 @@ def test_region_counts_successes_on_the_box_bounds() -> None:
 
 
 def test_calibration_searches_the_named_unknowns_only() -> None:
-    from pipeline.study.calibration import default_setting, searched
+    from pipeline.analyses.calibration import default_setting, searched
 
     cfg = study_config("calibrate.search=[friction,tendon]")
     assert list(searched(cfg)) == ["friction", "tendon"]
@@ -212,8 +212,8 @@ def test_calibration_searches_the_named_unknowns_only() -> None:
 def test_a_list_choice_goes_through_optuna_as_its_label(tmp_path: Path) -> None:
     """outcome.fall_links' choices are lists, which Optuna cannot store: the study sees 'a+b' labels,
     `apply` and the written best.yaml the lists; an unknown label is refused."""
-    from pipeline.study.calibration import default_setting
-    from pipeline.study.unknowns import apply, choice_label, setting_yaml
+    from pipeline.analyses.calibration import default_setting
+    from pipeline.analyses.unknowns import apply, choice_label, setting_yaml
 
     cfg = study_config("calibrate.search=[fall_links,foot_side]")
     u = cfg.unknowns["fall_links"]
@@ -233,11 +233,12 @@ def test_a_list_choice_goes_through_optuna_as_its_label(tmp_path: Path) -> None:
 def test_a_new_study_tries_the_start_setting_second(tmp_path: Path) -> None:
     """calibrate.start_from: the default first, then the stored best (its searched keys; the rest at their
     defaults), so a study over more unknowns starts where an earlier one ended."""
-    from pipeline.study.calibration import open_study
+    from pipeline.analyses.calibration import open_study
+    from pipeline.cli import merge_setting
 
     cfg = study_config("calibrate.search=[frame_dy,foot_side,fall_links]",
                        f"calibrate.start_from={ROOT / 'conf' / 'calibrated' / 'best.yaml'}")
-    study = open_study(cfg, tmp_path, log=lambda _: None)
+    study = open_study(cfg, tmp_path, merge_setting(cfg, cfg.calibrate.start_from), log=lambda _: None)
     first, second = (t.system_attrs["fixed_params"] for t in study.get_trials(deepcopy=False))  # queued
     assert first == {"frame_dy": 0.0, "foot_side": -1.0, "fall_links": "trunk+actuator+thigh+shank"}
     assert second["frame_dy"] == pytest.approx(12.737357954745939) and second["foot_side"] == -1.0

@@ -5,8 +5,8 @@ from __future__ import annotations
 import pandas as pd
 from omegaconf import OmegaConf
 
-from pipeline.cli import compose_config
-from pipeline.study.engines import engine_sim, pair_metrics, run_compare
+from pipeline.analyses.compare import pair_metrics, run_compare
+from pipeline.cli import compose_config, engine_sim, engine_specs
 
 
 def test_identical_tables_agree_completely_and_shifted_heights_show():
@@ -22,15 +22,20 @@ def test_identical_tables_agree_completely_and_shifted_heights_show():
 
 
 def test_engine_settings_come_from_each_engines_yaml():
-    assert str(engine_sim("mujoco", 0.0005).engine) == "mujoco" and engine_sim("mujoco", 0.0005).dt == 0.0005
-    assert str(engine_sim("pybullet", 0.001).engine) == "pybullet"
+    mujoco = engine_sim("mujoco")
+    assert str(mujoco.engine) == "mujoco" and mujoco.mujoco.integrator == "Euler" and mujoco.dt == 0.001
+    assert str(engine_sim("pybullet").engine) == "pybullet"
+    cfg = OmegaConf.to_object(compose_config("pipeline", ["sim.dt=0.0005"]))
+    specs = engine_specs(cfg, ["ode", "mujoco"])
+    assert list(specs) == ["ode", "mujoco"] and {s.dt for s in specs.values()} == {0.0005}
+    assert specs["mujoco"].physics.settings == mujoco.mujoco and specs["ode"].physics.settings == engine_sim("ode").ode
 
 
 def test_smoke_grid_in_two_engines(tmp_path):
     cfg = OmegaConf.to_object(compose_config("pipeline", [
         "grid=smoke", f"cache_dir={tmp_path / 'cache'}", "executor.n_jobs=1",
         "compare.engines=[pybullet,mujoco]", "compare.dts=[0.001]"]))
-    pairs = run_compare(cfg, tmp_path / "run", log=lambda _: None)
+    pairs = run_compare(cfg, engine_specs(cfg, cfg.compare.engines), tmp_path / "run", log=lambda _: None)
     assert len(pairs) == 1 and pairs["designs"].iloc[0] == 81 - 17  # degenerate designs left out
     assert 0.5 < pairs["outcome_agrees"].iloc[0] <= 1.0
     text = (tmp_path / "run" / "engines.md").read_text()

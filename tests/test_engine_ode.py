@@ -10,12 +10,11 @@ import sys
 
 import pytest
 
-from pipeline.config import ConfigError
+from pipeline.config import ConfigError, validate
 from pipeline.sim.engine import EngineUnavailable, torque_engine
 from pipeline.sim.engine.ode_engine import MISSING_ODE, OdeEngine
 from pipeline.sim.jumper import Jumper
-from pipeline.sim.spec import run_spec
-from tests.conftest import jump_config
+from tests.conftest import jump_config, jump_spec
 from tests.test_engines import engine_fixture
 from tests.test_jump import CLUSTERS
 
@@ -39,14 +38,14 @@ def test_missing_ode_says_how_to_install(engine, monkeypatch):
 @pytest.mark.parametrize("override", ["sim.ode.erp=0", "sim.ode.contact_erp=1.5", "sim.ode.cfm=-1e-9",
                                       "sim.ode.max_contacts=0", "sim.ode.stop_margin=0.1"])
 def test_bad_ode_settings_are_rejected(override):
-    cfg = jump_config("sim=ode", override)
+    """Before any work: the config's validation names the key (the engine never sees the value)."""
     with pytest.raises(ConfigError, match=re.escape(override.split("=")[0] + "=")):
-        OdeEngine(run_spec(cfg).physics)
+        validate(jump_config("sim=ode", override))
 
 
 def test_stays_in_the_plane():
     """Every body keeps z = 0 and turns about z only through a whole jump (Plane2D + hinges)."""
-    jumper = Jumper(jump_config("sim=ode"))
+    jumper = Jumper(jump_spec("sim=ode"))
     try:
         jumper.run(CLUSTERS[3])
         for body in jumper.engine.bodies:

@@ -19,7 +19,7 @@ from pipeline.sim.engine import torque_engine
 from pipeline.sim.engine.pybullet_engine import pb
 from pipeline.sim.jumper import Jumper, simulate
 from pipeline.sim.spec import run_spec
-from tests.conftest import jump_config
+from tests.conftest import jump_config, jump_spec
 from tests.test_jump import CLUSTERS
 
 ENGINES = ["pybullet", "mujoco", "ode"]
@@ -213,7 +213,7 @@ def _com(robot, q):
 def test_stands_still_in_the_crouch_without_tension(name):
     """T = 0: gravity presses every joint into its crouch stop and the foot onto the ground for 1 s."""
     cfg = jump_config(f"sim={name}", "actuator.tension=0", "sim.early_stop=false", "sim.max_time=1.0")
-    jumper = Jumper(cfg)
+    jumper = Jumper(run_spec(cfg))
     try:
         outcome, traj = jumper.run(cfg.design, record=True)
     finally:
@@ -231,7 +231,7 @@ def test_stands_still_in_the_crouch_without_tension(name):
 def test_joint_stops_hold(cluster, name, ecfg):
     """The wire drives the joints into their stops at the start and the leg slams into the straight
     stops at push-off: no recorded angle passes a stop by more than STOP_OVERSHOOT, and only briefly."""
-    jumper = Jumper(ecfg)
+    jumper = Jumper(run_spec(ecfg))
     try:
         outcome, traj = jumper.run(CLUSTERS[cluster], record=True)
     finally:
@@ -246,7 +246,7 @@ def test_joint_stops_hold(cluster, name, ecfg):
 
 
 def test_energy_audit_at_small_dt(name):
-    outcome, _ = simulate(jump_config(f"sim={name}", "sim.dt=0.0001"), CLUSTERS[1])
+    outcome, _ = simulate(jump_spec(f"sim={name}", "sim.dt=0.0001").with_design(CLUSTERS[1]))
     assert outcome.lifted_off and outcome.wire_work > 0.2  # [J] ~ T x 30 mm
     assert outcome.energy_excess <= 0.02 * outcome.wire_work
     # the applied wire torques' work converges to T x shortening (the engine moves the joints the
@@ -257,10 +257,10 @@ def test_energy_audit_at_small_dt(name):
 def test_deterministic_and_history_free(ecfg):
     designs = [CLUSTERS[1], CLUSTERS[4], DesignConfig(6.0, -110.0, 3.0, -230.0), CLUSTERS[2],
                DesignConfig(15.0, -125.0, -15.0, -238.75)]  # the last never lifts off: 0.5 s on the ground
-    fresh = [json.dumps(simulate(ecfg, d)[0].as_row()) for d in designs]
+    fresh = [json.dumps(simulate(run_spec(ecfg, d))[0].as_row()) for d in designs]
     assert json.loads(fresh[-1])["category"] == "no_liftoff"
-    assert fresh[0] == json.dumps(simulate(ecfg, designs[0])[0].as_row())
-    jumper = Jumper(ecfg)
+    assert fresh[0] == json.dumps(simulate(run_spec(ecfg, designs[0]))[0].as_row())
+    jumper = Jumper(run_spec(ecfg))
     try:
         forward = [json.dumps(jumper.run(d)[0].as_row()) for d in designs]
         backward = [json.dumps(jumper.run(d)[0].as_row()) for d in reversed(designs)]
@@ -274,6 +274,7 @@ def test_deterministic_across_processes(name, ecfg):
     """A fresh interpreter (importing the engine afresh; ODE via Debian's dist-packages if need be) gives
     the same row."""
     code = ("import json; from tests.conftest import jump_config; from pipeline.sim.jumper import simulate; "
-            f"print(json.dumps(simulate(jump_config('sim={name}'))[0].as_row()))")
+            "from pipeline.sim.spec import run_spec; "
+            f"print(json.dumps(simulate(run_spec(jump_config('sim={name}')))[0].as_row()))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
-    assert out.strip().splitlines()[-1] == json.dumps(simulate(ecfg)[0].as_row())
+    assert out.strip().splitlines()[-1] == json.dumps(simulate(run_spec(ecfg))[0].as_row())

@@ -10,13 +10,14 @@ import pandas as pd
 import pytest
 from rerun.chunk import RrdReader
 
+from pipeline.analyses.robust.select import pick_members
+from pipeline.analyses.robust.stages import record_members
 from pipeline.config import RobustConfig
 from pipeline.model.design import PARAMETERS
 from pipeline.model.robot import LINKS
+from pipeline.outputs.palette import CATEGORY_COLORS
 from pipeline.sim.outcome import SUCCESS
-from pipeline.study.replay import CATEGORY_COLORS
-from pipeline.study.robust import pick_members, record_members
-from tests.conftest import jump_config
+from tests.conftest import jump_spec
 
 # the coarse grid's most reliable design in MuJoCo (p 0.30 of 256 runs): some members land, others fall
 BEST = {"design_id": 10634, "x_h": 21.0, "y_h": -95.0, "x_k": 12.0, "y_k": -214.75, "label": "best_1"}
@@ -29,7 +30,7 @@ def rgba(color: tuple[int, int, int]) -> int:
 @pytest.fixture(scope="module")
 def recorded(tmp_path_factory):
     rc = replace(RobustConfig(), recordings=4)
-    table, files = record_members(jump_config("sim=mujoco"), rc, pd.DataFrame([BEST]), 200.0)
+    table, files = record_members(jump_spec("sim=mujoco"), rc, pd.DataFrame([BEST]))
     ((name, data),) = files.items()
     path = tmp_path_factory.mktemp("members") / "members.rrd"
     path.write_bytes(data)

@@ -19,9 +19,10 @@ import pandas as pd
 import pytest
 
 from pipeline.config import DesignConfig, ExecutorConfig, ExecutorKind, JumpConfig
+from pipeline.execution.executor import map_chunks, worker_count
 from pipeline.sim.jumper import Jumper
+from pipeline.sim.spec import run_spec
 from pipeline.study.dag import STABILITY_CHUNK, spread_chunk
-from pipeline.study.executor import map_chunks, worker_count
 from tests.conftest import jump_config
 
 try:
@@ -35,7 +36,7 @@ LOCAL1 = ExecutorConfig(kind=ExecutorKind.local, n_jobs=1)
 
 
 def make_chunks(n: int, size: int = 200) -> list[pd.DataFrame]:
-    """DataFrame chunks over 1 kB: exactly what joblib's dask backend would scatter (see pipeline.study.executor)."""
+    """DataFrame chunks over 1 kB: exactly what joblib's dask backend would scatter (pipeline.execution.executor)."""
     return [pd.DataFrame({"x": np.linspace(0.1, 3.0, size) + k}) for k in range(n)]
 
 
@@ -52,7 +53,7 @@ def work(chunk: pd.DataFrame, delay: float = 0.0, fail_at: float | None = None) 
 
 def jump_rows(cfg: JumpConfig, designs: list[DesignConfig]) -> list[dict]:
     """The real chunk function: one Jumper (one pybullet client) per chunk, in the worker."""
-    jumper = Jumper(cfg)
+    jumper = Jumper(run_spec(cfg))
     try:
         return [jumper.run(d)[0].as_row() for d in designs]
     finally:

@@ -144,7 +144,7 @@ def test_a_fall_onto_the_knee_counts_later_without_thigh_and_shank(engine):
     ends = {}
     for fall_links in ("[trunk,actuator,thigh,shank]", "[trunk,actuator]"):
         cfg = jump_config(f"sim={engine}", f"outcome.fall_links={fall_links}")
-        outcome, trajectory = simulate(cfg, design, record=True)
+        outcome, trajectory = simulate(run_spec(cfg, design), record=True)
         robot = run_spec(cfg).robot
         place = robot.place(np.array([trajectory.q_end]))
         trunk = robot.corners(place)[0].imag[0][robot._corner_link == 0].min()

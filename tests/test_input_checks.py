@@ -169,14 +169,17 @@ def test_ode_sweep_in_workers_beside_an_ode_folder(impostors):
 
 
 def test_a_library_found_only_in_the_working_directory_is_one_line(tmp_path, monkeypatch):
+    from pipeline.config import ENGINES, Engine
     from pipeline.sim import libraries
 
     (tmp_path / "jwfakeengine").mkdir()
     monkeypatch.chdir(tmp_path)
-    monkeypatch.setattr(libraries, "LIBRARIES", (*libraries.LIBRARIES, "jwfakeengine"))
+    for name in ("jwfakeengine", "jwnotanywhere"):  # an engine row whose library is nowhere installed
+        monkeypatch.setitem(ENGINES, name, Engine(name, "pipeline.sim.engine.pybullet_engine", "PyBulletEngine", None,
+                                                  name, f"pip install {name}", lambda: "0"))
+    monkeypatch.setattr(libraries, "LIBRARIES", (*libraries.LIBRARIES, "jwfakeengine", "jwnotanywhere"))
     assert libraries.library_problem("jwfakeengine") == (
         "sim.engine=jwfakeengine: cannot import jwfakeengine: no installed module named 'jwfakeengine' "
-        "(./jwfakeengine in the working directory is not it)")
-    monkeypatch.setattr(libraries, "LIBRARIES", (*libraries.LIBRARIES, "jwnotanywhere"))
+        "(./jwfakeengine in the working directory is not it); pip install jwfakeengine")
     assert "no module named 'jwnotanywhere'" in libraries.library_problem("jwnotanywhere")
     assert libraries.library_problem("pybullet") is None and libraries.library_problem("ode") is None

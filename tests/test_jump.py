@@ -14,7 +14,8 @@ from pipeline.config import DesignConfig
 from pipeline.model.paper import CLUSTER_MEANS
 from pipeline.sim.jumper import Jumper, simulate
 from pipeline.sim.outcome import DEGENERATE, SUCCESS, Outcome
-from tests.conftest import jump_config
+from pipeline.sim.spec import run_spec
+from tests.conftest import jump_config, jump_spec
 
 CLUSTERS = {k: DesignConfig(*mean) for k, mean in CLUSTER_MEANS.items()}  # Table 2 means
 
@@ -40,8 +41,8 @@ def test_history_does_not_leak():
     designs = [*CLUSTERS.values(), *grid_sample(4, seed=3), *resting]
     fresh = []
     for d in designs:
-        fresh.append(simulate(cfg, d)[0].as_row())
-    jumper = Jumper(cfg)
+        fresh.append(simulate(run_spec(cfg, d))[0].as_row())
+    jumper = Jumper(run_spec(cfg))
     try:
         forward = [jumper.run(d)[0].as_row() for d in designs]
         backward = [jumper.run(d)[0].as_row() for d in reversed(designs)]
@@ -54,10 +55,10 @@ def test_history_does_not_leak():
 
 def test_deterministic_across_processes():
     code = ("import json; from tests.conftest import jump_config; from pipeline.sim.jumper import simulate; "
-            "print(json.dumps(simulate(jump_config())[0].as_row()))")
+            "from pipeline.sim.spec import run_spec; print(json.dumps(simulate(run_spec(jump_config()))[0].as_row()))")
     runs = [subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
             for _ in range(2)]
-    here = json.dumps(simulate(jump_config())[0].as_row())
+    here = json.dumps(simulate(jump_spec())[0].as_row())
     assert runs[0].strip().splitlines()[-1] == runs[1].strip().splitlines()[-1] == here
 
 
@@ -66,7 +67,7 @@ def test_early_stop_agrees_with_full_length_runs():
     designs = grid_sample(100, seed=11) + list(CLUSTERS.values())
     outcomes = {}
     for early in (True, False):
-        jumper = Jumper(jump_config(f"sim.early_stop={early}"))
+        jumper = Jumper(jump_spec(f"sim.early_stop={early}"))
         try:
             outcomes[early] = [jumper.run(d)[0] for d in designs]
         finally:
@@ -86,7 +87,7 @@ def test_early_stop_agrees_with_full_length_runs():
 @pytest.mark.parametrize("cluster", sorted(CLUSTERS))
 def test_energy_within_wire_work_at_small_dt(cluster):
     """At dt = 0.1 ms no cluster mean gains more than 2 % beyond T x shortening."""
-    outcome, _ = simulate(jump_config("sim.dt=0.0001"), CLUSTERS[cluster])
+    outcome, _ = simulate(jump_spec("sim.dt=0.0001").with_design(CLUSTERS[cluster]))
     assert outcome.lifted_off
     assert outcome.wire_work > 0.1  # the wire delivered real work (J), so the bound is meaningful
     assert outcome.energy_excess <= 0.02 * outcome.wire_work
@@ -95,7 +96,7 @@ def test_energy_within_wire_work_at_small_dt(cluster):
 def test_energy_audit_sees_non_conservative_torques():
     """The audit is not a check that cannot fail: Eq. (1) with flipped sign is not -T dL/dtheta, so
     the torques' work differs from T x shortening and the robot ends up with energy the wire never gave."""
-    outcome, _ = simulate(jump_config("tendon=eq1_flipped"), CLUSTERS[1])
+    outcome, _ = simulate(jump_spec("tendon=eq1_flipped").with_design(CLUSTERS[1]))
     assert outcome.energy_excess > 0.05 * outcome.wire_work
     assert abs(outcome.tendon_work - outcome.wire_work) > 0.05 * outcome.wire_work
 
@@ -104,7 +105,7 @@ def test_energy_never_exceeds_wire_work_on_grid_sample():
     """Over a grid sample at the default dt and at dt/4, gains beyond the wire's work stay below 2 %
     of it (what is left is dissipation in stops, impacts and friction: excess < 0)."""
     for dt in (0.001, 0.00025):
-        jumper = Jumper(jump_config(f"sim.dt={dt}"))
+        jumper = Jumper(jump_spec(f"sim.dt={dt}"))
         try:
             outcomes = [jumper.run(d)[0] for d in grid_sample(20, seed=7)]
         finally:
@@ -118,15 +119,15 @@ def test_energy_never_exceeds_wire_work_on_grid_sample():
 def test_tension_only_in_stance_and_within_stroke(sim):
     if sim == "mujoco":
         pytest.importorskip("mujoco")
-    outcome, traj = simulate(jump_config(f"sim={sim}"), CLUSTERS[1], record=True)
+    outcome, traj = simulate(jump_spec(f"sim={sim}").with_design(CLUSTERS[1]), record=True)
     arrays = traj.arrays()
     assert outcome.lifted_off
     after = arrays["t"] >= outcome.t_liftoff
     assert (arrays["tension"][after] == 0).all() and (arrays["tension"][~after] == 10.0).all()
 
     stroke = 5.0  # mm, shorter than the ~30 mm the wire travels before lift-off
-    outcome, traj = simulate(jump_config(f"sim={sim}", "actuator.stroke_limit=true", f"actuator.stroke={stroke}"),
-                             CLUSTERS[1], record=True)
+    outcome, traj = simulate(jump_spec(f"sim={sim}", "actuator.stroke_limit=true", f"actuator.stroke={stroke}")
+                             .with_design(CLUSTERS[1]), record=True)
     arrays = traj.arrays()
     shortening = (arrays["wire_length"][0] - arrays["wire_length"]) * 1e3
     pulling = arrays["tension"] > 0
@@ -138,6 +139,6 @@ def test_tension_only_in_stance_and_within_stroke(sim):
 
 
 def test_degenerate_design_is_an_outcome_not_a_crash():
-    outcome, _ = simulate(jump_config(), DesignConfig(0.0, -125.0, 3.0, -220.0))
+    outcome, _ = simulate(jump_spec().with_design(DesignConfig(0.0, -125.0, 3.0, -220.0)))
     assert outcome.category == DEGENERATE and "joint axis" in outcome.stop_reason
     assert outcome.steps == 0 and math.isnan(outcome.height)

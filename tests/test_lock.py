@@ -98,7 +98,7 @@ def test_the_lock_holds_what_its_packages_require():
 
 
 def test_lock_differences_name_each_package_off_the_lock(tmp_path):
-    from pipeline.study.versions import lock_differences
+    from pipeline.execution.versions import lock_differences
 
     lock = tmp_path / "requirements.lock"
     numpy = importlib.metadata.version("numpy")

@@ -17,7 +17,7 @@ from pipeline.model.design import design_points  # noqa: E402
 from pipeline.sim.engine.mujoco_engine import MuJoCoEngine, set_profiler  # noqa: E402
 from pipeline.sim.jumper import Jumper  # noqa: E402
 from pipeline.sim.spec import run_spec  # noqa: E402
-from tests.conftest import jump_config  # noqa: E402
+from tests.conftest import jump_config, jump_spec  # noqa: E402
 from tests.test_jump import CLUSTERS, grid_sample  # noqa: E402
 
 STEPS = 150  # push-off (contacts, stops) and the start of the flight
@@ -30,7 +30,7 @@ def _designs():
 def _setup():
     """The native engine of the defaults, and per design its pulley sites, tension sequence (on for 40
     steps, then off) and the crouch."""
-    jumper = Jumper(jump_config("sim=mujoco"))
+    jumper = Jumper(jump_spec("sim=mujoco"))
     eng, m = jumper.engine, jumper.engine.model
     sites = []
     for d in _designs():
@@ -138,7 +138,7 @@ def test_batch_per_simulation_fields():
 
 
 def _rows(*overrides):
-    jumper = Jumper(jump_config("sim=mujoco", *overrides))
+    jumper = Jumper(jump_spec("sim=mujoco", *overrides))
     rows = [o.as_row() for o, _ in jumper.run_many(_designs())]
     jumper.close()
     return rows

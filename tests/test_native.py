@@ -12,7 +12,7 @@ from pipeline.sim import native as native_loop
 from pipeline.sim import python_loop
 from pipeline.sim.jumper import Jumper
 from pipeline.sim.spec import run_spec
-from tests.conftest import jump_config
+from tests.conftest import jump_config, jump_spec
 from tests.test_jump import CLUSTERS, grid_sample
 
 pytest.importorskip("mujoco")
@@ -30,7 +30,7 @@ def _rows(jumper: Jumper, designs, one_at_a_time: bool = False) -> list[str]:
 
 @pytest.fixture(scope="module")
 def native() -> Jumper:
-    jumper = Jumper(jump_config("sim=mujoco"))
+    jumper = Jumper(jump_spec("sim=mujoco"))
     assert isinstance(jumper.engine, MuJoCoWireEngine)
     yield jumper
     jumper.close()
@@ -57,16 +57,16 @@ def test_native_result_independent_of_block_length(native, batched, monkeypatch)
 def test_python_loop_result_independent_of_block_length(monkeypatch):
     cfg = jump_config()
     designs = DESIGNS[:12]
-    long_blocks = _rows(Jumper(cfg), designs)
+    long_blocks = _rows(Jumper(run_spec(cfg)), designs)
     monkeypatch.setattr(python_loop, "BLOCK", 3)
-    assert _rows(Jumper(cfg), designs) == long_blocks
+    assert _rows(Jumper(run_spec(cfg)), designs) == long_blocks
 
 
 def test_native_wire_is_the_python_wire(native, batched):
     """MuJoCo's tendon motor and position actuators against the same MuJoCo model driven by the Python
     wire torques and PD: the same outcomes, to rounding."""
     cfg = jump_config("sim=mujoco")
-    python = Jumper(cfg, engine=MuJoCoEngine(run_spec(cfg).physics))
+    python = Jumper(run_spec(cfg), engine=MuJoCoEngine(run_spec(cfg).physics))
     categories = set()
     for row, design in zip(batched, DESIGNS, strict=True):
         a, b = json.loads(row), python.run(design)[0].as_row()

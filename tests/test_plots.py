@@ -12,7 +12,7 @@ from omegaconf import OmegaConf
 from PIL import Image
 
 from pipeline.cli import compose_config
-from pipeline.study import plots
+from pipeline.outputs.figures import study as plots
 
 PARAMETERS = ("x_h", "y_h", "x_k", "y_k")
 

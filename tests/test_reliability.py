@@ -19,7 +19,7 @@ import pandas as pd
 import pytest
 
 from pipeline.sim.outcome import ENGINE_CRASH
-from pipeline.study.stages.simulate import simulate, simulate_chunk
+from pipeline.stages.simulate import simulate, simulate_chunk
 
 SMOKE = ["grid=smoke", "chunk_size=20", "executor.n_jobs=2", "replay.enabled=false", "stability.factors=[]",
          "robust=off"]  # these tests count the nominal stages' cache entries
@@ -56,7 +56,7 @@ def study_config(cache: Path, *overrides: str):
 
 
 def run_study(cache: Path, out: Path, *overrides: str) -> list[str]:
-    from pipeline.study.dag import run_study as study
+    from tests.conftest import study
 
     lines: list[str] = []
     study(study_config(cache, *overrides), out, log=lines.append)
@@ -71,7 +71,7 @@ def cli(*args: str, cwd: Path) -> subprocess.CompletedProcess:
 @pytest.fixture
 def fresh_versions():
     """code_version is cached per process: forget what a test computed under patched sources."""
-    from pipeline.study.cache import code_version
+    from pipeline.execution.cache import code_version
 
     code_version.cache_clear()
     yield
@@ -96,7 +96,7 @@ BAD_INPUT = [
     (["grid.x_h=null"], "grid.x_h=null"),
     (["grid.step=0"], "grid.step=0.0: must be > 0"),
     (["grid.step=-1.5"], "grid.step=-1.5: must be > 0"),
-    (["grid.x_h=[30,0]"], "grid.x_h=[30.0, 0.0]: lower bound must not exceed the upper"),
+    (["grid.x_h=[30,0]"], "grid.x_h=[30.0, 0.0]: must be [lo, hi] with lo <= hi"),
     (["grid.step=0.001"], "gives 810,108,005,400,120,001 designs, more than grid.max_designs"),
     (["sim.dt=0"], "sim.dt=0.0"),
     (["sim.friction=-0.1"], "sim.friction=-0.1: must be >= 0"),
@@ -127,7 +127,7 @@ def test_bad_input_exits_2_with_one_line(tmp_path):
 
 
 def test_multirun_check_covers_every_swept_value_beyond_the_cap(monkeypatch):
-    from pipeline import cli as cli_module
+    from pipeline.cli import compose as cli_module
 
     monkeypatch.setattr(cli_module, "MAX_CHECKED_COMBINATIONS", 6)  # 3 x 3 x 2 = 18 combinations: too many
     sweep = ["sim.dt=0.001,0.002,0.003", "sim.friction=0.5,0.6,0.7", "tendon=wire,eq1"]
@@ -159,7 +159,7 @@ def test_degenerate_designs_are_outcomes(clean):
 # 3. The cache is never reused under other code.
 
 def test_code_version_follows_transitive_sources(tmp_path, monkeypatch, fresh_versions):
-    from pipeline.study import cache
+    from pipeline.execution import cache
 
     files = {"pipeline.fake_stage": tmp_path / "stage.py", "pipeline.fake_helper": tmp_path / "helper.py",
              "pipeline.fake_unrelated": tmp_path / "unrelated.py"}
@@ -177,31 +177,31 @@ def test_code_version_follows_transitive_sources(tmp_path, monkeypatch, fresh_ve
     assert cache.code_version("pipeline.fake_stage") != before
 
     # The real simulate stage depends on pipeline.sim.outcome (through pipeline.jump); clustering does not.
-    simulate, clustering = cache.code_version("pipeline.study.stages.simulate", "pybullet"), \
-        cache.code_version("pipeline.study.stages.cluster")
-    assert cache.code_version("pipeline.study.stages.simulate", "mujoco") != simulate
+    simulate, clustering = cache.code_version("pipeline.stages.simulate", "pybullet"), \
+        cache.code_version("pipeline.stages.cluster")
+    assert cache.code_version("pipeline.stages.simulate", "mujoco") != simulate
     edited = tmp_path / "outcome.py"
     edited.write_text(real("pipeline.sim.outcome").read_text() + "\n# an edit\n")
     files["pipeline.sim.outcome"] = edited
     cache.code_version.cache_clear()
-    assert cache.code_version("pipeline.study.stages.simulate", "pybullet") != simulate
-    assert cache.code_version("pipeline.study.stages.cluster") == clustering
+    assert cache.code_version("pipeline.stages.simulate", "pybullet") != simulate
+    assert cache.code_version("pipeline.stages.cluster") == clustering
 
 
 def test_runner_keys_follow_code_version(clean, tmp_path, monkeypatch, fresh_versions):
     """Chunks and stage results stored under older code are not loaded."""
-    from pipeline.config import jump_slice
+    from pipeline.execution import cache
+    from pipeline.execution.runner import Runner
     from pipeline.model.design import make_grid
-    from pipeline.study import cache
-    from pipeline.study.runner import Runner
+    from pipeline.sim.spec import run_spec
 
     cfg = study_config(tmp_path / "cache", "executor.n_jobs=1", "chunk_size=3")
     designs = pd.read_parquet(clean / "out" / "outcomes.parquet").iloc[:6][["design_id", "x_h", "y_h", "x_k", "y_k"]]
     lines: list[str] = []
     runner = Runner(cfg.cache_dir, cfg.executor, cfg.chunk_size, lines.append)
-    first = simulate(runner, "simulate", jump_slice(cfg), designs)
+    first = simulate(runner, "simulate", run_spec(cfg).sweep_key(), designs)
     runner.stage("grid", make_grid, cfg.grid)
-    simulate(runner, "simulate", jump_slice(cfg), designs)
+    simulate(runner, "simulate", run_spec(cfg).sweep_key(), designs)
     runner.stage("grid", make_grid, cfg.grid)
     assert [x.split(" (")[0] for x in lines] == ["[simulate] computed 2 of 2 chunks, reused 0", "[grid] computed",
                                                  "[simulate] computed 0 of 2 chunks, reused 2", "[grid] reused"]
@@ -213,16 +213,16 @@ def test_runner_keys_follow_code_version(clean, tmp_path, monkeypatch, fresh_ver
                         if name in ("pipeline.sim.outcome", "pipeline.model.design") else real(name))
     cache.code_version.cache_clear()
     lines.clear()
-    again = simulate(runner, "simulate", jump_slice(cfg), designs)
+    again = simulate(runner, "simulate", run_spec(cfg).sweep_key(), designs)
     runner.stage("grid", make_grid, cfg.grid)
     assert [x.split(" (")[0] for x in lines] == ["[simulate] computed 2 of 2 chunks, reused 0", "[grid] computed"]
     pd.testing.assert_frame_equal(again, first)
 
 
 def test_sweep_stops_when_a_simulation_source_changes(clean, tmp_path, monkeypatch, fresh_versions):
-    from pipeline.config import jump_slice
-    from pipeline.study import cache
-    from pipeline.study.runner import Runner, SourceChanged
+    from pipeline.execution import cache
+    from pipeline.execution.runner import Runner, SourceChanged
+    from pipeline.sim.spec import run_spec
 
     real = cache._source
     copy = tmp_path / "outcome.py"
@@ -233,7 +233,7 @@ def test_sweep_stops_when_a_simulation_source_changes(clean, tmp_path, monkeypat
     designs = pd.read_parquet(clean / "out" / "outcomes.parquet").iloc[:9][["design_id", "x_h", "y_h", "x_k", "y_k"]]
     runner = Runner(cfg.cache_dir, cfg.executor, cfg.chunk_size, lambda _line: None)
     with pytest.raises(SourceChanged, match="outcome.py changed on disk since this run started"):
-        simulate(runner, "simulate", jump_slice(cfg), designs, chunk_fn=editing_chunk)
+        simulate(runner, "simulate", run_spec(cfg).sweep_key(), designs, chunk_fn=editing_chunk)
     assert len(list((tmp_path / "cache" / "chunks").glob("*/*.parquet"))) == 1  # design EDIT_AT's chunk: not stored
 
 
@@ -296,7 +296,7 @@ def test_crashing_worker_costs_a_retry_and_a_crashing_design_is_an_outcome(clean
     import numpy as np
 
     from pipeline.sim.outcome import Outcome
-    from pipeline.study.stages import simulate as simulate_stage
+    from pipeline.stages import simulate as simulate_stage
 
     monkeypatch.setattr(simulate_stage, "simulate_chunk", crashing_chunk)
     lines = run_study(tmp_path / "cache", tmp_path / "out")
@@ -341,14 +341,15 @@ def test_two_concurrent_sweeps_share_a_cache(clean, tmp_path):
 @pytest.mark.slow
 def test_crashing_dask_worker_costs_a_retry_and_a_crashing_design_is_an_outcome(clean, tmp_path):
     pytest.importorskip("distributed")
-    from pipeline.config import jump_slice
-    from pipeline.study.runner import Runner
+    from pipeline.execution.runner import Runner
+    from pipeline.sim.spec import run_spec
 
     cfg = study_config(tmp_path / "cache", "executor=dask", "executor.n_workers=2", "chunk_size=4")
     reference = pd.read_parquet(clean / "out" / "outcomes.parquet").iloc[36:48].reset_index(drop=True)
     lines: list[str] = []
     runner = Runner(cfg.cache_dir, cfg.executor, cfg.chunk_size, lines.append)
-    table = simulate(runner, "simulate", jump_slice(cfg), reference[["design_id", "x_h", "y_h", "x_k", "y_k"]],
+    designs = reference[["design_id", "x_h", "y_h", "x_k", "y_k"]]
+    table = simulate(runner, "simulate", run_spec(cfg).sweep_key(), designs,
                             chunk_fn=crashing_chunk)
     crashed = table["design_id"] == BAD_DESIGN
     assert table.loc[crashed, "category"].tolist() == [ENGINE_CRASH]

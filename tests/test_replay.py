@@ -18,25 +18,22 @@ from pipeline import view
 from pipeline.model.design import design_points
 from pipeline.model.robot import LINKS, MM, build_robot
 from pipeline.model.tendon import Wire
-from pipeline.sim.jumper import settings_line, simulate
-from pipeline.sim.outcome import FELL, SUCCESS, TOO_LOW
-from pipeline.sim.spec import run_spec
-from pipeline.study.filmstrip import filmstrip_png, frame_indices
-from pipeline.study.replay import (
-    CATEGORY_COLOR_NAMES,
-    CATEGORY_COLORS,
+from pipeline.outputs.figures.filmstrip import filmstrip_png, frame_indices
+from pipeline.outputs.palette import CATEGORY_COLOR_NAMES, CATEGORY_COLORS, TAUT
+from pipeline.outputs.recordings.jump import (
     CONTACT_MARK,
     FRAME_MARGIN,
     GEOMETRY_PERIOD,
-    TAUT,
     VIEW_ASPECT,
     VIEW_FOV_Y,
     jump_recording_id,
     kinematics,
-    trajectory_states,
     write_jump_recording,
-    write_overview_recording,
 )
+from pipeline.outputs.recordings.overview import write_overview_recording
+from pipeline.sim.jumper import settings_line, simulate
+from pipeline.sim.outcome import FELL, SUCCESS, TOO_LOW
+from pipeline.sim.spec import run_spec
 from tests.conftest import jump_config
 
 MB = 1_000_000
@@ -50,11 +47,10 @@ class Jump:
 
     def __init__(self, path: Path, *overrides: str):
         self.cfg = jump_config(PICKED_AT, *overrides)
-        self.outcome, self.traj = simulate(self.cfg, record=True)
+        self.outcome, self.traj = simulate(run_spec(self.cfg), record=True)
         self.robot = build_robot(self.cfg.robot)
         self.wire = Wire(self.robot, *design_points(self.cfg.design))
-        self.path = write_jump_recording(path, self.robot, self.wire, self.traj, self.outcome, self.cfg.design,
-                                         settings_line(run_spec(self.cfg)), self.cfg.outcome.height_threshold)
+        self.path = write_jump_recording(path, run_spec(self.cfg), self.traj, self.outcome, self.cfg.design)
         self.reader = RrdReader(self.path)
         self.chunks = defaultdict(list)
         for chunk in self.reader.stream().to_chunks():
@@ -159,7 +155,7 @@ def test_3d_view_is_a_side_view_framing_the_whole_motion(name, request):
     position, target = np.array(eye["EyeControls3D:position"][0]), np.array(eye["EyeControls3D:look_target"][0])
     assert eye["EyeControls3D:eye_up"][0] == [0.0, 0.0, 1.0]
     assert target[1] == 0 and position[1] < 0 and np.allclose(position[[0, 2]], target[[0, 2]])
-    _, qs, _ = trajectory_states(j.traj)
+    _, qs, _ = j.traj.states()
     geo = kinematics(j.robot, j.wire, qs)
     drawn = np.concatenate([geo[k].reshape(-1, 2) for k in ("link_origin", "wire", "foot_corners", "com")])
     half_z = -position[1] * np.tan(VIEW_FOV_Y / 2)  # visible half-height at the robot's plane
@@ -174,7 +170,7 @@ def test_3d_view_is_a_side_view_framing_the_whole_motion(name, request):
 
 
 def test_ground_is_at_the_robots_scale_and_labels_do_not_cover_the_links(jump):
-    _, qs, _ = trajectory_states(jump.traj)
+    _, qs, _ = jump.traj.states()
     geo = kinematics(jump.robot, jump.wire, qs)
     xs = np.concatenate([geo[k][..., 0].ravel() for k in ("link_origin", "wire", "foot_corners", "com")])
     (centre,) = jump.static("/world/ground", "Boxes3D:centers")
@@ -194,7 +190,7 @@ def test_ground_is_at_the_robots_scale_and_labels_do_not_cover_the_links(jump):
 
 def test_trajectory_states_end_with_the_post_step_state(jump, fall):
     for j in (jump, fall):
-        t, q, taut = trajectory_states(j.traj)
+        t, q, taut = j.traj.states()
         n = j.outcome.steps
         assert len(j.traj.t) == n and len(t) == len(q) == len(taut) == n + 1
         assert t[-1] == j.traj.t_end == j.outcome.t_end
@@ -344,7 +340,7 @@ def test_recording_is_replaced_atomically(jump, tmp_path):
     path = tmp_path / "again.rrd"
     path.write_bytes(b"stale")
     j = jump
-    write_jump_recording(path, j.robot, j.wire, j.traj, j.outcome, j.cfg.design, "s", 200.0)
+    write_jump_recording(path, run_spec(j.cfg), j.traj, j.outcome, j.cfg.design)
     assert path.read_bytes()[:4] != b"stal" and path.stat().st_size > 10_000
     assert sorted(p.name for p in tmp_path.iterdir()) == ["again.rrd"]
 
@@ -476,8 +472,7 @@ def test_no_empty_trajectory(jump, tmp_path):
     from pipeline.sim.jumper import Trajectory
 
     with pytest.raises(ValueError, match="empty"):
-        write_jump_recording(tmp_path / "x.rrd", jump.robot, jump.wire, Trajectory(), jump.outcome, jump.cfg.design,
-                             "", 200.0)
+        write_jump_recording(tmp_path / "x.rrd", run_spec(jump.cfg), Trajectory(), jump.outcome, jump.cfg.design)
     assert not list(tmp_path.iterdir())
 
 

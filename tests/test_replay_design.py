@@ -10,14 +10,14 @@ import pandas as pd
 import pytest
 from rerun.chunk import RrdReader
 
-from pipeline.config import DesignConfig, jump_slice
+from pipeline.cli.rundir import ReplayInputError, load_config
+from pipeline.config import DesignConfig
 from pipeline.model.design import PARAMETERS
-from pipeline.replay_design import main
+from pipeline.outputs.recordings.jump import jump_recording_id
+from pipeline.replay_design import main, replay_design
 from pipeline.sim.jumper import settings_line
 from pipeline.sim.outcome import DEGENERATE, FELL, SUCCESS, TOO_LOW
 from pipeline.sim.spec import run_spec
-from pipeline.study.replay import jump_recording_id
-from pipeline.study.rundir import ReplayInputError, load_config, replay_design
 
 REPO = Path(__file__).resolve().parent.parent
 
@@ -55,7 +55,7 @@ def test_replay_reproduces_the_sweep(sweep, category):
     design = DesignConfig(*(float(row[p]) for p in PARAMETERS))
     reader = RrdReader(path)
     (store,) = reader.recordings()
-    assert store.recording_id == jump_recording_id(design, settings_line(run_spec(jump_slice(load_config(run)))))
+    assert store.recording_id == jump_recording_id(design, settings_line(run_spec(load_config(run))))
     chunks = list(reader.stream().to_chunks())
     text = [c.to_record_batch().column("TextDocument:text").to_pylist()[0][0] for c in chunks
             if c.entity_path == "/info/jump" and "TextDocument:text" in c.to_record_batch().schema.names]

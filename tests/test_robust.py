@@ -12,16 +12,17 @@ import pytest
 from omegaconf import OmegaConf
 from scipy.stats import binomtest
 
+from pipeline.analyses.robust import ensemble as ens
+from pipeline.analyses.robust.factors import draws, dt_level, member
+from pipeline.analyses.robust.select import distances_to_paper, robust_set
 from pipeline.cli import compose_config
-from pipeline.config import DesignConfig, PipelineConfig, RobustConfig, jump_slice
-from pipeline.model.design import PARAMETERS, make_grid
+from pipeline.config import DesignConfig, PipelineConfig, RobustConfig
+from pipeline.model.design import PARAMETERS, design_of, make_grid
 from pipeline.model.paper import CLUSTER_MEANS, CLUSTER_SDS
 from pipeline.sim.jumper import Jumper
 from pipeline.sim.outcome import SUCCESS
 from pipeline.sim.spec import run_spec
-from pipeline.study.robust import distances_to_paper, robust_set
-from pipeline.study.stages import robust as ens
-from tests.conftest import jump_config
+from tests.conftest import jump_config, jump_spec, study
 
 
 def pipeline_config(*overrides: str) -> PipelineConfig:
@@ -57,19 +58,21 @@ def test_forced_outcomes_through_the_simulator():
     """Through real runs: a zero tension never lifts off (p 0); the interval is the Wilson one of 0/n."""
     cfg = jump_config("sim=mujoco", "actuator.tension=0")
     rc = RobustConfig(sequential=False, max_runs=8, tension_rel=0.0)
-    row = ens.ensemble(Jumper(cfg), [DesignConfig(*CLUSTER_MEANS[1])], rc)[0]
+    row = ens.ensemble(Jumper(run_spec(cfg)), [DesignConfig(*CLUSTER_MEANS[1])], rc)[0]
     assert row["runs"] == 8 and row["successes"] == 0 and row["p_low"] == 0.0
     assert row["p_high"] == pytest.approx(binomtest(0, 8).proportion_ci(method="wilson").high)
 
 
 def test_perturbations_stay_in_their_ranges():
     rc = RobustConfig(dt_factors=[1])
-    u = ens.sobol(rc, 64)
-    assert u.shape == (64, len(ens.FACTORS)) and (u >= 0).all() and (u < 1).all()
-    base = Jumper(jump_config("sim=mujoco")).spec
+    u = draws(rc, 64)
+    assert {name: cols.shape for name, cols in u.items()} == {
+        "pulleys": (64, 4), "tension": (64, 1), "friction": (64, 1), "wire_ends": (64, 4), "timestep": (64, 0)}
+    assert all((cols >= 0).all() and (cols < 1).all() for cols in u.values())
+    base = jump_spec("sim=mujoco")
     design = DesignConfig(*CLUSTER_MEANS[2])
-    for row in u:
-        s = ens.member_spec(base, design, row, rc)
+    for j in range(64):
+        s = member(base.with_design(design), u, j, rc)
         assert abs(s.p1a[0] * 1e3 - design.x_h) <= rc.pulley_tol + 1e-9
         assert abs(s.p2a[1] * 1e3 - design.y_k) <= rc.pulley_tol + 1e-9
         assert abs(s.tension / base.tension - 1) <= rc.tension_rel + 1e-12
@@ -80,20 +83,17 @@ def test_perturbations_stay_in_their_ranges():
 
 def test_dt_levels_balanced_and_their_physics_that_of_the_config_at_that_dt():
     rc = RobustConfig(dt_factors=[1, 2])
-    u = ens.sobol(rc, 256)
-    assert u.shape == (256, len(ens.FACTORS) + 1)
-    levels = np.array([ens.dt_level(row, rc) for row in u])
+    u = draws(rc, 256)
+    levels = np.array([dt_level(row, rc) for row in u["timestep"]])
     for n in (2, 4, 8, 12, 64, 256):  # every prefix a design can hold (runs come in rounds of 4)
         assert (levels[:n] == 0).sum() == n // 2
     cfg = jump_config("sim=mujoco")
     base = run_spec(cfg)
     half = run_spec(jump_config("sim=mujoco", f"sim.dt={cfg.sim.dt / 2}")).physics
     design = DesignConfig(*CLUSTER_MEANS[2])
-    for row, level in zip(u[:8], levels[:8], strict=True):
-        s = ens.member_spec(base, design, row, rc)
+    for j, level in enumerate(levels[:8]):
+        s = member(base.with_design(design), u, j, rc)
         assert s.physics.engine_key() == (base.physics if level == 0 else half).engine_key()
-    with pytest.raises(ValueError, match="dt_factors"):
-        ens.sobol(RobustConfig(dt_factors=[1, 1.5]), 4)
 
 
 @pytest.mark.parametrize("engine", ["pybullet", "mujoco", "ode"])
@@ -102,22 +102,23 @@ def test_runs_of_two_timesteps_in_one_call(engine):
     alone, and a run at dt/2 is the run of the configuration at dt/2 (the timestep really changes)."""
     cfg = jump_config(f"sim={engine}")
     rc = RobustConfig(dt_factors=[1, 2])
-    jumper = Jumper(cfg)
+    jumper = Jumper(run_spec(cfg))
     designs = [DesignConfig(*CLUSTER_MEANS[4]), DesignConfig(*CLUSTER_MEANS[1])]
-    specs = [ens.member_spec(jumper.spec, d, row, rc) for d in designs for row in ens.sobol(rc, 4)]
+    u = draws(rc, 4)
+    specs = [member(jumper.spec.with_design(d), u, j, rc) for d in designs for j in range(4)]
     assert len({s.dt for s in specs}) == 2
     together = jumper.run_specs(specs)
-    alone = [Jumper(cfg).run_specs([s])[0] for s in specs]
+    alone = [Jumper(run_spec(cfg)).run_specs([s])[0] for s in specs]
     assert [o.as_row() for o, _ in together] == [o.as_row() for o, _ in alone]
-    nominal = replace(jumper.spec.with_design(designs[0]), physics=replace(jumper.spec.physics, dt=cfg.sim.dt / 2))
-    at_half = Jumper(jump_config(f"sim={engine}", f"sim.dt={cfg.sim.dt / 2}")).run(designs[0])[0]
+    nominal = jumper.spec.with_design(designs[0]).with_dt(cfg.sim.dt / 2)
+    at_half = Jumper(jump_spec(f"sim={engine}", f"sim.dt={cfg.sim.dt / 2}")).run(designs[0])[0]
     assert jumper.run_specs([nominal])[0][0].as_row() == at_half.as_row()
 
 
 def test_levels_columns_add_up(smoke):
-    cfg, jcfg, outcomes = smoke
+    cfg, spec, outcomes = smoke
     designs = outcomes.loc[outcomes["design_id"].isin([74, 11]), ["design_id", *PARAMETERS]].reset_index(drop=True)
-    table = ens.robust_chunk(replace(cfg.robust, dt_factors=[1, 2], max_runs=16, sequential=False), jcfg, designs)
+    table = ens.robust_chunk(replace(cfg.robust, dt_factors=[1, 2], max_runs=16, sequential=False), spec, designs)
     assert list(table.columns[-4:]) == ["runs_dt1", "successes_dt1", "runs_dt2", "successes_dt2"]
     assert (table["runs_dt1"] == 8).all() and (table["runs_dt1"] + table["runs_dt2"] == table["runs"]).all()
     assert (table["successes_dt1"] + table["successes_dt2"] == table["successes"]).all()
@@ -126,21 +127,21 @@ def test_levels_columns_add_up(smoke):
 @pytest.fixture(scope="module")
 def smoke():
     cfg = pipeline_config("sim=mujoco", "grid=smoke")
-    jcfg = jump_slice(cfg)
+    spec = run_spec(cfg).sweep_key()
     designs = make_grid(cfg.grid)
-    nominal = pd.DataFrame([o.as_row() for o, _ in Jumper(jcfg).run_many(
-        [DesignConfig(*(float(r[p]) for p in PARAMETERS)) for _, r in designs.iterrows()])])
-    return cfg, jcfg, pd.concat([designs, nominal], axis=1)
+    nominal = pd.DataFrame([o.as_row() for o, _ in Jumper(spec).run_many(
+        [design_of(r) for _, r in designs.iterrows()])])
+    return cfg, spec, pd.concat([designs, nominal], axis=1)
 
 
 def test_same_seed_byte_identical_other_seed_differs(smoke):
-    cfg, jcfg, outcomes = smoke
+    cfg, spec, outcomes = smoke
     designs = outcomes.loc[ens.entering(outcomes, cfg.outcome.height_threshold, cfg.robust),
                            ["design_id", *PARAMETERS]].head(6).reset_index(drop=True)
     rc = replace(cfg.robust, max_runs=16)
 
     def parquet(seed: int, chunks: int) -> bytes:
-        parts = [ens.robust_chunk(replace(rc, seed=seed), jcfg, p)
+        parts = [ens.robust_chunk(replace(rc, seed=seed), spec, p)
                  for p in (designs.iloc[i::chunks].sort_values("design_id") for i in range(chunks))]
         buf = io.BytesIO()
         pd.concat(parts, ignore_index=True).sort_values("design_id").reset_index(drop=True).to_parquet(
@@ -156,12 +157,12 @@ def test_screened_equals_full(smoke):
     """On the smoke grid with the full ensemble for every design (no screening, no sequential stopping):
     every screened-out design has no success in any run, and the robust set (and every design's decision
     above / below p_min) equals the screened, sequential one."""
-    cfg, jcfg, outcomes = smoke
+    cfg, spec, outcomes = smoke
     rc = replace(cfg.robust, max_runs=32, first_runs=16, round_runs=16)
     all_designs = outcomes[["design_id", *PARAMETERS]]
-    full = ens.robust_chunk(replace(rc, screen=False, sequential=False), jcfg, all_designs)
+    full = ens.robust_chunk(replace(rc, screen=False, sequential=False), spec, all_designs)
     enter = ens.entering(outcomes, cfg.outcome.height_threshold, rc)
-    fast = ens.robust_chunk(rc, jcfg, all_designs[enter].reset_index(drop=True))
+    fast = ens.robust_chunk(rc, spec, all_designs[enter].reset_index(drop=True))
     skipped = full[~full["design_id"].isin(fast["design_id"])]
     assert (skipped["successes"] == 0).all()
     assert set(robust_set(full, rc.p_min)["design_id"]) == set(robust_set(fast, rc.p_min)["design_id"])
@@ -208,13 +209,11 @@ FIXED_DT = ["grid=smoke", "sim=mujoco", "robust=fixed_dt", "robust.max_runs=16",
 def test_one_dt_level_reproduces_the_fixed_dt_study(tmp_path, fixture, extra):
     """robust=fixed_dt (dt_factors [1] and the earlier sampling settings): robust.parquet holds exactly the rows
     the code before dt became a factor wrote."""
-    from pipeline.study.dag import run_study
-
     cfg = pipeline_config(*FIXED_DT, *extra, f"cache_dir={tmp_path / 'cache'}")
-    run_study(cfg, tmp_path / "run", log=lambda _: None)
+    study(cfg, tmp_path / "run", log=lambda _: None)
     ours = pd.read_parquet(tmp_path / "run" / "robust.parquet")
     again: list[str] = []  # the robust stages are cached by the runner: a second run reuses every chunk
-    run_study(cfg, tmp_path / "again", log=again.append)
+    study(cfg, tmp_path / "again", log=again.append)
     assert any(line.startswith("[robust] computed 0 of 1 chunks, reused 1") for line in again)
     assert (tmp_path / "again" / "robust.parquet").read_bytes() == (tmp_path / "run" / "robust.parquet").read_bytes()
     before = pd.read_parquet(Path(__file__).parent / "fixtures" / fixture)
@@ -238,27 +237,27 @@ def test_robust_is_declared_stages_of_the_study_and_off_skips_them():
 def test_later_refine_rounds_take_the_designs_that_rise_once_the_best_are_refined():
     """Winner's curse: design 1 led on 10 runs and falls back once refined; round 2 then refines design 2,
     which now leads, and a round after that has nothing left to refine among the best."""
-    from pipeline.study import robust as study_robust
+    from pipeline.analyses.robust import stages as study_robust
 
     cfg = pipeline_config("robust.refine=1", "robust.refine_rounds=3")
     assert [s.name for s in study_robust.stages(cfg) if s.name.startswith("robust refine")] == [
         "robust refine", "robust refine 2", "robust refine 3"]
-    rc, jump = cfg.robust, jump_slice(cfg)
+    rc, spec = cfg.robust, run_spec(cfg).sweep_key()
     row = {p: 0.0 for p in PARAMETERS}
     table = pd.DataFrame([{"design_id": 1, **row, "runs": 10, "successes": 8, "p_success": 0.8, "p_low": 0.49},
                           {"design_id": 2, **row, "runs": 10, "successes": 6, "p_success": 0.6, "p_low": 0.31}])
-    _, first, _ = study_robust._refine(jump, rc, 2, table)
+    _, first, _ = study_robust._refine(spec, rc, 2, table)
     assert first["design_id"].tolist() == [1]
     refined_1 = table.iloc[[0]].assign(runs=rc.refine_runs, successes=26, p_success=0.2, p_low=0.14)
-    _, second, _ = study_robust._refine(jump, rc, 2, table, refined_1)
+    _, second, _ = study_robust._refine(spec, rc, 2, table, refined_1)
     assert second["design_id"].tolist() == [2]
     refined_2 = table.iloc[[1]].assign(runs=rc.refine_runs, successes=64, p_success=0.5, p_low=0.41)
-    _, third, _ = study_robust._refine(jump, rc, 2, table, refined_1, refined_2)
+    _, third, _ = study_robust._refine(spec, rc, 2, table, refined_1, refined_2)
     assert third.empty
 
 
 def test_the_stage_cost_counts_every_refine_round_and_nothing_else():
-    from pipeline.study.robust import stage_time
+    from pipeline.analyses.robust.select import stage_time
 
     timings = {"simulate": 9.0, "robust designs": 4.0, "robust": 2.0, "robust refine": 1.0, "robust refine 2": 0.5,
                "robust tolerance": 7.0}
@@ -267,7 +266,7 @@ def test_the_stage_cost_counts_every_refine_round_and_nothing_else():
 
 def test_crashed_designs_are_rows_without_runs_and_not_cached():
     rc = RobustConfig()
-    job = ens.ensemble_job(jump_config("sim=mujoco"), rc)
+    job = ens.ensemble_job(jump_spec("sim=mujoco"), rc)
     designs = pd.DataFrame({"design_id": [3, 4], **{p: [0.0, 1.0] for p in PARAMETERS}})
     rows = job.crashed(designs)
     assert list(rows.columns) == ["design_id", *PARAMETERS, *job.columns] and (rows["runs"] == 0).all()

@@ -12,7 +12,7 @@ import pytest
 from pipeline.config import DesignConfig
 from pipeline.sim.jumper import Jumper
 from pipeline.sim.spec import run_spec
-from tests.conftest import jump_config
+from tests.conftest import jump_config, jump_spec
 from tests.test_jump import CLUSTERS
 
 
@@ -41,11 +41,11 @@ def test_per_run_settings_equal_a_fresh_configuration(engine):
     spec = run_spec(base)
     specs = [dataclasses.replace(spec.with_design(d), tension=t,
                                  physics=dataclasses.replace(spec.physics, friction=mu)) for mu, t, d in variants]
-    shared = Jumper(base)
+    shared = Jumper(run_spec(base))
     together = [json.dumps(o.as_row()) for o, _ in shared.run_specs(specs)]
     shared.close()
     for (mu, t, d), row in zip(variants, together, strict=True):
-        alone = Jumper(jump_config(f"sim={engine}", f"sim.friction={mu}", f"actuator.tension={t}"))
+        alone = Jumper(jump_spec(f"sim={engine}", f"sim.friction={mu}", f"actuator.tension={t}"))
         assert json.dumps(alone.run(DesignConfig(d.x_h, d.y_h, d.x_k, d.y_k))[0].as_row()) == row
         alone.close()
 
@@ -55,7 +55,7 @@ def test_friction_reaches_the_engine(engine):
     """The configured friction is what the contacts use: a slippery ground changes the push-off."""
     if engine == "mujoco":
         pytest.importorskip("mujoco")
-    heights = {mu: Jumper(jump_config(f"sim={engine}", f"sim.friction={mu}")).run(CLUSTERS[1])[0].height
+    heights = {mu: Jumper(jump_spec(f"sim={engine}", f"sim.friction={mu}")).run(CLUSTERS[1])[0].height
                for mu in (0.05, 0.8)}
     assert heights[0.05] != heights[0.8]
 
@@ -63,7 +63,7 @@ def test_friction_reaches_the_engine(engine):
 def test_pybullet_links_carry_the_configured_friction():
     from pipeline.sim.engine.pybullet_engine import pb
 
-    jumper = Jumper(jump_config("sim=pybullet", "sim.friction=0.7"))
+    jumper = Jumper(jump_spec("sim=pybullet", "sim.friction=0.7"))
     engine = jumper.engine
     assert [pb.getDynamicsInfo(engine.body, j, physicsClientId=engine.client)[1] for j in range(6)] == [0.7] * 6
     jumper.close()
@@ -77,10 +77,10 @@ def test_moved_wire_ends_equal_a_configured_robot(engine):
     base = jump_config(f"sim={engine}", "design=cluster2")
     mm = 1e-3  # the config boundary converts exactly this way
     moved = dataclasses.replace(run_spec(base), p0a=(-11.2 * mm, -78.3 * mm), p3a=(-14.6 * mm, -320.4 * mm))
-    jumper = Jumper(base)
+    jumper = Jumper(run_spec(base))
     got = json.dumps(jumper.run_specs([moved])[0][0].as_row())
     jumper.close()
-    alone = Jumper(jump_config(f"sim={engine}", "design=cluster2", "robot.p0a=[-11.2,-78.3]",
+    alone = Jumper(jump_spec(f"sim={engine}", "design=cluster2", "robot.p0a=[-11.2,-78.3]",
                                "robot.p3a=[-14.6,-320.4]"))
     assert json.dumps(alone.run(DesignConfig(**vars(base.design)))[0].as_row()) == got
     alone.close()

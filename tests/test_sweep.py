@@ -20,8 +20,8 @@ from sklearn.cluster import AgglomerativeClustering
 
 from pipeline.cli import compose_config
 from pipeline.model.design import PARAMETERS, make_grid
-from pipeline.study.dag import run_study
-from pipeline.study.stages.cluster import cluster, table2
+from pipeline.stages.cluster import cluster, table2
+from tests.conftest import study
 
 # At mu 0.5 the smoke grid holds one success (at the default 0.8 none), so every stage has work to do.
 SMOKE = ["grid=smoke", "sim.friction=0.5", "chunk_size=20", "executor.n_jobs=2"]
@@ -33,7 +33,7 @@ def study_config(tmp: Path, *overrides: str):
 
 def run(tmp: Path, name: str, *overrides: str) -> tuple[dict, list[str]]:
     lines: list[str] = []
-    summary = run_study(study_config(tmp, *overrides), tmp / name, log=lines.append)
+    summary = study(study_config(tmp, *overrides), tmp / name, log=lines.append)
     return summary, lines
 
 
@@ -154,23 +154,23 @@ def test_multirun_gives_one_run_per_combination_and_a_summary(tmp_path):
 def test_smoke_grid_same_table_and_cache_keys_on_local_and_dask(tmp_path):
     """executor=local and a 2-worker dask LocalCluster on loopback: same outcome table, bit for bit, and the
     same cache entries (keys do not depend on the executor)."""
-    from pipeline.config import jump_slice
-    from pipeline.study.runner import Runner
-    from pipeline.study.stages.simulate import simulate
+    from pipeline.execution.runner import Runner
+    from pipeline.sim.spec import run_spec
+    from pipeline.stages.simulate import simulate
 
     tables, keys = {}, {}
     for kind in ("local", "dask"):
         cfg = study_config(tmp_path, f"executor={kind}", "executor.n_workers=2")
         cache = tmp_path / f"cache_{kind}"
         runner = Runner(cache, cfg.executor, cfg.chunk_size, log=lambda _: None)
-        tables[kind] = simulate(runner, "simulate", jump_slice(cfg), make_grid(cfg.grid))
+        tables[kind] = simulate(runner, "simulate", run_spec(cfg).sweep_key(), make_grid(cfg.grid))
         keys[kind] = sorted(p.name for p in (cache / "chunks").glob("*/*.parquet"))
     assert tables["local"].equals(tables["dask"])
     assert keys["local"] == keys["dask"] and len(keys["local"]) == 5
 
 
 def test_stability_neighbours_are_the_grid_cells_around_each_success():
-    from pipeline.study.stages.stability import neighbours
+    from pipeline.stages.stability import neighbours
 
     grid = OmegaConf.to_object(compose_config("pipeline", ["grid=smoke"])).grid
     designs = make_grid(grid)

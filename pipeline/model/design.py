@@ -2,18 +2,33 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 import pandas as pd
 
-from pipeline.config import DesignConfig, GridConfig, axis_length
+from pipeline.config import PARAMETERS, DesignConfig, GridConfig, axis_length
 from pipeline.model.robot import MM, Point
 
-PARAMETERS = ("x_h", "y_h", "x_k", "y_k")  # [mm] P1a = (x_h, y_h) on the thigh, P2a = (x_k, y_k) on the shank
+DESIGN_COLUMNS = ["design_id", *PARAMETERS]  # a design's columns in every table
+
+__all__ = ["DESIGN_COLUMNS", "PARAMETERS", "axis_values", "design_of", "design_of_points", "design_points", "make_grid"]
 
 
 def design_points(design: DesignConfig) -> tuple[Point, Point]:
     """P1a and P2a [m] of a design given in mm."""
     return (design.x_h * MM, design.y_h * MM), (design.x_k * MM, design.y_k * MM)
+
+
+def design_of_points(p1a: Point, p2a: Point) -> DesignConfig:
+    """The design [mm] whose pulleys are P1a, P2a [m]."""
+    return DesignConfig(p1a[0] / MM, p1a[1] / MM, p2a[0] / MM, p2a[1] / MM)
+
+
+def design_of(row: Any) -> DesignConfig:
+    """The design of a table row (a namedtuple from `itertuples` or a Series) with the four coordinates."""
+    get = row.get if isinstance(row, pd.Series | dict) else lambda name: getattr(row, name)
+    return DesignConfig(*(float(get(p)) for p in PARAMETERS))
 
 
 def axis_values(bounds: list[float], step: float) -> np.ndarray:

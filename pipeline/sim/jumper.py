@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from pipeline.config import DesignConfig, JumpConfig
+from pipeline.config import DesignConfig
 from pipeline.model.robot import MM
 from pipeline.model.tendon import check_geometry
 from pipeline.sim.engine import NativeWireEngine, TorqueEngine, native_engine, torque_engine
@@ -29,7 +29,7 @@ from pipeline.sim.native import step_native
 from pipeline.sim.outcome import DEGENERATE, Outcome
 from pipeline.sim.python_loop import step_torques
 from pipeline.sim.rules import Rules, StepLog, Stop
-from pipeline.sim.spec import Physics, RunSpec, run_spec
+from pipeline.sim.spec import Physics, RunSpec
 from pipeline.sim.stepping import Run
 
 NATIVE_SLOTS = 32  # designs side by side in an engine that runs the wire natively
@@ -57,16 +57,30 @@ class Trajectory:
     def arrays(self) -> dict[str, np.ndarray]:
         return {name: np.asarray(getattr(self, name)) for name in self.__dataclass_fields__}
 
+    def states(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(times (m,) [s], q (m, 6), taut (m,)) of every state: the n rows (state k, before step k) and the
+        state after the last step (`q_end` at `t_end`), m = n + 1; m = n when that state is missing or not
+        finite (a blow-up). `taut`: a step pulls from this state (for the final state: the last step pulled
+        and left the foot on the ground)."""
+        t = np.asarray(self.t, dtype=float)
+        q = np.asarray(self.q, dtype=float).reshape(len(t), -1)
+        taut = np.asarray(self.tension, dtype=float) > 0
+        end = np.asarray(self.q_end, dtype=float)
+        if len(t) and end.shape == (q.shape[1],) and np.isfinite(end).all():
+            last = bool(taut[-1] and self.foot_contact[-1]) if len(self.foot_contact) == len(t) else False
+            return np.r_[t, float(self.t_end)], np.vstack([q, end]), np.r_[taut, last]
+        return t, q, taut
+
 
 Result = tuple[Outcome, Trajectory | None]
 
 
 class Jumper:
-    """Simulates runs of one configuration (`spec`, varied per design or per ensemble member)."""
+    """Simulates runs of one specification (`spec`, varied per design or per ensemble member)."""
 
-    def __init__(self, cfg: JumpConfig, engine: TorqueEngine | None = None):
-        self.spec = run_spec(cfg)
-        self.robot = self.spec.robot
+    def __init__(self, spec: RunSpec, engine: TorqueEngine | None = None):
+        self.spec = spec
+        self.robot = spec.robot
         # ((native?, engine key), engine), least recently used first (a Physics is not hashable)
         self._engines: list[tuple[tuple[bool, Physics], TorqueEngine | NativeWireEngine]] = (
             [] if engine is None else [((False, self.spec.physics.engine_key()), engine)])
@@ -180,11 +194,11 @@ def _trajectory(log: StepLog, run: Run, k: int) -> Trajectory:
     )
 
 
-def simulate(cfg: JumpConfig, design: DesignConfig | None = None, record: bool = False) -> Result:
-    """Simulate one design (default: `cfg.design`) with a fresh engine."""
-    jumper = Jumper(cfg)
+def simulate(spec: RunSpec, record: bool = False) -> Result:
+    """Simulate one run with a fresh engine."""
+    jumper = Jumper(spec)
     try:
-        return jumper.run(design if design is not None else cfg.design, record)
+        return jumper.run_specs([spec], record)[0]
     finally:
         jumper.close()
 

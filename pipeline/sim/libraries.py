@@ -18,7 +18,9 @@ import os
 import sys
 from pathlib import Path
 
-LIBRARIES = ("pybullet", "mujoco", "ode")  # module names; the engine of the same name uses each
+from pipeline.config import ENGINES
+
+LIBRARIES = tuple(entry.library for entry in ENGINES.values())  # the engines' simulator modules
 
 
 def _is_working_dir(entry: str) -> bool:
@@ -63,22 +65,20 @@ def install() -> None:
 def library_problem(engine: str) -> str | None:
     """One line saying why `sim.engine=<engine>` cannot load its library here, or None. The entry points
     call it before a sweep starts, so a missing or shadowed library is not a failure per design."""
-    from pipeline.sim.engine import EngineUnavailable
+    from pipeline.sim.engine import EngineUnavailable, load_library
 
     install()
+    entry = ENGINES[str(engine)]
     try:
-        if engine == "ode":  # imported: it may come from Debian's dist-packages instead
-            from pipeline.sim.engine.ode_engine import load_ode
-
-            load_ode()
-        elif engine in LIBRARIES and importlib.util.find_spec(engine) is None:  # found, not imported (cheap)
-            raise ModuleNotFoundError(f"no module named '{engine}'", name=engine)
+        if entry.loader is not None:  # imported: it may come from outside the environment (Debian's ODE)
+            load_library(entry)
+        elif importlib.util.find_spec(entry.library) is None:  # found, not imported (cheap)
+            raise ModuleNotFoundError(f"no module named '{entry.library}'", name=entry.library)
     except (ImportError, EngineUnavailable) as err:
         message = str(err)
         if not message.startswith("sim.engine="):
-            hint = "; pip install .[mujoco]" if engine == "mujoco" else ""
-            message = f"sim.engine={engine}: cannot import {engine}: {message}{hint}"
-        found = impostors(engine)
+            message = f"sim.engine={engine}: cannot import {entry.library}: {message}; {entry.install}"
+        found = impostors(entry.library)
         if found and found[0] not in message:
             message += f" ({found[0]} in the working directory is not it)"
         return message

@@ -1,9 +1,9 @@
 """The run specification: every number one simulated jump needs, in SI, built once from the config.
 
-The YAML speaks the paper's units (mm, g, degrees); `run_spec` converts them here and nowhere else.
-Engines, steppers, rules and recordings read a `RunSpec`, never `cfg.sim` or `cfg.outcome`. A spec is
-immutable; an ensemble varies a run with `dataclasses.replace` (pulleys, tension, friction, timestep).
-Runs whose `physics` differ at most in friction share one engine instance.
+`run_spec` converts the config's units (mm, g, degrees) here, the robot's through `build_robot`.
+Engines, loops, rules and recordings read a `RunSpec`, never the config. A spec is immutable; every
+variation of a run (a design, a timestep, friction, tension, the wire's ends) is one of its `with_*`
+helpers, so each unit converts in one place.
 """
 
 from __future__ import annotations
@@ -11,9 +11,11 @@ from __future__ import annotations
 import copy
 import math
 from dataclasses import dataclass, replace
+from typing import Any
 
-from pipeline.config import DesignConfig, EngineName, JumpConfig, MujocoConfig, OdeConfig, TendonModel
-from pipeline.model.design import design_points
+from pipeline.config import ENGINES, DesignConfig, EngineName, JumpConfig, TendonModel
+from pipeline.config.sim import block
+from pipeline.model.design import design_of_points, design_points
 from pipeline.model.robot import MM, Point, Robot, build_robot
 from pipeline.model.tendon import Wire
 
@@ -31,8 +33,7 @@ class Physics:
     solver_iterations: int
     max_joint_velocity: float  # [rad/s] pybullet's clamp
     slider_mass: float  # [kg] pybullet's planar sliders
-    mujoco: MujocoConfig  # MuJoCo-only settings (copied: a spec never shares them with a config)
-    ode: OdeConfig  # ODE-only settings
+    settings: Any  # the engine's own settings block (`sim.<engine>`, copied), or None
 
     def engine_key(self) -> Physics:
         """What an engine instance cannot change between runs: everything but the friction, which
@@ -79,28 +80,50 @@ class RunSpec:
 
     @property
     def native(self) -> bool:
-        """Whether the engine runs this wire itself (MuJoCo's tendon) instead of Python torques."""
-        return self.physics.engine == EngineName.mujoco and self.tendon == TendonModel.wire
+        """Whether the engine can run this wire itself (MuJoCo's tendon) instead of Python torques."""
+        return ENGINES[str(self.physics.engine)].native_wire and self.tendon == TendonModel.wire
 
     def wire(self) -> Wire:
         """This run's wire path through its four points."""
         return Wire(self.robot, self.p1a, self.p2a, self.p0a, self.p3a)
+
+    def design(self) -> DesignConfig:
+        """The run's pulleys as a design [mm]."""
+        return design_of_points(self.p1a, self.p2a)
 
     def with_design(self, design: DesignConfig) -> RunSpec:
         """The same run with a design's pulleys (mm in the design, m in the spec)."""
         p1a, p2a = design_points(design)
         return replace(self, p1a=p1a, p2a=p2a)
 
+    def with_pulleys(self, p1a: Point, p2a: Point) -> RunSpec:
+        return replace(self, p1a=p1a, p2a=p2a)
+
+    def with_wire_ends(self, p0a: Point, p3a: Point) -> RunSpec:
+        return replace(self, p0a=p0a, p3a=p3a)
+
+    def with_tension(self, tension: float) -> RunSpec:
+        return replace(self, tension=float(tension))
+
+    def with_friction(self, mu: float) -> RunSpec:
+        return replace(self, physics=replace(self.physics, friction=float(mu)))
+
+    def with_dt(self, dt: float) -> RunSpec:
+        return replace(self, physics=replace(self.physics, dt=float(dt)))
+
+    def sweep_key(self) -> RunSpec:
+        """What a sweep's results depend on: everything but the pulleys, which each design sets."""
+        return self.with_pulleys((0.0, 0.0), (0.0, 0.0))
+
 
 def run_spec(cfg: JumpConfig, design: DesignConfig | None = None) -> RunSpec:
     """The spec of `cfg` for `design` (default `cfg.design`)."""
     sim, out, act = cfg.sim, cfg.outcome, cfg.actuator
     physics = Physics(
-        engine=EngineName(sim.engine), robot=build_robot(cfg.robot, out.fall_links), dt=float(sim.dt),
+        engine=EngineName(str(sim.engine)), robot=build_robot(cfg.robot, out.fall_links), dt=float(sim.dt),
         gravity=float(sim.gravity), friction=float(sim.friction), restitution=float(sim.restitution),
         solver_iterations=int(sim.solver_iterations), max_joint_velocity=float(sim.max_joint_velocity),
-        slider_mass=float(sim.slider_mass),
-        mujoco=copy.deepcopy(sim.mujoco), ode=copy.deepcopy(sim.ode))
+        slider_mass=float(sim.slider_mass), settings=copy.deepcopy(block(sim)))
     limits = Limits(
         height_threshold=out.height_threshold * MM, contact_distance=out.contact_distance * MM,
         liftoff_timeout=float(out.liftoff_timeout), settle_speed=float(out.settle_speed),

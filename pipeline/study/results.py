@@ -6,25 +6,9 @@ from dataclasses import dataclass
 
 import pandas as pd
 
-from pipeline.config import PipelineConfig, RobustConfig
-
-
-@dataclass(frozen=True)
-class RobustResults:
-    """What the robust stages computed (`pipeline.study.robust`)."""
-
-    rc: RobustConfig
-    entered: int  # designs that entered the ensemble
-    table: pd.DataFrame  # one row per design that entered (ensemble columns, nominal category and height)
-    labels: pd.DataFrame  # cluster labels of the robust set
-    table2: pd.DataFrame  # the robust set's Table 2
-    paper: pd.DataFrame  # the paper's cluster means under the same ensemble
-    tolerance: pd.DataFrame  # p_success per pulley tolerance rho of the picked designs
-    radii: pd.DataFrame  # their tolerance radii
-    distances: pd.DataFrame  # each paper mean to the nearest robust cluster mean and best design, in paper SDs
-    recordings: pd.DataFrame  # the recorded ensemble members
-    recording_files: dict[str, bytes]
-    dt_levels: pd.DataFrame  # p per dt level from the same runs (empty with one level)
+from pipeline.analyses.robust.results import RobustResults
+from pipeline.config import PipelineConfig
+from pipeline.sim.spec import RunSpec
 
 
 @dataclass(frozen=True)
@@ -32,6 +16,7 @@ class StudyResults:
     """Everything the study computed, as the report, plots and tables read it."""
 
     cfg: PipelineConfig
+    spec: RunSpec  # the sweep's run specification (`RunSpec.sweep_key`: no design)
     designs: pd.DataFrame
     outcomes: pd.DataFrame
     solutions: pd.DataFrame
@@ -46,5 +31,5 @@ class StudyResults:
     com_ahead_of_toe_mm: float
     timings: dict[str, float]  # [s] per stage
     elapsed_s: float  # [s] from the start of the run to the end of its stages
-    versions: dict[str, str]  # the software these numbers came from (`pipeline.study.versions`)
+    versions: dict[str, str]  # the software these numbers came from (`pipeline.execution.versions`)
     robust: RobustResults | None = None  # the robust stages (None with `robust=off`)

@@ -1,4 +1,5 @@
-"""Physics engines behind two explicit protocols, so the stepping loops never name an engine.
+"""Physics engines behind two explicit protocols, so the stepping loops never name an engine; which
+engines exist, and their classes, is the registry's (`pipeline.config.engines`).
 
 An engine holds one robot in the sagittal plane with generalised coordinates
 q = (x, z, psi, theta1, theta2, theta3) (see `pipeline.model.robot`), built from a run's `Physics`.
@@ -10,10 +11,13 @@ q = (x, z, psi, theta1, theta2, theta3) (see `pipeline.model.robot`), built from
 
 from __future__ import annotations
 
+import importlib
+from types import ModuleType
 from typing import NamedTuple, Protocol
 
 import numpy as np
 
+from pipeline.config import ENGINES, Engine
 from pipeline.sim.spec import Physics, RunSpec
 
 State = tuple[float, float, float, float, float, float]
@@ -112,39 +116,31 @@ class EngineUnavailable(RuntimeError):
     """The engine's library is missing; the message says how to install it."""
 
 
-def _import_mujoco() -> None:
+def load_library(entry: Engine) -> ModuleType:
+    """The engine's simulator module, through its loader if it has one; EngineUnavailable if missing."""
     try:
-        import mujoco  # noqa: F401
+        if entry.loader is not None:
+            return getattr(importlib.import_module(entry.module), entry.loader)()
+        return importlib.import_module(entry.library)
     except ImportError as err:
-        raise EngineUnavailable(
-            f"sim.engine=mujoco: the mujoco package is not installed ({err}); pip install .[mujoco]"
-        ) from err
+        raise EngineUnavailable(f"sim.engine={entry.name}: cannot import {entry.library} ({err}); "
+                                f"{entry.install}") from err
+
+
+def _engine_class(entry: Engine, name: str) -> type:
+    load_library(entry)
+    return getattr(importlib.import_module(entry.module), name)
 
 
 def torque_engine(physics: Physics) -> TorqueEngine:
     """The engine `physics.engine`, driven by torques computed in Python."""
-    if physics.engine == "pybullet":
-        from pipeline.sim.engine.pybullet_engine import PyBulletEngine
-
-        return PyBulletEngine(physics)
-    if physics.engine == "mujoco":
-        _import_mujoco()
-        from pipeline.sim.engine.mujoco_engine import MuJoCoEngine
-
-        return MuJoCoEngine(physics)
-    if physics.engine == "ode":
-        from pipeline.sim.engine.ode_engine import OdeEngine, load_ode
-
-        load_ode()  # raises EngineUnavailable with the install line if ODE's bindings are missing
-        return OdeEngine(physics)
-    raise EngineUnavailable(f"sim.engine={physics.engine}: unknown engine (known: pybullet, mujoco, ode)")
+    entry = ENGINES[str(physics.engine)]
+    return _engine_class(entry, entry.torque_engine)(physics)
 
 
 def native_engine(physics: Physics, capacity: int) -> NativeWireEngine:
     """An engine that runs the energy-consistent wire itself, with room for `capacity` designs."""
-    if physics.engine != "mujoco":
-        raise EngineUnavailable(f"sim.engine={physics.engine}: only mujoco runs the wire natively")
-    _import_mujoco()
-    from pipeline.sim.engine.mujoco_engine import MuJoCoWireEngine
-
-    return MuJoCoWireEngine(physics, capacity)
+    entry = ENGINES[str(physics.engine)]
+    if entry.native_engine is None:
+        raise EngineUnavailable(f"sim.engine={entry.name}: this engine cannot run the wire natively")
+    return _engine_class(entry, entry.native_engine)(physics, capacity)

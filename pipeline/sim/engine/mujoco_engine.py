@@ -82,12 +82,6 @@ def _mjcb_time() -> ctypes.c_void_p | None:
     return None
 
 
-def solref_timeconst(sim: Physics) -> float:
-    """The contact and joint-limit time constant [s] used at timestep sim.dt."""
-    tc = sim.mujoco.solref_timeconst
-    return 2.0 * sim.dt if tc is None else max(tc, 2.0 * sim.dt)
-
-
 def _ground_buffer(distance: float) -> str:
     """The ground's margin/gap attributes: contacts detected within `distance`, force only on contact."""
     return f'margin="0" gap="{_f(distance)}"' if MUJOCO_4 else f'margin="{_f(distance)}" gap="{_f(distance)}"'
@@ -118,7 +112,7 @@ def _ground_pairs(robot: Robot, sim: Physics, solref: str, solimp: str) -> str:
     summed: the ground's); no dynamic collision, so no broad phase."""
     friction = f"{_f(sim.friction)} {_f(sim.friction)} 0 0 0"
     return "".join(f'<pair geom1="ground" geom2="{link.name}{j}" condim="3" friction="{friction}" solref="{solref}" '
-                   f'solimp="{solimp}" {_ground_buffer(sim.mujoco.detect_margin)}/>'
+                   f'solimp="{solimp}" {_ground_buffer(sim.settings.detect_margin)}/>'
                    for link in robot.links for j in range(len(link.boxes)))
 
 
@@ -135,26 +129,26 @@ def robot_mjcf(robot: Robot, sim: Physics, p1a: Point | None = None, p2a: Point 
     p1a = robot.joints[0] if p1a is None else p1a
     p2a = robot.joints[1] if p2a is None else p2a
     wire_points = (robot.p0a, p1a, p2a, robot.p3a)
-    solref = f"{_f(solref_timeconst(sim))} {_f(sim.mujoco.solref_dampratio)}"
-    solimp = " ".join(_f(v) for v in sim.mujoco.solimp)
-    pairs = sim.mujoco.ground_pairs
-    disabled = "".join(f' {flag}="disable"' for flag in sim.mujoco.disable)  # MJCF <flag> names
+    solref = f"{_f(sim.settings.time_constant(sim.dt))} {_f(sim.settings.solref_dampratio)}"
+    solimp = " ".join(_f(v) for v in sim.settings.solimp)
+    pairs = sim.settings.ground_pairs
+    disabled = "".join(f' {flag}="disable"' for flag in sim.settings.disable)  # MJCF <flag> names
     parts = [
         '<mujoco model="jumpwire">',
         '<compiler angle="radian" inertiafromgeom="false" autolimits="true"/>',
-        f'<option timestep="{_f(sim.dt)}" gravity="0 0 {_f(-sim.gravity)}" integrator="{sim.mujoco.integrator}" '
-        f'cone="{sim.mujoco.cone}" iterations="{int(sim.solver_iterations)}" '
-        f'tolerance="{_f(sim.mujoco.solver_tolerance)}">'
-        f'<flag warmstart="{"enable" if sim.mujoco.warmstart else "disable"}"{disabled}/></option>',
+        f'<option timestep="{_f(sim.dt)}" gravity="0 0 {_f(-sim.gravity)}" integrator="{sim.settings.integrator}" '
+        f'cone="{sim.settings.cone}" iterations="{int(sim.solver_iterations)}" '
+        f'tolerance="{_f(sim.settings.solver_tolerance)}">'
+        f'<flag warmstart="{"enable" if sim.settings.warmstart else "disable"}"{disabled}/></option>',
         "<default>",
-        f'<joint damping="0" armature="0" frictionloss="0" margin="{_f(sim.mujoco.limit_margin)}" '
+        f'<joint damping="0" armature="0" frictionloss="0" margin="{_f(sim.settings.limit_margin)}" '
         f'solreflimit="{solref}" solimplimit="{solimp}"/>',
         f'<geom solref="{solref}" solimp="{solimp}" condim="3" margin="0" gap="0"/>',
         f'<default class="robot"><geom contype="{0 if pairs else 1}" conaffinity="0"/></default>',
         "</default>",
         "<worldbody>",
         f'<geom name="ground" type="plane" size="0 0 1" contype="0" conaffinity="{0 if pairs else 1}" '
-        f'friction="{_f(sim.friction)} 0 0" {_ground_buffer(sim.mujoco.detect_margin)}/>',
+        f'friction="{_f(sim.friction)} 0 0" {_ground_buffer(sim.settings.detect_margin)}/>',
         '<body name="trunk" pos="0 0 0">',
         '<joint name="slide_x" type="slide" axis="1 0 0" limited="false"/>',
         '<joint name="slide_z" type="slide" axis="0 0 1" limited="false"/>',
@@ -204,7 +198,7 @@ class MuJoCoModel:
         self.model = mujoco.MjModel.from_xml_string(self.xml)
         self.data = mujoco.MjData(self.model)
         self._scratch = mujoco.MjData(self.model)  # for wire queries; never disturbs the simulation
-        set_profiler(sim.mujoco.profiler)
+        set_profiler(sim.settings.profiler)
         m = self.model
         self.ground = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "ground")
         self.foot = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "foot")
@@ -215,7 +209,7 @@ class MuJoCoModel:
         # flags as "same frame" and kinematics then never reads site_pos again: clear the flag (for all
         # four: a run may move any wire point).
         m.site_sameframe[self.sites] = 0
-        self._margin = sim.mujoco.detect_margin
+        self._margin = sim.settings.detect_margin
         self._geom_body = m.geom_bodyid.tolist()
         self._fall_bodies = frozenset(b for b, fall in zip(self.bodies, robot.fall, strict=True) if fall)
         self._split = m.opt.integrator != mujoco.mjtIntegrator.mjINT_RK4
@@ -364,7 +358,7 @@ class MuJoCoWireEngine(MuJoCoModel):
     re-run from a checkpoint, or a design run beside others, gives the same numbers as any other."""
 
     def __init__(self, sim: Physics, capacity: int = 1):
-        if sim.mujoco.warmstart:  # config.validate says so on the command line
+        if sim.settings.warmstart:  # config.validate says so on the command line
             raise ConfigError("sim.mujoco.warmstart=true: the native wire needs the warm start off")
         super().__init__(sim, actuated=True)
         self._place(self.robot.crouch_pose())  # the data rollout works in starts from the crouch too

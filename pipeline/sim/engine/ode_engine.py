@@ -46,7 +46,6 @@ import math
 import sys
 from types import ModuleType
 
-from pipeline.config import ConfigError, OdeConfig
 from pipeline.sim.engine import Contacts, EngineUnavailable, State, Stepped
 from pipeline.sim.spec import Physics
 
@@ -75,19 +74,6 @@ def load_ode() -> ModuleType:
     return ode
 
 
-def check_ode_config(cfg: OdeConfig) -> None:
-    """Reject sim.ode values ODE cannot use, with one ConfigError line naming the key."""
-    rules = [(f"sim.ode.{key}", getattr(cfg, key), 0 < getattr(cfg, key) <= 1, "must be in (0, 1]")
-             for key in ("erp", "stop_erp", "contact_erp")]
-    rules += [(f"sim.ode.{key}", getattr(cfg, key), getattr(cfg, key) >= 0, "must be >= 0")
-              for key in ("cfm", "stop_cfm", "contact_cfm", "contact_surface_layer", "bounce_vel")]
-    rules += [("sim.ode.stop_margin", cfg.stop_margin, 0 <= cfg.stop_margin <= 1e-3, "must be in [0, 1e-3] rad"),
-              ("sim.ode.max_contacts", cfg.max_contacts, cfg.max_contacts >= 1, "must be >= 1")]
-    for key, value, ok, rule in rules:
-        if not ok:
-            raise ConfigError(f"{key}={value}: {rule}")
-
-
 def _quaternion(angle: float) -> tuple[float, float, float, float]:
     """ODE quaternion (w, x, y, z) of a turn by `angle` about z."""
     return (math.cos(angle / 2), 0.0, 0.0, math.sin(angle / 2))
@@ -97,11 +83,10 @@ class OdeEngine(Stepped):
     """One ODE world holding the ground and the robot; reused across designs via `reset`."""
 
     def __init__(self, sim: Physics):
-        check_ode_config(sim.ode)
         ode = self._ode = load_ode()
         self.robot = robot = sim.robot
         self.sim = sim
-        cfg = sim.ode
+        cfg = sim.settings
         self.dt = float(sim.dt)
         world = self.world = ode.World()
         world.setGravity((0.0, -float(sim.gravity), 0.0))

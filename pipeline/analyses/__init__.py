@@ -1,0 +1,1 @@
+"""Analyses beyond the nominal study: robust designs, the paper's unknowns, engines compared."""

@@ -1,0 +1,50 @@
+"""`design` and `grid`: the four pulley coordinates of one design, and the box of designs a sweep runs."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from pipeline.config.rules import MISSING, at_least, checked, finite, greater, interval, require
+
+PARAMETERS = ("x_h", "y_h", "x_k", "y_k")  # [mm] P1a = (x_h, y_h) on the thigh, P2a = (x_k, y_k) on the shank
+
+
+@dataclass
+class DesignConfig:
+    """The four swept pulley coordinates [mm], Sigma0 at theta = 0 (Section 3.1)."""
+
+    x_h: float = checked(MISSING, finite())
+    y_h: float = checked(MISSING, finite())
+    x_k: float = checked(MISSING, finite())
+    y_k: float = checked(MISSING, finite())
+
+
+def axis_length(bounds: list[float], step: float) -> int:
+    """How many grid values lo, lo + step, ... <= hi an axis holds (tolerant of 1.5 mm round-off)."""
+    return int(math.floor((float(bounds[1]) - float(bounds[0])) / step + 1e-9)) + 1
+
+
+@dataclass
+class GridConfig:
+    """The swept box [mm] (Section 3.1) and its step; every axis runs lo, lo + step, ..., hi."""
+
+    x_h: list[float] = checked(MISSING, interval())
+    y_h: list[float] = checked(MISSING, interval())
+    x_k: list[float] = checked(MISSING, interval())
+    y_k: list[float] = checked(MISSING, interval())
+    step: float = checked(MISSING, greater(0, " mm"))
+    max_designs: int = checked(5_000_000, at_least(1))  # refuse grids larger than this before starting
+
+    def validate(self, prefix: str) -> None:
+        n = 1
+        for axis in PARAMETERS:
+            lo, hi = (float(b) for b in getattr(self, axis))
+            count = axis_length([lo, hi], self.step)
+            last = lo + (count - 1) * self.step
+            require(abs(last - hi) <= 1e-6 * max(1.0, abs(hi)), f"{prefix}{axis}", [lo, hi],
+                    f"{hi:g} is not on the grid {lo:g} + k x {prefix}step={self.step:g} (the last value would be "
+                    f"{last:g}): make hi - lo a multiple of the step")
+            n *= count
+        require(n <= self.max_designs, f"{prefix}step", self.step,
+                f"gives {n:,} designs, more than {prefix}max_designs={self.max_designs:,}")

@@ -1,0 +1,83 @@
+"""The paper's unknowns (conf/unknowns), and the two studies over them: Morris screening and calibration."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+from pipeline.config.engines import EngineName
+from pipeline.config.rules import (
+    MISSING,
+    at_least,
+    checked,
+    finite,
+    free,
+    greater,
+    items,
+    optional,
+    require,
+    text,
+)
+
+
+@dataclass
+class FrameConfig:
+    """Where the paper's Sigma0 sits relative to ours: a design (x, y) of the paper is simulated at
+    (s x + dx_mm, y + dy_mm), s = -1 if flip_x. Identity by default."""
+
+    dx_mm: float = checked(0.0, finite())
+    dy_mm: float = checked(0.0, finite())
+    flip_x: bool = checked(False, free())
+
+
+@dataclass
+class UnknownConfig:
+    """One setting the paper does not state: a config key and its plausible range."""
+
+    key: str = checked(MISSING, text())  # dotted config key; a list element as `robot.stop_lower_deg.0`
+    low: float | None = checked(None, optional(finite()))  # a continuous range [low, high] ...
+    high: float | None = checked(None, optional(finite()))
+    log: bool = checked(False, free())  # ... sampled on a log scale
+    choices: list[Any] | None = checked(None, optional(items(free(), min_length=1)))  # or categorical
+    engine: EngineName | None = checked(None, free())  # only meaningful in this engine
+    reason: str = checked("", free())
+
+    def validate(self, prefix: str) -> None:
+        ranged = self.low is not None and self.high is not None
+        require(ranged != (self.choices is not None), f"{prefix}low", self.low,
+                "an unknown needs either low and high or choices, not both")
+        if ranged:
+            require(self.low < self.high, f"{prefix}low", self.low, f"must be below {prefix}high={self.high:g}")
+            require(not self.log or self.low > 0, f"{prefix}low", self.low, "must be > 0 on a log scale")
+
+
+@dataclass
+class SensitivityConfig:
+    """`python -m pipeline.sensitivity`: Morris elementary effects on a coarse grid (SALib)."""
+
+    trajectories: int = checked(4, at_least(1))  # r: the screening costs r * (k + 1) sweeps for k unknowns
+    levels: int = checked(4, at_least(2))
+    seed: int = checked(0, at_least(0))
+
+
+@dataclass
+class CalibrateConfig:
+    """`python -m pipeline.calibrate`: Optuna TPE over the unknowns' ranges, objective vs the paper."""
+
+    trials: int = checked(20, at_least(1))  # trials to reach (a resumed study runs only the missing ones)
+    search: list[str] | None = checked(None, optional(items(text(), min_length=1, distinct=True)))  # null: all
+    seed: int = checked(0, at_least(0))
+    storage: str = checked("calibration.db", text())  # SQLite file in the run directory
+    study_name: str = checked("calibrate", text())
+    top: int = checked(3, at_least(0))  # best trials re-run on `rerun_step` and in `second_engine`
+    rerun_step: float = checked(1.5, greater(0, " mm"))  # the paper grid
+    second_engine: EngineName | None = checked(EngineName("pybullet"), free())  # null: no second-engine check
+    rerun: bool = checked(True, free())
+    evaluate: bool = checked(False, free())  # no search: evaluate the config as composed and stop
+    setting_file: str | None = checked(None, optional(text()))  # with evaluate: a best.yaml merged on first
+    start_from: str | None = checked(None, optional(text()))  # a new study tries this best.yaml second
+    w_count: float = checked(1.0, at_least(0))  # weights of the objective's three terms
+    w_means: float = checked(1.0, at_least(0))
+    w_sizes: float = checked(1.0, at_least(0))
+    max_distance: float = checked(10.0, greater(0))  # [paper SDs] cap per cluster mean
+    sweep_chunk: int = checked(200, at_least(1))  # designs per cached chunk in these sweeps

@@ -1,0 +1,329 @@
+"""One jump's Rerun recording: the robot in a side view, its wire, contacts and plots (docs/recordings.md
+lists every entity). Timeline `sim_time` in simulated seconds; a run of n steps has n + 1 states, row k
+the state before step k (the crouch first) and then the state after the last step. 3D frames are logged
+every `geometry_period` and wherever a contact marker changes; the plots hold every state. The scene
+(`jump_scene`, `log_scene`) is shared with the side-by-side ensemble recording."""
+
+from __future__ import annotations
+
+import uuid
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import rerun as rr
+import rerun.blueprint as rrb
+
+from pipeline.config import DesignConfig
+from pipeline.model.robot import LINKS, MM, Point, Robot, box_corners
+from pipeline.model.tendon import DegenerateGeometry, Wire
+from pipeline.sim.jumper import Trajectory, settings_line
+from pipeline.outputs.palette import LINK_COLORS, SLACK, TAUT
+from pipeline.outputs.recordings.stream import scalars, series_style, write_recording
+from pipeline.sim.outcome import Outcome, describe
+from pipeline.sim.spec import RunSpec
+
+GEOMETRY_PERIOD = 2e-3  # [s] simulated time between logged 3D frames (OUR CHOICE: display only)
+CONTACT_MARK = 1e-3  # [m] foot corners this close to the ground are drawn as contact points (display only)
+OVERLAY_GAP = 3e-3  # [m] wire, pulleys, CoM and contacts are drawn this far in front of the links' front face
+HEIGHT_SERIES = ("heel", "toe", "CoM", "threshold")
+ANGLE_SERIES = ("hip theta1", "knee theta2", "ankle theta3", "trunk psi")
+CONTACT_SERIES = ("foot", "body")
+
+VIEW_FOV_Y = np.radians(55.0)  # the Rerun viewer's default vertical field of view (its 3D eye)
+VIEW_ASPECT = 1.5  # width / height of the jump layout's 3D view at a common window size (framing only)
+FRAME_MARGIN = 0.04  # [m] free space around the robot's motion in the 3D view and beyond the ground's ends
+GROUND_THICKNESS = 0.01  # [m] thick enough to read as ground in a side view
+
+
+
+# ----- geometry -----------------------------------------------------------------------------------
+def kinematics(robot: Robot, wire: Wire, qs: Sequence[Sequence[float]]) -> dict[str, np.ndarray]:
+    """World (x, z) geometry [m] of the states `qs`: link frame origins and absolute angles, the wire
+    points, heel, toe, CoM, the foot box's corners and the lowest corner of the other links."""
+    q = np.asarray(qs, dtype=float).reshape(-1, 6)
+    place = robot.place(q)
+    corners, link_of = robot.corners(place)
+    body = corners[:, link_of != 3]
+    geometry = {
+        "link_origin": place.shift, "wire": wire.world_points(place),
+        "heel": robot.points(place, 3, robot.heel)[:, 0], "toe": robot.points(place, 3, robot.toe)[:, 0],
+        "com": robot.coms(place), "foot_corners": robot.points(place, 3, box_corners(*robot.links[3].boxes[0])),
+        "body_low": body[np.arange(len(q)), np.argmin(body.imag, axis=1)],
+    }
+    out = {name: np.stack([value.real, value.imag], axis=-1) for name, value in geometry.items()}
+    out["link_angle"] = robot.link_angles(q)
+    return out
+
+
+def _xz(points: np.ndarray, y: float = 0.0) -> np.ndarray:
+    """(..., 2) world (x, z) -> (..., 3) world (x, y, z)."""
+    points = np.asarray(points, dtype=float)
+    return np.stack([points[..., 0], np.full(points.shape[:-1], y), points[..., 1]], axis=-1)
+
+
+def _quat_xz(angle: np.ndarray) -> np.ndarray:
+    """Quaternions (x, y, z, w) of counter-clockwise rotations by `angle` in the x-z plane (x towards z),
+    i.e. about -y."""
+    half = 0.5 * np.asarray(angle, dtype=float)
+    zero = np.zeros_like(half)
+    return np.stack([zero, -np.sin(half), zero, np.cos(half)], axis=-1)
+
+
+def _local(robot: Robot, k: int, p: Point, y: float = 0.0) -> tuple[float, float, float]:
+    """Link k's body-fixed point p (Sigma0 at theta = 0) in that link's frame, as (x, y, z)."""
+    ref = (0.0, 0.0) if k == 0 else robot.joints[k - 1]
+    return (p[0] - ref[0], y, p[1] - ref[1])
+
+
+def _changes(values: np.ndarray) -> np.ndarray:
+    """Row indices where `values` (n, ...) differs from the previous row, plus the first row."""
+    flat = values.reshape(len(values), -1)
+    return np.flatnonzero(np.r_[True, (flat[1:] != flat[:-1]).any(axis=1)])
+
+
+def jump_markdown(design: DesignConfig, settings: str, outcome: Outcome, threshold_mm: float) -> str:
+    d = design
+    return "\n".join([
+        f"# Jump: {outcome.category}",
+        "",
+        "| pulley (Sigma0, theta = 0) | mm |",
+        "|---|---|",
+        f"| x_h (thigh pulley P1a) | {d.x_h:g} |",
+        f"| y_h (thigh pulley P1a) | {d.y_h:g} |",
+        f"| x_k (shank pulley P2a) | {d.x_k:g} |",
+        f"| y_k (shank pulley P2a) | {d.y_k:g} |",
+        "",
+        f"**Settings:** {settings}",
+        "",
+        "```",
+        describe(outcome, threshold_mm),
+        "```",
+    ])
+
+
+def view_key(threshold_mm: float) -> str:
+    """What each mark in the jump's 3D view is: the view carries no labels of its own, so none covers a link."""
+    return "\n".join([
+        "# 3D view key",
+        "",
+        "Side view along the depth axis (drag to orbit, double-click to reset; hover a mark for its name).",
+        "",
+        "- **boxes**: trunk with actuator (dark blue), thigh (blue), shank (teal), foot (yellow)",
+        "- **small dark dots**: the wire's points P0a (actuator exit), P1a (thigh pulley), P2a (shank pulley), "
+        "P3a (wire end on the foot)",
+        "- **line through them**: the wire, orange while it pulls, grey once slack",
+        "- **black dot**: the robot's centre of mass",
+        "- **green dots**: foot corners on the ground",
+        "- **red dot**: trunk, actuator, thigh or shank on the ground (a fall)",
+        f"- **red line**: the {threshold_mm:g} mm jump-height threshold",
+        "- **brown slab**: the ground, top face at z = 0",
+    ])
+
+
+def jump_frame(geo: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
+    """(lo, hi) world (x, z) corners [m] of everything the 3D view draws over the whole run, with a margin."""
+    points = np.concatenate([geo[k].reshape(-1, 2) for k in ("link_origin", "wire", "foot_corners", "com")])
+    lo = np.minimum(points.min(axis=0), (np.inf, 0.0)) - FRAME_MARGIN
+    hi = points.max(axis=0) + FRAME_MARGIN
+    return lo, hi
+
+
+def side_eye(lo: np.ndarray, hi: np.ndarray) -> rrb.EyeControls3D:
+    """A camera on the -y side (the links' front) looking along +y at the middle of the box (lo, hi) in the
+    x-z plane, far enough back that the whole box fits the view: a side view of the jump at the robot's scale."""
+    centre, size = (lo + hi) / 2, hi - lo
+    half = np.tan(VIEW_FOV_Y / 2)
+    distance = max(size[1] / (2 * half), size[0] / (2 * half * VIEW_ASPECT))
+    return rrb.EyeControls3D(position=(centre[0], -distance, centre[1]), look_target=(centre[0], 0.0, centre[1]),
+                             eye_up=(0.0, 0.0, 1.0))
+
+
+def jump_blueprint(eye: rrb.EyeControls3D) -> rrb.Blueprint:
+    return rrb.Blueprint(
+        rrb.Horizontal(
+            rrb.Vertical(
+                rrb.Spatial3DView(origin="world", name="robot, side view [m]: x forward, z up", eye_controls=eye),
+                rrb.Horizontal(
+                    rrb.TextDocumentView(origin="info/jump", name="design and outcome"),
+                    rrb.TextDocumentView(origin="info/key", name="3D view key"),
+                    column_shares=[1, 1],
+                ),
+                row_shares=[3, 2],
+            ),
+            rrb.Vertical(
+                rrb.TimeSeriesView(origin="plots/height", name="height [mm]"),
+                rrb.TimeSeriesView(origin="plots/joint_angles", name="joint angles [deg]"),
+                rrb.TimeSeriesView(origin="plots/wire/tension", name="wire tension [N]"),
+                rrb.TimeSeriesView(origin="plots/wire/travel", name="wire travel [mm]"),
+                rrb.TimeSeriesView(origin="plots/contact", name="contact (0/1)"),
+            ),
+            column_shares=[3, 2],
+        ),
+    )
+
+
+def jump_recording_id(design: DesignConfig, settings: str) -> str:
+    """Deterministic, and distinct per design and settings: the viewer merges files that share an id."""
+    d = design
+    return str(uuid.uuid5(uuid.NAMESPACE_URL, f"jumpwire/jump/{d.x_h!r}/{d.y_h!r}/{d.x_k!r}/{d.y_k!r}/{settings}"))
+
+
+@dataclass(frozen=True)
+class JumpScene:
+    """What the 3D view of one recorded jump draws, computed once from its trajectory: the single-jump
+    recording and the side-by-side ensemble recording (`pipeline.outputs.recordings.members`) share it."""
+
+    robot: Robot
+    wire: Wire
+    t: np.ndarray  # [s] the m state times (`Trajectory.states`)
+    qs: np.ndarray  # (m, 6) the states
+    taut: np.ndarray  # (m,) a step pulls from this state
+    geo: dict[str, np.ndarray]  # `kinematics` of the states
+    n: int  # steps
+    rows: np.ndarray  # the states whose 3D frame is logged
+    after: np.ndarray  # (n,) the state each step's contact flags describe
+    t_after: np.ndarray  # (n,) [s] its time
+    on: np.ndarray  # (n, 4) foot-box corners drawn as contact points
+    body_contact: np.ndarray  # (n,)
+    lo: np.ndarray  # world (x, z) corners [m] of everything drawn (`jump_frame`)
+    hi: np.ndarray
+    depth: float  # [m] the deepest link
+    front: float  # [m] the y of the overlay plane, the viewer's side of the links
+
+
+def jump_scene(robot: Robot, wire: Wire, traj: Trajectory, geometry_period: float = GEOMETRY_PERIOD) -> JumpScene:
+    """The `JumpScene` of a recorded run (`simulate(..., record=True)` with this robot and wire)."""
+    n = len(traj.t)
+    if n == 0:
+        raise ValueError("empty trajectory: nothing to replay")
+    t, qs, taut = traj.states()  # m = n + 1 states (n after a blow-up)
+    m = len(t)
+    geo = kinematics(robot, wire, qs)
+    foot_contact = np.asarray(traj.foot_contact, dtype=bool)
+    body_contact = np.asarray(traj.body_contact, dtype=bool)
+    after = np.minimum(np.arange(n) + 1, m - 1)  # the state each step's contact flags describe
+    t_after = t[1:] if m > n else t + traj.dt  # [s] the time of the state each step's flags describe
+    # contact markers: foot-box corners on the ground while the foot touches, the body's lowest corner
+    heights = geo["foot_corners"][after, :, 1]
+    on = foot_contact[:, None] & (heights <= np.maximum(CONTACT_MARK, heights.min(axis=1, keepdims=True)))
+    stride = max(1, round(geometry_period / traj.dt))
+    rows = np.unique(np.r_[np.arange(0, m, stride), m - 1, after[_changes(on)], after[_changes(body_contact)]])
+    depth = max(link.depth for link in robot.links)
+    lo, hi = jump_frame(geo)
+    return JumpScene(robot=robot, wire=wire, t=t, qs=qs, taut=taut, geo=geo, n=n, rows=rows, after=after,
+                     t_after=t_after, on=on, body_contact=body_contact, lo=lo, hi=hi, depth=depth,
+                     front=-depth / 2 - OVERLAY_GAP)
+
+
+def log_scene(rec: rr.RecordingStream, root: str, s: JumpScene, threshold_mm: float,
+              link_colors: dict[str, tuple[int, int, int]] | None = None, link_label: str | None = None) -> None:
+    """The jump's 3D entities under `root` (ground, threshold, links, wire points, wire, CoM, contact
+    markers; module docstring). `link_colors` overrides LINK_COLORS; `link_label` is shown on hovering a link."""
+    robot, wire, geo, t, rows = s.robot, s.wire, s.geo, s.t, s.rows
+    depth, front = s.depth, s.front
+    colors = LINK_COLORS if link_colors is None else link_colors
+    at_rows = [rr.TimeColumn("sim_time", duration=t[rows])]
+    x_lo, x_hi = float(s.lo[0]), float(s.hi[0])
+    rec.log(f"{root}/ground", rr.Boxes3D(centers=[((x_lo + x_hi) / 2, 0.0, -GROUND_THICKNESS / 2)],
+                                         half_sizes=[((x_hi - x_lo) / 2, depth / 2 + OVERLAY_GAP,
+                                                      GROUND_THICKNESS / 2)],
+                                         colors=[(120, 100, 80)], fill_mode="solid"), static=True)
+    z = threshold_mm * MM
+    rec.log(f"{root}/threshold", rr.LineStrips3D([[(x_lo, front, z), (x_hi, front, z)]], colors=[(200, 60, 60)],
+                                                 radii=[0.0008], labels=[f"threshold {threshold_mm:g} mm"],
+                                                 show_labels=False), static=True)
+    wire_ends = (wire.p0a, wire.p1a, wire.p2a, wire.p3a)
+    for k, name in enumerate(LINKS):
+        link = robot.links[k]
+        entity = f"{root}/robot/{name}"
+        label = {} if link_label is None else {"labels": [link_label] * len(link.boxes), "show_labels": False}
+        rec.log(entity, rr.Boxes3D(centers=[_local(robot, k, c) for c, _, _ in link.boxes],
+                                   half_sizes=[(sx / 2, link.depth / 2, sy / 2) for _, sx, sy in link.boxes],
+                                   colors=[colors[name]], fill_mode="solid", **label), static=True)
+        rec.send_columns(entity, indexes=at_rows, columns=rr.Transform3D.columns(
+            translation=_xz(geo["link_origin"][rows, k]), quaternion=_quat_xz(geo["link_angle"][rows, k])))
+        rec.log(f"{entity}/P{k}a", rr.Points3D([_local(robot, k, wire_ends[k], front)], radii=[0.004],
+                                               colors=[(30, 30, 30)], labels=[f"P{k}a"],
+                                               show_labels=False), static=True)
+
+    rec.send_columns(f"{root}/wire", indexes=at_rows,
+                     columns=rr.LineStrips3D.columns(strips=_xz(geo["wire"][rows], front)))
+    change = _changes(s.taut[rows])
+    rec.send_columns(f"{root}/wire", indexes=[rr.TimeColumn("sim_time", duration=t[rows][change])],
+                     columns=rr.LineStrips3D.columns(colors=[TAUT if v else SLACK for v in s.taut[rows][change]],
+                                                     radii=np.full(len(change), 0.0012)))
+    rec.log(f"{root}/com", rr.Points3D.from_fields(radii=[0.006], colors=[(0, 0, 0)], labels=["CoM"],
+                                                   show_labels=False), static=True)
+    rec.send_columns(f"{root}/com", indexes=at_rows,
+                     columns=rr.Points3D.columns(positions=_xz(geo["com"][rows], front)))
+
+    # contact markers, logged at the state they describe (t + dt) whenever they change
+    on, after, body_contact = s.on, s.after, s.body_contact
+    foot_change, body_change = _changes(on), _changes(body_contact)
+    foot_local = np.asarray([_local(robot, 3, c, front) for c in box_corners(*robot.links[3].boxes[0])])
+    rec.log(f"{root}/robot/foot/contact", rr.Points3D.from_fields(radii=[0.005], colors=[(40, 200, 60)]),
+            static=True)
+    rec.send_columns(f"{root}/robot/foot/contact",
+                     indexes=[rr.TimeColumn("sim_time", duration=s.t_after[foot_change])],
+                     columns=rr.Points3D.columns(positions=np.concatenate(
+                         [foot_local[on[k]] for k in foot_change]).reshape(-1, 3))
+                     .partition(on[foot_change].sum(axis=1)))
+    rec.log(f"{root}/contact/body", rr.Points3D.from_fields(radii=[0.012], colors=[(230, 20, 20)],
+                                                            labels=["body contact"], show_labels=False), static=True)
+    rec.send_columns(f"{root}/contact/body", indexes=[rr.TimeColumn("sim_time", duration=s.t_after[body_change])],
+                     columns=rr.Points3D.columns(positions=_xz(np.asarray(
+                         [geo["body_low"][after[k]] for k in body_change if body_contact[k]]).reshape(-1, 2),
+                         front)).partition(body_contact[body_change].astype(int)))
+
+
+def write_jump_recording(path: Path, spec: RunSpec, traj: Trajectory, outcome: Outcome, design: DesignConfig,
+                         geometry_period: float = GEOMETRY_PERIOD) -> Path:
+    """Write the recording of run `spec` (its trajectory `traj` and `outcome`, the design as the sweep
+    names it) atomically to `path`; returns `path`."""
+    robot, wire = spec.robot, spec.wire()
+    settings, threshold_mm = settings_line(spec), spec.limits.height_threshold / MM
+    scene = jump_scene(robot, wire, traj, geometry_period)
+    t, qs, geo, n = scene.t, scene.qs, scene.geo, scene.n
+    m = len(t)
+    tension = np.asarray(traj.tension, dtype=float)
+    foot_contact = np.asarray(traj.foot_contact, dtype=bool)
+    body_contact = scene.body_contact
+    length = np.asarray(traj.wire_length, dtype=float)
+    if m > n:
+        try:
+            final = wire.length((qs[-1, 3], qs[-1, 4], qs[-1, 5]))
+        except DegenerateGeometry:
+            final = np.nan
+        length = np.r_[length, final]
+    travel = (wire.length(robot.crouch) - length) / MM
+
+    def fill(rec: rr.RecordingStream) -> None:
+        rec.log("world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
+        log_scene(rec, "world", scene, threshold_mm)
+        rec.log("info/jump", rr.TextDocument(jump_markdown(design, settings, outcome, threshold_mm),
+                                             media_type=rr.MediaType.MARKDOWN), static=True)
+        rec.log("info/key", rr.TextDocument(view_key(threshold_mm), media_type=rr.MediaType.MARKDOWN), static=True)
+
+        # plots
+        series_style(rec, "plots/height", HEIGHT_SERIES, [(200, 120, 30), (40, 120, 200), (60, 60, 60), (200, 60, 60)])
+        scalars(rec, "plots/height", t, np.column_stack(
+            [geo["heel"][:, 1] / MM, geo["toe"][:, 1] / MM, geo["com"][:, 1] / MM, np.full(m, float(threshold_mm))]))
+        series_style(rec, "plots/joint_angles", ANGLE_SERIES,
+                      [(230, 25, 75), (60, 180, 75), (0, 130, 200), (120, 120, 120)])
+        scalars(rec, "plots/joint_angles", t, np.degrees(qs[:, [3, 4, 5, 2]]))
+        series_style(rec, "plots/wire/tension", ["tension"], [TAUT])
+        scalars(rec, "plots/wire/tension", t[:n], tension)
+        series_style(rec, "plots/wire/travel", ["travel L0 - L"], [(120, 60, 160)])
+        scalars(rec, "plots/wire/travel", t, travel)
+        flags = np.column_stack([foot_contact, body_contact]).astype(float)
+        change = np.unique(np.r_[_changes(flags), n - 1])
+        series_style(rec, "plots/contact", CONTACT_SERIES, [(40, 200, 60), (230, 20, 20)],
+                      interpolation_mode="stepafter")
+        scalars(rec, "plots/contact", scene.t_after[change], flags[change])
+
+    name = f"jump ({design.x_h:g}, {design.y_h:g}, {design.x_k:g}, {design.y_k:g}) mm: {outcome.category}"
+    return write_recording(path, jump_recording_id(design, settings), name, jump_blueprint(side_eye(scene.lo, scene.hi)), fill)
+
+
