@@ -31,13 +31,14 @@ system-deps:
 	    apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends python3-pyode; \
 	  else echo "ODE tests need Debian's python3-pyode: sudo apt-get install python3-pyode" >&2; exit 1; fi; }
 
+# The suite runs on every core (pytest-xdist); the slow checks have their own target.
 test: $(STAMP) system-deps
 	$(PY) -m ruff check .
 	$(VENV)/bin/lint-imports
-	$(PY) -m pytest -q
+	$(PY) -m pytest -q -n auto
 
-test-slow: $(STAMP)
-	$(PY) -m pytest -q -m slow
+test-slow: $(STAMP) system-deps
+	$(PY) -m pytest -q -n auto -m slow
 
 reproduce: $(STAMP)
 	$(PY) -m pipeline grid=paper
