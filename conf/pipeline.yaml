@@ -1,4 +1,4 @@
-# The whole study: `python -m pipeline [overrides]` (README "The sweep").
+# The whole study: `python -m pipeline [overrides]` (docs/sweep.md).
 defaults:
   - pipeline_schema
   - robot: paper

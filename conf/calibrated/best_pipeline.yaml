@@ -1,5 +1,5 @@
 # @package _global_
-# Calibrated setting (issue 14): trial 4 of study 'calibrate', objective 2.815116
+# Calibrated setting: trial 4 of study 'calibrate', objective 2.815116
 # on grid step 5.0 mm, engine mujoco. Written by python -m pipeline.calibrate.
 # For python -m pipeline: the frame is folded into the grid box.
 outcome:

@@ -1,5 +1,5 @@
 # @package _global_
-# Trial 44 of the second calibration study (12 unknowns, issue 14), objective 3.056568 on the 5 mm grid
+# Trial 44 of the second calibration study (12 unknowns), objective 3.056568 on the 5 mm grid
 # (grid=calib), MuJoCo; docs/calibration.md section 3.0. Not the best: conf/calibrated/best.yaml (2.815116).
 frame:
   dy_mm: 9.885379311648762

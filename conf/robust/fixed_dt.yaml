@@ -1,6 +1,5 @@
-# The robust study as it was before the timestep became an ensemble factor: every run at sim.dt, and that
-# study's sampling and screening settings. Gives byte-identical robust results to it (tests/test_robust.py), so
-# the measurements made with it (docs/robust.md, "Fixed dt") stay reproducible: `robust=fixed_dt`.
+# Every run at sim.dt (the timestep is no factor), with the sampling and screening settings that suit it:
+# `robust=fixed_dt` (docs/robust.md, "Fixed dt"; tests/test_robust.py holds its results to stored tables).
 defaults:
   - default
   - _self_

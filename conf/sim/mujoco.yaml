@@ -9,12 +9,12 @@ restitution: 0.0      # no bounce; MuJoCo has no restitution (critically damped 
 solver_iterations: 100  # MuJoCo's Newton solver iterations (its default is 100)
 max_joint_velocity: 1000.0  # [rad/s] unused: MuJoCo does not clamp joint velocities
 slider_mass: 1.0e-6   # [kg] unused: the x, z sliders and the pitch hinge sit in the trunk body, massless
-early_stop: true      # stop as soon as the outcome is decided (see pipeline/jump.py)
+early_stop: true      # stop as soon as the outcome is decided (docs/physics.md#outcome-rules)
 mujoco:
   # "Euler" is MuJoCo's semi-implicit Euler, as pybullet and ODE step. With tendon=wire the PD of Section
   # 3.1 runs as MuJoCo position actuators, whose damping "implicitfast" would integrate implicitly (unlike
   # the other engines); Euler applies it explicitly, exactly like the Python torques of the other models.
-  # "RK4" costs four force evaluations a step and was further from the 0.1 ms result at 1 ms (measured).
+  # "RK4" costs four force evaluations a step and lands further from the dt -> 0 result (docs/engines.md).
   integrator: Euler
   # Contacts AND joint limits: solref = (time constant [s], damping ratio). MuJoCo's default 0.02 s lets
   # the stops overshoot by many degrees; null = 2 dt, the stiffest MuJoCo integrates safely, so stops and
@@ -31,11 +31,11 @@ mujoco:
   solver_tolerance: 1.0e-10      # Newton solver tolerance (MuJoCo's default 1e-8)
   # The solver starts each step from the unconstrained acceleration, not from the last step's solution:
   # a step then depends on (time, qpos, qvel) alone, so tendon=wire can run designs in batches and re-run
-  # blocks with results independent of either. Costs nothing measurable: 6.7 us/step off, 6.9 on (64 designs
-  # x 350 steps through mujoco.rollout, 2026-12-12). true = MuJoCo's default, for tendon=eq1* only.
+  # blocks with results independent of either, at no measurable cost (docs/performance.md). true = MuJoCo's
+  # default, for tendon=eq1* only.
   warmstart: false
-  # Speed (issue 15; benchmarks/mujoco_levers.py measures each, benchmarks/mujoco_physics_check.py
-  # compares outcomes): all three leave every number bit-identical.
+  # Speed (benchmarks/mujoco_levers.py measures each, benchmarks/mujoco_physics_check.py compares
+  # outcomes): the three below leave every number bit-identical.
   # OUR CHOICE: explicit contact pairs between the ground and each robot box, with the parameters
   # MuJoCo would mix from the two geoms, and no dynamic collision (contype/conaffinity 0): the broad
   # phase is skipped and the contacts are the same, in the same order. The links never collide with

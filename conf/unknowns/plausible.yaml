@@ -82,7 +82,7 @@ frame_dy:
   key: frame.dy_mm
   low: -10.0
   high: 30.0
-  reason: "Sigma0's origin along the trunk [mm]: its tip (ours) or a few mm into a 125 mm link, or our box cut (issue 14)"
+  reason: "Sigma0's origin along the trunk [mm]: its tip (ours) or a few mm into a 125 mm link, or our box cut"
 frame_flip:
   key: frame.flip_x
   choices: [false, true]

@@ -1,21 +1,12 @@
-"""The cached DAG runner: each stage's result is keyed by its code version, its inputs and (for chunked
-stages) its chunk, and the runner knows nothing of what the stages compute.
+"""The cached runner: each stage's result is keyed by its code version, its inputs and (for chunked stages)
+its chunk; the runner knows nothing of what the stages compute.
 
-Stages run in the client process through `joblib.Memory` (which hashes the arguments: config slices
-and input tables); chunked stages (`ChunkJob`: a table processed in chunks, e.g. simulations) run in
-parallel through `pipeline.execution.executor` and are stored per chunk by `pipeline.execution.cache.ChunkStore`,
-so an interrupted run resumes with every finished chunk. Each stage prints whether it was computed or
-reused; `run` executes a declared list of `Stage`s.
-
-Faults lose nothing:
-- a cache entry that does not load, or loads as something else than was stored (a stage result is
-  stored with its hash; a chunk must hold exactly its input rows), is recomputed, and the log says so;
-- a worker process that dies costs the chunks it was running a retry: the chunks are run again, alone
-  if the pool cannot tell which one killed it; a chunk that killed its worker twice is split into
-  single-row tasks, and a row that killed its worker twice gets the job's `crashed` rows (not cached,
-  so a later run tries it again);
-- a source file of the job edited during a run stops it (`SourceChanged`) before a result of
-  uncertain code is stored.
+Stages run in the client through `joblib.Memory`; chunked stages (`ChunkJob`) run in parallel through
+`pipeline.execution.executor` and are stored per chunk (`pipeline.execution.chunks`), so an interrupted run
+resumes with every finished chunk. Faults lose nothing: an unreadable cache entry is recomputed; a worker
+that dies costs its chunks a retry (alone if the pool cannot tell which killed it), a chunk that kills its
+worker twice runs row by row, a row that does is recorded as the job's `crashed` rows (not cached); a
+source file edited during a run stops it (`SourceChanged`) before a result of uncertain code is stored.
 """
 
 from __future__ import annotations

@@ -1,31 +1,12 @@
-"""The paper's 4-link robot in SI units: geometry, planar kinematics and mechanical energy.
+"""The robot of Table 1 in SI units: geometry, planar kinematics and mechanical energy.
 
-Frames (Section 2.1, Fig. 1b): Sigma0 is fixed to the trunk, origin at the trunk's tip, Y up the trunk,
-X forward. theta1..3 are relative joint angles (hip, knee, ankle), positive counter-clockwise in the
-(X, Y) plane; at theta = 0 every link, the foot included, is colinear and points down (-Y). This is
-exactly the paper's toe kinematics, x = l2 sin(t1) + l3 sin(t1 + t2) + l4 sin(t1 + t2 + t3), etc.
-
-The world is the sagittal plane (x forward, z up). The trunk's pose in it is the world position of
-the trunk's centre of mass (trunk + actuator, one rigid body) and the angle psi of Sigma0's Y axis
-from the vertical; the generalised coordinates are q = (x, z, psi, theta1, theta2, theta3), which is
-also how the engines parameterise the robot.
-
-Foot (our decision, Table 1 gives only its 60 x 15 mm box; `robot.foot_behind_ankle`, `robot.foot_side`):
-by default at theta = 0 the foot box spans x in [-15, 0], y in [-380, -320] mm, i.e. the ankle sits at
-one corner of the foot, the foot's length l4 = 60 mm runs along the link axis and its 15 mm thickness
-lies behind the axis (foot_side = -1; +1 puts it in front, 0 centres it on the axis; foot_behind_ankle
-slides the box along the axis so that it reaches that far behind the ankle). P3a = (-15, -320) is then
-the box's other corner at the ankle end, 15 mm across the thickness, as the paper's fixed P3a suggests
-(P3a is its own key, `robot.p3a`, and does not follow the box). In the crouch the foot lies flat and the
-thickness behind the axis is below it: the ankle is 15 mm above the ground, the paper's toe (on the
-axis, l4 from the ankle) is 15 mm straight above the ground contact. We measure heights at the
-ground-side corners (the box's face on its -X side, which is down in the crouch): the heel (by default
-under the ankle, where P3a is) and the toe (under the paper's toe). In the crouch the offset between the
-paper's toe and ours is vertical, so a vertical toe force has the same joint torques at either.
-
-Falls (`outcome.fall_links`): `Robot.fall` says per link whether its ground contact is a fall (by
-default trunk with actuator, thigh and shank; never the foot). `clearances`, the rules' landing
-margin and every engine's contact classification read it, so they split foot / fall / neither alike.
+Sigma0 (Section 2.1) is fixed to the trunk, origin at its tip, Y up the trunk, X forward; theta1..3 are
+relative joint angles (hip, knee, ankle), counter-clockwise in the (X, Y) plane, and at theta = 0 every
+link, the foot included, points down (-Y): the paper's toe kinematics. The world is the sagittal plane
+(x forward, z up); q = (x, z, psi, theta1, theta2, theta3) with (x, z) the trunk's centre of mass and psi
+the lean of Sigma0's Y axis, as every engine parameterises the robot. The foot box, heel, toe and the
+links whose ground contact is a fall are our choices (docs/physics.md); `Robot.place` is the one
+kinematics every rule, recording and analysis reads.
 """
 
 from __future__ import annotations

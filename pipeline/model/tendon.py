@@ -1,18 +1,10 @@
 """The single wire P0a-P1a-P2a-P3a and the joint torques it produces (Section 2.2).
 
-Pulleys have zero radius and the wire is massless, so the wire is a polyline whose length is
-L(theta) = |P1a - P0a| + |P2a - P1a| + |P3a - P2a| in Sigma0. With c_i = (p_i^a - p_i) (x) e_i^b
-(e_i^b the unit vector from P_i^a to P_{i-1}^a, Eq. 1 and Eq. 3) one finds dL/dtheta_i = -c_i, so:
-
-- `wire`          tau = -T dL/dtheta = T (c1, c2, c3)            (energy-consistent; the default)
-- `eq1`           tau = -T (c1 - c2, c2 - c3, c3)                (Eq. 1 as printed, as joint torques)
-- `eq1_flipped`   tau = +T (c1 - c2, c2 - c3, c3)                (= the wire's generalised forces in
-                  absolute link angles phi_i = theta_1 + ... + theta_i, i.e. -dL/dphi, applied as if
-                  they were relative-joint torques)
-- `eq1_per_link`  Eq. 1 read as per-link (absolute-angle) torques and mapped to joint torques,
-                  tau_j = sum_{k >= j} tau_k^eq1 = -T (c1, c2, c3) = -(wire)
-
-tests/test_tendon.py pins each of these relations down numerically.
+Pulleys have zero radius and the wire is massless: L(theta) = |P1a - P0a| + |P2a - P1a| + |P3a - P2a|.
+With c_i = (p_i^a - p_i) (x) e_i^b (Eq. 1, Eq. 3), dL/dtheta_i = -c_i, so `wire` (the default) is
+tau = -T dL/dtheta = T c, energy-consistent; `eq1` is Eq. (1) as printed, -T (c1 - c2, c2 - c3, c3);
+`eq1_flipped` its negative; `eq1_per_link` Eq. (1) read as per-link torques, = -wire (docs/physics.md;
+tests/test_tendon.py pins each relation).
 """
 
 from __future__ import annotations

@@ -1,17 +1,10 @@
 """Jumps: run specifications in, outcome rows (and, on request, trajectories) out.
 
-Sequence (Section 3.1): the robot starts at rest in the crouch with the foot flat on the ground.
-While the foot touches the ground the wire pulls with constant tension T (and the PD of Section 3.1
-acts); from the first step with the foot off the ground (lift-off) only the PD acts, for good.
-
-Two stepping loops fulfil one contract (pipeline/sim/stepping.py): Python torques every step for any
-engine and torque model (pipeline/sim/python_loop.py), or the engine's own wire for `tendon=wire` in
-MuJoCo (pipeline/sim/native.py). Both record into a `StepLog`; pipeline/sim/rules.py decides the
-outcome: a fall (trunk, actuator, thigh or shank touching the ground) is terminal, and the early-stop
-rules end a run only when its outcome can no longer change (tests/test_jump.py compares with full-length
-runs). A `Jumper` keeps one engine per kind of loop and `Physics.engine_key()` (everything but the
-friction, which engines set per run), up to `ENGINES_KEPT` of them: an ensemble whose runs differ in
-the timestep alternates between a few engines without rebuilding them.
+The robot starts at rest in the crouch; while the foot touches the ground the wire pulls with tension T
+(and the PD of Section 3.1 acts), from lift-off only the PD acts. Two stepping loops keep one contract
+(`pipeline.sim.stepping`): Python torques every step (any engine and torque model) or the engine's own
+wire (`tendon=wire` in MuJoCo); `pipeline.sim.rules` decides the outcome. A `Jumper` keeps one engine per
+loop and `Physics.engine_key()`, up to `ENGINES_KEPT`, so an ensemble mixing timesteps rebuilds nothing.
 """
 
 from __future__ import annotations

@@ -1,17 +1,11 @@
 """Stepping in an engine that runs the wire itself (`NativeWireEngine`: MuJoCo), many designs side by side.
 
-Each run occupies a slot; all occupied slots advance one block of steps per engine call, and a slot
-whose run has ended takes the next run. The tension of a step is decided at the state it starts from
-(the run's tension while the foot has stayed on the ground and the wire is within its stroke, else
-off), so a block is run on a plan: for a run in stance, the tension its next step is known to get,
-kept for every step of the block. A run whose states contradict its plan keeps the block's states up
-to the first step whose tension was wrong (the plan before that step produced them), goes back to the
-state that step starts from and goes on from there in the next block, that step's tension now known:
-the result is that of deciding the tension before every step, and no block is ever re-run. The rules
-of pipeline/sim/rules.py then look at each run's log exactly as for the Python loop. Because a slot's
-state is all its future depends on, a run's result does not depend on its neighbours, on the block
-length or on the batch size (tests/test_native.py checks this). All runs of one call share the
-engine (`Physics.engine_key`) and one `Rules`; their pulleys, friction, tension and stroke may differ.
+Each run occupies a slot; all slots advance one block of steps per engine call, and a slot whose run has
+ended takes the next run. A step's tension is decided at the state it starts from, so a block runs on a
+plan (for a run in stance, the tension its next step is known to get); a run whose states contradict its
+plan keeps the states up to the first wrong step and goes on from there, that step's tension now known:
+the result of deciding the tension before every step, and no block runs twice. A slot's state is all its
+future depends on, so results depend on neither neighbours, block length nor batch size.
 """
 
 from __future__ import annotations

@@ -1,17 +1,10 @@
 """The outcome rules of `conf/outcome`, applied to a recorded stretch of a jump all at once.
 
-The stepping loops (pipeline/jump.py: Python torques per step, or an engine's native wire) only
-record states and contacts into a `StepLog` and switch the wire off at lift-off; everything else is
-decided here, on whole arrays, after each block of steps. A block cannot change what happened
-before it, so deciding per block gives exactly the outcome of checking after every step: the run
-is cut at the first state where a rule fires, and states simulated past it are ignored.
-
-Per state k (after step k), in this order, the first rule that fires ends the run:
-unstable (non-finite state, absurd speed or penetration; the state is not counted), fell (a link of
-`outcome.fall_links` in contact: by default trunk, actuator, thigh or shank), touch-down with the jump
-height not above the threshold, landed and settled (only the foot in contact and kinetic energy below `settle_speed` for
-`settle_time`), no lift-off by `liftoff_timeout`. Without early stopping only the first two end a
-run before `max_time`. A wire that degenerates in stance (no defined torque) ends it as unstable.
+The loops only record states and contacts into a `StepLog`; the rules look at whole blocks, which gives
+exactly the outcome of checking after every step (the run is cut at the first state where a rule fires).
+Per state, the first rule that fires ends the run: unstable (non-finite, absurd speed or penetration), fell
+(a link of `outcome.fall_links` in contact), touch-down with the height not above the threshold, landed and
+settled, no lift-off by `liftoff_timeout`; without early stopping only the first two end a run early.
 """
 
 from __future__ import annotations

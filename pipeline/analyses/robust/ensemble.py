@@ -69,9 +69,8 @@ def straddles(k: np.ndarray, n: np.ndarray, rc: RobustConfig) -> np.ndarray:
 def entering(outcomes: pd.DataFrame, threshold: float, rc: RobustConfig) -> pd.Series:
     """The screening rule: a design enters the ensemble unless its nominal run never lifted off, is
     degenerate, crashed, or jumped lower than threshold - screen_below or higher than threshold +
-    screen_above. Measured (MuJoCo, 7.5 mm grid, every design given the full 64-run ensemble): the 20
-    designs with any successful run had nominal heights 186-229 mm, well inside 175-300 mm (README);
-    tests/test_robust.py checks screened == full on the smoke grid."""
+    screen_above (a band wider than the nominal heights of every design with a successful run: docs/robust.md;
+    tests/test_robust.py checks screened == full on the smoke grid)."""
     if not rc.screen:
         return pd.Series(True, index=outcomes.index)
     height = outcomes["height"]

@@ -1,27 +1,12 @@
-"""MuJoCo engine for the planar robot, built from the `Robot` model as an MJCF string.
+"""MuJoCo for the planar robot, built from the `Robot` model as an MJCF string.
 
-Structure: the trunk body carries three joints at its centre of mass (slide x, slide z, hinge pitch:
-MuJoCo's planar pattern, so the sliders need no mass), then hip, knee and ankle hinges at the joint
-points; every hinge turns about (0, -1, 0), i.e. counter-clockwise in the world x-z plane, as
-`pipeline.model.robot` and the pybullet engine count angles. Masses, centres of mass and in-plane inertias
-come from `Robot` through `<inertial>` elements (nothing is recomputed from the boxes); the boxes only
-collide, with the ground plane and not with each other.
-
-Defaults that would distort this 100 g robot are replaced (see the shared TOOL-NOTES.md): MuJoCo's
-soft constraints (`solref 0.02 1`) let the joint stops give by many degrees under the wire, so contacts
-and joint limits get a stiff `solref` (sim.mujoco.solref_timeconst, clamped by MuJoCo to >= 2 dt) and a
-near-hard `solimp` (sim.mujoco.solimp). MuJoCo has no restitution (a damping ratio of 1 means no bounce), so
-`sim.restitution` must be 0; there is no joint velocity clamp (`sim.max_joint_velocity` is unused)
-and the sliders are massless (`sim.slider_mass` is unused).
-
-State bookkeeping: `step` runs `mj_step2` (forces, constraint solve, integration) then `mj_step1`
-(kinematics and collision at the new state), which together are exactly `mj_step`; this way the
-contacts `contacts` reports belong to the state `read` returns, with no extra collision pass.
-
-The model also holds the wire as a spatial tendon through sites at P0a (trunk), P1a (thigh),
-P2a (shank) and P3a (foot): zero-radius pulleys, exactly the polyline of `pipeline.model.tendon`. It applies
-no force in the jump (the jump loop computes the wire torque in Python for every engine alike); it
-serves `wire_state` / `tendon_generalized_force`, an independent check of the numpy wire model.
+The trunk body carries slide x, slide z and a pitch hinge at its centre of mass (MuJoCo's planar
+pattern), then hip, knee and ankle hinges, every axis (0, -1, 0) so angles count as in
+`pipeline.model.robot`; masses and inertias come from `Robot`, the boxes only collide with the ground.
+Contacts and joint limits get a stiff `solref` (`sim.mujoco`): MuJoCo's default lets this 100 g robot's
+stops give by many degrees. The wire is a spatial tendon through sites at P0a..P3a: `MuJoCoEngine` takes
+Python torques (the tendon only checks the numpy wire), `MuJoCoWireEngine` runs the wire and the PD itself,
+many designs per `mujoco.rollout` call (docs/engines.md).
 """
 
 from __future__ import annotations

@@ -1,43 +1,12 @@
 """ODE (the Open Dynamics Engine, the paper's engine) for the planar robot, through PyODE.
 
-Axes: ODE's Plane2D joint keeps a body in ODE's x-y plane, turning about z only, so ODE's x-y plane is
-our sagittal x-z plane: world x = ODE x, world z (up) = ODE y, gravity along -y, and a counter-clockwise
-turn about ODE's +z is a counter-clockwise turn in our x-z plane (psi, theta > 0). Sigma0's (X, Y) map to
-a body's local (x, y); the boxes' depth lies along ODE's z.
-
-Bodies: trunk (+ actuator, one rigid body), thigh, shank, foot, each with its origin at its centre of
-mass (ODE requires it), mass and in-plane inertia from `Robot` (isotropic, as in the other engines;
-nothing is recomputed from the boxes). The boxes are geoms with offsets on their bodies.
-
-Joints: a Plane2D joint on the trunk (it zeroes the out-of-plane velocities; ODE's ERP corrects its
-z drift but nothing corrects the out-of-plane rotation, "left to the application" in ODE's plane2d.cpp:
-with no out-of-plane force here that drift is round-off, ~1e-18 after 2 s, tests/test_engine_ode.py);
-hip, knee and ankle hinges built at theta = 0 (ODE's zero angle is the pose at `setAxis`), attached
-(parent, child) with axis (0, 0, -1): ODE measures body1 relative to body2, so with the axis reversed its
-angle, rate and `addTorque` are exactly theta, theta' and the joint torque on the child (+) and the
-parent (-). Stops: ParamLoStop/ParamHiStop = robot.stop_lower/stop_upper moved inside by sim.ode.stop_margin
-(1e-6 rad: ODE enforces a stop only from the step the angle reaches it, and in the crouch, on three stops,
-round-off leaves the angles 1e-14 inside), stiffness sim.ode.stop_erp/cfm. Like contacts, a stop is caught
-only once passed: a joint hitting it at w rad/s overshoots by up to w dt for a step (2 deg at 1 ms, 47 rad/s).
-
-Contacts: the ground is an ODE plane; only robot-ground pairs collide (as in the other engines), so
-rather than a space and a Python near-callback, `step` calls `ode.collide(box, ground)` for each box whose
-bounding box reaches the ground, and makes a contact joint (group emptied after every step) per point:
-Coulomb friction mu = sim.friction on a pyramid (ContactApprox1) along x only (mu2 = 0: ODE's second
-friction direction is z, out of the plane, held by the Plane2D joint anyway), softness sim.ode.contact_erp
-/ contact_cfm, bounce sim.restitution (ContactBounce, only if > 0). `dWorldStep` (`world.step`, ODE's direct
-"big matrix" LCP solver) is used: exact for these few rows, and unlike `quickStep` (which reorders its rows
-with ODE's global random generator) free of hidden state, so results are bit-identical whatever ran
-before. sim.solver_iterations, sim.max_joint_velocity and sim.slider_mass are unused.
-
-`contacts(tolerance)`: ODE reports contact points only for penetrating geoms, so the tolerance is
-measured on the geoms' axis-aligned bounding boxes instead: for a box, ODE's AABB bottom is exactly its
-lowest corner, i.e. its signed distance to the ground plane (z = 0). A box with bottom <= tolerance is in
-contact, depth = -(lowest bottom) clipped at 0. They are read after the step, so `contacts` describes
-the state `read` returns (as the MuJoCo engine does).
-
-psi is read as the trunk's rotation about z (atan2) and unwrapped against the previous read, so it is
-continuous like the other engines' pitch joint; theta1..3 are ODE's hinge angles (within (-pi, pi]).
+ODE's x-y plane is our sagittal x-z plane (gravity along -y); a Plane2D joint keeps the trunk in it.
+Bodies have their origins at their centres of mass, with masses and inertias from `Robot`; hip, knee and
+ankle are hinges about (0, 0, -1), so ODE's angles and torques are exactly theta and the joint torques, with
+stops `sim.ode.stop_margin` inside the robot's. Only robot-ground pairs collide (`ode.collide` per box near
+the ground, contact joints emptied every step); `world.step` is ODE's direct solver, free of hidden state,
+so results are bit-identical whatever ran before. ODE reports contacts only once boxes overlap, so
+`contacts(tolerance)` measures each box's exact bounding box against the ground (docs/engines.md).
 """
 
 from __future__ import annotations
