@@ -56,17 +56,17 @@ robust: $(STAMP)  # the robust stage (and the whole study) on the paper grid in 
 engines: $(STAMP)
 	$(PY) -m pipeline.compare grid=coarse
 
+# Every script in benchmarks/ (helpers.py is shared code), at a size that fits a few minutes each.
 bench: $(STAMP)
-	PYTHONPATH=. $(PY) benchmarks/step_cost.py
-	PYTHONPATH=. $(PY) benchmarks/sweep_speed.py
-	PYTHONPATH=. $(PY) benchmarks/engine_cost.py
+	PYTHONPATH=. $(PY) benchmarks/step_cost.py 100
+	PYTHONPATH=. $(PY) benchmarks/sweep_speed.py 1000
+	PYTHONPATH=. $(PY) benchmarks/engine_cost.py 100
 	PYTHONPATH=. $(PY) benchmarks/convergence.py
-	PYTHONPATH=. $(PY) benchmarks/solver_iterations.py
-	PYTHONPATH=. $(PY) benchmarks/mujoco_levers.py 50 3
+	PYTHONPATH=. $(PY) benchmarks/solver_iterations.py 40
 	PYTHONPATH=. $(PY) benchmarks/mujoco_floor.py 50 3
-	PYTHONPATH=. $(PY) benchmarks/mujoco_loop.py 50 2
-	PYTHONPATH=. $(PY) benchmarks/mujoco_batching.py 50 2
 	PYTHONPATH=. $(PY) benchmarks/mujoco_physics_check.py 50
+	PYTHONPATH=. $(PY) benchmarks/robust_cost.py 300 2 200
+	PYTHONPATH=. $(PY) benchmarks/robust_seeds.py screen grid=smoke sim=mujoco
 
 view: $(STAMP)
 	$(PY) -m pipeline.view

@@ -9,7 +9,7 @@ from __future__ import annotations
 import sys
 
 from pipeline.sim.jumper import Jumper
-from tests.conftest import jump_config
+from tests.conftest import jump_spec
 from tests.test_jump import CLUSTERS, grid_sample
 
 DTS = (0.002, 0.001, 0.0005, 0.00025, 0.0001)
@@ -20,7 +20,7 @@ def main(overrides: list[str]) -> None:
     designs.update({f"grid {i}": d for i, d in enumerate(grid_sample(4, seed=5))})
     results = {}
     for dt in DTS:
-        jumper = Jumper(jump_config(*overrides, f"sim.dt={dt}"))
+        jumper = Jumper(jump_spec(*overrides, f"sim.dt={dt}"))
         results[dt] = {name: jumper.run(d)[0] for name, d in designs.items()}
         jumper.close()
     ref = results[DTS[-1]]

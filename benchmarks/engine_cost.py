@@ -15,16 +15,16 @@ import time
 from pipeline.sim.engine.mujoco_engine import MuJoCoEngine
 from pipeline.sim.jumper import Jumper
 from pipeline.sim.spec import run_spec
-from tests.conftest import jump_config
+from tests.conftest import jump_config, jump_spec
 from tests.test_jump import grid_sample
 
 GROUP = 100
 
 
 def jumpers(dt: float) -> dict[str, Jumper]:
-    out = {e: Jumper(jump_config(f"sim={e}", f"sim.dt={dt}")) for e in ("pybullet", "mujoco", "ode")}
+    out = {e: Jumper(jump_spec(f"sim={e}", f"sim.dt={dt}")) for e in ("pybullet", "mujoco", "ode")}
     cfg = jump_config("sim=mujoco", f"sim.dt={dt}")
-    out["mujoco-python"] = Jumper(cfg, engine=MuJoCoEngine(run_spec(cfg).physics))
+    out["mujoco-python"] = Jumper(run_spec(cfg), engine=MuJoCoEngine(run_spec(cfg).physics))
     return out
 
 

@@ -1,14 +1,14 @@
-"""Our MuJoCo cost per kept step beside MuJoCo's floor for the same work, before and after issue 15's
-settings, in one run.
+"""Our MuJoCo cost per kept step beside MuJoCo's floor for the same work, with MuJoCo's speed settings off
+("before") and on ("after", the defaults), in one run.
 
 "ours": the designs through `Jumper.run_many` in groups of GROUP (as engine_cost.py and a sweep's
 chunks), process CPU time per kept step (the steps up to each run's stop), split into the time inside
-`mujoco.rollout` (MuJoCo stepping everything the loop simulates, re-runs and steps past the stop
-included) and the rest (Python: planning, rules, logs). "floor": the same compiled model replaying
+the engine's `rollout` (MuJoCo stepping everything the loop simulates, steps past the stop included) and
+the rest (Python: planning, rules, logs). "floor": the same compiled model replaying
 exactly the kept steps of the same designs with their tensions, one `mujoco.rollout` call per design,
-no Python per step (benchmarks/mujoco_traces.py; it reproduces the pipeline's states bit for bit).
-"before" = the settings before issue 15, "after" = the defaults plus any overrides given. Everything
-alternates round by round; medians.
+no Python per step (benchmarks/helpers.py; it reproduces the pipeline's states bit for bit).
+"before" = BEFORE below, "after" = the defaults plus any overrides given. Everything alternates round by
+round; medians.
 
     PYTHONPATH=. .venv/bin/python benchmarks/mujoco_floor.py [n_designs] [rounds] [overrides...]
 """
@@ -20,28 +20,26 @@ import time
 
 import numpy as np
 
-from benchmarks.mujoco_levers import BEFORE
-from benchmarks.mujoco_loop import CountingEngine, native_jumper
-from benchmarks.mujoco_traces import Replay, collect
+from benchmarks.helpers import Replay, collect, counted_steps
 from pipeline.sim.engine.mujoco_engine import set_profiler
-from pipeline.sim.jumper import NATIVE_SLOTS, Jumper
-from pipeline.sim.spec import run_spec
-from tests.conftest import jump_config
+from pipeline.sim.jumper import Jumper
+from tests.conftest import jump_spec
 from tests.test_jump import grid_sample
 
 GROUP = 100
+BEFORE = ["sim.mujoco.ground_pairs=false", "sim.mujoco.disable=[]", "sim.mujoco.profiler=true"]  # the levers off
 
 
 def ours(jumper: Jumper, designs) -> tuple[float, float, int, int]:
-    """(CPU seconds, of them inside mujoco.rollout, kept steps, simulated steps)."""
-    eng = jumper.engine
-    eng.simulated, eng.inside, kept, cost = 0, 0.0, 0, 0.0
-    for first in range(0, len(designs), GROUP):
-        t = time.process_time()
-        results = jumper.run_many(designs[first:first + GROUP])
-        cost += time.process_time() - t
-        kept += sum(outcome.steps for outcome, _ in results)
-    return cost, eng.inside, kept, eng.simulated
+    """(CPU seconds, of them inside the engine's rollout, kept steps, simulated steps)."""
+    kept, cost = 0, 0.0
+    with counted_steps() as count:
+        for first in range(0, len(designs), GROUP):
+            t = time.process_time()
+            results = jumper.run_many(designs[first:first + GROUP])
+            cost += time.process_time() - t
+            kept += sum(outcome.steps for outcome, _ in results)
+    return cost, count["inside"], kept, count["steps"]
 
 
 def main(n: int, rounds: int, overrides: list[str]) -> None:
@@ -49,10 +47,9 @@ def main(n: int, rounds: int, overrides: list[str]) -> None:
     traces = collect(n, 99, *overrides)
     setups = {}
     for name, extra in (("before", BEFORE), ("after", overrides)):
-        cfg = jump_config("sim=mujoco", *extra)
-        physics = run_spec(cfg).physics
-        jumper = native_jumper(cfg, CountingEngine(physics, NATIVE_SLOTS))
-        setups[name] = (jumper, Replay(jumper.engine), physics.mujoco.profiler)
+        spec = jump_spec("sim=mujoco", *extra)
+        jumper = Jumper(spec)
+        setups[name] = (jumper, Replay(jumper.engine), spec.physics.settings.profiler)
     res = {name: {"ours": [], "inside": [], "floor": []} for name in setups}
     for _ in range(rounds):
         for name, (jumper, replay, profiler) in setups.items():
@@ -67,7 +64,7 @@ def main(n: int, rounds: int, overrides: list[str]) -> None:
     set_profiler(False)
     print(f"{n} designs, {kept / n:.0f} kept steps per design ({simulated / kept:.3f}x simulated), {rounds} rounds, "
           f"groups of {GROUP}; after = defaults {' '.join(overrides)}")
-    print(f"{'':7s} {'floor':>6s} {'ours':>6s} {'ours/floor':>10s} {'inside rollout':>14s} {'Python':>12s} "
+    print(f"{'':7s} {'floor':>6s} {'ours':>6s} {'ours/floor':>10s} {'in rollout':>14s} {'Python':>12s} "
           f"{'ms/design':>9s}   (us per kept step)")
     for name, r in res.items():
         o, i, f = (np.array(r[k]) for k in ("ours", "inside", "floor"))

@@ -1,5 +1,5 @@
-"""Physics check for MuJoCo settings (issue 15): outcome tables of the same designs under the settings
-before issue 15 and under the defaults plus any overrides given, compared design by design.
+"""Physics check for MuJoCo settings: outcome tables of the same designs with MuJoCo's speed settings off
+and under the defaults plus any overrides given, compared design by design.
 
 Prints the share of designs with the same category, the jump height difference (median / max, mm;
 the tolerance is 1 mm / 3 mm), the lift-off time difference, how many rows are identical in every
@@ -17,14 +17,14 @@ import sys
 
 import numpy as np
 
-from benchmarks.mujoco_levers import BEFORE
+from benchmarks.mujoco_floor import BEFORE
 from pipeline.sim.jumper import Jumper
-from tests.conftest import jump_config
+from tests.conftest import jump_spec
 from tests.test_jump import grid_sample
 
 
 def table(designs, overrides: list[str]) -> tuple[list[dict], float]:
-    jumper = Jumper(jump_config("sim=mujoco", *overrides))
+    jumper = Jumper(jump_spec("sim=mujoco", *overrides))
     lo, hi = np.array(jumper.robot.stop_lower), np.array(jumper.robot.stop_upper)
     rows, give = [], 0.0
     for outcome, trajectory in jumper.run_many(designs, record=True):

@@ -1,4 +1,4 @@
-"""Checks of the robust stage (issue 13), on any grid and engine, printed as one JSON document.
+"""Checks of the robust stage, on any grid and engine, printed as one JSON document.
 
     python benchmarks/robust_seeds.py screen  [overrides]   # full ensemble (no screening, no sequential
                                                             # stopping) vs the default: equal robust sets?
@@ -24,21 +24,29 @@ import pandas as pd
 from omegaconf import OmegaConf
 from scipy.stats import fisher_exact
 
-from pipeline.cli import compose_config
-from pipeline.config import PipelineConfig, jump_slice
-from pipeline.model.design import make_grid
-from pipeline.analyses.robust.stages import DESIGN_COLUMNS, best_designs, refine, robust_set, simulate_ensembles
-from pipeline.execution.runner import Runner
-from pipeline.stages.cluster import cluster, table2
 from pipeline.analyses.robust.ensemble import entering
+from pipeline.analyses.robust.select import best_designs, robust_set
+from pipeline.analyses.robust.stages import refine, simulate_ensembles
+from pipeline.cli import compose_config
+from pipeline.config import PipelineConfig
+from pipeline.execution.runner import Runner
+from pipeline.model.design import DESIGN_COLUMNS, make_grid
+from pipeline.sim.spec import run_spec
+from pipeline.stages.cluster import cluster, table2
 from pipeline.stages.simulate import simulate
 
 
 def setup(overrides: list[str]) -> tuple[PipelineConfig, Runner, pd.DataFrame]:
     cfg: PipelineConfig = OmegaConf.to_object(compose_config("pipeline", overrides))
     runner = Runner(cfg.cache_dir, cfg.executor, cfg.chunk_size, log=lambda m: print(m, file=sys.stderr))
-    outcomes = simulate(runner, "simulate", jump_slice(cfg), make_grid(cfg.grid))
+    outcomes = simulate(runner, "simulate", run_spec(cfg).sweep_key(), make_grid(cfg.grid))
     return cfg, runner, outcomes
+
+
+def at(cfg: PipelineConfig, factor: int):
+    """The sweep's run specification at dt / factor."""
+    spec = run_spec(cfg).sweep_key()
+    return spec.with_dt(spec.dt / factor)
 
 
 def ensembles(cfg: PipelineConfig, runner: Runner, outcomes: pd.DataFrame, name: str, dt: float | None = None,
@@ -46,8 +54,10 @@ def ensembles(cfg: PipelineConfig, runner: Runner, outcomes: pd.DataFrame, name:
     """The robust stage's table (screened, sequential, refined), as the robust stages compute it."""
     rc = replace(cfg.robust, **robust)
     designs = outcomes.loc[entering(outcomes, cfg.outcome.height_threshold, rc), DESIGN_COLUMNS]
-    table = simulate_ensembles(runner, name, jump_slice(cfg, dt), rc, designs.reset_index(drop=True))
-    return refine(runner, jump_slice(cfg, dt), rc, table)
+    spec = run_spec(cfg).sweep_key()
+    spec = spec if dt is None else spec.with_dt(dt)
+    table = simulate_ensembles(runner, name, spec, rc, designs.reset_index(drop=True))
+    return refine(runner, spec, rc, table)
 
 
 def jaccard(a: set, b: set) -> float:
@@ -103,7 +113,7 @@ def seeds(overrides: list[str]) -> dict:
     # (c) against the other seed's own rows (refined if among its best), and, stricter, against its full
     # refine_runs ensemble at the same designs
     other = b.set_index("design_id")
-    strict = simulate_ensembles(runner, "robust seed 1 at seed 0's best", jump_slice(cfg), replace(
+    strict = simulate_ensembles(runner, "robust seed 1 at seed 0's best", run_spec(cfg).sweep_key(), replace(
         cfg.robust, seed=1, sequential=False, max_runs=cfg.robust.refine_runs),
         rec[DESIGN_COLUMNS].sort_values("design_id").reset_index(drop=True)).set_index("design_id")
     inside = [{"design_id": int(r.design_id), "p_seed0": r.p_success, "runs_seed0": int(r.runs),
@@ -130,23 +140,23 @@ def dt(overrides: list[str]) -> dict:
     a = ensembles(cfg, runner, outcomes, "robust dt")
     designs = a.loc[a["successes"] > 0, DESIGN_COLUMNS]  # where p_success can differ from 0 at all
     rc = cfg.robust
-    half = simulate_ensembles(runner, "robust dt/2", jump_slice(cfg, cfg.sim.dt / 2), rc,
+    half = simulate_ensembles(runner, "robust dt/2", at(cfg, 2), rc,
                               designs.reset_index(drop=True))
     share, differ, n = fisher_share(a[a["design_id"].isin(designs["design_id"])], half)
     # designs with no success at dt: a sample at dt/2 too (does dt/2 find successes where dt has none?)
     zero = a.loc[a["successes"] == 0, DESIGN_COLUMNS]
     zero = zero.sample(min(len(zero), 200), random_state=0).sort_values("design_id")
-    half0 = simulate_ensembles(runner, "robust dt/2 zeros", jump_slice(cfg, cfg.sim.dt / 2), rc,
+    half0 = simulate_ensembles(runner, "robust dt/2 zeros", at(cfg, 2), rc,
                                zero.reset_index(drop=True))
     share0, differ0, n0 = fisher_share(a[a["design_id"].isin(zero["design_id"])], half0)
     both = a.merge(half, on="design_id", suffixes=("", "_half"))
     # the refined designs (refine_runs each at dt) at dt/2 with as many runs: a test with power
     top = a.loc[a["runs"] >= rc.refine_runs, DESIGN_COLUMNS].reset_index(drop=True)
-    half_top = simulate_ensembles(runner, "robust dt/2 refined", jump_slice(cfg, cfg.sim.dt / 2), replace(
+    half_top = simulate_ensembles(runner, "robust dt/2 refined", at(cfg, 2), replace(
         rc, sequential=False, max_runs=rc.refine_runs, chunk_size=5), top)
     share_top, differ_top, n_top = fisher_share(a[a["design_id"].isin(top["design_id"])], half_top)
     pairs = a.merge(half_top, on="design_id", suffixes=("", "_half"))
-    quarter = simulate_ensembles(runner, "robust dt/4 refined", jump_slice(cfg, cfg.sim.dt / 4), replace(
+    quarter = simulate_ensembles(runner, "robust dt/4 refined", at(cfg, 4), replace(
         rc, sequential=False, max_runs=rc.refine_runs, chunk_size=5), top)
     share_q, differ_q, n_q = fisher_share(half_top, quarter)
     pairs = pairs.merge(quarter[["design_id", "p_success"]].rename(columns={"p_success": "p_success_quarter"}),

@@ -12,7 +12,7 @@ import time
 import numpy as np
 
 from pipeline.sim.jumper import Jumper
-from tests.conftest import jump_config
+from tests.conftest import jump_spec
 from tests.test_jump import grid_sample
 
 COUNTS = (400, 200, 100, 50, 25, 10)
@@ -22,7 +22,7 @@ def main(n: int) -> None:
     designs = grid_sample(n, seed=7)
     reference = None
     for count in COUNTS:
-        jumper = Jumper(jump_config(f"sim.solver_iterations={count}"))
+        jumper = Jumper(jump_spec(f"sim.solver_iterations={count}"))
         start = time.process_time()
         outcomes = [o for o, _ in jumper.run_many(designs)]
         cost = time.process_time() - start

@@ -32,7 +32,7 @@ class RecordingEngine(PyBulletEngine):
 def main(n: int) -> None:
     cfg = jump_config()
     engine = RecordingEngine(run_spec(cfg).physics)
-    jumper = Jumper(cfg, engine=engine)  # a given TorqueEngine: every run steps in Python on it
+    jumper = Jumper(run_spec(cfg), engine=engine)  # a given TorqueEngine: every run steps in Python on it
     body, client, joints = engine.body, engine.client, engine.joints[SLIDERS:]
     q0 = jumper.robot.crouch_pose()
     ours = bare = floor = 0.0

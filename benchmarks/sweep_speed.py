@@ -20,9 +20,9 @@ from joblib.externals.loky import get_reusable_executor
 from omegaconf import OmegaConf
 
 from pipeline.cli import compose_config
-from pipeline.config import jump_slice
-from pipeline.model.design import make_grid
 from pipeline.execution.runner import Runner
+from pipeline.model.design import make_grid
+from pipeline.sim.spec import run_spec
 from pipeline.stages.simulate import simulate
 
 
@@ -30,7 +30,7 @@ def rate(cfg, designs) -> float:
     with tempfile.TemporaryDirectory() as cache:
         runner = Runner(cache, cfg.executor, cfg.chunk_size, log=lambda _: None)
         start = time.perf_counter()
-        simulate(runner, f"{cfg.executor.n_jobs} worker(s)", jump_slice(cfg), designs)
+        simulate(runner, f"{cfg.executor.n_jobs} worker(s)", run_spec(cfg).sweep_key(), designs)
         return len(designs) / (time.perf_counter() - start)
 
 

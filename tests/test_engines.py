@@ -14,17 +14,20 @@ import sys
 import numpy as np
 import pytest
 
+from pipeline.config import ENGINES as REGISTRY
 from pipeline.config import DesignConfig
 from pipeline.sim.engine import torque_engine
 from pipeline.sim.engine.pybullet_engine import pb
 from pipeline.sim.jumper import Jumper, simulate
+from pipeline.sim.libraries import library_problem
 from pipeline.sim.spec import run_spec
 from tests.conftest import jump_config, jump_spec
 from tests.test_jump import CLUSTERS
 
-ENGINES = ["pybullet", "mujoco", "ode"]
+ENGINES = list(REGISTRY)  # every registered engine gets every test here
 
-# Per-engine bounds where the physics differs (all in degrees); measured values in the comments.
+# Per-engine bounds where the physics differs (degrees; an engine not listed gets the widest);
+# measured values in the comments.
 STOP_OVERSHOOT = {  # max over the four cluster jumps of the deepest pass beyond a joint stop
     "pybullet": 2.0,  # 1.32 (cluster 2)
     "mujoco": 2.0,  # 1.06 (cluster 4)
@@ -44,8 +47,9 @@ ROUND_TRIP = {"pybullet": 1e-15, "mujoco": 1e-15, "ode": 1e-14}  # reset(q) then
 
 @pytest.fixture(scope="module", params=ENGINES)
 def name(request):
-    if request.param == "mujoco":
-        pytest.importorskip("mujoco")
+    problem = library_problem(request.param)
+    if problem is not None:
+        pytest.skip(problem)
     return request.param
 
 
@@ -170,7 +174,7 @@ def test_reset_and_read_round_trip(engine, name):
     q0 = engine.robot.crouch_pose()
     engine.reset(q0)
     q, qd = engine.read()
-    assert q == pytest.approx(q0, abs=ROUND_TRIP[name]) and qd == (0.0,) * 6
+    assert q == pytest.approx(q0, abs=ROUND_TRIP.get(name, max(ROUND_TRIP.values()))) and qd == (0.0,) * 6
 
 
 def _contacts(engine, name, tolerance):
@@ -240,9 +244,9 @@ def test_joint_stops_hold(cluster, name, ecfg):
     theta = np.asarray(traj.q)[:, 3:]
     beyond = np.degrees(np.maximum(theta - np.asarray(robot.stop_upper), np.asarray(robot.stop_lower) - theta))
     assert outcome.lifted_off
-    assert beyond.max() < STOP_OVERSHOOT[name]
+    assert beyond.max() < STOP_OVERSHOOT.get(name, max(STOP_OVERSHOOT.values()))
     assert (beyond.max(axis=1) > 0.5).sum() <= 5  # [steps]
-    assert beyond[:2].max() < FIRST_STEPS[name]
+    assert beyond[:2].max() < FIRST_STEPS.get(name, max(FIRST_STEPS.values()))
 
 
 def test_energy_audit_at_small_dt(name):

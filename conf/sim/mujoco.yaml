@@ -34,8 +34,8 @@ mujoco:
   # blocks with results independent of either, at no measurable cost (docs/performance.md). true = MuJoCo's
   # default, for tendon=eq1* only.
   warmstart: false
-  # Speed (benchmarks/mujoco_levers.py measures each, benchmarks/mujoco_physics_check.py compares
-  # outcomes): the three below leave every number bit-identical.
+  # Speed (docs/performance.md measures each; benchmarks/mujoco_physics_check.py compares outcomes): the
+  # three below leave every number bit-identical.
   # OUR CHOICE: explicit contact pairs between the ground and each robot box, with the parameters
   # MuJoCo would mix from the two geoms, and no dynamic collision (contype/conaffinity 0): the broad
   # phase is skipped and the contacts are the same, in the same order. The links never collide with

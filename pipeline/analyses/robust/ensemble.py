@@ -57,7 +57,7 @@ def wilson(k: np.ndarray | int, n: np.ndarray | int, confidence: float = 0.95) -
 
 @functools.lru_cache(maxsize=8)
 def _normal_quantile(p: float) -> float:
-    return float(norm.ppf(p))  # scipy's ppf costs ~0.1 ms a call; an ensemble asks for the same few p
+    return float(norm.ppf(p))  # scipy's ppf costs more than the interval itself; an ensemble asks for few p
 
 
 def straddles(k: np.ndarray, n: np.ndarray, rc: RobustConfig) -> np.ndarray:

@@ -153,7 +153,7 @@ class PyBulletEngine:
         # design (same crouch, same contact points) warm-starts the solver with its old impulses.
         # Lifting the robot far off the ground and running the broadphase once frees that pair, so
         # a design's result does not depend on what this client simulated before
-        # (tests/test_jump.py::test_history_does_not_leak); a full rebuild would cost ~8 ms a design.
+        # (tests/test_jump.py::test_history_does_not_leak), far cheaper than rebuilding the world.
         c = self.client
         pb.resetJointState(self.body, 1, q[1] + 100.0, 0.0, physicsClientId=c)
         pb.performCollisionDetection(physicsClientId=c)

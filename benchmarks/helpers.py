@@ -1,42 +1,55 @@
-"""Shared by the MuJoCo speed benchmarks (issue 15): the pipeline's kept trajectories, and replaying
-them bare through `mujoco.rollout`.
-
-`collect` runs designs through the native MuJoCo path (`Jumper.run_many`, recording) and keeps,
-per design, its pulleys, the number of steps its run kept (up to its stop) and the wire tension of each
-of those steps. `replay` runs exactly those steps again in C, one `mujoco.rollout` call per design on
-one compiled model, with no Python per step and nothing simulated past the stop: MuJoCo's own cost
-for the same work, the floor of any stepping loop around it. With the warm start off a step depends
-on (time, qpos, qvel) alone, so the replay reproduces the pipeline's states bit for bit.
-
-Not a benchmark itself; see mujoco_floor.py, mujoco_levers.py, mujoco_batching.py.
-"""
+"""What the MuJoCo benchmarks share (not a benchmark itself): the steps a native engine simulates and the
+CPU time of its `rollout` calls; the pipeline's kept trajectories, and replaying them bare through
+`mujoco.rollout`, one call per design with no Python per step and nothing past the stop (MuJoCo's own
+cost for the same work; with the warm start off it reproduces the pipeline's states bit for bit)."""
 
 from __future__ import annotations
 
+import contextlib
 import time
+from collections.abc import Iterator
 from dataclasses import dataclass
 
 import mujoco
 import numpy as np
 from mujoco import rollout
 
-from pipeline.model.design import design_points
 from pipeline.sim.engine.mujoco_engine import MuJoCoWireEngine
 from pipeline.sim.jumper import Jumper
-from tests.conftest import jump_config
+from pipeline.sim.spec import RunSpec
+from tests.conftest import jump_spec
 from tests.test_jump import grid_sample
+
+
+@contextlib.contextmanager
+def counted_steps() -> Iterator[dict]:
+    """{"steps": simulated steps, "inside": CPU seconds in `rollout`} of every native engine while open."""
+    original = MuJoCoWireEngine.rollout
+    count = {"steps": 0, "inside": 0.0}
+
+    def counting(self, slots, tensions, torques=None):
+        count["steps"] += tensions.shape[0] * tensions.shape[1]
+        t = time.process_time()
+        block = original(self, slots, tensions, torques)
+        count["inside"] += time.process_time() - t
+        return block
+
+    MuJoCoWireEngine.rollout = counting
+    try:
+        yield count
+    finally:
+        MuJoCoWireEngine.rollout = original
 
 
 @dataclass
 class Trace:
-    p1a: tuple[float, float]
-    p2a: tuple[float, float]
+    spec: RunSpec  # the design's run
     tension: np.ndarray  # [N] per kept step; len = steps kept
     q: np.ndarray  # states 1..steps (steps x 6), the pipeline's own
 
 
 def mujoco_jumper(*overrides: str) -> Jumper:
-    return Jumper(jump_config("sim=mujoco", *overrides))
+    return Jumper(jump_spec("sim=mujoco", *overrides))
 
 
 def collect(n: int, seed: int = 99, *overrides: str) -> list[Trace]:
@@ -48,7 +61,7 @@ def collect(n: int, seed: int = 99, *overrides: str) -> list[Trace]:
         if trajectory is None:  # degenerate geometry: not simulated
             continue
         # rows 0..k-1 of the recording are the states steps start from; q_end is state k
-        traces.append(Trace(*design_points(design), np.array(trajectory.tension),
+        traces.append(Trace(jumper.spec.with_design(design), np.array(trajectory.tension),
                             np.array([*trajectory.q[1:], trajectory.q_end])))
     jumper.close()
     return traces
@@ -70,7 +83,7 @@ class Replay:
         """(thread CPU seconds inside rollout, steps, max |q - pipeline q|) over all traces."""
         m, cost, steps, err = self.model, 0.0, 0, 0.0
         for tr in traces:
-            self.engine._move_sites(m, {1: tr.p1a, 2: tr.p2a})
+            self.engine.load(0, tr.spec)  # slot 0's model is `engine.model`: this run's pulleys and friction
             k = len(tr.tension)
             ctrl = np.empty((1, k, m.nu))
             ctrl[0, :, 0], ctrl[0, :, 1:] = -tr.tension, self.crouch
