@@ -40,8 +40,8 @@ def set_profiler(enabled: bool) -> None:
     """Switch MuJoCo's built-in profiler (`mjData.timer`) on or off, for the whole process. MuJoCo
     times its pipeline stages only while the callback `mjcb_time` is installed, and the Python
     bindings install a wall-clock one by default: many clock reads per step, a large share of this small
-    robot's step (docs/performance.md). Off writes NULL into `mjcb_time`, MuJoCo's own default (no timing, nothing else changes); on
-    restores the bindings' default (`mujoco.set_mjcb_time(None)` does that, it does not clear it).
+    robot's step (docs/performance.md). Off writes NULL into `mjcb_time`, MuJoCo's own default (no timing,
+    nothing else changes); on restores the bindings' default (`mujoco.set_mjcb_time(None)` does that).
     Timers are no part of the simulation state: results are bit-identical either way."""
     if enabled:
         mujoco.set_mjcb_time(None)
