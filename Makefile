@@ -2,15 +2,16 @@
 PYTHON ?= python3
 VENV := .venv
 PY := $(VENV)/bin/python
-STAMP := $(VENV)/.installed
+LOCK := requirements.lock
+# The venv is named by the content of the lock and pyproject.toml, not their dates: a fresh clone finds an
+# existing venv up to date, a changed lock builds a new one.
+STAMP := $(VENV)/.installed-$(shell cat pyproject.toml $(LOCK) | sha256sum | cut -c1-16)
 
 .PHONY: system-deps install lock test test-slow reproduce demo smoke engines bench view lint clean
 
-LOCK := requirements.lock
-
 # Every dependency (all extras) at the exact version and hashes of the lock, on a venv cleared first so
 # nothing else lingers; then the project itself, editable, without resolving anything again.
-$(STAMP): pyproject.toml $(LOCK)
+$(STAMP):
 	$(PYTHON) -m venv --clear $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
 	$(PY) -m pip install --quiet --require-hashes -r $(LOCK)
@@ -46,8 +47,8 @@ reproduce: $(STAMP)
 demo: $(STAMP)
 	$(PY) -m pipeline grid=coarse
 
-smoke: $(STAMP)
-	$(PY) -m pipeline grid=smoke
+smoke: $(STAMP)  # the whole study on 81 designs in MuJoCo, its robust stage small: seconds
+	$(PY) -m pipeline grid=smoke sim=mujoco robust=quick
 
 .PHONY: robust
 robust: $(STAMP)  # the robust stage (and the whole study) on the paper grid in MuJoCo

@@ -282,3 +282,14 @@ def test_deterministic_across_processes(name, ecfg):
             f"print(json.dumps(simulate(run_spec(jump_config('sim={name}')))[0].as_row()))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert out.strip().splitlines()[-1] == json.dumps(simulate(run_spec(ecfg))[0].as_row())
+
+
+def test_no_engine_prints_a_banner(tmp_path):
+    """pybullet prints its build banner from C (to stderr, once per process): a sweep in two worker processes,
+    which also runs the paper's means in every engine, prints none of it."""
+    result = subprocess.run(
+        [sys.executable, "-m", "pipeline", "grid=smoke", "grid.step=30", "robust=off", "replay.enabled=false",
+         "executor.n_jobs=2", "chunk_size=8", f"cache_dir={tmp_path / 'cache'}", f"hydra.run.dir={tmp_path / 'run'}"],
+        capture_output=True, text=True, timeout=300)
+    assert result.returncode == 0, result.stderr[-2000:]
+    assert "build time" not in result.stdout + result.stderr

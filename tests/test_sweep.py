@@ -24,7 +24,7 @@ from pipeline.stages.cluster import cluster, table2
 from tests.conftest import study
 
 # At mu 0.5 the smoke grid holds one success (at the default 0.8 none), so every stage has work to do.
-SMOKE = ["grid=smoke", "sim.friction=0.5", "chunk_size=20", "executor.n_jobs=2"]
+SMOKE = ["grid=smoke", "sim.friction=0.5", "chunk_size=20", "executor.n_jobs=2", "robust=quick"]
 
 
 def study_config(tmp: Path, *overrides: str):
@@ -114,7 +114,7 @@ def test_killed_sweep_resumes_with_finished_chunks(tmp_path):
     """kill -9 mid-sweep, run again: finished chunks are reused; the tables equal an uninterrupted run's."""
     cache = tmp_path / "cache"
     args = [sys.executable, "-m", "pipeline", "grid=smoke", f"cache_dir={cache}", "chunk_size=5",
-            "executor.n_jobs=1", "replay.enabled=false", "stability.factors=[]"]
+            "executor.n_jobs=1", "replay.enabled=false", "stability.factors=[]", "robust=off"]
     proc = subprocess.Popen([*args, f"hydra.run.dir={tmp_path / 'killed'}"], stdout=subprocess.PIPE,
                             stderr=subprocess.STDOUT, start_new_session=True)
     chunks = cache / "chunks"
@@ -141,7 +141,7 @@ def test_multirun_gives_one_run_per_combination_and_a_summary(tmp_path):
     sweep = tmp_path / "multi"
     result = subprocess.run(
         [sys.executable, "-m", "pipeline", "-m", "grid=smoke", "sim.dt=0.001,0.002", "replay.enabled=false",
-         "stability.factors=[]", f"cache_dir={tmp_path / 'cache'}", f"hydra.sweep.dir={sweep}"],
+         "stability.factors=[]", "robust=off", f"cache_dir={tmp_path / 'cache'}", f"hydra.sweep.dir={sweep}"],
         capture_output=True, text=True)
     assert result.returncode == 0, result.stderr[-2000:]
     summary = pd.read_csv(sweep / "summary.csv")

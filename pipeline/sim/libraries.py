@@ -65,13 +65,13 @@ def install() -> None:
 def library_problem(engine: str) -> str | None:
     """One line saying why `sim.engine=<engine>` cannot load its library here, or None. The entry points
     call it before a sweep starts, so a missing or shadowed library is not a failure per design."""
-    from pipeline.sim.engine import EngineUnavailable, load_library
+    from pipeline.sim.engine import EngineUnavailable, load_module
 
     install()
     entry = ENGINES[str(engine)]
     try:
         if entry.loader is not None:  # imported: it may come from outside the environment (Debian's ODE)
-            load_library(entry)
+            load_module(entry)
         elif importlib.util.find_spec(entry.library) is None:  # found, not imported (cheap)
             raise ModuleNotFoundError(f"no module named '{entry.library}'", name=entry.library)
     except (ImportError, EngineUnavailable) as err:

@@ -116,26 +116,23 @@ class EngineUnavailable(RuntimeError):
     """The engine's library is missing; the message says how to install it."""
 
 
-def load_library(entry: Engine) -> ModuleType:
-    """The engine's simulator module, through its loader if it has one; EngineUnavailable if missing."""
+def load_module(entry: Engine) -> ModuleType:
+    """The engine's implementation module, its simulator imported (through its loader if it has one);
+    EngineUnavailable, saying how to install it, if the simulator is missing."""
     try:
+        module = importlib.import_module(entry.module)
         if entry.loader is not None:
-            return getattr(importlib.import_module(entry.module), entry.loader)()
-        return importlib.import_module(entry.library)
+            getattr(module, entry.loader)()
     except ImportError as err:
         raise EngineUnavailable(f"sim.engine={entry.name}: cannot import {entry.library} ({err}); "
                                 f"{entry.install}") from err
-
-
-def _engine_class(entry: Engine, name: str) -> type:
-    load_library(entry)
-    return getattr(importlib.import_module(entry.module), name)
+    return module
 
 
 def torque_engine(physics: Physics) -> TorqueEngine:
     """The engine `physics.engine`, driven by torques computed in Python."""
     entry = ENGINES[str(physics.engine)]
-    return _engine_class(entry, entry.torque_engine)(physics)
+    return getattr(load_module(entry), entry.torque_engine)(physics)
 
 
 def native_engine(physics: Physics, capacity: int) -> NativeWireEngine:
@@ -143,4 +140,4 @@ def native_engine(physics: Physics, capacity: int) -> NativeWireEngine:
     entry = ENGINES[str(physics.engine)]
     if entry.native_engine is None:
         raise EngineUnavailable(f"sim.engine={entry.name}: this engine cannot run the wire natively")
-    return _engine_class(entry, entry.native_engine)(physics, capacity)
+    return getattr(load_module(entry), entry.native_engine)(physics, capacity)

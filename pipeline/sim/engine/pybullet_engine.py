@@ -22,21 +22,23 @@ from pipeline.sim.spec import Physics
 
 
 @contextlib.contextmanager
-def _quiet_stdout():
-    """pybullet prints a banner from C on import and on connect; keep our output readable."""
-    fd = os.dup(1)
+def _quiet():
+    """pybullet prints its build banner from C (to stderr, once per process); keep our output readable."""
+    saved = [os.dup(fd) for fd in (1, 2)]
     libc = ctypes.CDLL(None)
     try:
         with open(os.devnull, "w") as devnull:
-            os.dup2(devnull.fileno(), 1)
+            for fd in (1, 2):
+                os.dup2(devnull.fileno(), fd)
             yield
     finally:
         libc.fflush(None)
-        os.dup2(fd, 1)
-        os.close(fd)
+        for fd, copy in zip((1, 2), saved, strict=True):
+            os.dup2(copy, fd)
+            os.close(copy)
 
 
-with _quiet_stdout():
+with _quiet():
     import pybullet as pb
 
 SLIDERS = 3  # slider x, slider z, pitch: pybullet joints 0..2; hip, knee, ankle are 3..5
@@ -98,7 +100,7 @@ class PyBulletEngine:
     """One DIRECT client holding the ground and the robot; reused across designs via `reset`."""
 
     def __init__(self, sim: Physics):
-        with _quiet_stdout():
+        with _quiet():
             self.client = pb.connect(pb.DIRECT)
         self.robot = sim.robot
         self.sim = sim
