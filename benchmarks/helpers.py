@@ -27,10 +27,10 @@ def counted_steps() -> Iterator[dict]:
     original = MuJoCoWireEngine.rollout
     count = {"steps": 0, "inside": 0.0}
 
-    def counting(self, slots, tensions, torques=None):
+    def counting(self, slots, tensions, torques=None, flight=None):
         count["steps"] += tensions.shape[0] * tensions.shape[1]
         t = time.process_time()
-        block = original(self, slots, tensions, torques)
+        block = original(self, slots, tensions, torques, flight)
         count["inside"] += time.process_time() - t
         return block
 

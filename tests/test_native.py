@@ -77,3 +77,31 @@ def test_native_wire_is_the_python_wire(native, batched):
         for key in ("tendon_work", "energy_gain"):
             assert a[key] == pytest.approx(b[key], rel=1e-6, abs=1e-9)  # [J]
     assert {"too_low", "fell"} <= categories  # the sample covers more than one way to end
+
+
+FLIGHT = ("robot.kp_flight=0.4", "robot.kd_flight=0.02")  # a landing controller stiffer than the push-off PD
+
+
+@pytest.mark.parametrize("short_blocks", [False, True])
+def test_flight_gains_natively_are_the_python_flight_gains(monkeypatch, short_blocks):
+    """The landing PD after lift-off: MuJoCo switching its actuators' gains per slot (short blocks put lift-off
+    inside a block) gives the outcomes of the Python loop applying them, and they change the landing."""
+    if short_blocks:
+        monkeypatch.setattr(native_loop, "BLOCK", 5)
+    spec = jump_spec("sim=mujoco", *FLIGHT)
+    native, python = Jumper(spec), Jumper(spec, engine=MuJoCoEngine(spec.physics))
+    plain = Jumper(jump_spec("sim=mujoco"))
+    changed = 0
+    for design in DESIGNS[:16]:
+        a, b = native.run(design)[0].as_row(), python.run(design)[0].as_row()
+        assert (a["category"], a["stop_reason"], a["steps"]) == (b["category"], b["stop_reason"], b["steps"])
+        assert a["height"] == pytest.approx(b["height"], abs=1e-6) and a["t_liftoff"] == b["t_liftoff"]
+        before = plain.run(design)[0].as_row()
+        assert a["t_liftoff"] == before["t_liftoff"]  # the push-off is the paper's PD either way
+        changed += a["steps"] != before["steps"] or a["category"] != before["category"]
+    assert changed  # the landing PD acts
+
+
+def test_flight_gains_equal_to_the_push_off_gains_change_nothing(batched):
+    same = Jumper(jump_spec("sim=mujoco", "robot.kp_flight=0.01", "robot.kd_flight=0.001"))
+    assert _rows(same, DESIGNS) == batched

@@ -102,7 +102,7 @@ BAD_INPUT = [
     (["sim.friction=-0.1"], "sim.friction=-0.1: must be >= 0"),
     (["sim.restitution=1.5"], "sim.restitution=1.5: must be in [0, 1]"),
     (["actuator.tension=-10"], "actuator.tension=-10.0: must be >= 0"),
-    (["robot.p3a=[0,-320]"], "robot.p3a=[0.0, -320.0]: the wire end lies on the ankle axis"),
+    (["robot.p3a=[0,0]"], "robot.p3a=[0.0, 0.0]: the wire end lies on the ankle axis"),
     (["-m", "sim.dt=0.001,-1"], "sim.dt=-1.0: must be in (0, 0.01] s"),
     (["-m", "tendon=wire,nope"], "tendon/nope"),
 ]

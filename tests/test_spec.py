@@ -81,6 +81,6 @@ def test_moved_wire_ends_equal_a_configured_robot(engine):
     got = json.dumps(jumper.run_specs([moved])[0][0].as_row())
     jumper.close()
     alone = Jumper(jump_spec(f"sim={engine}", "design=cluster2", "robot.p0a=[-11.2,-78.3]",
-                               "robot.p3a=[-14.6,-320.4]"))
+                               "robot.p3a=[-14.6,-0.4]"))
     assert json.dumps(alone.run(DesignConfig(**vars(base.design)))[0].as_row()) == got
     alone.close()

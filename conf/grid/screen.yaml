@@ -1,6 +1,6 @@
-# The paper's box at 7.5 mm (OUR CHOICE): 5^4 = 625 designs, one sweep of the sensitivity screening.
-x_h: [0.0, 30.0]
-y_h: [-125.0, -95.0]
-x_k: [-15.0, 15.0]
-y_k: [-238.75, -208.75]
+# The pulley regions at 7.5 mm (OUR CHOICE): 5^4 = 625 designs, one sweep of the sensitivity screening.
+x_h: ${jw.pulleys:x_h}   # the robot's pulley regions (conf/robot) in Sigma0; for the paper's robot
+y_h: ${jw.pulleys:y_h}   # [0, 30], [-125, -95], [-15, 15] and [-238.75, -208.75] mm
+x_k: ${jw.pulleys:x_k}
+y_k: ${jw.pulleys:y_k}
 step: 7.5

@@ -104,9 +104,9 @@ p3a_across:
   reason: "[mm] P3a across the foot, from the ankle axis: the paper's -15 (the thickness) +- 5 mm for a bracket on either face"
 p3a_along:
   key: robot.p3a.1
-  low: -330.0
-  high: -315.0
-  reason: "[mm] P3a along the foot (the ankle is at -320): the paper's level with the ankle, 10 mm towards the toe to 5 mm behind"
+  low: -10.0
+  high: 5.0
+  reason: "[mm] P3a along the foot, from the ankle: the paper's level with the ankle, 10 mm towards the toe to 5 mm behind"
 fall_links:
   key: outcome.fall_links
   choices: [[trunk, actuator, thigh, shank], [trunk, actuator, thigh], [trunk, actuator]]

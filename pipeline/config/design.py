@@ -1,9 +1,14 @@
-"""`design` and `grid`: the four pulley coordinates of one design, and the box of designs a sweep runs."""
+"""`design` and `grid`: the four pulley coordinates of one design, and the box of designs a sweep runs.
+Designs and grid boxes are in Sigma0 at theta = 0, as the paper's tables; the grids of `conf/grid` take
+their box from the robot's pulley regions (`${jw.pulleys:y_h}`), so it follows the robot's links."""
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
+
+from omegaconf import OmegaConf
 
 from pipeline.config.rules import MISSING, at_least, checked, finite, greater, interval, require
 
@@ -18,6 +23,22 @@ class DesignConfig:
     y_h: float = checked(MISSING, finite())
     x_k: float = checked(MISSING, finite())
     y_k: float = checked(MISSING, finite())
+
+
+def pulley_box(axis: str, *, _root_: Any) -> list[float]:
+    """The robot's pulley region for design coordinate `axis` (x_h, y_h: thigh; x_k, y_k: shank) in Sigma0
+    [mm]: the config resolver `jw.pulleys`."""
+    robot = _root_.robot
+    hip = -float(robot.trunk.height)
+    region, joint = (robot.thigh_pulley, hip) if axis.endswith("_h") else (robot.shank_pulley,
+                                                                            hip - float(robot.thigh.height))
+    if axis.startswith("x"):
+        return [float(v) for v in region.x]
+    return [joint + float(v) for v in region.y]
+
+
+# registered on import: every config that names it (a grid, a run directory's saved config) resolves it
+OmegaConf.register_new_resolver("jw.pulleys", pulley_box, replace=True)
 
 
 def axis_length(bounds: list[float], step: float) -> int:

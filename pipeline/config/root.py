@@ -54,6 +54,14 @@ class PipelineConfig(JumpConfig):
     chunk_size: int = checked(1000, at_least(1))  # designs per cached simulation chunk
     cache_dir: str = checked(MISSING, text())  # shared by all runs
 
+    def validate(self, prefix: str) -> None:
+        super().validate(prefix)
+        (_, hip), (_, knee), _ = self.robot.joints_mm()
+        for axis, joint, name in (("y_h", hip, "hip"), ("y_k", knee, "knee")):
+            lo, hi = (float(v) for v in getattr(self.grid, axis))
+            require(lo >= joint or hi <= joint, f"grid.{axis}", [lo, hi], f"crosses the {name} at {joint:g} mm: "
+                    "a pulley box lies on one side of its joint (the robot's pulley regions: conf/robot)")
+
 
 @dataclass
 class StudyConfig(PipelineConfig):

@@ -19,6 +19,7 @@ from typing import NamedTuple
 import numpy as np
 
 from pipeline.config import FALL_PARTS, RobotConfig
+from pipeline.model import paper
 
 MM = 1e-3
 LINKS = ("trunk", "thigh", "shank", "foot")
@@ -89,9 +90,13 @@ class Robot:
     crouch: tuple[float, float, float]  # rad
     stop_lower: tuple[float, float, float]
     stop_upper: tuple[float, float, float]
-    kp: float
+    kp: float  # the PD of Section 3.1 while the foot is on the ground ...
     kd: float
+    kp_flight: float  # ... and after lift-off (the same unless a builder's landing controller differs)
+    kd_flight: float
     fall: tuple[bool, bool, bool, bool] = (True, True, True, False)  # per link: its ground contact is a fall
+    name: str = "paper"  # the robot's config (`robot.name`)
+    differs: tuple[str, ...] = ()  # where it differs from the paper's robot (`pipeline.model.paper.differences`)
 
     def __post_init__(self) -> None:
         # Complex-number copies of the geometry for `pose` (per step) and the trajectory arrays.
@@ -287,6 +292,7 @@ def build_robot(cfg: RobotConfig, fall_links: Sequence[str] = FALL_PARTS) -> Rob
     """Convert the Table 1 configuration (mm, g, deg) into the SI model; `fall_links` (outcome.fall_links)
     names the parts whose ground contact is a fall."""
     l1, l2, l3 = cfg.trunk.height * MM, cfg.thigh.height * MM, cfg.shank.height * MM
+    ankle_mm = cfg.joints_mm()[2]
     l4, foot_thickness = cfg.foot.width * MM, cfg.foot.height * MM
     hip, knee, ankle = (0.0, -l1), (0.0, -l1 - l2), (0.0, -l1 - l2 - l3)
 
@@ -334,7 +340,8 @@ def build_robot(cfg: RobotConfig, fall_links: Sequence[str] = FALL_PARTS) -> Rob
         joints=(hip, knee, ankle),
         lengths=(l1, l2, l3, l4),
         p0a=_vec(cfg.p0a),
-        p3a=_vec(cfg.p3a),
+        p3a=_vec([ankle_mm[0] + cfg.p3a[0], ankle_mm[1] + cfg.p3a[1]]),  # from the ankle; mm first, so the
+        # paper's robot has the floats it always had
         heel=(sole, ankle[1] + behind),
         toe=(sole, ankle[1] + behind - l4),
         crouch=tuple(rad(a) for a in cfg.crouch_deg),
@@ -342,7 +349,11 @@ def build_robot(cfg: RobotConfig, fall_links: Sequence[str] = FALL_PARTS) -> Rob
         stop_upper=tuple(rad(a) for a in cfg.stop_upper_deg),
         kp=float(cfg.kp),
         kd=float(cfg.kd),
+        kp_flight=float(cfg.kp if cfg.kp_flight is None else cfg.kp_flight),
+        kd_flight=float(cfg.kd if cfg.kd_flight is None else cfg.kd_flight),
         fall=tuple(any(part in fall_links for part in parts) for parts in PARTS_OF_LINK),
+        name=str(cfg.name),
+        differs=tuple(paper.differences(cfg)),
     )
 
 

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from pipeline.config import TendonModel
-from pipeline.model.robot import Placement, Point, Pose, Robot
+from pipeline.model.robot import MM, Placement, Point, Pose, Robot
 
 DEGENERATE = 1e-9  # [m] two wire points closer than this, or a pulley on a joint axis
 
@@ -91,7 +91,8 @@ def torques(model: TendonModel, tension: float, c1: float, c2: float, c3: float)
 def check_fixed_points(robot: Robot) -> str | None:
     """Why the fixed wire points P0a, P3a make every design degenerate, or None."""
     if math.hypot(robot.p3a[0] - robot.joints[2][0], robot.p3a[1] - robot.joints[2][1]) < DEGENERATE:
-        return f"robot.p3a={[v * 1e3 for v in robot.p3a]}: the wire end lies on the ankle axis"
+        rel = [round((p - a) / MM, 9) for p, a in zip(robot.p3a, robot.joints[2], strict=True)]
+        return f"robot.p3a={rel}: the wire end lies on the ankle axis"
     if math.hypot(robot.p3a[0] - robot.p0a[0], robot.p3a[1] - robot.p0a[1]) < DEGENERATE:
         return f"robot.p0a={[v * 1e3 for v in robot.p0a]}: coincides with robot.p3a"
     return None

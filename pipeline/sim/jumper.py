@@ -198,7 +198,8 @@ def simulate(spec: RunSpec, record: bool = False) -> Result:
 
 def settings_line(spec: RunSpec) -> str:
     """The settings a run's result depends on most, in one line (reports and recordings quote it)."""
-    p = spec.physics
-    return (f"engine {p.engine}, dt {p.dt * 1e3:g} ms, tendon {spec.tendon.value}, "
+    p, robot = spec.physics, spec.robot
+    which = f"robot {robot.name} ({'; '.join(robot.differs) if robot.differs else 'Table 1'})"
+    return (f"{which}, engine {p.engine}, dt {p.dt * 1e3:g} ms, tendon {spec.tendon.value}, "
             f"T {spec.tension:g} N, mu {p.friction:g}, restitution {p.restitution:g}, "
             f"solver iterations {p.solver_iterations}, contact distance {spec.limits.contact_distance / MM:g} mm")

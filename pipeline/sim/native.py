@@ -81,7 +81,7 @@ def _advance(engine: NativeWireEngine, bank: StepLogs, wires: _Wires, robot: Rob
     plan = np.zeros((k, steps))
     plan[stance] = wires.next[ids[stance], None]
     start = engine.checkpoint(slots)
-    q, qd, length, torque, after = engine.rollout(slots, plan, torques=stance)
+    q, qd, length, torque, after = engine.rollout(slots, plan, torques=stance, flight=~stance)
     place = robot.place(q.reshape(-1, 6))
     # body: the links whose contact is a fall (Robot.fall); any: every box, for the penetration depth
     foot_low, body_low, any_low = (low.reshape(k, steps) for low in robot.ground_clearances(place))
@@ -95,6 +95,8 @@ def _advance(engine: NativeWireEngine, bank: StepLogs, wires: _Wires, robot: Rob
         wanted = np.where(on_ground & (wires.length0[at, None] - length[rows] < wires.stroke[at, None]),
                           wires.tension[at, None], 0.0)
         differ = wanted != plan[rows]
+        if (robot.kp_flight, robot.kd_flight) != (robot.kp, robot.kd):  # from lift-off on, the landing PD
+            differ |= ~on_ground
         wrong = np.flatnonzero(differ.any(axis=1))
         if len(wrong):  # keep states 1..s (the plan up to step s was right), go on from state s
             s = np.argmax(differ[wrong], axis=1)

@@ -58,6 +58,7 @@ def _advance(engine: TorqueEngine, run: Run, log: StepLog, length0: float, end: 
     advance = engine.advance
     tension_max, tol = spec.tension, rules.tolerance
     kp, kd, (c1, c2, c3) = robot.kp, robot.kd, robot.crouch
+    kp_f, kd_f = robot.kp_flight, robot.kd_flight
     k0 = k = log.n
     q, qd = tuple(log.q[k]), tuple(log.qd[k])
     work = float(log.work[k])
@@ -91,9 +92,9 @@ def _advance(engine: TorqueEngine, run: Run, log: StepLog, length0: float, end: 
     if not log.stance() and not log.broken:
         landed = bool(log.foot[k0]) if k == k0 else False
         while k < end:  # flight and landing: only the PD acts
-            q, qd, foot, body, depth = advance((joint_torque(0.0, kp, kd, c1, q[3], qd[3]),
-                                                joint_torque(0.0, kp, kd, c2, q[4], qd[4]),
-                                                joint_torque(0.0, kp, kd, c3, q[5], qd[5])), tol)
+            q, qd, foot, body, depth = advance((joint_torque(0.0, kp_f, kd_f, c1, q[3], qd[3]),
+                                                joint_torque(0.0, kp_f, kd_f, c2, q[4], qd[4]),
+                                                joint_torque(0.0, kp_f, kd_f, c3, q[5], qd[5])), tol)
             k += 1
             qs.append(q)
             qds.append(qd)

@@ -98,10 +98,12 @@ class NativeWireEngine(Protocol):
     def state(self, slot: int) -> tuple[State, State]:
         """A slot's (q, qd) now."""
 
-    def rollout(self, slots: list[int], tensions: np.ndarray, torques: np.ndarray | None = None) -> WireBlock:
+    def rollout(self, slots: list[int], tensions: np.ndarray, torques: np.ndarray | None = None,
+                flight: np.ndarray | None = None) -> WireBlock:
         """Advance the slots tensions.shape[1] steps, step s of slot slots[i] with wire tension
         tensions[i, s] [N]. `torques` (one flag per slot, default all): whose wire torques are needed;
-        the others' may be left zero (a loop reads the wire's work only up to lift-off)."""
+        the others' may be left zero (a loop reads the wire's work only up to lift-off). `flight` (one flag
+        per slot, default none): the slot's run has lifted off, so its PD has the robot's flight gains."""
 
     def checkpoint(self, slots: list[int]) -> np.ndarray:
         """The slots' states, for `restore`."""

@@ -355,6 +355,8 @@ class MuJoCoWireEngine(MuJoCoModel):
         self.capacity = capacity
         self._models = [m] + [copy.copy(m) for _ in range(capacity - 1)]
         self._begin = np.zeros((capacity, size))
+        self._switches = (self.robot.kp_flight, self.robot.kd_flight) != (self.robot.kp, self.robot.kd)
+        self._flight = [False] * capacity  # which gains each slot's model holds
 
     def load(self, slot: int, spec: RunSpec) -> None:
         model = self._models[slot]
@@ -364,13 +366,30 @@ class MuJoCoWireEngine(MuJoCoModel):
     def start(self, q: State, slot: int) -> None:
         self._begin[slot] = 0.0
         self._begin[slot, 1:1 + self.model.nq] = q
+        self._gains(slot, flight=False)
+
+    def _gains(self, slot: int, flight: bool) -> None:
+        """The slot's PD actuators with the push-off or the flight gains (position actuators: gain kp,
+        bias -kp q - kv qd)."""
+        if self._flight[slot] == flight:
+            return
+        r, m = self.robot, self._models[slot]
+        kp, kd = (r.kp_flight, r.kd_flight) if flight else (r.kp, r.kd)
+        m.actuator_gainprm[1:4, 0] = kp
+        m.actuator_biasprm[1:4, 1] = -kp
+        m.actuator_biasprm[1:4, 2] = -kd
+        self._flight[slot] = flight
 
     def state(self, slot: int) -> tuple[State, State]:
         nq = self.model.nq
         return tuple(self._begin[slot, 1:1 + nq].tolist()), tuple(self._begin[slot, 1 + nq:].tolist())
 
-    def rollout(self, slots: list[int], tensions: np.ndarray, torques: np.ndarray | None = None) -> WireBlock:
+    def rollout(self, slots: list[int], tensions: np.ndarray, torques: np.ndarray | None = None,
+                flight: np.ndarray | None = None) -> WireBlock:
         m, (k, n) = self.model, tensions.shape
+        if flight is not None and self._switches:
+            for slot, up in zip(slots, flight.tolist(), strict=True):
+                self._gains(slot, up)
         ctrl = np.empty((k, n, m.nu))
         ctrl[:, :, 0] = -tensions
         ctrl[:, :, 1:] = self._crouch
