@@ -37,8 +37,14 @@ def pulley_box(axis: str, *, _root_: Any) -> list[float]:
     return [joint + float(v) for v in region.y]
 
 
-# registered on import: every config that names it (a grid, a run directory's saved config) resolves it
+def pulley_middle(axis: str, *, _root_: Any) -> float:
+    """The middle of the robot's pulley region for a design coordinate (`design=middle`): `jw.middle`."""
+    return sum(pulley_box(axis, _root_=_root_)) / 2
+
+
+# registered on import: every config that names them (a grid, a run directory's saved config) resolves them
 OmegaConf.register_new_resolver("jw.pulleys", pulley_box, replace=True)
+OmegaConf.register_new_resolver("jw.middle", pulley_middle, replace=True)
 
 
 def axis_length(bounds: list[float], step: float) -> int:

@@ -1,0 +1,86 @@
+"""Your own robot (docs/robot.md): geometry given on the links follows a change of length, each geometric
+check is one line before any work, the examples run end to end, and every run says which robot it is."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import pandas as pd
+import pytest
+from omegaconf import OmegaConf
+
+from pipeline.cli import UsageError, check, compose_config
+from pipeline.model.design import make_grid
+from pipeline.model.robot import MM, build_robot
+from pipeline.sim.jumper import settings_line
+from tests.conftest import jump_config, jump_spec
+
+
+def grid_of(*overrides: str):
+    return OmegaConf.to_object(compose_config("pipeline", ["grid=smoke", *overrides])).grid
+
+
+def test_the_grid_and_the_wire_end_follow_the_links():
+    paper = grid_of()
+    assert (paper.x_h, paper.y_h, paper.x_k, paper.y_k) == ([0.0, 30.0], [-125.0, -95.0], [-15.0, 15.0],
+                                                            [-238.75, -208.75])  # Section 3.1's box, exactly
+    short = grid_of("robot.thigh.height=100")
+    assert short.y_h == paper.y_h and short.y_k == [-225.0, -195.0]  # the shank's region moves with the knee
+    robot = build_robot(jump_config("robot.shank.height=90").robot)
+    assert robot.p3a == pytest.approx((-15 * MM, -(125 + 113.75 + 90) * MM))  # P3a stays on the foot
+
+
+CHECKS = [  # (overrides, the key named, the rule's words)
+    (["robot.p0a=[-60,-78]"], "robot.p0a=[-60.0, -78.0]", "off the trunk and the actuator"),
+    (["robot.p3a=[-60,0]"], "robot.p3a=[-60.0, 0.0]", "off the foot"),
+    (["robot.thigh_pulley.x=[0,80]"], "robot.thigh_pulley=", "off the thigh"),
+    (["robot.shank_pulley.y=[-10,20]"], "robot.shank_pulley.y=[-10.0, 20.0]", "crosses the knee"),
+    (["grid.y_k=[-245,-215]"], "grid.y_k=[-245.0, -215.0]", "crosses the knee at -238.75 mm"),
+    (["robot.p3a=[0,-60]"], "robot.p3a=[0.0, -60.0]", "the wire cannot extend the leg"),
+    (["robot.foot_side=1"], "robot.foot_side", "lies"),  # the crouch puts the shank in the ground
+]
+
+
+@pytest.mark.parametrize(("overrides", "named", "rule"), CHECKS, ids=[c[0][0] for c in CHECKS])
+def test_each_geometric_check_is_one_line_before_any_work(overrides, named, rule, tmp_path):
+    from pipeline.sim.checks import check_sweep_inputs
+
+    with pytest.raises(UsageError) as err:
+        check("pipeline", [*overrides, f"cache_dir={tmp_path / 'c'}", f"hydra.run.dir={tmp_path / 'r'}"],
+              check_sweep_inputs)
+    message = str(err.value)
+    assert named in message and rule in message and "\n" not in message, message
+
+
+def test_a_bad_geometry_from_the_command_line_prints_one_line(tmp_path):
+    result = subprocess.run([sys.executable, "-m", "pipeline", "robot.shank_pulley.y=[-10,20]",
+                             f"cache_dir={tmp_path / 'c'}", f"hydra.run.dir={tmp_path / 'r'}"],
+                            capture_output=True, text=True, timeout=120)
+    assert result.returncode == 2 and result.stderr.count("\n") == 1 and "crosses the knee" in result.stderr
+    assert not (tmp_path / "r").exists()
+
+
+def test_every_run_says_which_robot():
+    assert "robot paper (Table 1)" in settings_line(jump_spec())
+    line = settings_line(jump_spec("robot.thigh.height=100", "robot.kp_flight=0.4"))
+    assert "robot.thigh 30, 20, 100, 25 (paper 30, 20, 113.75, 25)" in line and "robot.kp_flight 0.4" in line
+
+
+@pytest.mark.parametrize("example", [["robot=scaled", "actuator=strong"], ["robot=long_foot"]],
+                         ids=["scaled", "long_foot"])
+def test_the_example_robots_run_end_to_end(example, tmp_path):
+    run = tmp_path / "run"
+    result = subprocess.run([sys.executable, "-m", "pipeline", *example, "grid=smoke", "sim=mujoco", "robust=quick",
+                             f"cache_dir={tmp_path / 'cache'}", f"hydra.run.dir={run}"],
+                            capture_output=True, text=True, timeout=600)
+    assert result.returncode == 0, result.stderr[-3000:]
+    outcomes = pd.read_parquet(run / "outcomes.parquet")
+    name = example[0].split("=")[1]
+    cfg = OmegaConf.to_object(compose_config("pipeline", [*example, "grid=smoke"]))
+    designs = len(make_grid(cfg.grid))  # its own pulley regions at 15 mm
+    assert len(outcomes) == designs and outcomes["category"].notna().all()
+    assert f"robot {name} (" in (run / "report.md").read_text()
+    assert outcomes["y_h"].min() == cfg.grid.y_h[0] and outcomes["y_k"].max() == cfg.grid.y_k[1]
+    assert json.loads((run / "summary.json").read_text())["designs"] == designs
