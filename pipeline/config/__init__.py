@@ -8,8 +8,16 @@ from pipeline.config.actuator import ActuatorConfig, TendonConfig, TendonModel
 from pipeline.config.design import PARAMETERS, DesignConfig, GridConfig, axis_length
 from pipeline.config.engines import ENGINES, Engine, EngineName, MujocoSettings, OdeSettings
 from pipeline.config.outcome import FALL_PARTS, OutcomeConfig
+from pipeline.config.procedure import ProcedureConfig
 from pipeline.config.robot import BoxConfig, RobotConfig
-from pipeline.config.root import JumpConfig, PipelineConfig, StudyConfig, register_schemas, validate
+from pipeline.config.root import (
+    JumpConfig,
+    PipelineConfig,
+    ProcedureStudyConfig,
+    StudyConfig,
+    register_schemas,
+    validate,
+)
 from pipeline.config.rules import ConfigError
 from pipeline.config.sim import SimConfig
 from pipeline.config.study import (
@@ -30,7 +38,7 @@ __all__ = [
     "CONF_DIR", "ENGINES", "FALL_PARTS", "PARAMETERS", "ActuatorConfig", "AnalyticConfig", "BoxConfig",
     "CalibrateConfig", "ClusterConfig", "CompareConfig", "ConfigError", "DesignConfig", "Engine", "EngineName",
     "ExecutorConfig", "ExecutorKind", "FrameConfig", "GridConfig", "JumpConfig", "MujocoSettings", "OdeSettings",
-    "OutcomeConfig", "PipelineConfig", "ReplayConfig", "RobotConfig", "RobustConfig", "SensitivityConfig",
+    "OutcomeConfig", "PipelineConfig", "ProcedureConfig", "ProcedureStudyConfig", "ReplayConfig", "RobotConfig", "RobustConfig", "SensitivityConfig",
     "SimConfig", "StabilityConfig", "StudyConfig", "TendonConfig", "TendonModel", "UnknownConfig", "axis_length",
     "register_schemas", "validate",
 ]

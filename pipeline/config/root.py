@@ -11,6 +11,7 @@ from pipeline.config.actuator import ActuatorConfig, TendonConfig
 from pipeline.config.design import DesignConfig, GridConfig
 from pipeline.config.engines import ENGINES
 from pipeline.config.outcome import OutcomeConfig
+from pipeline.config.procedure import ProcedureConfig
 from pipeline.config.robot import RobotConfig
 from pipeline.config.rules import MISSING, at_least, check_tree, checked, require, text
 from pipeline.config.sim import SimConfig
@@ -89,11 +90,19 @@ class StudyConfig(PipelineConfig):
                 f"({', '.join(self.unknowns) or 'none'})")
 
 
+@dataclass
+class ProcedureStudyConfig(PipelineConfig):
+    """The sweep's config plus Section 4's design procedure (`python -m pipeline.design`)."""
+
+    procedure: ProcedureConfig = field(default_factory=ProcedureConfig)
+
+
 def register_schemas() -> None:
     store = ConfigStore.instance()
     store.store(name="jump_schema", node=JumpConfig)
     store.store(name="pipeline_schema", node=PipelineConfig)
     store.store(name="study_schema", node=StudyConfig)
+    store.store(name="procedure_schema", node=ProcedureStudyConfig)
 
 
 def validate(cfg: JumpConfig) -> None:

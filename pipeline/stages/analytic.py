@@ -1,13 +1,8 @@
-"""Stage 5: Section 4's static model at the crouch, checked against the simulated designs.
-
-For a design, Eq. (3) gives L_i = (p_i^a - p_i) (x) e_i^b = c_i at the crouch, the torque model
-gives tau = T M c (M is the model's matrix, `pipeline.model.tendon.torques`), and Eq. (2) says
-tau = J^T R (Fx, Fy) for a force on the paper's toe. Least squares gives the (Fx, Fy) that best
-explains tau (3 equations, 2 unknowns; the residual says how far no toe force explains it),
-K = -Fy / T and |Fx| / |Fy|. With Fx = 0, tau = Fy J^T R e_y, so a design that pushes straight down
-needs c = -K M^-1 J^T R e_y: for `eq1` that is exactly Eq. (4). The loci of P2a and P1a that meet it
-for a cluster's K are rays in the design plane (`loci`).
-"""
+"""Stage: Section 4's static model at the crouch (`pipeline.model.statics`), checked against the simulated
+designs. Per design: the moment arms L1..L3 (Eq. 3), the toe force that best explains the wire torques
+through Eq. (2) (least squares: 3 equations, 2 unknowns), K = -Fy / T, |Fx| / |Fy|, how far the arms are
+from Eq. (4)'s structure, and how far the design lies from the designs whose toe force is vertical for
+its own K (the paper's claim: K constrains where the pulleys must sit)."""
 
 from __future__ import annotations
 
@@ -15,50 +10,27 @@ import math
 
 import numpy as np
 import pandas as pd
+from scipy.stats import mannwhitneyu
 
-from pipeline.config import AnalyticConfig, DesignConfig, TendonModel
+from pipeline.config import AnalyticConfig, DesignConfig
+from pipeline.model import statics
 from pipeline.model.design import PARAMETERS, design_of
-from pipeline.model.robot import MM, Robot
-from pipeline.model.tendon import check_geometry, torques
+from pipeline.model.robot import MM
+from pipeline.model.tendon import check_geometry
+from pipeline.sim.outcome import SUCCESS
 from pipeline.sim.spec import RunSpec
 from pipeline.stages.filter import sample_failures
 
-
-def model_matrix(model: TendonModel) -> np.ndarray:
-    """M with tau = T M c for the torque model (columns: the model's response to unit c_i)."""
-    return np.array([torques(model, 1.0, *np.eye(3)[i]) for i in range(3)]).T
-
-
-def toe_jacobian_force_map(robot: Robot) -> np.ndarray:
-    """A = J^T R (3 x 2) at the crouch: tau = A (Fx, Fy), Eq. (2)."""
-    _, l2, l3, l4 = robot.lengths
-    t1, t2, t3 = robot.crouch
-    a1, a2, a3 = t1, t1 + t2, t1 + t2 + t3
-    jac = np.array([
-        [l2 * math.cos(a1) + l3 * math.cos(a2) + l4 * math.cos(a3), l3 * math.cos(a2) + l4 * math.cos(a3),
-         l4 * math.cos(a3)],
-        [l2 * math.sin(a1) + l3 * math.sin(a2) + l4 * math.sin(a3), l3 * math.sin(a2) + l4 * math.sin(a3),
-         l4 * math.sin(a3)],
-    ])
-    rot = np.array([[math.sin(a3), math.cos(a3)], [-math.cos(a3), math.sin(a3)]])
-    return jac.T @ rot
-
-
-def com_offset_from_toe(robot: Robot) -> float:
-    """Horizontal distance [mm] of the crouch CoM ahead of the paper's toe (0 = projects onto it)."""
-    place = robot.place(np.array([robot.crouch_pose()]))
-    ankle = robot.joints[2]
-    toe = robot.points(place, 3, (ankle[0], ankle[1] - robot.lengths[3]))[0, 0]
-    return float((robot.coms(place)[0] - toe).real) / MM
+K_STEP = 0.005  # designs whose K rounds to the same multiple of this share one locus
 
 
 def analyse(spec: RunSpec, designs: pd.DataFrame) -> pd.DataFrame:
     """Per design: L1..L3 [mm], the least-squares toe force [N], its residual [Nm], K, |Fx|/|Fy|,
     and the relative residual of Eq. (4)'s structure c = -K M^-1 A e_y."""
     robot, tension = spec.robot, spec.tension
-    force_map = toe_jacobian_force_map(robot)
-    m = model_matrix(spec.tendon)
-    vertical = np.linalg.solve(m, force_map[:, 1])  # c per unit (-K)
+    force_map = statics.toe_force_map(robot)
+    m = statics.model_matrix(spec.tendon)
+    vertical = statics.vertical_arms(robot, spec.tendon)  # c per unit (-K)
     rows = []
     for row in designs.itertuples(index=False):
         run = spec.with_design(design_of(row))
@@ -82,6 +54,56 @@ def analyse(spec: RunSpec, designs: pd.DataFrame) -> pd.DataFrame:
     return designs[["design_id", *PARAMETERS]].merge(pd.DataFrame(rows), on="design_id", how="left")
 
 
+def locus_distances(spec: RunSpec, analysed: pd.DataFrame) -> np.ndarray:
+    """Each analysed design's distance [mm] to the nearest design whose toe force is vertical for the
+    design's own K (NaN without a K; inf where no such design exists)."""
+    out = np.full(len(analysed), np.nan)
+    ks = analysed["K"].to_numpy(dtype=float)
+    points = analysed[list(PARAMETERS)].to_numpy(dtype=float) * MM
+    bins = np.round(ks / K_STEP)
+    for b in np.unique(bins[np.isfinite(bins)]):
+        rows = np.flatnonzero(bins == b)
+        curve = statics.locus(spec.robot, spec.tendon, float(b * K_STEP), spec.p0a, spec.p3a)
+        out[rows] = statics.distance_to(points[rows], curve) / MM
+    return out
+
+
+def analyse_sample(spec: RunSpec, cfg: AnalyticConfig, outcomes: pd.DataFrame, solutions: pd.DataFrame,
+                   threshold: float) -> pd.DataFrame:
+    """`analyse` of every success, up to `cfg.failure_sample` failures that jumped as high (above the
+    threshold) and as many random failures, with `group` (success, as_high, failure) and the distance to
+    the vertical-force designs of each one's own K."""
+    high = outcomes[(outcomes["category"] != SUCCESS) & (outcomes["height"] > threshold)]
+    as_high = high.sample(min(len(high), cfg.failure_sample), random_state=cfg.seed) if len(high) else high
+    rest = outcomes[~outcomes["design_id"].isin(as_high["design_id"])]
+    contrast = sample_failures(rest, cfg.failure_sample, cfg.seed)
+    columns = ["design_id", *PARAMETERS]
+    groups = [(solutions, "success"), (as_high, "as_high"), (contrast, "failure")]
+    table = pd.concat([g[columns].assign(group=name) for g, name in groups], ignore_index=True)
+    table = table.drop_duplicates("design_id")
+    analysed = analyse(spec, table[columns]).merge(table[["design_id", "group"]], on="design_id")
+    analysed["success"] = analysed["group"] == "success"
+    analysed["locus_distance"] = locus_distances(spec, analysed)
+    return analysed
+
+
+def locus_test(analysed: pd.DataFrame) -> dict[str, float]:
+    """Do the successes lie closer to the vertical-force designs of their own K than the failures that
+    jumped as high? Medians [mm] and a one-sided Mann-Whitney U test (successes closer)."""
+    ok = analysed.loc[analysed["group"] == "success", "locus_distance"].dropna()
+    high = analysed.loc[analysed["group"] == "as_high", "locus_distance"].dropna()
+    ok, high = ok[np.isfinite(ok)], high[np.isfinite(high)]
+    result = {"successes": float(len(ok)), "as_high": float(len(high)),
+              "median_successes_mm": float(ok.median()) if len(ok) else math.nan,
+              "median_as_high_mm": float(high.median()) if len(high) else math.nan, "p_value": math.nan,
+              "auc": math.nan}
+    if len(ok) and len(high):
+        test = mannwhitneyu(ok, high, alternative="less")
+        result["p_value"] = float(test.pvalue)
+        result["auc"] = 1.0 - float(test.statistic) / (len(ok) * len(high))  # P(a success lies closer)
+    return result
+
+
 def _rays(origin: np.ndarray, reference: np.ndarray, target: float) -> list[np.ndarray]:
     """Unit directions e from `origin` with (origin - reference) (x) e = target (two or none)."""
     r = origin - reference
@@ -97,7 +119,7 @@ def loci(spec: RunSpec, k: float, p2a_design: tuple[float, float], length: float
     """Segments (2 x 2 arrays, design-plane mm) of the P2a locus for this K, and the P1a points that
     meet rows 1-2 given the cluster's P2a [mm]. Computed at the crouch, mapped back to theta = 0."""
     robot = spec.robot
-    vertical = np.linalg.solve(model_matrix(spec.tendon), toe_jacobian_force_map(robot)[:, 1])
+    vertical = statics.vertical_arms(robot, spec.tendon)
     c_need = -k * vertical
     place = robot.place_in_sigma0(robot.crouch)  # Sigma0 is the world here
     joints = [np.array([z.real, z.imag]) for z in place.shift[0, 1:]]
@@ -130,16 +152,6 @@ def loci(spec: RunSpec, k: float, p2a_design: tuple[float, float], length: float
             if s > 0 and u > 0:
                 out["p1a"].append(to_design(p2a + s * e2, 1))
     return out
-
-
-def analyse_sample(spec: RunSpec, cfg: AnalyticConfig, outcomes: pd.DataFrame, solutions: pd.DataFrame
-                   ) -> pd.DataFrame:
-    """`analyse` of every success and `cfg.failure_sample` random failures, with a `success` column."""
-    contrast = sample_failures(outcomes, cfg.failure_sample, cfg.seed)
-    columns = ["design_id", *PARAMETERS]
-    analysed = analyse(spec, pd.concat([solutions[columns], contrast[columns]], ignore_index=True))
-    analysed["success"] = analysed["design_id"].isin(solutions["design_id"])
-    return analysed
 
 
 def cluster_loci(spec: RunSpec, analysed: pd.DataFrame, labels: pd.DataFrame, stats: pd.DataFrame

@@ -15,7 +15,9 @@ from pipeline.config import PipelineConfig
 from pipeline.execution.executor import worker_count
 from pipeline.execution.runner import ChunkJob, Runner, Stage
 from pipeline.execution.versions import run_versions
+from pipeline.model import statics
 from pipeline.model.design import DESIGN_COLUMNS, make_grid
+from pipeline.model.robot import MM
 from pipeline.sim.spec import RunSpec, run_spec
 from pipeline.stages import analytic, cluster, recordings, stability
 from pipeline.stages.engines import paper_means_in_engines
@@ -60,7 +62,7 @@ def stages(cfg: PipelineConfig) -> list[Stage]:
         Stage("filter", successes, ("simulate", "threshold")),
         Stage("cluster", cluster.cluster, ("cluster_cfg", "filter")),
         Stage("table2", cluster.report_table2, ("cluster_cfg", "filter", "cluster")),
-        Stage("analytic", analytic.analyse_sample, ("spec", "analytic_cfg", "simulate", "filter")),
+        Stage("analytic", analytic.analyse_sample, ("spec", "analytic_cfg", "simulate", "filter", "threshold")),
         Stage("loci", analytic.cluster_loci, ("spec", "analytic", "cluster", "table2")),
         Stage("stability sample", stability.sample, ("stability_cfg", "grid_cfg", "simulate", "filter")),
         *(Stage(name, _finer(f, cfg.chunk_size), ("spec", "stability sample", "workers"), chunked=True)
@@ -89,7 +91,7 @@ def run_study(cfg: PipelineConfig, engine_specs: dict[str, RunSpec], log=print) 
         cfg=cfg, spec=spec, designs=values["grid"], outcomes=values["simulate"], solutions=values["filter"],
         labels=values["cluster"], table2=values["table2"], analysed=values["analytic"], loci=values["loci"],
         stability=values["stability"], replays=replays, replay_files=files, engines=values["engines"],
-        com_ahead_of_toe_mm=analytic.com_offset_from_toe(spec.robot), timings=dict(runner.timings),
+        com_ahead_of_toe_mm=statics.com_ahead_of_toe(spec.robot) / MM, timings=dict(runner.timings),
         elapsed_s=time.perf_counter() - start, versions=run_versions(), robust=robust.results(cfg, values))
     log(f"[filter] {len(results.solutions):,} successes of {len(results.designs):,} designs")
     if results.robust is not None:
