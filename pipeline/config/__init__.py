@@ -38,7 +38,7 @@ __all__ = [
     "CONF_DIR", "ENGINES", "FALL_PARTS", "PARAMETERS", "ActuatorConfig", "AnalyticConfig", "BoxConfig",
     "CalibrateConfig", "ClusterConfig", "CompareConfig", "ConfigError", "DesignConfig", "Engine", "EngineName",
     "ExecutorConfig", "ExecutorKind", "FrameConfig", "GridConfig", "JumpConfig", "MujocoSettings", "OdeSettings",
-    "OutcomeConfig", "PipelineConfig", "ProcedureConfig", "ProcedureStudyConfig", "ReplayConfig", "RobotConfig", "RobustConfig", "SensitivityConfig",
-    "SimConfig", "StabilityConfig", "StudyConfig", "TendonConfig", "TendonModel", "UnknownConfig", "axis_length",
+    "OutcomeConfig", "PipelineConfig", "ProcedureConfig", "ProcedureStudyConfig", "ReplayConfig", "RobotConfig",
+    "RobustConfig", "SensitivityConfig", "SimConfig", "StabilityConfig", "StudyConfig", "TendonConfig", "TendonModel", "UnknownConfig", "axis_length",
     "register_schemas", "validate",
 ]
