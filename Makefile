@@ -7,7 +7,7 @@ LOCK := requirements.lock
 # existing venv up to date, a changed lock builds a new one.
 STAMP := $(VENV)/.installed-$(shell cat pyproject.toml $(LOCK) | sha256sum | cut -c1-16)
 
-.PHONY: system-deps install lock test test-slow reproduce demo smoke engines bench view lint clean
+.PHONY: system-deps install lock test test-slow reproduce reproduce-mujoco optimize demo smoke engines bench view lint clean
 
 # Every dependency (all extras) at the exact version and hashes of the lock, on a venv cleared first so
 # nothing else lingers; then the project itself, editable, without resolving anything again.
@@ -50,9 +50,11 @@ demo: $(STAMP)
 smoke: $(STAMP)  # the whole study on 81 designs in MuJoCo, its robust stage small: seconds
 	$(PY) -m pipeline grid=smoke sim=mujoco robust=quick
 
-.PHONY: robust
-robust: $(STAMP)  # the robust stage (and the whole study) on the paper grid in MuJoCo
+reproduce-mujoco: $(STAMP)  # the whole study, robust stage included, on the paper grid in MuJoCo
 	$(PY) -m pipeline grid=paper sim=mujoco
+
+optimize: $(STAMP) system-deps  # search for a robot that lands (MuJoCo; the winner checked in pybullet and ODE)
+	$(PY) -m pipeline.optimize
 
 engines: $(STAMP)
 	$(PY) -m pipeline.compare grid=coarse

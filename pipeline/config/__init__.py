@@ -12,6 +12,7 @@ from pipeline.config.procedure import ProcedureConfig
 from pipeline.config.robot import BoxConfig, RobotConfig
 from pipeline.config.root import (
     JumpConfig,
+    OptimizeStudyConfig,
     PipelineConfig,
     ProcedureStudyConfig,
     StudyConfig,
@@ -19,6 +20,7 @@ from pipeline.config.root import (
     validate,
 )
 from pipeline.config.rules import ConfigError
+from pipeline.config.search import OptimizeConfig, SearchParameter, search_values, with_search
 from pipeline.config.sim import SimConfig
 from pipeline.config.study import (
     AnalyticConfig,
@@ -38,7 +40,8 @@ __all__ = [
     "CONF_DIR", "ENGINES", "FALL_PARTS", "PARAMETERS", "ActuatorConfig", "AnalyticConfig", "BoxConfig",
     "CalibrateConfig", "ClusterConfig", "CompareConfig", "ConfigError", "DesignConfig", "Engine", "EngineName",
     "ExecutorConfig", "ExecutorKind", "FrameConfig", "GridConfig", "JumpConfig", "MujocoSettings", "OdeSettings",
-    "OutcomeConfig", "PipelineConfig", "ProcedureConfig", "ProcedureStudyConfig", "ReplayConfig", "RobotConfig",
-    "RobustConfig", "SensitivityConfig", "SimConfig", "StabilityConfig", "StudyConfig", "TendonConfig", "TendonModel", "UnknownConfig", "axis_length",
-    "register_schemas", "validate",
+    "OptimizeConfig", "OptimizeStudyConfig", "OutcomeConfig", "PipelineConfig", "ProcedureConfig",
+    "ProcedureStudyConfig", "ReplayConfig", "RobotConfig", "RobustConfig", "SearchParameter", "SensitivityConfig",
+    "SimConfig", "StabilityConfig", "StudyConfig", "TendonConfig", "TendonModel", "UnknownConfig", "axis_length",
+    "register_schemas", "search_values", "with_search", "validate",
 ]

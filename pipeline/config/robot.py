@@ -44,7 +44,7 @@ class PulleyRegion:
     y: list[float] = checked(MISSING, interval())
 
 
-def _outside(point: tuple[float, float], box: tuple[float, float, float, float]) -> float:
+def outside(point: tuple[float, float], box: tuple[float, float, float, float]) -> float:
     """How far [mm] a point lies outside a box (x_lo, x_hi, y_lo, y_hi), the larger of the two axes."""
     x, y = point
     return max(box[0] - x, x - box[1], box[2] - y, y - box[3], 0.0)
@@ -99,10 +99,10 @@ class RobotConfig:
         require(self.foot_behind_ankle < self.foot.width, f"{prefix}foot_behind_ankle", self.foot_behind_ankle,
                 f"must be below {prefix}foot.width={self.foot.width:g} mm")
         boxes = self.link_boxes()
-        off = min(_outside(tuple(self.p0a), boxes["trunk"]), _outside(tuple(self.p0a), boxes["actuator"]))
+        off = min(outside(tuple(self.p0a), boxes["trunk"]), outside(tuple(self.p0a), boxes["actuator"]))
         require(off <= self.lever, f"{prefix}p0a", self.p0a, f"lies {off:g} mm off the trunk and the actuator, "
                 f"beyond {prefix}lever={self.lever:g} mm")
-        off = _outside(tuple(self.p3a), boxes["foot"])
+        off = outside(tuple(self.p3a), boxes["foot"])
         require(off <= self.lever, f"{prefix}p3a", self.p3a, f"lies {off:g} mm off the foot (from the ankle), "
                 f"beyond {prefix}lever={self.lever:g} mm")
         for key, link, joint in (("thigh_pulley", "thigh", "hip"), ("shank_pulley", "shank", "knee")):
@@ -111,7 +111,7 @@ class RobotConfig:
             require(lo >= 0 or hi <= 0, f"{prefix}{key}.y", region.y, f"crosses the {joint}: give it on one side of "
                     "the joint (y >= 0 towards the trunk, or y <= 0 along the link)")
             corners = [(x, y) for x in region.x for y in region.y]
-            off = max(_outside(c, boxes[link]) for c in corners)
+            off = max(outside(c, boxes[link]) for c in corners)
             require(off <= self.lever, f"{prefix}{key}", [list(region.x), list(region.y)],
                     f"reaches {off:g} mm off the {link}, beyond {prefix}lever={self.lever:g} mm")
         for i in range(3):

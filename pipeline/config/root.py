@@ -12,8 +12,9 @@ from pipeline.config.design import DesignConfig, GridConfig
 from pipeline.config.engines import ENGINES
 from pipeline.config.outcome import OutcomeConfig
 from pipeline.config.procedure import ProcedureConfig
-from pipeline.config.robot import RobotConfig
-from pipeline.config.rules import MISSING, at_least, check_tree, checked, require, text
+from pipeline.config.robot import RobotConfig, outside
+from pipeline.config.rules import MISSING, ConfigError, at_least, check_tree, checked, require, text
+from pipeline.config.search import OptimizeConfig, SearchParameter, get_key, with_search
 from pipeline.config.sim import SimConfig
 from pipeline.config.study import (
     AnalyticConfig,
@@ -77,13 +78,7 @@ class StudyConfig(PipelineConfig):
         super().validate(prefix)
         schema = OmegaConf.structured(self)
         for name, unknown in self.unknowns.items():
-            key = unknown.key
-            found = True
-            try:
-                found = OmegaConf.select(schema, key, throw_on_missing=False, default=KeyError) is not KeyError
-            except Exception:  # an index into a non-list, a malformed key
-                found = False
-            require(found, f"unknowns.{name}.key", key, "names no key of the config")
+            require(_names_key(schema, unknown.key), f"unknowns.{name}.key", unknown.key, "names no key of the config")
         names = list(self.calibrate.search or [])
         missing = [n for n in names if n not in self.unknowns]
         require(not missing, "calibrate.search", names, f"{', '.join(missing)} not in the unknowns "
@@ -97,12 +92,63 @@ class ProcedureStudyConfig(PipelineConfig):
     procedure: ProcedureConfig = field(default_factory=ProcedureConfig)
 
 
+@dataclass
+class OptimizeStudyConfig(JumpConfig):
+    """One robot and design (the search's start) plus the robust group's factors, the search space and
+    the search's settings (`python -m pipeline.optimize`)."""
+
+    robust: RobustConfig = field(default_factory=RobustConfig)
+    executor: ExecutorConfig = field(default_factory=ExecutorConfig)
+    search: dict[str, SearchParameter] = field(default_factory=dict)
+    optimize: OptimizeConfig = field(default_factory=OptimizeConfig)
+
+    def validate(self, prefix: str) -> None:
+        super().validate(prefix)
+        require(bool(self.search), "search", {}, "names no parameter to search")
+        for name, p in self.search.items():
+            for what, key in (("key", p.key), *(("moves", k) for k in p.moves), *(("scales", k) for k in p.scales)):
+                try:
+                    value = get_key(self, key)
+                except KeyError:
+                    value = KeyError
+                require(value is not KeyError, f"search.{name}.{what}", key, "names no key of the config")
+                require(isinstance(value, int | float), f"search.{name}.{what}", key,
+                        f"holds {value}, not a number to start from")
+        for name, p in self.search.items():  # each end of each range, the others as configured: a valid robot
+            for end in ("low", "high"):
+                try:
+                    self.trial_checks(with_search(self, self.search, {name: getattr(p, end)}))
+                except ConfigError as err:
+                    raise ConfigError(f"search.{name}.{end}={getattr(p, end):g}: gives {err}") from None
+
+    @staticmethod
+    def trial_checks(cfg: JumpConfig) -> None:
+        """What a trial's robot and design must pass: every rule of the robot, and pulleys its links reach."""
+        check_tree(cfg.robot, "robot.")
+        check_tree(cfg.actuator, "actuator.")
+        robot, d = cfg.robot, cfg.design
+        (_, hip), (_, knee), _ = robot.joints_mm()
+        boxes = robot.link_boxes()
+        for name, link, point in (("P1a", "thigh", (d.x_h, d.y_h - hip)), ("P2a", "shank", (d.x_k, d.y_k - knee))):
+            off = outside(point, boxes[link])
+            require(off <= robot.lever, "design", [d.x_h, d.y_h, d.x_k, d.y_k], f"puts {name} {off:g} mm off the "
+                    f"{link}, beyond robot.lever={robot.lever:g} mm")
+
+
+def _names_key(schema: object, key: str) -> bool:
+    try:
+        return OmegaConf.select(schema, key, throw_on_missing=False, default=KeyError) is not KeyError
+    except Exception:  # an index into a non-list, a malformed key
+        return False
+
+
 def register_schemas() -> None:
     store = ConfigStore.instance()
     store.store(name="jump_schema", node=JumpConfig)
     store.store(name="pipeline_schema", node=PipelineConfig)
     store.store(name="study_schema", node=StudyConfig)
     store.store(name="procedure_schema", node=ProcedureStudyConfig)
+    store.store(name="optimize_schema", node=OptimizeStudyConfig)
 
 
 def validate(cfg: JumpConfig) -> None:

@@ -53,8 +53,8 @@ def differences(robot: Any, tension: float | None = None) -> list[str]:
     differ("robot.crouch_deg", robot.crouch_deg, CROUCH_DEG)
     differ("robot.kp", robot.kp, KP)
     differ("robot.kd", robot.kd, KD)
-    for key in ("kp_flight", "kd_flight"):
-        if getattr(robot, key) is not None:
+    for key, push_off in (("kp_flight", robot.kp), ("kd_flight", robot.kd)):
+        if getattr(robot, key) not in (None, push_off):  # equal to the push-off gain: the paper's one pair
             out.append(f"robot.{key} {getattr(robot, key):g} (paper: none, the push-off gains throughout)")
     for key, (x, y) in PULLEYS.items():
         region = getattr(robot, key)

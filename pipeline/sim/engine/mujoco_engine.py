@@ -32,6 +32,10 @@ from pipeline.sim.spec import Physics, RunSpec
 # at dist < margin - gap (max over the geoms): there margin = gap = detect_margin.
 MUJOCO_4 = int(mujoco.__version__.split(".")[0]) >= 4
 
+# A blow-up is the outcome rules' to judge (category `unstable`); MuJoCo's own note of it, printed from C,
+# would only interleave with a long study's progress lines.
+mujoco.set_mju_user_warning(lambda message: None)
+
 LINK_BODIES = ("trunk", "thigh", "shank", "foot")
 WIRE_SITES = ("p0a", "p1a", "p2a", "p3a")
 

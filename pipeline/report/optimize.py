@@ -1,0 +1,159 @@
+"""optimize.md and its files: the search's answer (the winner's p in every engine, or the best found),
+the winner as a config file, its parameters beside the start's, failure modes, tolerance, importances."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pandas as pd
+from omegaconf import OmegaConf
+
+from pipeline.analyses.optimize import INVALID
+from pipeline.analyses.robust.ensemble import COUNTED
+from pipeline.analyses.robust.factors import describe
+from pipeline.atomic import atomic_write, write_table
+from pipeline.config import OptimizeStudyConfig, search_values
+from pipeline.config.search import get_key
+from pipeline.outputs.figures.optimize import optimize_figure
+from pipeline.outputs.markdown import markdown_table
+from pipeline.sim.jumper import settings_line
+from pipeline.sim.spec import run_spec
+from pipeline.study.optimize import OptimizeResults
+
+GOAL, FLOOR = 0.9, 0.8  # the issue's answer: p >= 0.9 with its interval above 0.8, in every engine
+
+
+def setting_yaml(cfg: OptimizeStudyConfig, header: str, name: str) -> str:
+    """The winner's searched keys (with those they move or scale) and the robot's `name` as a Hydra
+    config file for `+optimized=<name>`; a list element writes its whole list."""
+    tree: dict = {"robot": {"name": name}}
+    for p in cfg.search.values():
+        for key in (p.key, *p.moves, *p.scales):
+            parts = key.split(".")
+            if parts[-1].isdigit():
+                parts = parts[:-1]
+            node = tree
+            for part in parts[:-1]:
+                node = node.setdefault(part, {})
+            value = get_key(cfg, ".".join(parts))
+            node[parts[-1]] = [float(v) for v in value] if isinstance(value, list) else float(value)
+    lines = "".join(f"# {line}\n" for line in header.splitlines())
+    return "# @package _global_\n" + lines + OmegaConf.to_yaml(OmegaConf.create(tree))
+
+
+def _interval(row: pd.Series) -> str:
+    return (f"{int(row['successes'])}/{int(row['runs'])} = {row['p_success']:.2f} "
+            f"[{row['p_low']:.2f}, {row['p_high']:.2f}]")
+
+
+def _mm(radius: float) -> str:
+    return "none (below p_min even with exact pulleys)" if radius != radius else f"{radius:g} mm"
+
+
+def _answer(engines: pd.DataFrame) -> str:
+    reached = bool(((engines["p_success"] >= GOAL) & (engines["p_low"] > FLOOR)).all())
+    each = "; ".join(f"{r.engine} {_interval(r)}" for _, r in engines.iterrows())
+    if reached:
+        return f"**A robot that lands**: p_success >= {GOAL} with its interval above {FLOOR} in every engine ({each})."
+    return (f"**No robot found that lands reliably** (the goal: p_success >= {GOAL}, interval above {FLOOR}, "
+            f"in every engine). The best found: {each}.")
+
+
+def _parameters(cfg: OptimizeStudyConfig, winner: OptimizeStudyConfig) -> pd.DataFrame:
+    start, found = search_values(cfg, cfg.search), search_values(winner, cfg.search)
+    rows = []
+    for name, p in cfg.search.items():
+        span = p.high - p.low
+        edge = "low" if found[name] - p.low < 0.02 * span else "high" if p.high - found[name] < 0.02 * span else ""
+        rows.append({"parameter": name, "key": p.key, "from": p.origin or "", "start": round(start[name], 4),
+                     "winner": round(found[name], 4), "range": f"[{p.low:g}, {p.high:g}]", "at edge": edge,
+                     "reason": p.reason})
+    return pd.DataFrame(rows)
+
+
+def _failures(engines: pd.DataFrame) -> pd.DataFrame:
+    cols = ["engine", "runs", "successes", *(f"n_{c}" for c in COUNTED), "n_other", "height_median", "margin_p05"]
+    return engines[[c for c in cols if c in engines]]
+
+
+def write_optimization(out: Path, r: OptimizeResults) -> None:
+    cfg, o = r.cfg, r.cfg.optimize
+    trials = r.trials
+    write_table(out, "trials", trials)
+    write_table(out, "finalists", r.finalists)
+    write_table(out, "engines", r.engines)
+    write_table(out, "tolerance", r.tolerance)
+    write_table(out, "importances", r.importances.rename("importance").rename_axis("parameter").reset_index())
+    if len(r.members):
+        write_table(out, "members", r.members)
+    for name, data in r.recordings.items():
+        atomic_write(out / name, lambda tmp, data=data: tmp.write_bytes(data))
+    winner_trial = int(r.finalists.iloc[0]["trial"])
+    header = (f"The winner of study '{o.study_name}' (seed {o.seed}): trial {winner_trial}, "
+              f"{_interval(r.engines.iloc[0])} in {r.engines.iloc[0]['engine']} on {o.final_runs} fresh members.\n"
+              "Written by python -m pipeline.optimize; use: copy to conf/optimized/<name>.yaml, then "
+              "python -m pipeline.jump +optimized=<name>")
+    best = setting_yaml(r.winner, header, f"{o.study_name}-seed{o.seed}")
+    atomic_write(out / "best.yaml", lambda tmp: tmp.write_text(best))
+    optimize_figure(out / "optimize.png", trials, r.importances, [int(x) for x in o.rungs], cfg.robust.p_min)
+
+    invalid = int(trials[INVALID].notna().sum()) if INVALID in trials else 0
+    states = trials["state"].value_counts()
+    runs = int(trials["runs"].fillna(0).sum()) if "runs" in trials else 0
+    per_trial = r.search_seconds / r.trials_run if r.trials_run else float("nan")
+    certified, estimated = r.radius
+    lines = [
+        "# A robot that lands: the search",
+        "",
+        _answer(r.engines),
+        "",
+        f"- Search: {len(trials)} trials of study '{o.study_name}' (seed {o.seed}; this run finished "
+        f"{r.trials_run} in {r.search_seconds:.0f} s, {per_trial:.2f} s per trial), {int(states.get('complete', 0))} "
+        f"ran every rung ({', '.join(map(str, o.rungs))} runs), {int(states.get('pruned', 0))} pruned, {invalid} "
+        f"invalid (no robot); {runs:,} runs in all.",
+        f"- Each trial: {describe(cfg.robust)}; its value the {cfg.robust.confidence:.0%} Wilson lower bound.",
+        f"- The best {len(r.finalists)} trials again on {o.final_runs} members of seed {o.final_seed} (no trial saw "
+        "them): the search's p_low is biased upwards (it picked the lucky draws), the re-run is not.",
+        f"- Tolerance radius of the winner ({cfg.sim.engine}): certified {_mm(certified)}, estimated "
+        f"{_mm(estimated)} (the largest pulley tolerance keeping p_low, or p, above {cfg.robust.p_min:g}).",
+        f"- Winner's run: {settings_line(run_spec(r.winner))}",
+        "",
+        "## The winner in each engine",
+        "",
+        markdown_table(r.engines[["engine", "runs", "successes", "p_success", "p_low", "p_high", "height_median"]]),
+        "",
+        "## Its parameters beside the start's",
+        "",
+        "The start is the configured robot and design (by default Table 1's robot with the paper grid's most "
+        "reliable design). `at edge`: within 2 % of a range's end, where a wider range might do better.",
+        "",
+        markdown_table(_parameters(cfg, r.winner), ".4g"),
+        "",
+        "## How it fails",
+        "",
+        markdown_table(_failures(r.engines)),
+        "",
+        "## The finalists",
+        "",
+        markdown_table(r.finalists[["trial", "search_p_low", "search_runs", "runs", "successes", "p_success",
+                                    "p_low", "p_high"]]),
+        "",
+        "## What matters",
+        "",
+        f"fANOVA importance of each parameter for p_low at {o.rungs[0]} runs, over every valid trial "
+        "(`importances.csv`, `optimize.png`):",
+        "",
+        markdown_table(r.importances.rename("importance").rename_axis("parameter").reset_index(), ".3f"),
+        "",
+        "## Tolerance",
+        "",
+        markdown_table(r.tolerance),
+        "",
+        "## Files",
+        "",
+        "`best.yaml` (the winner: copy it to `conf/optimized/<name>.yaml`, then `python -m pipeline.jump "
+        "+optimized=<name>` or `python -m pipeline +optimized=<name>`), `trials.csv`, `finalists.csv`, "
+        "`engines.csv`, `tolerance.csv`, `importances.csv`, `optimize.png`"
+        + "".join(f", `{name}`" for name in r.recordings) + f", the study `{o.storage}`.",
+    ]
+    atomic_write(out / "optimize.md", lambda tmp: tmp.write_text("\n".join(lines) + "\n"))

@@ -1,0 +1,107 @@
+"""The search for a robot that lands (`python -m pipeline.optimize`): its space writes what it says (keys
+from their joints, stops that stay the crouch, masses that scale), a bad range is one line before anything
+runs, the same seed gives the same study, a killed study resumes, and the winner is a config file the other
+entry points take."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from dataclasses import replace
+from pathlib import Path
+
+import optuna
+import pandas as pd
+import pytest
+
+from pipeline.analyses import optimize as opt
+from pipeline.cli import UsageError, check, merge_setting
+from pipeline.config import OptimizeStudyConfig, register_schemas, search_values, with_search
+
+ROOT = Path(__file__).resolve().parents[1]
+SMALL = ["optimize.rungs=[4,8]", "optimize.batch=4", "robust=quick", "executor.n_jobs=1"]
+
+
+def composed(*overrides: str) -> OptimizeStudyConfig:
+    register_schemas()
+    return check("optimize", list(overrides), writes_run_dir=False)
+
+
+def test_a_point_of_the_space_is_written_where_its_rows_say():
+    cfg = composed()
+    point = {"y_h": 12.0, "crouch_hip": 101.0, "foot_length": 75.0, "p0a_x": -20.0, "tension": 15.0}
+    moved = with_search(cfg, cfg.search, point)
+    (_, hip), _, _ = cfg.robot.joints_mm()
+    assert moved.design.y_h == hip + 12.0  # from the hip
+    assert moved.robot.crouch_deg[0] == moved.robot.stop_upper_deg[0] == 101.0  # the stop stays the crouch
+    assert moved.robot.foot.mass == pytest.approx(cfg.robot.foot.mass * 75.0 / 60.0)  # the mass follows the length
+    assert moved.robot.actuator_center[0] == pytest.approx(cfg.robot.actuator_center[0] + (-20.0 + 11.5))
+    assert moved.actuator.tension == 15.0 and cfg.actuator.tension == 10.0  # a copy: the start is untouched
+    back = search_values(moved, cfg.search)
+    assert all(back[k] == pytest.approx(v) for k, v in point.items())
+    untouched = set(cfg.search) - set(point)
+    assert all(back[k] == pytest.approx(v) for k, v in search_values(cfg, cfg.search).items() if k in untouched)
+
+
+@pytest.mark.parametrize(("args", "named"), [
+    (["search.foot_behind_ankle.high=70"], "search.foot_behind_ankle.high=70: gives robot.foot_behind_ankle=70"),
+    (["search.x_h.high=80"], "search.x_h.high=80: gives design="),
+    (["search.tension.key=actuator.tensio"], "search.tension.key=actuator.tensio: names no key"),
+    (["search.tension.low=30"], "search.tension.low=30"),
+    (["optimize.rungs=[16,50]"], "optimize.rungs=[16, 50]: must grow by one integer factor"),
+    (["robot.kp_flight=null"], "search.kp_flight.key=robot.kp_flight: holds None"),
+])
+def test_a_range_that_cannot_work_is_one_line_naming_its_key(args, named):
+    with pytest.raises(UsageError) as err:
+        check("optimize", args, writes_run_dir=False)
+    assert named in str(err.value) and "\n" not in str(err.value)
+
+
+def test_the_same_seed_gives_the_same_study_and_every_rung_rule_holds(tmp_path):
+    cfg = composed(*SMALL, "optimize.trials=12")
+    studies = [opt.search(cfg, tmp_path / name, log=lambda _: None) for name in ("a", "b")]
+    tables = [opt.trial_table(s) for s in studies]
+    assert tables[0].equals(tables[1]) and len(tables[0]) == 12
+    assert tables[0].loc[0, "y_h"] == pytest.approx(30.0)  # the configured robot is trial 0
+    complete = tables[0][(tables[0]["state"] == "complete") & tables[0]["runs"].notna()]
+    pruned = tables[0][tables[0]["state"] == "pruned"]
+    assert (complete["runs"] == 8).all() and (pruned["runs"] == 4).all() and len(pruned)
+    other = opt.trial_table(opt.search(replace(cfg, optimize=replace(cfg.optimize, seed=1)), tmp_path / "c",
+                                       log=lambda _: None))
+    assert not other[["x_h", "tension"]].equals(tables[0][["x_h", "tension"]])
+
+
+def test_a_killed_study_resumes_where_it_stopped(tmp_path):
+    cfg = composed(*SMALL, "optimize.trials=8")
+    study = opt.search(cfg, tmp_path, log=lambda _: None)
+    first = opt.trial_table(study)
+    study.ask()  # a trial a killed run left RUNNING
+    more = replace(cfg, optimize=replace(cfg.optimize, trials=12))
+    lines: list[str] = []
+    resumed = opt.search(more, tmp_path, log=lines.append)
+    states = [t.state for t in resumed.trials]
+    assert states.count(optuna.trial.TrialState.FAIL) == 1 and len(opt.finished(resumed)) == 12
+    assert opt.trial_table(resumed).head(8).equals(first)  # the trials already run are kept as they were
+    assert any("marked FAIL" in line for line in lines) and any("resuming" in line for line in lines)
+
+
+def test_the_winner_is_a_config_the_jump_takes(tmp_path):
+    run = tmp_path / "run"
+    result = subprocess.run(
+        [sys.executable, "-m", "pipeline.optimize", *SMALL, "optimize.trials=8", "optimize.top=2",
+         "optimize.final_runs=8", "optimize.verify=[pybullet]", "robust.tolerance_runs=2", "optimize.recordings=2",
+         f"hydra.run.dir={run}"], capture_output=True, text=True, timeout=600, cwd=ROOT)
+    assert result.returncode == 0, result.stderr[-3000:]
+    report = (run / "optimize.md").read_text()
+    assert "## The winner in each engine" in report and "| pybullet |" in report
+    start = composed(*SMALL)
+    winner = merge_setting(start, run / "best.yaml")
+    finalists = pd.read_csv(run / "finalists.csv")
+    study = optuna.load_study(study_name="optimize", storage=f"sqlite:///{run / 'optimize.db'}")
+    chosen = study.trials[int(finalists.loc[0, "trial"])].params
+    found = search_values(winner, start.search)  # best.yaml holds every searched key of the winner
+    assert all(found[k] == pytest.approx(v, abs=1e-9) for k, v in chosen.items())
+    jump = subprocess.run([sys.executable, "-m", "pipeline.jump", "+optimized=best", "sim=mujoco"],
+                          capture_output=True, text=True, timeout=300, cwd=ROOT)
+    assert jump.returncode == 0, jump.stderr[-2000:]
+    assert "robot optimize-seed0" in jump.stdout  # the shipped winner of the default study
