@@ -22,15 +22,17 @@ def _default_ctrl_c() -> None:
     signal.signal(signal.SIGINT, signal.SIG_DFL)
 
 
-def interrupt(module: str, args: list[str], cwd: Path, ready, timeout: float = 90) -> tuple[int, str, str, int]:
-    """Start `python -m module args` in its own process group, wait until ready(stderr, cwd), then send
-    SIGINT to the whole group, as Ctrl-C in a terminal does (workers included)."""
+def interrupt(module: str, args: list[str], cwd: Path, ready, timeout: float = 90,
+              path: tuple[Path, ...] = ()) -> tuple[int, str, str, int]:
+    """Start `python -m module args` (`path` first on its import path) in its own process group, wait until
+    ready(stderr, cwd), then send SIGINT to the whole group, as Ctrl-C in a terminal does (workers included)."""
     out, err = cwd / "stdout.txt", cwd / "stderr.txt"
     with out.open("w") as fo, err.open("w") as fe:
         # SIGINT back to its default in the child, as in a terminal: a runner that starts the tests in the
         # background (nohup, `&` in a script) hands them SIGINT ignored, and the child would inherit that
         proc = subprocess.Popen([sys.executable, "-m", module, *args], cwd=cwd, stdout=fo, stderr=fe,
-                                env={**os.environ, "PYTHONPATH": str(ROOT)}, start_new_session=True,
+                                env={**os.environ, "PYTHONPATH": os.pathsep.join(map(str, (*path, ROOT)))},
+                                start_new_session=True,
                                 preexec_fn=_default_ctrl_c)
         try:
             deadline = time.monotonic() + timeout
@@ -101,3 +103,44 @@ def test_ctrl_c_on_one_jump_is_one_line(tmp_path):
     lines = interruption_lines(err)
     assert len(lines) == 1 and lines[0].startswith("interrupted: nothing was stored; run it again with: "), lines
     assert lines[0].endswith(" -m pipeline.jump sim.early_stop=false sim.max_time=600")
+
+
+# Every Python process of the test imports this at start-up (site); a loky worker then takes seconds,
+# as a worker on a loaded machine can take to import its modules before its initializer runs.
+SLOW_WORKER_START = '''
+import sys
+import time
+
+if "popen_loky_posix" in " ".join(sys.orig_argv):
+    print("worker importing", file=sys.stderr, flush=True)
+    time.sleep(4)
+'''
+POOL = '''
+import sys
+
+from pipeline.config import ExecutorConfig
+from pipeline.execution.executor import map_chunks
+
+try:
+    map_chunks(abs, [-1, -2, -3, -4], ExecutorConfig(n_jobs=2))
+except KeyboardInterrupt:
+    print("interrupted", file=sys.stderr)
+    sys.exit(130)
+'''
+
+
+def test_ctrl_c_while_the_workers_start_prints_no_worker_traceback(tmp_path):
+    """Ctrl-C reaches the workers too; one still starting holds it back until its initializer ignores it,
+    instead of printing the traceback of the import it was in."""
+    (tmp_path / "site").mkdir()
+    (tmp_path / "site" / "sitecustomize.py").write_text(SLOW_WORKER_START)
+    (tmp_path / "pool.py").write_text(POOL)
+
+    def both_starting(text: str, _: Path) -> bool:
+        return text.count("worker importing") == 2
+
+    code, _, err, pgid = interrupt("pool", [], tmp_path, both_starting, path=(tmp_path / "site",))
+    assert code == 130 and not group_alive(pgid, wait=15)  # the workers are gone: their output is all there
+    err = (tmp_path / "stderr.txt").read_text()
+    assert "Traceback" not in err and "KeyboardInterrupt" not in err and "Fatal" not in err, err
+    assert sorted(err.splitlines()) == ["interrupted", "worker importing", "worker importing"], err

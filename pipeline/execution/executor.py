@@ -22,6 +22,7 @@ import uuid
 import warnings
 from collections.abc import Callable, Generator, Iterator, Sequence
 from concurrent.futures.process import BrokenProcessPool
+from multiprocessing import resource_tracker
 from pathlib import Path
 from typing import Any, Generic, TypeVar
 
@@ -56,8 +57,23 @@ class WorkerCrashed(RuntimeError):
 
 def ignore_ctrl_c() -> None:
     """Worker initializer: Ctrl-C reaches the whole process group, but stopping is the client's job (it
-    ends the pool); a worker interrupted on its own would only print a traceback of its queue wait."""
+    ends the pool); a worker interrupted on its own would only print a traceback. The worker started with
+    Ctrl-C held back (`_ctrl_c_held`): ignoring it drops one that arrived during its imports."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
+
+
+@contextlib.contextmanager
+def _ctrl_c_held() -> Iterator[None]:
+    """Hold Ctrl-C back in this thread while it starts worker processes: they and the pool's threads
+    inherit the blocked signal, so no worker is interrupted before `ignore_ctrl_c`; a Ctrl-C that came
+    meanwhile reaches this thread as the block lifts."""
+    resource_tracker.ensure_running()  # started later, the standard library's tracker would unblock Ctrl-C
+    held = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, held)
 
 
 def _indexed(index: int, fn: Callable[[T], R], chunk: T) -> tuple[int, R]:
@@ -144,7 +160,9 @@ def _loky(fn: Callable[[T], R], chunks: Sequence[T], n_jobs: int) -> Generator[t
         parallel = joblib.Parallel(n_jobs=n_jobs, backend=LokyBackend(initializer=ignore_ctrl_c),
                                    return_as="generator_unordered", batch_size=1, pre_dispatch="2*n_jobs")
         try:
-            yield from parallel(calls)
+            with _ctrl_c_held():
+                outputs = parallel(calls)  # starts the workers and dispatches the first chunks, waits for none
+            yield from outputs
         except BrokenProcessPool as err:  # loky's TerminatedWorkerError is one
             running = {int(name) for name in os.listdir(marks) if name.isdigit()}
             codes = next((line.split("are", 1)[-1].strip() for line in str(err).splitlines() if "exit codes" in line),
