@@ -11,14 +11,25 @@ from pathlib import Path
 import pandas as pd
 
 
+def _umask() -> int:
+    """The process's umask (read once, at import: setting it to read it back is not thread-safe)."""
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
+
+
+FILE_MODE = 0o666 & ~_umask()  # what open() would give a new file: mkstemp's temporary is 0600
+
+
 def atomic_write(path: Path, write: Callable[[Path], object]) -> Path:
-    """Call write(tmp_path), then rename onto `path`."""
+    """Call write(tmp_path), then rename onto `path` (with the mode a plain write would give it)."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
     os.close(fd)
     try:
         write(Path(tmp))
+        os.chmod(tmp, FILE_MODE)
         os.replace(tmp, path)
     finally:
         with contextlib.suppress(FileNotFoundError):

@@ -183,3 +183,17 @@ def test_a_library_found_only_in_the_working_directory_is_one_line(tmp_path, mon
         "(./jwfakeengine in the working directory is not it); pip install jwfakeengine")
     assert "no module named 'jwnotanywhere'" in libraries.library_problem("jwnotanywhere")
     assert libraries.library_problem("pybullet") is None and libraries.library_problem("ode") is None
+
+
+# 8. Files are written with the mode the umask allows.
+
+def test_written_files_get_the_mode_the_umask_allows(tmp_path):
+    """atomic_write's temporary file is 0600; the file it renames into place is as open() would make it."""
+    script = "from pathlib import Path; from pipeline.atomic import atomic_write; import sys; " \
+             "atomic_write(Path(sys.argv[1]), lambda tmp: tmp.write_text('x'))"
+    for umask, mode in ((0o027, 0o640), (0o002, 0o664), (0o077, 0o600)):
+        path = tmp_path / f"{umask:o}.txt"
+        done = subprocess.run([sys.executable, "-c", script, str(path)], capture_output=True, text=True,
+                              env={**os.environ, "PYTHONPATH": str(ROOT)}, preexec_fn=lambda u=umask: os.umask(u))
+        assert done.returncode == 0, done.stderr
+        assert path.stat().st_mode & 0o777 == mode, (oct(umask), oct(path.stat().st_mode))
