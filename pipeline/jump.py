@@ -5,7 +5,7 @@ from __future__ import annotations
 from omegaconf import DictConfig, OmegaConf
 
 from pipeline import cli
-from pipeline.config import ConfigError, JumpConfig
+from pipeline.config import ConfigError, JumpConfig, TendonModel
 from pipeline.model.design import design_points
 from pipeline.model.robot import build_robot
 from pipeline.model.tendon import check_fixed_points, check_geometry
@@ -37,7 +37,7 @@ def _task(dcfg: DictConfig) -> None:
     d = cfg.design
     print(f"design          x_h {d.x_h:g}, y_h {d.y_h:g}, x_k {d.x_k:g}, y_k {d.y_k:g} mm")
     print(f"settings        {settings_line(spec)}")
-    print(describe(outcome, cfg.outcome.height_threshold))
+    print(describe(outcome, cfg.outcome.height_threshold, cfg.tendon.model == TendonModel.wire))
 
 
 def main() -> None:

@@ -48,3 +48,24 @@ def test_one_jump_prints_its_outcome_block():
     assert result.returncode == 0, result.stderr
     for label in ("lift-off", "max heel / toe", "jump height", "landing", "wire travel", "energy budget"):
         assert label in result.stdout
+
+
+def test_a_low_jump_that_falls_reads_as_one_story():
+    """The category (decided by the height) and the rule that ended the run (a fall) are said apart."""
+    result = run_jump("sim=mujoco", "design.x_h=0", "design.y_h=-110", "design.x_k=15", "design.y_k=-238.75")
+    assert result.returncode == 0, result.stderr
+    lines = result.stdout.splitlines()
+    assert "outcome         too_low: lifted off, but the jump is not above the threshold" in lines
+    assert any(line.startswith("run ended       at ") and line.endswith(
+        "steps: a link other than the foot touched the ground (fell)") for line in lines), lines
+    assert "> 0 is numerical error" in result.stdout  # tendon=wire: energy-consistent
+
+
+def test_the_energy_line_knows_eq1_is_not_energy_consistent():
+    from pipeline.sim.outcome import TOO_LOW, Outcome, describe
+
+    outcome = Outcome(TOO_LOW, "touchdown_below_threshold", True, 0.12, 29.0, 7.0, 7.0, 136.0, True, 0.195, False,
+                      False, 0.195, 195, -4.2, -0.042, 0.042, 0.0325, 0.0032, 0.0776)
+    eq1, wire = describe(outcome, 200.0, False), describe(outcome, 200.0, True)
+    assert "not energy-consistent: an excess is the model's, not numerical error" in eq1
+    assert "numerical error)" not in eq1.replace("not numerical error", "") and "> 0 is numerical error" in wire

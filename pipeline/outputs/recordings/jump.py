@@ -15,7 +15,7 @@ import numpy as np
 import rerun as rr
 import rerun.blueprint as rrb
 
-from pipeline.config import DesignConfig
+from pipeline.config import DesignConfig, TendonModel
 from pipeline.model.robot import LINKS, MM, Point, Robot, box_corners
 from pipeline.model.tendon import DegenerateGeometry, Wire
 from pipeline.outputs.palette import LINK_COLORS, SLACK, TAUT
@@ -83,7 +83,8 @@ def _changes(values: np.ndarray) -> np.ndarray:
     return np.flatnonzero(np.r_[True, (flat[1:] != flat[:-1]).any(axis=1)])
 
 
-def jump_markdown(design: DesignConfig, settings: str, outcome: Outcome, threshold_mm: float) -> str:
+def jump_markdown(design: DesignConfig, settings: str, outcome: Outcome, threshold_mm: float,
+                  energy_consistent: bool) -> str:
     d = design
     return "\n".join([
         f"# Jump: {outcome.category}",
@@ -98,7 +99,7 @@ def jump_markdown(design: DesignConfig, settings: str, outcome: Outcome, thresho
         f"**Settings:** {settings}",
         "",
         "```",
-        describe(outcome, threshold_mm),
+        describe(outcome, threshold_mm, energy_consistent),
         "```",
     ])
 
@@ -302,8 +303,8 @@ def write_jump_recording(path: Path, spec: RunSpec, traj: Trajectory, outcome: O
     def fill(rec: rr.RecordingStream) -> None:
         rec.log("world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
         log_scene(rec, "world", scene, threshold_mm)
-        rec.log("info/jump", rr.TextDocument(jump_markdown(design, settings, outcome, threshold_mm),
-                                             media_type=rr.MediaType.MARKDOWN), static=True)
+        about = jump_markdown(design, settings, outcome, threshold_mm, spec.tendon == TendonModel.wire)
+        rec.log("info/jump", rr.TextDocument(about, media_type=rr.MediaType.MARKDOWN), static=True)
         rec.log("info/key", rr.TextDocument(view_key(threshold_mm), media_type=rr.MediaType.MARKDOWN), static=True)
 
         # plots
