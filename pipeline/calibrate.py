@@ -15,8 +15,21 @@ from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, OmegaConf
 
 from pipeline import cli
-from pipeline.config import StudyConfig
+from pipeline.config import ConfigError, StudyConfig
 from pipeline.sim.checks import check_sweep_inputs
+from pipeline.sim.libraries import library_problem
+
+
+def check_inputs(cfg: StudyConfig) -> None:
+    """The sweep's checks, the setting files (read, merged and validated) and the second engine's library."""
+    check_sweep_inputs(cfg)
+    c = cfg.calibrate
+    for key, path in (("calibrate.setting_file", c.setting_file), ("calibrate.start_from", c.start_from)):
+        if path is not None:
+            cli.merge_setting(cfg, path, key)
+    problem = None if c.second_engine is None else library_problem(str(c.second_engine), "calibrate.second_engine")
+    if problem is not None:
+        raise ConfigError(problem)
 
 
 def _task(dcfg: DictConfig) -> None:
@@ -25,14 +38,14 @@ def _task(dcfg: DictConfig) -> None:
     cfg: StudyConfig = OmegaConf.to_object(dcfg)
     c = cfg.calibrate
     if c.evaluate and c.setting_file:
-        cfg = cli.merge_setting(cfg, c.setting_file)
-    start_from = cli.merge_setting(cfg, c.start_from) if c.start_from else None
+        cfg = cli.merge_setting(cfg, c.setting_file, "calibrate.setting_file")
+    start_from = cli.merge_setting(cfg, c.start_from, "calibrate.start_from") if c.start_from else None
     second = cli.engine_sim(str(c.second_engine)) if c.second_engine is not None else None
     run_calibration(cfg, Path(HydraConfig.get().runtime.output_dir), second, start_from)
 
 
 def main() -> None:
-    cli.run("calibrate", _task, check_sweep_inputs)
+    cli.run("calibrate", _task, check_inputs)
 
 
 if __name__ == "__main__":

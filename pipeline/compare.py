@@ -17,15 +17,21 @@ from omegaconf import DictConfig, OmegaConf
 from pipeline import cli
 from pipeline.analyses.compare import run_compare
 from pipeline.config import ConfigError, PipelineConfig
+from pipeline.config.rules import require
 from pipeline.sim.libraries import library_problem
 
 
 def check_inputs(cfg: PipelineConfig) -> None:
-    """Every engine compared must load its library (checked before the first grid runs)."""
-    for i, engine in enumerate(cfg.compare.engines):
-        problem = library_problem(str(engine))
+    """At least two runs to compare, and every engine compared must load its library (checked before the
+    first grid runs)."""
+    c = cfg.compare
+    require(bool(c.engines), "compare.engines", c.engines, "must list at least one engine to compare")
+    require(len(c.engines) * len(c.dts) > 1, "compare.engines", c.engines, "needs two engines to compare at one "
+            "timestep", also=[("compare.dts", c.dts, "needs two timesteps to compare one engine")])
+    for i, engine in enumerate(c.engines):
+        problem = library_problem(str(engine), f"compare.engines[{i}]")
         if problem is not None:
-            raise ConfigError(problem.replace(f"sim.engine={engine}", f"compare.engines[{i}]={engine}", 1))
+            raise ConfigError(problem)
 
 
 def _task(dcfg: DictConfig) -> None:

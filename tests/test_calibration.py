@@ -19,7 +19,7 @@ import pytest
 from omegaconf import OmegaConf
 
 from pipeline.cli import compose_config
-from pipeline.config import ConfigError, FrameConfig, StudyConfig, TendonModel
+from pipeline.config import ConfigError, FrameConfig, StudyConfig, TendonModel, validate
 from pipeline.model import paper
 from pipeline.model.design import PARAMETERS, make_grid
 from pipeline.model.robot import build_robot
@@ -205,8 +205,10 @@ def test_calibration_searches_the_named_unknowns_only() -> None:
     cfg = study_config("calibrate.search=[friction,tendon]")
     assert list(searched(cfg)) == ["friction", "tendon"]
     assert default_setting(cfg) == {"friction": 0.8, "tendon": "wire"}
-    with pytest.raises(ConfigError):
-        searched(study_config("calibrate.search=[friction,no_such_unknown]"))
+    with pytest.raises(ConfigError, match="no_such_unknown not in the unknowns"):
+        validate(study_config("calibrate.search=[friction,no_such_unknown]"))
+    with pytest.raises(ConfigError, match="ode_erp: sim.engine=mujoco does not read"):  # searched in ode only
+        validate(study_config("calibrate.search=[friction,ode_erp]"))
 
 
 def test_a_list_choice_goes_through_optuna_as_its_label(tmp_path: Path) -> None:
@@ -238,7 +240,8 @@ def test_a_new_study_tries_the_start_setting_second(tmp_path: Path) -> None:
 
     cfg = study_config("calibrate.search=[frame_dy,foot_side,fall_links]",
                        f"calibrate.start_from={ROOT / 'conf' / 'calibrated' / 'best.yaml'}")
-    study = open_study(cfg, tmp_path, merge_setting(cfg, cfg.calibrate.start_from), log=lambda _: None)
+    study = open_study(cfg, tmp_path, merge_setting(cfg, cfg.calibrate.start_from, "calibrate.start_from"),
+                       log=lambda _: None)
     first, second = (t.system_attrs["fixed_params"] for t in study.get_trials(deepcopy=False))  # queued
     assert first == {"frame_dy": 0.0, "foot_side": -1.0, "fall_links": "trunk+actuator+thigh+shank"}
     assert second["frame_dy"] == pytest.approx(12.737357954745939) and second["foot_side"] == -1.0

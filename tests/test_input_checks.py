@@ -197,3 +197,161 @@ def test_written_files_get_the_mode_the_umask_allows(tmp_path):
                               env={**os.environ, "PYTHONPATH": str(ROOT)}, preexec_fn=lambda u=umask: os.umask(u))
         assert done.returncode == 0, done.stderr
         assert path.stat().st_mode & 0o777 == mode, (oct(umask), oct(path.stat().st_mode))
+
+
+# 9. A rule between keys names the key the user typed, and the value as typed.
+
+NAMED = [  # (config, overrides, the line)
+    ("calibrate", ["unknowns.friction.high=-5"], "unknowns.friction.high=-5: must be above unknowns.friction.low=0.4"),
+    ("calibrate", ["unknowns.friction.low=2"], "unknowns.friction.low=2: must be below unknowns.friction.high=1.2"),
+    ("calibrate", ["unknowns.friction.choices=[1,2]"], "unknowns.friction.choices=[1,2]: an unknown needs either low"),
+    ("pipeline", ["robust.max_runs=300"], "robust.max_runs=300: must be <= robust.refine_runs=128"),
+    ("pipeline", ["robust=fixed_dt", "robust.max_runs=300"], "robust.max_runs=300: must be <= robust.refine_runs=256"),
+    ("pipeline", ["robust=fixed_dt", "robust.first_runs=80"], "robust.first_runs=80: must be <= robust.max_runs=64"),
+    ("pipeline", ["robot.stop_upper_deg=[-10,0,140]"], "robot.stop_upper_deg[0]=-10.0: must be above "
+                                                       "robot.stop_lower_deg[0]=0"),
+    ("pipeline", ["robot.crouch_deg.0=130"], "robot.crouch_deg.0=130: must lie within the stops [0, 120]"),
+    ("pipeline", ["robot.stop_upper_deg.0=100"], "robot.stop_upper_deg.0=100: must be >= robot.crouch_deg[0]=120"),
+    ("pipeline", ["grid.step=7"], "grid.step=7: leaves 30 of grid.x_h=[0.0, 30.0] off the grid"),
+    ("pipeline", ["grid.x_h=[0,31]"], "grid.x_h=[0,31]: 31 is not on the grid 0 + k x grid.step=1.5"),
+    ("pipeline", ["grid.max_designs=10"], "grid.max_designs=10: is below the 194,481 designs of grid.step=1.5"),
+    ("pipeline", ["sim=mujoco", "sim.restitution=0.3"], "sim.restitution=0.3: must be 0 with sim.engine=mujoco"),
+    ("pipeline", ["stability.factors=[4,2]"], "stability.factors=[4,2]: must be a list of divisors of sim.dt, each "
+                                              ">= 2, in increasing order"),
+    ("pipeline", ["robust.dt_factors=[2,1]"], "robust.dt_factors=[2,1]: must list at least 1 divisor of sim.dt"),
+    ("calibrate", ["calibrate.rerun_step=7"], "calibrate.rerun_step=7: leaves 30 of grid.x_h=[0.0, 30.0] off"),
+    ("calibrate", ["calibrate.rerun_step=0.1"], "calibrate.rerun_step=0.1: gives 8,208,541,201 designs, more than"),
+    ("calibrate", ["calibrate.setting_file=x.yaml"], "calibrate.setting_file=x.yaml: is read only with "
+                                                     "calibrate.evaluate=true"),
+    ("calibrate", ["calibrate.evaluate=true", "calibrate.start_from=x.yaml"], "calibrate.start_from=x.yaml: starts"),
+    ("calibrate", ["calibrate.search=[ode_erp]"], "calibrate.search=[ode_erp]: ode_erp: sim.engine=mujoco does not "
+                                                  "read it (unknowns.ode_erp.engine=ode)"),
+    ("calibrate", ["sim=ode", "calibrate.search=[hardness]"], "calibrate.search=[hardness]: hardness: sim.engine=ode"),
+    ("calibrate", ["calibrate.storage=runs/c.db"], "calibrate.storage=runs/c.db: must be a file name without a"),
+    ("sensitivity", ["sensitivity.levels=3"], "sensitivity.levels=3: must be an even number >= 2"),
+    # what an unknown names: a value of a sweep's config, and ranges and choices that key accepts
+    ("calibrate", ["unknowns.friction.key=sim.frictionn"], "unknowns.friction.key=sim.frictionn: names no key"),
+    ("calibrate", ["unknowns.friction.key=sim"], "unknowns.friction.key=sim: names a group of keys, not one value"),
+    ("calibrate", ["unknowns.friction.key=calibrate.trials"], "unknowns.friction.key=calibrate.trials: names a "
+                                                              "setting of the studies"),
+    ("calibrate", ["unknowns.friction.low=-1"], "unknowns.friction.low=-1: sim.friction=-1.0: must be >= 0"),
+    ("calibrate", ["unknowns.tendon.choices=[wire,nonsense]"], "unknowns.tendon.choices=[wire,nonsense]: holds "
+                                                               "nonsense, not a value of tendon.model"),
+    ("calibrate", ["unknowns.hardness.engine=ode"], "unknowns.hardness.engine=ode: must be mujoco: "
+                                                    "unknowns.hardness.key=sim.mujoco.solref_timeconst is read by"),
+    ("calibrate", ["unknowns=nope"], "unknowns=nope: no conf/unknowns/nope.yaml (available: plausible)"),
+    ("pipeline", ["unknowns=plausible"], "unknowns=plausible: Could not override 'unknowns'. No match in the defaults"),
+    ("jump", ["sim.dt=0.001,0.002"], "sim.dt=0.001,0.002: a comma list sweeps its values, one run each, which "
+                                     "needs -m (--multirun)"),
+]
+
+
+@pytest.mark.parametrize(("config", "args", "named"), NAMED, ids=[" ".join(a) for _, a, _ in NAMED])
+def test_the_line_names_the_key_and_value_typed(config, args, named, tmp_path):
+    from pipeline.cli import UsageError, check
+
+    base = [] if config == "jump" else [f"cache_dir={tmp_path / 'cache'}", f"hydra.run.dir={tmp_path / 'out'}"]
+    with pytest.raises(UsageError) as err:
+        check(config, [*base, *args], writes_run_dir=config != "jump")
+    assert str(err.value).startswith(named) and "\n" not in str(err.value), str(err.value)
+
+
+def test_compare_needs_two_runs_to_compare(tmp_path):
+    from pipeline.cli import UsageError, check
+    from pipeline.compare import check_inputs
+
+    base = [f"cache_dir={tmp_path / 'cache'}", f"hydra.run.dir={tmp_path / 'out'}", "grid=smoke"]
+    for args, named in ((["compare.engines=[]"], "compare.engines=[]: must list at least one engine"),
+                        (["compare.engines=[mujoco]", "compare.dts=[0.001]"], "compare.engines=[mujoco]: needs two "
+                                                                               "engines to compare at one timestep")):
+        with pytest.raises(UsageError, match=re.escape(named)):
+            check("pipeline", [*base, *args], check_inputs)
+    assert check("pipeline", [*base, "compare.engines=[]"]) is not None  # the sweep itself runs with none
+
+
+# 10. Files the run reads are checked before anything runs: there, a file, YAML, a valid setting.
+
+def test_setting_files_are_read_and_checked_before_anything_runs(tmp_path, monkeypatch):
+    from pipeline.calibrate import check_inputs
+    from pipeline.cli import UsageError, check
+
+    monkeypatch.chdir(tmp_path)  # a relative path is resolved against the working directory
+
+    (tmp_path / "a_dir").mkdir()
+    (tmp_path / "broken.yaml").write_text("sim: {dt: [\n")
+    (tmp_path / "bad.yaml").write_text("sim: {dt: -1}\n")
+    (tmp_path / "unknown.yaml").write_text("sim: {dtt: 1}\n")
+    base = [f"cache_dir={tmp_path / 'cache'}", f"hydra.run.dir={tmp_path / 'out'}"]
+    for path, says in (("missing.yaml", f"no such file ({tmp_path / 'missing.yaml'})"),
+                       ("a_dir", "is a directory, not a file"),
+                       ("broken.yaml", "not valid YAML: expected the node content, but found '<stream end>' (line 2"),
+                       ("bad.yaml", "sim.dt=-1.0: must be in (0, 0.01] s"),
+                       ("unknown.yaml", "sim.dtt: Key 'dtt' not in 'SimConfig'")):
+        for key, extra in (("calibrate.start_from", []), ("calibrate.setting_file", ["calibrate.evaluate=true"])):
+            typed = f"{key}={path}" if path == "missing.yaml" else f"{key}={tmp_path / path}"
+            with pytest.raises(UsageError) as err:
+                check("calibrate", [*base, *extra, typed], check_inputs)
+            assert str(err.value).startswith(f"{typed}: {says}"), str(err.value)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a_dir", "bad.yaml", "broken.yaml", "unknown.yaml"]
+
+
+# 11. An unreachable or foreign dask scheduler is one line within a few seconds.
+
+def test_an_unreachable_scheduler_is_one_line_within_seconds(tmp_path):
+    import socket
+    import threading
+    import time
+
+    from pipeline.cli import UsageError, check
+
+    closed = socket.socket()
+    closed.bind(("127.0.0.1", 0))
+    port = closed.getsockname()[1]
+    closed.close()  # nothing listens there now
+    foreign = socket.create_server(("127.0.0.1", 0))  # answers, but not as a dask scheduler
+
+    def answer() -> None:
+        with foreign:
+            conn, _ = foreign.accept()
+            with conn:
+                conn.sendall(b"HTTP/1.1 400 Bad Request\r\n\r\n" * 4)
+                time.sleep(1)
+
+    threading.Thread(target=answer, daemon=True).start()
+    base = [f"cache_dir={tmp_path / 'cache'}", f"hydra.run.dir={tmp_path / 'out'}", "grid=smoke", "executor=dask"]
+    for address, says in ((f"tcp://127.0.0.1:{port}", "Timed out trying to connect"),
+                          (f"tcp://127.0.0.1:{foreign.getsockname()[1]}", "not a dask scheduler")):
+        start = time.monotonic()
+        with pytest.raises(UsageError) as err:
+            check("pipeline", [*base, f"executor.address={address}"])
+        assert time.monotonic() - start < 10
+        message = str(err.value)
+        assert message.startswith(f"executor.address={address}: no dask scheduler reachable (") and says in message
+        assert "\n" not in message, message
+
+
+# 12. Paths Hydra's grammar reads only quoted (letters outside ASCII, signs) simply work.
+
+def test_paths_hydra_reads_only_quoted_are_quoted():
+    from pipeline.cli.compose import quoted
+
+    assert quoted(["hydra.run.dir=/tmp/rün", "cache_dir=/tmp/c#1 (x)", "design.x_h=ü", "sim.dt=0.001,0.002",
+                   "-m", "grid=smoke", "calibrate.start_from=it's.yaml"]) == [
+        "hydra.run.dir='/tmp/rün'", "cache_dir='/tmp/c#1 (x)'", "design.x_h='ü'", "sim.dt=0.001,0.002", "-m",
+        "grid=smoke", 'calibrate.start_from="it\'s.yaml"']
+
+
+def test_a_run_directory_with_letters_outside_ascii_works_end_to_end(tmp_path):
+    where = tmp_path / "ünï cödé"
+    run, cache = where / "rün (1)", where / "cäche#1"
+    done = entry("pipeline", "grid=smoke", "sim=mujoco", "robust=off", "stability.factors=[]", "replay.enabled=false",
+                 f"hydra.run.dir={run}", f"cache_dir={cache}", cwd=tmp_path, timeout=300)
+    assert done.returncode == 0, done.stderr[-3000:]
+    assert (run / "report.md").is_file() and any(cache.iterdir())
+    umask = os.umask(0o022)
+    os.umask(umask)
+    written = [run / "report.md", run / "outcomes.parquet", next(cache.glob("chunks/*/*.parquet"))]
+    assert {oct(p.stat().st_mode & 0o777) for p in written} == {oct(0o666 & ~umask)}  # as open() would make them
+    design = str(int(pd.read_parquet(run / "outcomes.parquet").query("category == 'too_low'")["design_id"].iloc[0]))
+    again = entry("pipeline.replay_design", str(run), design, cwd=tmp_path)
+    assert again.returncode == 0 and "outcome matches the sweep's table" in again.stdout, again.stderr[-2000:]

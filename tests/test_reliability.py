@@ -94,16 +94,16 @@ BAD_INPUT = [
     (["chunk_size=1.5"], "chunk_size"),
     (["grid.step=abc"], "grid.step"),
     (["grid.x_h=null"], "grid.x_h=null"),
-    (["grid.step=0"], "grid.step=0.0: must be > 0"),
+    (["grid.step=0"], "grid.step=0: must be > 0"),
     (["grid.step=-1.5"], "grid.step=-1.5: must be > 0"),
-    (["grid.x_h=[30,0]"], "grid.x_h=[30.0, 0.0]: must be [lo, hi] with lo <= hi"),
+    (["grid.x_h=[30,0]"], "grid.x_h=[30,0]: must be [lo, hi] with lo <= hi"),
     (["grid.step=0.001"], "gives 810,108,005,400,120,001 designs, more than grid.max_designs"),
-    (["sim.dt=0"], "sim.dt=0.0"),
+    (["sim.dt=0"], "sim.dt=0: must be in (0, 0.01] s"),
     (["sim.friction=-0.1"], "sim.friction=-0.1: must be >= 0"),
     (["sim.restitution=1.5"], "sim.restitution=1.5: must be in [0, 1]"),
-    (["actuator.tension=-10"], "actuator.tension=-10.0: must be >= 0"),
+    (["actuator.tension=-10"], "actuator.tension=-10: must be >= 0"),
     (["robot.p3a=[0,-320]"], "robot.p3a=[0.0, -320.0]: the wire end lies on the ankle axis"),
-    (["-m", "sim.dt=0.001,-1"], "sim.dt=-1.0: must be in (0, 0.01] s"),
+    (["-m", "sim.dt=0.001,-1"], "sim.dt=-1: must be in (0, 0.01] s"),
     (["-m", "tendon=wire,nope"], "tendon/nope"),
 ]
 
@@ -136,7 +136,7 @@ def test_multirun_check_covers_every_swept_value_beyond_the_cap(monkeypatch):
     for k, override in enumerate(sweep):  # every swept value is composed at least once
         key, values = override.split("=")
         assert {c[k] for c in combos} == {f"{key}={v}" for v in values.split(",")}
-    with pytest.raises(cli_module.UsageError, match=r"sim.friction=-1.0: must be >= 0"):
+    with pytest.raises(cli_module.UsageError, match=r"sim.friction=-1: must be >= 0"):
         cli_module.check("pipeline", ["-m", sweep[0], "sim.friction=0.5,0.6,-1", sweep[2]])
 
 

@@ -36,7 +36,7 @@ from pipeline.analyses.unknowns import (
     sweep,
 )
 from pipeline.atomic import atomic_write
-from pipeline.config import ConfigError, SimConfig, StudyConfig, UnknownConfig
+from pipeline.config import SimConfig, StudyConfig, UnknownConfig
 from pipeline.config.sim import block
 from pipeline.execution.runner import Runner
 from pipeline.model import paper
@@ -46,15 +46,11 @@ from pipeline.outputs.markdown import markdown_table
 
 
 def searched(cfg: StudyConfig) -> dict[str, UnknownConfig]:
-    """The unknowns the calibration searches: `calibrate.search` (all active ones if null)."""
+    """The unknowns the calibration searches: `calibrate.search` (all active ones if null; a validated
+    config names only unknowns its engine reads)."""
     active = active_unknowns(cfg)
     names = cfg.calibrate.search
-    if names is None:
-        return active
-    unknown = [n for n in names if n not in cfg.unknowns]
-    if unknown:
-        raise ConfigError(f"calibrate.search={list(names)}: {', '.join(unknown)} not in conf/unknowns")
-    return {n: active[n] for n in names if n in active}
+    return active if names is None else {n: active[n] for n in names}
 
 
 def default_setting(cfg: StudyConfig) -> dict[str, Any]:

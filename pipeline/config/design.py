@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from pipeline.config.rules import MISSING, at_least, checked, finite, greater, interval, require
+from pipeline.config.rules import MISSING, at_least, checked, finite, greater, interval, require, shown
 
 PARAMETERS = ("x_h", "y_h", "x_k", "y_k")  # [mm] P1a = (x_h, y_h) on the thigh, P2a = (x_k, y_k) on the shank
 
@@ -37,14 +37,26 @@ class GridConfig:
     max_designs: int = checked(5_000_000, at_least(1))  # refuse grids larger than this before starting
 
     def validate(self, prefix: str) -> None:
-        n = 1
+        self.check_step(self.step, f"{prefix}step", prefix)
+
+    def designs(self, step: float | None = None) -> int:
+        """How many designs the box holds at `step` (default: its own)."""
+        return math.prod(axis_length(getattr(self, axis), step or self.step) for axis in PARAMETERS)
+
+    def check_step(self, step: float, step_key: str, prefix: str) -> None:
+        """The box at `step` (`step_key` names it): every axis ends on the grid, and no more designs than
+        max_designs; each rule worded for every key it involves."""
         for axis in PARAMETERS:
-            lo, hi = (float(b) for b in getattr(self, axis))
-            count = axis_length([lo, hi], self.step)
-            last = lo + (count - 1) * self.step
-            require(abs(last - hi) <= 1e-6 * max(1.0, abs(hi)), f"{prefix}{axis}", [lo, hi],
-                    f"{hi:g} is not on the grid {lo:g} + k x {prefix}step={self.step:g} (the last value would be "
-                    f"{last:g}): make hi - lo a multiple of the step")
-            n *= count
-        require(n <= self.max_designs, f"{prefix}step", self.step,
-                f"gives {n:,} designs, more than {prefix}max_designs={self.max_designs:,}")
+            bounds = [float(b) for b in getattr(self, axis)]
+            lo, hi = bounds
+            last = lo + (axis_length(bounds, step) - 1) * step
+            fix = f"the last value would be {last:g}): make hi - lo a multiple of the step"
+            require(abs(last - hi) <= 1e-6 * max(1.0, abs(hi)), f"{prefix}{axis}", bounds,
+                    f"{hi:g} is not on the grid {lo:g} + k x {step_key}={step:g} ({fix}",
+                    also=[(step_key, step, f"leaves {hi:g} of {prefix}{axis}={shown(bounds)} off the grid ({fix}")])
+        n = self.designs(step)
+        too_many = f"gives {n:,} designs, more than {prefix}max_designs={self.max_designs:,}"
+        require(n <= self.max_designs, step_key, step, too_many,
+                also=[(f"{prefix}max_designs", self.max_designs, f"is below the {n:,} designs of {step_key}={step:g}"),
+                      *((f"{prefix}{axis}", [float(b) for b in getattr(self, axis)], f"with {step_key}={step:g} "
+                         f"{too_many}") for axis in PARAMETERS)])

@@ -85,10 +85,12 @@ class MujocoSettings:
 
 def check_mujoco(sim: Any, run: Any) -> None:
     require(sim.restitution == 0, "sim.restitution", sim.restitution,
-            "must be 0 with sim.engine=mujoco (MuJoCo has no restitution)")
+            "must be 0 with sim.engine=mujoco (MuJoCo has no restitution)",
+            also=[("sim.engine", sim.engine, f"has no restitution: sim.restitution={sim.restitution:g} must be 0")])
+    why = "MuJoCo then runs designs side by side, and a warm start would make results depend on the batch"
     require(not sim.mujoco.warmstart or str(run.tendon.model) != "wire", "sim.mujoco.warmstart",
-            sim.mujoco.warmstart, "must be false with tendon=wire: MuJoCo then runs designs side by side, and a "
-            "warm start would make results depend on the batch")
+            sim.mujoco.warmstart, f"must be false with tendon=wire: {why}",
+            also=[("tendon.model", run.tendon.model, f"needs sim.mujoco.warmstart=false: {why}")])
 
 
 @dataclass

@@ -41,9 +41,16 @@ class RobotConfig:
     kd: float = checked(MISSING, at_least(0, " Nm/(rad/s)"))
 
     def validate(self, prefix: str) -> None:
-        require(self.foot_behind_ankle < self.foot.width, f"{prefix}foot_behind_ankle", self.foot_behind_ankle,
-                f"must be below {prefix}foot.width={self.foot.width:g} mm")
+        behind, width = f"{prefix}foot_behind_ankle", f"{prefix}foot.width"
+        require(self.foot_behind_ankle < self.foot.width, behind, self.foot_behind_ankle,
+                f"must be below {width}={self.foot.width:g} mm",
+                also=[(width, self.foot.width, f"must be above {behind}={self.foot_behind_ankle:g} mm")])
         for i in range(3):
             lo, hi, q0 = self.stop_lower_deg[i], self.stop_upper_deg[i], self.crouch_deg[i]
-            require(lo < hi, f"{prefix}stop_lower_deg[{i}]", lo, f"must be below stop_upper_deg[{i}]={hi:g}")
-            require(lo <= q0 <= hi, f"{prefix}crouch_deg[{i}]", q0, f"must lie within the stops [{lo:g}, {hi:g}]")
+            lower, upper, crouch = (f"{prefix}{name}[{i}]" for name in ("stop_lower_deg", "stop_upper_deg",
+                                                                         "crouch_deg"))
+            require(lo < hi, lower, lo, f"must be below {upper}={hi:g}",
+                    also=[(upper, hi, f"must be above {lower}={lo:g}")])
+            require(lo <= q0 <= hi, crouch, q0, f"must lie within the stops [{lo:g}, {hi:g}]",
+                    also=[(lower, lo, f"must be <= {crouch}={q0:g}: the crouch lies within the stops"),
+                          (upper, hi, f"must be >= {crouch}={q0:g}: the crouch lies within the stops")])

@@ -2,17 +2,29 @@
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, field
 
 from hydra.core.config_store import ConfigStore
-from omegaconf import OmegaConf
+from omegaconf import DictConfig, OmegaConf
+from omegaconf.errors import OmegaConfBaseException
 
 from pipeline.config.actuator import ActuatorConfig, TendonConfig
 from pipeline.config.design import DesignConfig, GridConfig
 from pipeline.config.engines import ENGINES
 from pipeline.config.outcome import OutcomeConfig
 from pipeline.config.robot import RobotConfig
-from pipeline.config.rules import MISSING, at_least, check_tree, checked, require, text
+from pipeline.config.rules import (
+    MISSING,
+    at_least,
+    check_tree,
+    checked,
+    field_at,
+    path,
+    require,
+    rules_of,
+    shown,
+)
 from pipeline.config.sim import SimConfig
 from pipeline.config.study import (
     AnalyticConfig,
@@ -52,7 +64,7 @@ class PipelineConfig(JumpConfig):
     compare: CompareConfig = field(default_factory=CompareConfig)
     robust: RobustConfig = field(default_factory=RobustConfig)
     chunk_size: int = checked(1000, at_least(1))  # designs per cached simulation chunk
-    cache_dir: str = checked(MISSING, text())  # shared by all runs
+    cache_dir: str = checked(MISSING, path("dir"))  # shared by all runs
 
 
 @dataclass
@@ -68,19 +80,72 @@ class StudyConfig(PipelineConfig):
         super().validate(prefix)
         schema = OmegaConf.structured(self)
         for name, unknown in self.unknowns.items():
-            key = unknown.key
-            found = True
-            try:
-                found = OmegaConf.select(schema, key, throw_on_missing=False, default=KeyError) is not KeyError
-            except Exception:  # an index into a non-list, a malformed key
-                found = False
-            require(found, f"unknowns.{name}.key", key, "names no key of the config")
+            self._check_unknown(schema, f"{prefix}unknowns.{name}.", unknown)
+        self._check_search(prefix)
+        c = self.calibrate
+        if c.rerun and c.top and not c.evaluate and c.rerun_step != self.grid.step:
+            self.grid.check_step(c.rerun_step, f"{prefix}calibrate.rerun_step", f"{prefix}grid.")
+
+    def _check_unknown(self, schema: DictConfig, at: str, u: UnknownConfig) -> None:
+        """The key names one value of a sweep's config, the engine mark matches an engine's own block, and
+        each end of the range (each choice) is a value that key accepts."""
+        key, key_at = u.key, f"{at}key"
+        require(key.split(".")[0] not in STUDY_GROUPS, key_at, key, "names a setting of the studies, not of a sweep")
+        try:
+            node = OmegaConf.select(schema, key, throw_on_missing=False, default=KeyError)
+        except OmegaConfBaseException:  # an index into a non-list, a malformed key
+            node = KeyError
+        require(node is not KeyError, key_at, key, "names no key of the config")
+        require(not isinstance(node, DictConfig), key_at, key, "names a group of keys, not one value")
+        own = next((e.name for e in ENGINES.values() if e.settings is not None and key.startswith(f"sim.{e.name}.")),
+                   None)
+        if own is not None:
+            require(str(u.engine) == own, f"{at}engine", u.engine, f"must be {own}: {key_at}={key} is read by {own} "
+                    "only", also=[(key_at, key, f"is read by {own} only, not by {at}engine={u.engine}")])
+        for choice in u.choices or []:
+            problem = _refused(self, schema, key, choice)
+            require(problem is None, f"{at}choices", u.choices,
+                    f"holds {shown(choice)}, not a value of {key}: {problem}")
+        for name, end in (() if u.choices is not None else (("low", u.low), ("high", u.high))):
+            problem = _refused(self, schema, key, end)
+            require(problem is None, f"{at}{name}", end, f"{key}={shown(end)}: {problem}")
+
+    def _check_search(self, prefix: str) -> None:
+        search = f"{prefix}calibrate.search"
         names = list(self.calibrate.search or [])
         missing = [n for n in names if n not in self.unknowns]
-        require(not missing, "calibrate.search", names, f"{', '.join(missing)} not in the unknowns "
+        require(not missing, search, names, f"{', '.join(missing)} not in the unknowns "
                 f"({', '.join(self.unknowns) or 'none'})")
+        engine = str(self.sim.engine)
+        other = [n for n in names if self.unknowns[n].engine not in (None, self.sim.engine)]
+        marks = ", ".join(f"{prefix}unknowns.{n}.engine={self.unknowns[n].engine}" for n in other)
+        them = "them" if len(other) > 1 else "it"
+        require(not other, search, names, f"{', '.join(other)}: sim.engine={engine} does not read {them} ({marks})",
+                also=[(f"{prefix}sim.engine", engine, f"does not read {', '.join(other)} of {search} ({marks})")])
 
 
+STUDY_GROUPS = ("unknowns", "sensitivity", "calibrate")  # the studies' own settings: no unknown sets one
+
+
+def _refused(cfg: object, schema: DictConfig, key: str, value: object) -> str | None:
+    """Why `key` of the config cannot hold `value` (its type or its field's rules), or None. `schema` (the
+    config as an OmegaConf node) is changed for the test and restored."""
+    owner, f, index = field_at(cfg, key)
+    whole = key.rsplit(".", 1)[0] if index is not None else key
+    try:
+        OmegaConf.update(schema, key, value, merge=False)
+        typed = OmegaConf.select(schema, whole)
+        typed = OmegaConf.to_container(typed) if OmegaConf.is_config(typed) else typed
+    except (OmegaConfBaseException, ValueError) as err:
+        return str(err).splitlines()[0]
+    finally:
+        original = getattr(owner, f.name)
+        OmegaConf.update(schema, whole, list(original) if isinstance(original, list) else original, merge=False)
+    broken = next((r for r in rules_of(f) if not r.ok(typed)), None)
+    return None if broken is None else broken.text
+
+
+@functools.cache  # once per process: the store outlives every composition, and storing copies each schema
 def register_schemas() -> None:
     store = ConfigStore.instance()
     store.store(name="jump_schema", node=JumpConfig)

@@ -18,12 +18,21 @@ NO_COUNTEREXAMPLE = object()  # a rule that every value of the right type keeps 
 
 
 class ConfigError(ValueError):
-    """A configuration value that breaks a rule; the message is `key=value: rule`, one line."""
+    """A configuration value that breaks a rule; the message is `key=value: rule`, one line. A rule between
+    fields is worded once per key it involves (`wordings`: key, value as shown, rule), so the error can
+    name the key the user typed."""
+
+    def __init__(self, message: str, wordings: Sequence[tuple[str, str, str]] = ()):
+        super().__init__(message)
+        self.wordings = list(wordings)
 
 
-def require(ok: bool, key: str, value: object, rule: str) -> None:
+def require(ok: bool, key: str, value: object, rule: str, also: Sequence[tuple[str, object, str]] = ()) -> None:
+    """Raise ConfigError `key=value: rule` unless ok; `also`: the same broken rule as (key, value, rule)
+    of each other key it involves."""
     if not ok:
-        raise ConfigError(f"{key}={shown(value)}: {rule}")
+        wordings = [(k, shown(v), r) for k, v, r in ((key, value, rule), *also)]
+        raise ConfigError(f"{key}={wordings[0][1]}: {rule}", wordings)
 
 
 def shown(value: object) -> str:
@@ -45,6 +54,7 @@ class Rule:
     ok: Callable[[Any], bool]
     counterexample: Any = NO_COUNTEREXAMPLE
     says: str = ""  # the whole rule in words, where "must be <condition>" does not fit
+    path: str = ""  # "file" (read) or "dir" (written): the entry points check it on disk before any work
 
     @property
     def text(self) -> str:
@@ -77,6 +87,10 @@ def between(lo: float, hi: float, unit: str = "", lo_open: bool = False, hi_open
     return Rule(condition, ok, hi + abs(hi - lo) + 1)
 
 
+def even(bound: int) -> Rule:
+    return Rule(f"an even number >= {bound}", lambda v: _finite(v) and v >= bound and v % 2 == 0, bound + 1)
+
+
 def not_zero() -> Rule:
     return Rule(">= 1 or negative (counted back from all cores)", lambda v: _finite(v) and v != 0, 0)
 
@@ -89,6 +103,17 @@ def text() -> Rule:
     return Rule("a non-empty text", lambda v: isinstance(v, str) and bool(v.strip()), "")
 
 
+def file_name() -> Rule:
+    """A name for a file in the run directory, no directory part."""
+    return Rule("a file name without a directory",
+                lambda v: isinstance(v, str) and bool(v.strip()) and "/" not in v and v not in (".", ".."), "sub/name")
+
+
+def path(kind: str) -> Rule:
+    """A path on disk: a "file" the run reads or a "dir" it writes in (checked on disk by `pipeline.cli`)."""
+    return Rule(f"a path to a {'file' if kind == 'file' else 'directory'}", text().ok, "", path=kind)
+
+
 def free() -> Rule:
     """Any value of the field's type (a flag, a choice the type already restricts, free text)."""
     return Rule("", lambda v: True)
@@ -97,12 +122,13 @@ def free() -> Rule:
 def optional(rule: Rule) -> Rule:
     """`rule`, or null."""
     return Rule(f"{rule.condition} or null", lambda v: v is None or rule.ok(v), rule.counterexample,
-                f"{rule.says} (or null)" if rule.says else "")
+                f"{rule.says} (or null)" if rule.says else "", rule.path)
 
 
 def items(rule: Rule, length: int | None = None, min_length: int = 0, distinct: bool = False,
-          increasing: bool = False, what: str = "") -> Rule:
-    """A list whose every element keeps `rule`, with a length and order if asked."""
+          increasing: bool = False, what: str = "", example: Any = NO_COUNTEREXAMPLE) -> Rule:
+    """A list whose every element keeps `rule`, with a length and order if asked; `example`: a valid
+    element, for a counterexample (twice) where the elements themselves cannot break `rule`."""
     parts = []
     if length is not None:
         parts.append(f"must list {length} {what or 'values'}")
@@ -127,8 +153,10 @@ def items(rule: Rule, length: int | None = None, min_length: int = 0, distinct: 
 
     if rule.counterexample is not NO_COUNTEREXAMPLE:
         bad = [rule.counterexample] * (length or max(min_length, 1))
-    elif length is not None:
+    elif length or min_length:
         bad = []
+    elif distinct and example is not NO_COUNTEREXAMPLE:
+        bad = [example, example]
     else:
         bad = NO_COUNTEREXAMPLE
     return Rule("", ok, bad, ", ".join(parts))
@@ -153,6 +181,34 @@ def rules_of(f: dataclasses.Field) -> tuple[Rule, ...]:
     return tuple(f.metadata.get("rules", ()))
 
 
+def field_at(node: Any, key: str) -> tuple[Any, dataclasses.Field, int | None]:
+    """(the dataclass holding it, the field, the list index or None) of a dotted key such as `sim.dt` or
+    `robot.stop_lower_deg.0`; KeyError if the key names no field of `node`."""
+    *groups, last = key.split(".")
+    index = None
+    if last.isdigit() and groups:
+        index, last = int(last), groups.pop()
+    for name in groups:
+        node = getattr(node, name, None)
+    if not dataclasses.is_dataclass(node):
+        raise KeyError(key)
+    found = {f.name: f for f in dataclasses.fields(node)}
+    if last not in found:
+        raise KeyError(key)
+    return node, found[last], index
+
+
+def paths(node: Any, prefix: str = "") -> list[tuple[str, str, str]]:
+    """(dotted key, value, "file" or "dir") of every path a config dataclass holds (unset ones left out)."""
+    out = []
+    for f in dataclasses.fields(node):
+        value = getattr(node, f.name)
+        if dataclasses.is_dataclass(value):
+            out.extend(paths(value, f"{prefix}{f.name}."))
+        out.extend((f"{prefix}{f.name}", value, r.path) for r in rules_of(f) if r.path and value is not None)
+    return out
+
+
 def check_tree(node: Any, prefix: str = "") -> None:
     """Every field rule of a config dataclass and of the dataclasses (and dicts of them) it holds, then
     each one's `validate()`; the first broken rule raises ConfigError."""
@@ -174,7 +230,7 @@ def check_tree(node: Any, prefix: str = "") -> None:
 
 def leaf_fields(schema: type, prefix: str = "") -> list[tuple[str, dataclasses.Field, type]]:
     """(dotted key, field, owning dataclass) of every leaf field below `schema` (nested dataclasses
-    followed; dict-valued groups are not: their entries are user data)."""
+    followed; dict-valued groups are not leaves: their entries, named by the user, are `dict_groups`)."""
     out = []
     hints = typing.get_type_hints(schema)
     for f in dataclasses.fields(schema):
@@ -182,6 +238,19 @@ def leaf_fields(schema: type, prefix: str = "") -> list[tuple[str, dataclasses.F
         inner = hints[f.name]
         if isinstance(inner, type) and dataclasses.is_dataclass(inner):
             out.extend(leaf_fields(inner, f"{key}."))
-        else:
+        elif typing.get_origin(inner) is not dict:
             out.append((key, f, schema))
+    return out
+
+
+def dict_groups(schema: type, prefix: str = "") -> list[tuple[str, type]]:
+    """(dotted key, entry dataclass) of every dict-of-dataclass group below `schema` (`unknowns`)."""
+    out = []
+    hints = typing.get_type_hints(schema)
+    for f in dataclasses.fields(schema):
+        inner = hints[f.name]
+        if isinstance(inner, type) and dataclasses.is_dataclass(inner):
+            out.extend(dict_groups(inner, f"{prefix}{f.name}."))
+        elif typing.get_origin(inner) is dict and dataclasses.is_dataclass(typing.get_args(inner)[1]):
+            out.append((f"{prefix}{f.name}", typing.get_args(inner)[1]))
     return out

@@ -12,7 +12,8 @@ from pipeline.config.rules import MISSING, at_least, between, checked, free, gre
 
 def _validate(self: Any, prefix: str) -> None:
     require(self.max_time / self.dt <= 1e8, f"{prefix}max_time", self.max_time, f"needs more than 1e8 steps at "
-            f"{prefix}dt={self.dt:g}")
+            f"{prefix}dt={self.dt:g}", also=[(f"{prefix}dt", self.dt, f"needs more than 1e8 steps to reach "
+                                               f"{prefix}max_time={self.max_time:g}")])
 
 
 def block(sim: Any, engine: str | None = None) -> Any:

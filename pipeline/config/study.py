@@ -41,7 +41,8 @@ class StabilityConfig:
     """Re-simulate at dt / factor every success, as many random failures and the successes' grid
     neighbours (where designs that become successes at a smaller dt appear)."""
 
-    factors: list[int] = checked(None, items(at_least(2), distinct=True), factory=lambda: [2, 4])
+    factors: list[int] = checked(None, items(at_least(2), increasing=True, what="divisors of sim.dt"),
+                                 factory=lambda: [2, 4])
     max_designs: int = checked(4000, at_least(0))  # cap on successes (and as many failures) re-simulated
     neighbourhood: int = checked(1, at_least(0))  # grid steps around each success re-simulated too
     seed: int = checked(0, at_least(0))
@@ -77,7 +78,9 @@ class ExecutorConfig:
 class CompareConfig:
     """`python -m pipeline.compare`: the same grid in several engines and timesteps."""
 
-    engines: list[EngineName] = checked(None, items(free(), min_length=1, distinct=True, what="engine"),
+    # the sweep's report runs the paper's means in these ([]: none); `pipeline.compare` needs one at least
+    engines: list[EngineName] = checked(None, items(free(), distinct=True, what="engines",
+                                                    example=EngineName("mujoco")),
                                         factory=lambda: [EngineName(n) for n in ("pybullet", "mujoco", "ode")])
     dts: list[float] = checked(None, items(between(0, 0.01, " s", lo_open=True), min_length=1, distinct=True,
                                            what="timestep"), factory=lambda: [0.001, 0.0005])
@@ -95,7 +98,7 @@ class RobustConfig:
     tension_rel: float = checked(0.05, between(0, 1, hi_open=True))  # +- relative wire tension, uniform
     friction: list[float] = checked(None, interval(at_least(0)), factory=lambda: [0.6, 1.0])  # ground mu, uniform
     wire_end_tol: float = checked(0.5, at_least(0, " mm"))  # +- per coordinate of P0a and P3a, uniform
-    dt_factors: list[int] = checked(None, items(at_least(1), min_length=1, distinct=True, what="divisor of sim.dt"),
+    dt_factors: list[int] = checked(None, items(at_least(1), min_length=1, increasing=True, what="divisor of sim.dt"),
                                     factory=lambda: [1, 2])  # timesteps sim.dt / f, balanced over members
     p_min: float = checked(0.8, between(0, 1, lo_open=True, hi_open=True))  # robust: interval above this
     confidence: float = checked(0.95, between(0, 1, lo_open=True, hi_open=True))  # of the Wilson interval
@@ -116,7 +119,8 @@ class RobustConfig:
     recordings: int = checked(6, at_least(0))  # ensemble members recorded side by side
 
     def validate(self, prefix: str) -> None:
-        require(self.first_runs <= self.max_runs, f"{prefix}first_runs", self.first_runs,
-                f"must be <= {prefix}max_runs={self.max_runs}")
-        require(self.refine_runs >= self.max_runs, f"{prefix}refine_runs", self.refine_runs,
-                f"must be >= {prefix}max_runs={self.max_runs}")
+        first, most, refined = f"{prefix}first_runs", f"{prefix}max_runs", f"{prefix}refine_runs"
+        require(self.first_runs <= self.max_runs, first, self.first_runs, f"must be <= {most}={self.max_runs}",
+                also=[(most, self.max_runs, f"must be >= {first}={self.first_runs}")])
+        require(self.refine_runs >= self.max_runs, refined, self.refine_runs, f"must be >= {most}={self.max_runs}",
+                also=[(most, self.max_runs, f"must be <= {refined}={self.refine_runs}")])

@@ -13,7 +13,9 @@ passed to `on_result`; what to retry is the caller's decision (`pipeline.executi
 
 from __future__ import annotations
 
+import asyncio
 import contextlib
+import importlib.util
 import os
 import signal
 import sys
@@ -143,6 +145,34 @@ def _stream(fn: Callable[[T], R], chunks: Sequence[T], cfg: ExecutorConfig, isol
             yield from _loky(fn, chunks, cfg.n_jobs)
         return
     yield from _dask(fn, chunks, cfg)
+
+
+SCHEDULER_TIMEOUT = 3.0  # [s] for a scheduler to answer before the sweep starts
+
+
+def dask_problem(cfg: ExecutorConfig) -> str | None:
+    """Why the dask executor cannot run, found before any work (one line, None if it can): dask.distributed
+    not installed, or no scheduler completing dask's handshake at `address` within SCHEDULER_TIMEOUT (dask's
+    client waits 30 s, then raises; a bare TCP connect is not enough, as a proxy may accept any)."""
+    if ExecutorKind(cfg.kind) is not ExecutorKind.dask:
+        return None
+    if importlib.util.find_spec("distributed") is None:
+        return "executor.kind=dask: needs dask.distributed, which is not installed: pip install .[dask]"
+    if not cfg.address:
+        return None
+    from distributed.comm import connect
+
+    async def handshake() -> None:
+        comm = await connect(cfg.address, timeout=SCHEDULER_TIMEOUT)
+        await comm.close()
+
+    try:
+        asyncio.run(handshake())
+    except Exception as err:  # refused, timed out, a malformed address, or a reply that is not dask's
+        why = _first_line(err) if isinstance(err, OSError | ValueError) else (
+            f"what answers is not a dask scheduler: {type(err).__name__}")
+        return f"executor.address={cfg.address}: no dask scheduler reachable ({why})"
+    return None
 
 
 def worker_count(cfg: ExecutorConfig) -> int:

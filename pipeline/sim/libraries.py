@@ -62,9 +62,9 @@ def install() -> None:
             del sys.modules[name]
 
 
-def library_problem(engine: str) -> str | None:
-    """One line saying why `sim.engine=<engine>` cannot load its library here, or None. The entry points
-    call it before a sweep starts, so a missing or shadowed library is not a failure per design."""
+def library_problem(engine: str, key: str = "sim.engine") -> str | None:
+    """One line saying why `<key>=<engine>` cannot load its library here, or None. The entry points call
+    it before a sweep starts, so a missing or shadowed library is not a failure per design."""
     from pipeline.sim.engine import EngineUnavailable, load_library
 
     install()
@@ -75,9 +75,10 @@ def library_problem(engine: str) -> str | None:
         elif importlib.util.find_spec(entry.library) is None:  # found, not imported (cheap)
             raise ModuleNotFoundError(f"no module named '{entry.library}'", name=entry.library)
     except (ImportError, EngineUnavailable) as err:
-        message = str(err)
-        if not message.startswith("sim.engine="):
-            message = f"sim.engine={engine}: cannot import {entry.library}: {message}; {entry.install}"
+        message = str(err).removeprefix(f"sim.engine={engine}: ")
+        if message == str(err):
+            message = f"cannot import {entry.library}: {message}; {entry.install}"
+        message = f"{key}={engine}: {message}"
         found = impostors(entry.library)
         if found and found[0] not in message:
             message += f" ({found[0]} in the working directory is not it)"

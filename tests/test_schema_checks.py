@@ -1,0 +1,168 @@
+"""Generated from the schema: every leaf key of every config group refuses a value of the wrong type and a
+value that breaks its rules, through the real check of the command line, with one line naming that key.
+A key declared tomorrow is covered without a new case; a key declared without rules fails here."""
+
+from __future__ import annotations
+
+import collections
+import concurrent.futures
+import dataclasses
+import math
+import os
+import subprocess
+import sys
+import types
+import typing
+from enum import Enum
+from pathlib import Path
+
+import pytest
+
+from pipeline.cli import UsageError, check, compose_config
+from pipeline.config import JumpConfig, PipelineConfig, StudyConfig
+from pipeline.config.rules import NO_COUNTEREXAMPLE, dict_groups, leaf_fields, rules_of
+
+ROOT = Path(__file__).resolve().parents[1]
+# the smallest entry point's config that holds a key (the calibration's holds the studies' groups)
+CONFIGS = ((JumpConfig, "jump"), (PipelineConfig, "pipeline"), (StudyConfig, "calibrate"))
+
+
+def config_of(key: str) -> str:
+    return next(name for schema, name in CONFIGS if key.split(".")[0] in {f.name for f in dataclasses.fields(schema)})
+
+
+def leaves() -> list[tuple[str, dataclasses.Field, type]]:
+    """Every leaf key of the schema, the entries of dict groups (`unknowns.<name>.<field>`) at the first
+    entry the default config holds."""
+    found = leaf_fields(StudyConfig)
+    for key, entry in dict_groups(StudyConfig):
+        name = next(iter(compose_config(config_of(key), [])[key]))
+        found += leaf_fields(entry, f"{key}.{name}.")
+    return found
+
+
+def plain(hint: object) -> object:
+    """The type under an `X | None`."""
+    if typing.get_origin(hint) in (typing.Union, types.UnionType):
+        return next(a for a in typing.get_args(hint) if a is not type(None))
+    return hint
+
+
+def wrong_type(hint: object) -> str:
+    """An override value no field of this type accepts."""
+    hint = plain(hint)
+    if hint is bool:
+        return "maybe"
+    if hint is int:
+        return "1.5"
+    if hint is float:
+        return "abc"
+    if hint is str:
+        return "[1,2]"
+    if isinstance(hint, type) and issubclass(hint, Enum):
+        return "no-such-name"
+    assert typing.get_origin(hint) is list, hint
+    return "abc"
+
+
+def typed(value: object) -> str:
+    """A value as it is typed on the command line."""
+    if isinstance(value, Enum):
+        return typed(value.value)
+    if isinstance(value, bool):
+        return str(value).lower()
+    if isinstance(value, float) and math.isinf(value):
+        return "inf" if value > 0 else "-inf"
+    if isinstance(value, str):
+        return value or "''"
+    if isinstance(value, list | tuple):
+        return "[" + ",".join(typed(v) for v in value) + "]"
+    return str(value)
+
+
+def cases() -> list[tuple[str, str, str, str]]:
+    """(config, key, kind, override): one value of the wrong type per leaf ("type"), one breaking each rule
+    that has a counterexample ("rule"; a rule with none admits every value of the field's type: free text,
+    flags, choices the type already restricts)."""
+    out = []
+    for key, f, owner in leaves():
+        hint = typing.get_type_hints(owner)[f.name]
+        out.append((config_of(key), key, "type", f"{key}={wrong_type(hint)}"))
+        out.extend((config_of(key), key, "rule", f"{key}={typed(r.counterexample)}") for r in rules_of(f)
+                   if r.counterexample is not NO_COUNTEREXAMPLE)
+    return out
+
+
+CASES = cases()
+
+
+def base(config: str, tmp: Path) -> list[str]:
+    """Where a run would write, should a bad value pass: nothing of the checkout is touched."""
+    return [] if config == "jump" else [f"cache_dir={tmp / 'cache'}", f"hydra.run.dir={tmp / 'out'}"]
+
+
+@pytest.mark.parametrize(("config", "key", "kind", "override"), CASES, ids=[c[3] for c in CASES])
+def test_every_key_refuses_a_bad_value_in_one_line_naming_it(config, key, kind, override, tmp_path):
+    with pytest.raises(UsageError) as err:
+        check(config, [*base(config, tmp_path), override], writes_run_dir=config != "jump")
+    message = str(err.value)
+    assert message.startswith(f"{override}: ") and "\n" not in message, message
+    assert not list(tmp_path.iterdir())
+
+
+def test_every_leaf_key_carries_rules_and_every_rule_can_be_broken():
+    """A key without rules, or a rule the generated cases cannot break, fails here (free() declares a key
+    whose type alone restricts it)."""
+    unruled = [key for key, f, _ in leaves() if not rules_of(f)]
+    assert not unruled, f"keys without rules (declare them with checked(default, rule...)): {unruled}"
+    unbreakable = [key for key, f, _ in leaves() for r in rules_of(f)
+                   if r.counterexample is NO_COUNTEREXAMPLE and (r.condition or r.says)]
+    assert not unbreakable, f"rules without a counterexample: {unbreakable}"
+
+
+def group(key: str) -> str:
+    return key.split(".")[0] if "." in key else "(top level)"
+
+
+def coverage() -> dict[str, tuple[int, int, int]]:
+    """Per group (a key's first part; top-level keys as `(top level)`): keys, wrong-type cases, rule cases."""
+    keys = collections.Counter(group(key) for key, _, _ in leaves())
+    kinds = collections.Counter((group(key), kind) for _, key, kind, _ in CASES)
+    return {g: (n, kinds[g, "type"], kinds[g, "rule"]) for g, n in keys.items()}
+
+
+def test_coverage_per_group_is_reported_and_complete(capsys):
+    table = coverage()
+    with capsys.disabled():
+        print("\nschema coverage (group: keys, wrong-type cases, rule cases)")
+        for name, (n, wrong, broken) in table.items():
+            print(f"  {name}: {n}, {wrong}, {broken}")
+        print(f"  all: {sum(v[0] for v in table.values())} keys, {len(CASES)} cases")
+    assert set(table) >= {"robot", "sim", "robust", "calibrate", "sensitivity", "compare", "unknowns", "frame"}
+    assert all(n == wrong for n, wrong, _ in table.values())  # every key has its wrong-type case
+
+
+# A handful of the generated cases as real processes: exit status 2, exactly one line on stderr.
+PROCESSES = [("pipeline.jump", "sim.dt=abc"), ("pipeline", "robust.p_min=3"),
+             ("pipeline.compare", "compare.dts=[1.02]"), ("pipeline.calibrate", "calibrate.trials=0"),
+             ("pipeline.sensitivity", "sensitivity.levels=3"), ("pipeline.calibrate", "unknowns.friction.low=inf")]
+
+
+def test_generated_cases_as_processes_exit_2_with_one_line(tmp_path):
+    assert all(any(o == override for *_, o in CASES) for _, override in PROCESSES)
+
+    def attempt(k: int) -> subprocess.CompletedProcess:
+        module, override = PROCESSES[k]
+        where = tmp_path / str(k)
+        where.mkdir()
+        args = [override] if module == "pipeline.jump" else [*base("pipeline", where), override]
+        return subprocess.run([sys.executable, "-m", module, *args], capture_output=True, text=True, cwd=where,
+                              timeout=120, env={**os.environ, "PYTHONPATH": str(ROOT)})
+
+    with concurrent.futures.ThreadPoolExecutor(2) as pool:
+        results = list(pool.map(attempt, range(len(PROCESSES))))
+    for (module, override), result in zip(PROCESSES, results, strict=True):
+        assert result.returncode == 2, (module, override, result.stderr[-2000:])
+        assert result.stderr.splitlines() == [result.stderr.strip()], (module, result.stderr)
+        assert result.stderr.startswith(f"error: {override}: ") and not result.stdout, (module, result.stderr)
+    assert not list(tmp_path.glob("*/*/"))  # nothing was created
