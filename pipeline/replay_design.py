@@ -9,29 +9,41 @@ RUN_DIR/replay/design_<id>.rrd (or --out FILE.rrd). Exit 0 when the outcome matc
 
 from __future__ import annotations
 
-import argparse
+import shlex
 import sys
 from pathlib import Path
 
+from pipeline.cli.args import Parser, design_id, out_file, run_dir
+from pipeline.cli.compose import unusable_dir
 from pipeline.cli.rundir import ReplayInputError, load_config, load_row
 from pipeline.model.design import design_of
 from pipeline.sim.outcome import Outcome
 from pipeline.sim.spec import run_spec
 from pipeline.stages.recordings import record_design
 
+ABOUT = """Re-simulate one design of a finished sweep with its trajectory, check the outcome against the sweep's
+outcome table (it must be equal in every field: simulations are deterministic) and write its Rerun recording.
+Exit 0 when it matches, 1 when it does not (the differing fields are printed), 2 for bad input."""
+MORE = """Cost: one design, a second or two.
+
+Example:
+  python -m pipeline.replay_design outputs/2026-01-01/10-00-00_grid=smoke 40 --out fell.rrd
+  python -m pipeline.view fell.rrd"""
+
 
 def replay(run_dir: Path, design_id: int, out: Path | None) -> tuple[Path, dict, Outcome, object]:
     """(recording, {field: (table value, replayed value)} of the fields that differ, outcome, design)."""
     cfg = load_config(run_dir)
     row = load_row(run_dir, design_id)
-    if out is not None and Path(out).suffix != ".rrd":
-        raise ReplayInputError(f"--out={out}: must end in .rrd")
     path = Path(out) if out is not None else Path(run_dir) / "replay" / f"design_{int(design_id)}.rrd"
+    problem = None if out is not None else unusable_dir(path.parent)
+    if problem is not None:
+        raise ReplayInputError(f"RUN_DIR={run_dir}: {path.parent}: {problem}; give --out FILE.rrd")
     design = design_of(row)
     try:
         written, outcome = record_design(run_spec(cfg), design, path)
     except ValueError as err:
-        raise ReplayInputError(f"design_id={design_id}: {err}") from err
+        raise ReplayInputError(f"DESIGN_ID={design_id}: {err}") from err
     return written, outcome.differences(row), outcome, design
 
 
@@ -42,20 +54,14 @@ def replay_design(run_dir: Path, design_id: int, out: Path | None = None) -> tup
     return path, diff
 
 
-class _Parser(argparse.ArgumentParser):
-    def error(self, message: str) -> None:  # argparse prints usage plus a line; we print one line
-        self.exit(2, f"error: {message} (usage: python -m pipeline.replay_design RUN_DIR DESIGN_ID "
-                     "[--out FILE.rrd])\n")
-
-
 def main(argv: list[str] | None = None) -> int:
-    parser = _Parser(prog="python -m pipeline.replay_design",
-                     description="Re-simulate one design of a sweep, check it against the sweep's outcome table "
-                                 "and write its Rerun recording.")
-    parser.add_argument("run_dir", type=Path, help="the sweep's Hydra run directory (holds outcomes.parquet)")
-    parser.add_argument("design_id", type=int, help="the design's design_id in outcomes.parquet")
-    parser.add_argument("--out", type=Path, default=None,
-                        help="where to write the recording (default RUN_DIR/replay/design_<id>.rrd)")
+    parser = Parser("python -m pipeline.replay_design", ABOUT, MORE)
+    parser.add_argument("run_dir", metavar="RUN_DIR", type=run_dir,
+                        help="a `python -m pipeline` run directory: it holds .hydra/config.yaml and outcomes.parquet")
+    parser.add_argument("design_id", metavar="DESIGN_ID", type=design_id, help="a design's design_id, a column of "
+                        "RUN_DIR/outcomes.parquet (report.md and the run's recordings name designs by it)")
+    parser.add_argument("--out", metavar="FILE.rrd", type=out_file(".rrd"),
+                        help="where to write the recording (default RUN_DIR/replay/design_<DESIGN_ID>.rrd)")
     args = parser.parse_args(argv)
     try:
         path, diff, outcome, d = replay(args.run_dir, args.design_id, args.out)
@@ -64,7 +70,7 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     print(f"design {args.design_id}: x_h {d.x_h:g}, y_h {d.y_h:g}, x_k {d.x_k:g}, y_k {d.y_k:g} mm: "
           f"{outcome.category} (height {outcome.height:.1f} mm)")
-    print(f"recording {path}   (open: rerun {path})")
+    print(f"recording {path}   (open: {shlex.join(['python', '-m', 'pipeline.view', str(path)])})")
     if diff:
         print(f"outcome differs from the sweep's table in {len(diff)} field(s):")
         for name, (table, fresh) in diff.items():

@@ -9,10 +9,13 @@ replay). No recording or no display: one line `error: ...` on stderr and exit st
 from __future__ import annotations
 
 import os
+import shlex
 import shutil
 import subprocess
 import sys
 from pathlib import Path
+
+from pipeline.cli.args import Parser
 
 OVERVIEW = "overview.rrd"
 RUN_ROOTS = ("outputs", "multirun")  # Hydra's hydra.run.dir and hydra.sweep.dir live below these
@@ -50,8 +53,8 @@ def find_recording(arg: str | None) -> Path:
         found = newest_overview(target)
         if found is not None:
             return found
-        raise ValueError(f"no {OVERVIEW} under {target}/ (run `make demo` or `make reproduce` first)")
-    raise ValueError(f"{target}: no such file or directory")
+        raise ValueError(f"RECORDING={target}: no {OVERVIEW} below it (run `make demo` or `make reproduce` first)")
+    raise ValueError(f"RECORDING={target}: no such file or directory")
 
 
 def has_display() -> bool:
@@ -66,13 +69,23 @@ def viewer() -> str | None:
     return str(local) if local.exists() else shutil.which("rerun")
 
 
+ABOUT = """Open a Rerun recording in the viewer: a sweep's design-space overview (overview.rrd), one jump's
+replay or an ensemble's members."""
+MORE = """Cost: none (reads one file). Without a display it prints how to open the recording in a browser.
+
+Examples:
+  python -m pipeline.view                       (make view)
+  python -m pipeline.view outputs/2026-01-01/10-00-00_grid=smoke/replay/design_40.rrd"""
+
+
 def main(argv: list[str] | None = None) -> int:
-    args = sys.argv[1:] if argv is None else argv
-    if len(args) > 1 or (args and args[0].startswith("-")):
-        print("usage: python -m pipeline.view [recording.rrd | directory]", file=sys.stderr)
-        return 2
+    parser = Parser("python -m pipeline.view", ABOUT, MORE)
+    parser.add_argument("recording", metavar="RECORDING", nargs="?", default=None, help="an .rrd file, or a "
+                        "directory: its newest overview.rrd; default: the newest overview.rrd below ./outputs and "
+                        "./multirun (Hydra's run directories), else below the repository's")
+    args = parser.parse_args(sys.argv[1:] if argv is None else argv)
     try:
-        path = find_recording(args[0] if args else None)
+        path = find_recording(args.recording)
     except ValueError as err:
         print(f"error: {err}", file=sys.stderr)
         return 2
@@ -81,11 +94,18 @@ def main(argv: list[str] | None = None) -> int:
         print("error: the `rerun` viewer is not installed (pip install rerun-sdk)", file=sys.stderr)
         return 2
     if not has_display():
-        print(f"error: no display (DISPLAY/WAYLAND_DISPLAY unset) to open {path}; run `rerun --web-viewer {path}` "
-              "and browse to it, or copy it to a machine with a display", file=sys.stderr)
+        print(f"error: no display (DISPLAY/WAYLAND_DISPLAY unset) to open {path}; run "
+              f"`{shlex.join([_shown(exe), '--web-viewer', str(path)])}` and browse to the address it prints, or "
+              "copy the file to a machine with a display", file=sys.stderr)
         return 2
     print(f"opening {path}")
     return subprocess.call([exe, str(path)])
+
+
+def _shown(exe: str) -> str:
+    """The viewer's path as a command to type here: relative when below the working directory."""
+    relative = os.path.relpath(exe)
+    return exe if relative.startswith("..") else relative if os.sep in relative else f".{os.sep}{relative}"
 
 
 if __name__ == "__main__":

@@ -466,6 +466,7 @@ def test_view_finds_newest_overview_and_fails_cleanly(tmp_path, monkeypatch, cap
     assert view.main([str(tmp_path)]) == 2
     err = capsys.readouterr().err
     assert err.startswith("error: no display") and err.count("\n") == 1 and str(old) in err
+    assert f"`{view._shown(view.viewer())} --web-viewer " in err and "`rerun " not in err  # the venv's viewer
 
 
 def test_no_empty_trajectory(jump, tmp_path):

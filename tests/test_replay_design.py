@@ -95,30 +95,14 @@ def test_mismatch_is_reported_with_exit_1(sweep, tmp_path, capsys):
     assert "  height: table " in printed and "  steps: table " in printed
 
 
-def test_bad_input_is_one_line_and_exit_2(sweep, tmp_path, capsys):
+def test_a_design_that_was_not_simulated_is_one_line(sweep, capsys):
+    """The options' own checks are in tests/test_options.py; this one needs a real sweep's row."""
     run, table = sweep
-    (tmp_path / "empty").mkdir()
-    unknown = int(table["design_id"].max()) + 1
-    cases = [
-        ([str(tmp_path / "nowhere"), "1"], "no such run directory"),
-        ([str(tmp_path / "empty"), "1"], "no saved config"),
-        ([str(run), str(unknown)], f"design_id={unknown}: not in"),
-        ([str(run), str(first(table, DEGENERATE))], "not simulated: nothing to replay"),
-        ([str(run), "1", "--out", str(tmp_path / "x.txt")], "must end in .rrd"),
-        ([str(run), "seven"], "invalid int value"),
-        ([str(run)], "required"),
-    ]
-    for argv, message in cases:
-        try:
-            status = main(argv)
-        except SystemExit as stop:  # argparse's own errors exit
-            status = stop.code
-        err = capsys.readouterr().err
-        assert status == 2, argv
-        assert err.startswith("error: ") and err.count("\n") == 1 and message in err, (argv, err)
-    with pytest.raises(ReplayInputError):
-        replay_design(run, unknown, None)
-    assert not (run / "replay").exists() or not any((run / "replay").glob(f"design_{unknown}*"))
+    assert main([str(run), str(first(table, DEGENERATE))]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("error: DESIGN_ID=") and "not simulated: nothing to replay" in err and err.count("\n") == 1
+    with pytest.raises(ReplayInputError, match="DESIGN_ID=.*: not in"):
+        replay_design(run, int(table["design_id"].max()) + 1, None)
 
 
 def test_command_line_as_a_process(sweep, tmp_path):

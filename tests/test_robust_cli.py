@@ -1,9 +1,8 @@
-"""`python -m pipeline.robust RUN_DIR DESIGN_ID`: the tolerance curve of a design of a finished smoke sweep,
-and one-line errors (exit 2) for bad input."""
+"""`python -m pipeline.robust RUN_DIR DESIGN_ID`: the tolerance curve of a design of a finished smoke sweep
+(its options' one-line errors: tests/test_options.py)."""
 
 from __future__ import annotations
 
-import shutil
 import subprocess
 import sys
 
@@ -36,24 +35,3 @@ def test_prints_and_writes_the_tolerance_curve(run_dir):
     assert ((curve["p_low"] <= curve["p_success"]) & (curve["p_success"] <= curve["p_high"])).all()
     for rho, p in zip(curve["rho"], curve["p_success"], strict=True):  # the printed table is the written one
         assert any(line.split()[:1] == [f"{rho:.3f}"] and f"{p:.3f}" in line for line in done.stdout.splitlines())
-
-
-@pytest.mark.parametrize("case", ["missing run dir", "no robust results", "unknown design", "bad rho"])
-def test_bad_input_is_one_line_and_exit_2(run_dir, tmp_path, case):
-    target, design, extra = run_dir, "0", []
-    if case == "missing run dir":
-        target = tmp_path / "nowhere"
-    elif case == "no robust results":
-        target = tmp_path / "nominal_only"
-        shutil.copytree(run_dir, target)
-        (target / "robust.parquet").unlink()
-    elif case == "unknown design":
-        design = "999999"
-    else:
-        extra = ["--rho", "0.5,abc"]
-    done = run("pipeline.robust", str(target), design, *extra)
-    assert done.returncode == 2 and done.stdout == ""
-    lines = done.stderr.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith("error: "), done.stderr
-    assert {"missing run dir": "no such run directory", "no robust results": "no robust results",
-            "unknown design": "design_id=999999", "bad rho": "--rho"}[case] in lines[0]

@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import pandas as pd
+import yaml
 from omegaconf import OmegaConf
 from omegaconf.errors import OmegaConfBaseException
 
@@ -23,19 +24,20 @@ def load_config(run_dir: Path) -> PipelineConfig:
     """The sweep's composed configuration, saved by Hydra in `run_dir/.hydra/config.yaml`, as typed
     (and validated) `PipelineConfig`."""
     run_dir = Path(run_dir)
+    where = f"RUN_DIR={run_dir}"
     if not run_dir.is_dir():
-        raise ReplayInputError(f"{run_dir}: no such run directory")
+        raise ReplayInputError(f"{where}: {'is a file, not' if run_dir.exists() else 'no such'} run directory")
     path = run_dir / CONFIG
     if not path.is_file():
-        raise ReplayInputError(f"{path}: no saved config (is {run_dir} a `python -m pipeline` run directory?)")
+        raise ReplayInputError(f"{where}: no {CONFIG}: not a `python -m pipeline` run directory")
     try:
         cfg = OmegaConf.to_object(OmegaConf.merge(OmegaConf.structured(PipelineConfig), OmegaConf.load(path)))
-    except (OmegaConfBaseException, ValueError) as err:  # yaml errors are ValueErrors too
-        raise ReplayInputError(f"{path}: {one_line(err)}") from err
+    except (OmegaConfBaseException, ValueError, yaml.YAMLError) as err:
+        raise ReplayInputError(f"{where}: {CONFIG}: {one_line(err)}") from err
     try:
         validate(cfg)
     except ConfigError as err:
-        raise ReplayInputError(f"{path}: {err}") from err
+        raise ReplayInputError(f"{where}: {CONFIG}: {err}") from err
     return cfg
 
 
@@ -43,13 +45,14 @@ def load_row(run_dir: Path, design_id: int) -> pd.Series:
     """The design's row of the sweep's outcome table."""
     path = Path(run_dir) / OUTCOMES
     if not path.is_file():
-        raise ReplayInputError(f"{path}: no outcome table (did the sweep finish?)")
+        raise ReplayInputError(f"RUN_DIR={run_dir}: no {OUTCOMES} (did the sweep finish?)")
     try:
         table = pd.read_parquet(path, filters=[("design_id", "==", int(design_id))])
     except Exception as err:  # pyarrow's errors: a broken file or no design_id column
-        raise ReplayInputError(f"{path}: cannot read design_id {design_id}: {one_line(err)}") from err
+        raise ReplayInputError(f"RUN_DIR={run_dir}: cannot read design_id {design_id} from {OUTCOMES}: "
+                               f"{one_line(err)}") from err
     if table.empty:
-        raise ReplayInputError(f"design_id={design_id}: not in {path}")
+        raise ReplayInputError(f"DESIGN_ID={design_id}: not in {path}")
     if len(table) > 1:
-        raise ReplayInputError(f"design_id={design_id}: {len(table)} rows in {path}, expected one")
+        raise ReplayInputError(f"DESIGN_ID={design_id}: {len(table)} rows in {path}, expected one")
     return table.iloc[0]
