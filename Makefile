@@ -81,11 +81,13 @@ clean:
 # Issue 14: the paper's unknowns (conf/unknowns). Optuna and SALib come with the `dev` extra (the lock).
 .PHONY: sensitivity calibrate
 
-# Morris screening of the unknowns (MuJoCo, 7.5 mm grid): outputs/sensitivity/<overrides>/sensitivity.md
+# Morris screening of the unknowns (MuJoCo, 7.5 mm grid): outputs/sensitivity/<overrides>/sensitivity.md.
+# Without ARGS the default study (--default-study; `python -m pipeline.sensitivity --help` gives its cost).
 sensitivity: $(STAMP)
-	$(PY) -m pipeline.sensitivity $(ARGS)
+	$(PY) -m pipeline.sensitivity $(or $(ARGS),--default-study)
 
 # Optuna calibration against Table 2 (MuJoCo, 5 mm grid); the same command again resumes the study.
+# Without ARGS the default study (--default-study: its re-runs on the paper grid take longest, see --help).
 # A small budget: make calibrate ARGS="grid=smoke calibrate.trials=5 calibrate.rerun_step=15"
 calibrate: $(STAMP)
-	$(PY) -m pipeline.calibrate $(ARGS)
+	$(PY) -m pipeline.calibrate $(or $(ARGS),--default-study)

@@ -1,14 +1,16 @@
-"""`python -m pipeline.calibrate [overrides]`: the setting of the paper's unknowns closest to Table 2.
+"""`python -m pipeline.calibrate [overrides] | --default-study`: the setting of the paper's unknowns closest
+to Table 2.
 
 Optuna TPE (seeded) over `conf/unknowns/plausible.yaml`; each trial one cached sweep of `grid` (default
 `grid=calib`, 2,401 designs, MuJoCo). The study is an SQLite file in the run directory
 (`outputs/calibrate/<overrides>`, no time stamp): the same command again resumes it, and
 `calibrate.trials=N` raises the budget. `+calibrated=<name> calibrate.evaluate=true` evaluates a stored
-setting (conf/calibrated/<name>.yaml) without searching.
+setting (conf/calibrated/<name>.yaml) without searching. Without overrides nothing starts (`--help`).
 """
 
 from __future__ import annotations
 
+import textwrap
 from pathlib import Path
 
 from hydra.core.hydra_config import HydraConfig
@@ -18,6 +20,28 @@ from pipeline import cli
 from pipeline.config import ConfigError, StudyConfig
 from pipeline.sim.checks import check_sweep_inputs
 from pipeline.sim.libraries import library_problem
+
+DEFAULT_STUDY = "--default-study"
+
+
+def about(cfg: StudyConfig) -> str:
+    from pipeline.analyses.calibration import plan
+
+    return f"""python -m pipeline.calibrate key=value ... | {DEFAULT_STUDY}: search the paper's unknowns
+(conf/unknowns: ranges and reasons) for the setting whose sweep comes closest to the paper's Table 2 (Optuna
+TPE, seeded), then re-run the best calibrate.top trials on a finer grid (calibrate.rerun_step) and in
+calibrate.second_engine. Writes calibration.md, best.yaml and the trials into outputs/calibrate/<overrides>/,
+where calibration.db keeps the study: the same command again resumes it.
+
+{textwrap.fill(f"Cost of the default study: {plan(cfg, cfg.calibrate.second_engine)}. A small study keeps its "
+                "re-runs small with a coarse calibrate.rerun_step or calibrate.rerun=false; every study prints its "
+                f"plan when it starts. Without overrides nothing starts: {DEFAULT_STUDY} runs the default study.",
+                cli.HELP_WIDTH)}
+
+Examples:
+  python -m pipeline.calibrate grid=smoke calibrate.trials=3 calibrate.rerun_step=15
+  python -m pipeline.calibrate +calibrated=best calibrate.evaluate=true       evaluate a stored setting
+  python -m pipeline.calibrate {DEFAULT_STUDY}                                  the default study (resumes)"""
 
 
 def check_inputs(cfg: StudyConfig) -> None:
@@ -45,7 +69,7 @@ def _task(dcfg: DictConfig) -> None:
 
 
 def main() -> None:
-    cli.run("calibrate", _task, check_inputs)
+    cli.run("calibrate", _task, check_inputs, about=about, default_flag=DEFAULT_STUDY)
 
 
 if __name__ == "__main__":

@@ -9,6 +9,7 @@ sim=<engine>` reuses these results. Writes `engines.md`, `engines.csv`, `engines
 
 from __future__ import annotations
 
+import textwrap
 from pathlib import Path
 
 from hydra.core.hydra_config import HydraConfig
@@ -18,7 +19,24 @@ from pipeline import cli
 from pipeline.analyses.compare import run_compare
 from pipeline.config import ConfigError, PipelineConfig
 from pipeline.config.rules import require
+from pipeline.execution.cost import duration, sweep_seconds
 from pipeline.sim.libraries import library_problem
+
+
+def about(cfg: PipelineConfig) -> str:
+    c, designs = cfg.compare, cfg.grid.designs()
+    seconds = sum(sweep_seconds(designs, e, dt, cfg.executor) for e in c.engines for dt in c.dts)
+    return f"""python -m pipeline.compare [key=value ...]: the same grid in every engine of compare.engines at every
+timestep of compare.dts, each engine with its own conf/sim/<engine>.yaml, and how far their outcomes agree:
+engines.md, engines.csv, engines_paper_means.csv and disagreement.png in the run directory.
+
+{textwrap.fill(f"Cost: the default ({len(c.engines)} engines x {len(c.dts)} timesteps of the {cfg.grid.step:g} mm "
+                f"grid, {designs:,} designs each) takes {duration(seconds)} on this machine's workers; `make engines` "
+                "runs grid=coarse. Results are cached: `python -m pipeline sim=<engine>` reuses them.", cli.HELP_WIDTH)}
+
+Examples:
+  python -m pipeline.compare grid=coarse
+  python -m pipeline.compare grid=smoke compare.engines=[pybullet,mujoco] compare.dts=[0.001]"""
 
 
 def check_inputs(cfg: PipelineConfig) -> None:
@@ -40,7 +58,7 @@ def _task(dcfg: DictConfig) -> None:
 
 
 def main() -> None:
-    cli.run("pipeline", _task, check_inputs)
+    cli.run("pipeline", _task, check_inputs, about=about)
 
 
 if __name__ == "__main__":

@@ -15,6 +15,17 @@ from pipeline.sim.outcome import describe
 from pipeline.sim.spec import run_spec
 
 
+def about(cfg: JumpConfig) -> str:
+    return """python -m pipeline.jump [key=value ...]: simulate one design and print its outcome: category and why
+the run ended, lift-off, heel and toe heights, landing, and the wire's energy budget. Writes nothing.
+
+Cost: one design, a second or less (plus the start-up).
+
+Examples:
+  python -m pipeline.jump design=cluster3 tendon=eq1 sim.dt=0.0005
+  python -m pipeline.jump design.x_h=24 design.y_h=-95 design.x_k=1.5 design.y_k=-213.25 sim=mujoco"""
+
+
 def check_inputs(cfg: JumpConfig) -> None:
     """Reject fixed wire points, and a single design, whose wire has no defined torque, and a crouch with a
     link in the ground."""
@@ -41,7 +52,7 @@ def _task(dcfg: DictConfig) -> None:
 
 
 def main() -> None:
-    cli.run("jump", _task, check_inputs, writes_run_dir=False)
+    cli.run("jump", _task, check_inputs, writes_run_dir=False, about=about)
 
 
 if __name__ == "__main__":

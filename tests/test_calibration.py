@@ -245,3 +245,23 @@ def test_a_new_study_tries_the_start_setting_second(tmp_path: Path) -> None:
     first, second = (t.system_attrs["fixed_params"] for t in study.get_trials(deepcopy=False))  # queued
     assert first == {"frame_dy": 0.0, "foot_side": -1.0, "fall_links": "trunk+actuator+thigh+shank"}
     assert second["frame_dy"] == pytest.approx(12.737357954745939) and second["foot_side"] == -1.0
+
+
+def test_the_plan_says_what_the_re_runs_cost_before_the_study_starts() -> None:
+    """A small study's re-runs on the paper grid are announced with their size; a coarse rerun_step keeps
+    them small (the sweeps: the finer grid in the study's engine, both grids in the second)."""
+    from pipeline.analyses.calibration import plan, rerun_sweeps
+
+    small = study_config("grid=smoke", "calibrate.trials=3")
+    assert [(e, g.step) for e, g in rerun_sweeps(small, "pybullet")] == [("mujoco", 1.5), ("pybullet", 15.0),
+                                                                          ("pybullet", 1.5)]
+    text = plan(small, "pybullet")
+    assert text.startswith("3 trials of 81 designs in mujoco (about ")
+    assert "then the best 3 re-run on the 1.5 mm grid and in the second engine: 583,443 designs in mujoco + " \
+           "583,686 designs in pybullet (about " in text
+    coarse = study_config("grid=smoke", "calibrate.rerun_step=15")
+    assert [(e, g.step) for e, g in rerun_sweeps(coarse, "pybullet")] == [("pybullet", 15.0)]
+    assert "243 designs in pybullet" in plan(coarse, "pybullet")
+    assert rerun_sweeps(coarse, None) == [] and "nothing new" in plan(coarse, None)
+    alone = plan(study_config("grid=smoke", "calibrate.rerun=false"), "pybullet")
+    assert alone.startswith("20 trials of 81 designs in mujoco (about ") and "re-run" not in alone

@@ -1,6 +1,8 @@
-"""Input that cannot work is one line and exit status 2 before anything runs, in every entry point:
-keys the schema does not know (with or without Hydra's `+`/`++`), directories that cannot be used;
-and folders named like an engine's library in the working directory do not shadow it."""
+"""Input that cannot work is one line and exit status 2 before anything runs, in every entry point: keys the
+schema does not know (with or without Hydra's `+`/`++`), directories and files that cannot be used, rules
+between keys (named as typed), an unreachable scheduler; paths Hydra reads only quoted work, files get the
+umask's mode, `--help` says what each entry point costs; folders named like an engine's library in the
+working directory do not shadow it."""
 
 from __future__ import annotations
 
@@ -355,3 +357,32 @@ def test_a_run_directory_with_letters_outside_ascii_works_end_to_end(tmp_path):
     design = str(int(pd.read_parquet(run / "outcomes.parquet").query("category == 'too_low'")["design_id"].iloc[0]))
     again = entry("pipeline.replay_design", str(run), design, cwd=tmp_path)
     assert again.returncode == 0 and "outcome matches the sweep's table" in again.stdout, again.stderr[-2000:]
+
+
+# 13. Every Hydra entry point's --help says what it does, what it costs and an example; the two studies
+#     start only when asked.
+
+HYDRA_ENTRIES = ["pipeline", "pipeline.jump", "pipeline.compare", "pipeline.calibrate", "pipeline.sensitivity"]
+
+
+def test_help_says_what_it_does_costs_and_an_example(tmp_path):
+    for module, result in zip(HYDRA_ENTRIES, run_all([(m, ["--help"]) for m in HYDRA_ENTRIES], lambda k: tmp_path),
+                              strict=True):
+        assert result.returncode == 0 and not result.stderr, (module, result.stderr[-2000:])
+        text = result.stdout
+        assert text.startswith(f"python -m {module} ") and "Cost" in text and f"\n  python -m {module} " in text
+        assert "--hydra-help" in text and "--cfg job" in text
+    assert not list(tmp_path.iterdir())
+
+
+def test_the_studies_start_only_when_asked(tmp_path):
+    cases = [(m, args) for m in ("pipeline.calibrate", "pipeline.sensitivity")
+             for args in ([], ["--default-study", f"cache_dir={tmp_path / 'cache'}", "--cfg", "job"])]
+    results = run_all(cases, lambda k: tmp_path)
+    for (module, args), result in zip(cases, results, strict=True):
+        if not args:  # the help on stdout, one line on stderr, nothing run
+            assert result.returncode == 2 and "Cost of the default study" in result.stdout, result.stderr
+            assert result.stderr.startswith("error: no overrides: ") and result.stderr.count("\n") == 1
+        else:  # the flag is taken off before Hydra sees it: the composed config is printed
+            assert result.returncode == 0 and "calibrate:" in result.stdout, (module, result.stderr[-2000:])
+    assert not list(tmp_path.iterdir())

@@ -36,8 +36,9 @@ from pipeline.analyses.unknowns import (
     sweep,
 )
 from pipeline.atomic import atomic_write
-from pipeline.config import SimConfig, StudyConfig, UnknownConfig
+from pipeline.config import GridConfig, SimConfig, StudyConfig, UnknownConfig
 from pipeline.config.sim import block
+from pipeline.execution.cost import duration, sweep_seconds
 from pipeline.execution.runner import Runner
 from pipeline.model import paper
 from pipeline.model.design import PARAMETERS
@@ -51,6 +52,34 @@ def searched(cfg: StudyConfig) -> dict[str, UnknownConfig]:
     active = active_unknowns(cfg)
     names = cfg.calibrate.search
     return active if names is None else {n: active[n] for n in names}
+
+
+def rerun_sweeps(cfg: StudyConfig, second_engine: object | None) -> list[tuple[str, GridConfig]]:
+    """The sweeps each re-run trial gets, as (engine, grid): the finer grid (`calibrate.rerun_step`) in
+    its engine, both grids in the second engine; none that repeats the trial itself."""
+    engine = str(cfg.sim.engine)
+    grids = [cfg.grid] + ([replace(cfg.grid, step=cfg.calibrate.rerun_step)]
+                          if cfg.calibrate.rerun_step != cfg.grid.step else [])
+    engines = [engine] + ([str(second_engine)] if second_engine is not None and str(second_engine) != engine else [])
+    return [(e, g) for e in engines for g in grids if not (e == engine and g is cfg.grid)]
+
+
+def plan(cfg: StudyConfig, second_engine: object | None) -> str:
+    """What the study simulates and roughly how long that takes on this machine, said before it starts."""
+    c, engine, native = cfg.calibrate, str(cfg.sim.engine), str(cfg.tendon.model) == "wire"
+    search = cfg.grid.designs()
+    trials = 1 if c.evaluate else c.trials
+    text = (f"{'one evaluation' if c.evaluate else f'{trials} trials'} of {search:,} designs in {engine} "
+            f"({duration(sweep_seconds(trials * search, engine, cfg.sim.dt, cfg.executor, native))})")
+    if c.evaluate or not (c.rerun and c.top):
+        return text
+    designs: dict[str, int] = {}
+    for e, grid in rerun_sweeps(cfg, second_engine):
+        designs[e] = designs.get(e, 0) + c.top * grid.designs()
+    seconds = sum(sweep_seconds(n, e, cfg.sim.dt, cfg.executor, native) for e, n in designs.items())
+    return (f"{text}; then the best {c.top} re-run on the {c.rerun_step:g} mm grid and in the second engine: "
+            f"{' + '.join(f'{n:,} designs in {e}' for e, n in designs.items()) or 'nothing new'} "
+            f"({duration(seconds)}; calibrate.rerun_step sets that grid, calibrate.rerun=false skips it)")
 
 
 def default_setting(cfg: StudyConfig) -> dict[str, Any]:
@@ -121,6 +150,7 @@ def run_calibration(cfg: StudyConfig, out: Path, second_sim: SimConfig | None = 
     optuna.logging.set_verbosity(optuna.logging.WARNING)
     runner = Runner(cfg.cache_dir, cfg.executor, cfg.chunk_size, log)
     c = cfg.calibrate
+    log(f"[calibrate] plan: {plan(cfg, second_sim.engine if second_sim is not None else None)}")
     if c.evaluate:
         return evaluate_only(runner, cfg, out, log)
     unknowns = searched(cfg)
@@ -198,26 +228,19 @@ def rerun(runner: Runner, cfg: StudyConfig, trial: optuna.trial.FrozenTrial, sec
           log) -> list[dict]:
     """The trial's setting on the finer grid, in its engine and in the second engine (`second_sim`)."""
     rows = []
-    fine = replace(cfg, grid=replace(cfg.grid, step=cfg.calibrate.rerun_step))
-    engines = [cfg.sim.engine] + ([second_sim.engine] if second_sim is not None
-                                  and second_sim.engine != cfg.sim.engine else [])
-    for engine in engines:
-        for grid_cfg, label in ((cfg, "search grid"), (fine, "rerun grid")):
-            if (engine == cfg.sim.engine and label == "search grid") or (
-                    label == "rerun grid" and cfg.calibrate.rerun_step == cfg.grid.step):
-                continue  # that is the trial itself, or the grid already run
-            target = apply(grid_cfg, trial.params)
-            if engine != cfg.sim.engine:
-                target = engine_config(target, second_sim)
-            t0 = time.perf_counter()
-            result = sweep(runner, target, f"rerun {trial.number} {engine} step {target.grid.step}",
-                           cfg.calibrate.sweep_chunk)
-            terms = objective(result, target)
-            rows.append({"trial": trial.number, "engine": str(engine), "step": target.grid.step,
-                         "designs": len(result.outcomes), **terms, "seconds": time.perf_counter() - t0,
-                         "table2": result.table})
-            log(f"[calibrate] re-run trial {trial.number} in {engine} at {target.grid.step} mm: objective "
-                f"{terms['objective']:.3f}, {int(terms['successes'])} successes vs {terms['expected']:.1f}")
+    for engine, grid in rerun_sweeps(cfg, second_sim.engine if second_sim is not None else None):
+        target = apply(replace(cfg, grid=grid), trial.params)
+        if engine != cfg.sim.engine:
+            target = engine_config(target, second_sim)
+        t0 = time.perf_counter()
+        result = sweep(runner, target, f"rerun {trial.number} {engine} step {target.grid.step}",
+                       cfg.calibrate.sweep_chunk)
+        terms = objective(result, target)
+        rows.append({"trial": trial.number, "engine": str(engine), "step": target.grid.step,
+                     "designs": len(result.outcomes), **terms, "seconds": time.perf_counter() - t0,
+                     "table2": result.table})
+        log(f"[calibrate] re-run trial {trial.number} in {engine} at {target.grid.step} mm: objective "
+            f"{terms['objective']:.3f}, {int(terms['successes'])} successes vs {terms['expected']:.1f}")
     return rows
 
 

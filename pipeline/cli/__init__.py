@@ -2,6 +2,7 @@
 exit status 2), reading a finished run directory back, and the multirun summary."""
 
 from pipeline.cli.compose import (
+    HELP_WIDTH,
     UsageError,
     check,
     compose_config,
@@ -15,5 +16,5 @@ from pipeline.cli.compose import (
     unusable_dir,
 )
 
-__all__ = ["UsageError", "check", "compose_config", "engine_sim", "engine_specs", "interrupted_line",
+__all__ = ["HELP_WIDTH", "UsageError", "check", "compose_config", "engine_sim", "engine_specs", "interrupted_line",
            "merge_setting", "one_line", "run", "unknown_keys", "unusable_dir"]

@@ -5,7 +5,7 @@ message and exit status 1, and our physical rules (`config.validate`) run only i
 before handing control to `hydra.main`, every entry point composes the same overrides once (each
 combination of a multirun sweep), validates the result and checks what it will read and write on disk
 and the executor it will use; anything wrong is reported as `error: <key>=<value>: <rule>` on stderr,
-naming the key and the value as the user typed them.
+naming the key and the value as the user typed them. `--help` says what the entry point does and costs.
 """
 
 from __future__ import annotations
@@ -36,6 +36,7 @@ from pipeline.execution.executor import dask_problem
 from pipeline.sim.spec import RunSpec, run_spec
 
 MAX_CHECKED_COMBINATIONS = 256
+HELP_WIDTH = 110  # characters per line of an entry point's --help
 
 
 class UsageError(Exception):
@@ -336,12 +337,24 @@ def quoted(args: list[str]) -> list[str]:
 
 
 def run(config_name: str, task: Callable[[DictConfig], object],
-        extra_check: Callable[[object], None] | None = None, writes_run_dir: bool = True) -> None:
-    """Validate the command line, then run `task` under `hydra.main` (run dirs, multirun)."""
+        extra_check: Callable[[object], None] | None = None, writes_run_dir: bool = True,
+        about: Callable[[object], str] | None = None, default_flag: str | None = None) -> None:
+    """Validate the command line, then run `task` under `hydra.main` (run dirs, multirun). `--help`
+    prints `about(the default config)`; with `default_flag`, a command line without overrides prints it
+    too and exits 2 unless the flag asks for the default run (a long study is never started by accident)."""
     typed = sys.argv[1:]
     args = quoted(typed)
     cfg = None
     try:
+        if "-h" in args or "--help" in args:
+            print(help_text(config_name, about))
+            sys.exit(0)
+        if default_flag is not None and default_flag in args:
+            args.remove(default_flag)
+        elif default_flag is not None and not _user_overrides(args):
+            print(help_text(config_name, about))
+            raise UsageError(f"no overrides: give the study's (e.g. grid=smoke) or {default_flag} to run the "
+                             "default study above")
         cfg = check(config_name, args, extra_check, writes_run_dir)
         register_schemas()
         sys.argv[1:] = args
@@ -352,6 +365,18 @@ def run(config_name: str, task: Callable[[DictConfig], object],
     except KeyboardInterrupt as err:
         print(interrupted_line(err, getattr(cfg, "cache_dir", None), typed), file=sys.stderr)
         sys.exit(130)
+
+
+def help_text(config_name: str, about: Callable[[object], str] | None) -> str:
+    """What `--help` prints: the entry point's own text (computed on its default config), then how to
+    see and change the config."""
+    cfg = OmegaConf.to_object(compose_config(config_name, []))
+    GlobalHydra.instance().clear()
+    own = about(cfg) if about is not None else ""
+    return (f"{own}\n\nEvery number is an override key=value of conf/{config_name}.yaml and its groups "
+            "(docs/sweep.md);\nbad input is one line and exit status 2, before anything runs.\n"
+            "  --cfg job      print the composed config (with overrides: what would run)\n"
+            "  --hydra-help   Hydra's own options (multirun -m, run directories)")
 
 
 def interrupted_line(err: KeyboardInterrupt, cache_dir: str | None, args: list[str]) -> str:

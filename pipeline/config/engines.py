@@ -123,6 +123,10 @@ class Engine:
     settings: type | None = None  # the dataclass of `sim.<name>`
     loader: str | None = None  # a function of `module` that imports the library where `import` cannot
     check: Callable[[Any, Any], None] | None = None  # its rules on (sim config, the run's config)
+    # CPU time per design [ms] at dt = 1 ms in one process, with Python torques and with the native wire, as
+    # docs/performance.md measures it: what `pipeline.execution.cost` estimates a sweep from (None: unmeasured)
+    design_ms: float | None = None
+    native_ms: float | None = None
 
     @property
     def native_wire(self) -> bool:
@@ -131,12 +135,13 @@ class Engine:
 
 ENGINES: dict[str, Engine] = {e.name: e for e in (
     Engine("pybullet", "pipeline.sim.engine.pybullet_engine", "PyBulletEngine", None, "pybullet",
-           "pip install pybullet", package_version("pybullet")),
+           "pip install pybullet", package_version("pybullet"), design_ms=7.6),
     Engine("mujoco", "pipeline.sim.engine.mujoco_engine", "MuJoCoEngine", "MuJoCoWireEngine", "mujoco",
-           "pip install .[mujoco]", package_version("mujoco"), MujocoSettings, check=check_mujoco),
+           "pip install .[mujoco]", package_version("mujoco"), MujocoSettings, check=check_mujoco, design_ms=3.0,
+           native_ms=1.3),
     Engine("ode", "pipeline.sim.engine.ode_engine", "OdeEngine", None, "ode",
            "apt-get install python3-pyode (Debian), see README", lambda: debian_version("python3-pyode libode8"),
-           OdeSettings, loader="load_ode"),
+           OdeSettings, loader="load_ode", design_ms=4.4),
 )}
 
 EngineName = StrEnum("EngineName", [(name, name) for name in ENGINES], module=__name__)
