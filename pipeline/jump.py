@@ -5,7 +5,7 @@ from __future__ import annotations
 from omegaconf import DictConfig, OmegaConf
 
 from pipeline import cli
-from pipeline.config import ConfigError, JumpConfig
+from pipeline.config import ConfigError, JumpConfig, TendonModel
 from pipeline.model.design import design_points
 from pipeline.model.robot import build_robot
 from pipeline.model.tendon import check_fixed_points, check_geometry
@@ -13,6 +13,17 @@ from pipeline.sim.jumper import settings_line, simulate
 from pipeline.sim.libraries import library_problem
 from pipeline.sim.outcome import describe
 from pipeline.sim.spec import run_spec
+
+
+def about(cfg: JumpConfig) -> str:
+    return """python -m pipeline.jump [key=value ...]: simulate one design and print its outcome: category and why
+the run ended, lift-off, heel and toe heights, landing, and the wire's energy budget. Writes nothing.
+
+Cost: one design, a second or less (plus the start-up).
+
+Examples:
+  python -m pipeline.jump design=cluster3 tendon=eq1 sim.dt=0.0005
+  python -m pipeline.jump design.x_h=24 design.y_h=-95 design.x_k=1.5 design.y_k=-213.25 sim=mujoco"""
 
 
 def check_inputs(cfg: JumpConfig) -> None:
@@ -37,11 +48,11 @@ def _task(dcfg: DictConfig) -> None:
     d = cfg.design
     print(f"design          x_h {d.x_h:g}, y_h {d.y_h:g}, x_k {d.x_k:g}, y_k {d.y_k:g} mm")
     print(f"settings        {settings_line(spec)}")
-    print(describe(outcome, cfg.outcome.height_threshold))
+    print(describe(outcome, cfg.outcome.height_threshold, cfg.tendon.model == TendonModel.wire))
 
 
 def main() -> None:
-    cli.run("jump", _task, check_inputs, writes_run_dir=False)
+    cli.run("jump", _task, check_inputs, writes_run_dir=False, about=about)
 
 
 if __name__ == "__main__":

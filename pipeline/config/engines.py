@@ -85,10 +85,12 @@ class MujocoSettings:
 
 def check_mujoco(sim: Any, run: Any) -> None:
     require(sim.restitution == 0, "sim.restitution", sim.restitution,
-            "must be 0 with sim.engine=mujoco (MuJoCo has no restitution)")
+            "must be 0 with sim.engine=mujoco (MuJoCo has no restitution)",
+            also=[("sim.engine", sim.engine, f"has no restitution: sim.restitution={sim.restitution:g} must be 0")])
+    why = "MuJoCo then runs designs side by side, and a warm start would make results depend on the batch"
     require(not sim.mujoco.warmstart or str(run.tendon.model) != "wire", "sim.mujoco.warmstart",
-            sim.mujoco.warmstart, "must be false with tendon=wire: MuJoCo then runs designs side by side, and a "
-            "warm start would make results depend on the batch")
+            sim.mujoco.warmstart, f"must be false with tendon=wire: {why}",
+            also=[("tendon.model", run.tendon.model, f"needs sim.mujoco.warmstart=false: {why}")])
 
 
 @dataclass
@@ -121,6 +123,10 @@ class Engine:
     settings: type | None = None  # the dataclass of `sim.<name>`
     loader: str | None = None  # a function of `module` that imports the library where `import` cannot
     check: Callable[[Any, Any], None] | None = None  # its rules on (sim config, the run's config)
+    # CPU time per design [ms] at dt = 1 ms in one process, with Python torques and with the native wire, as
+    # docs/performance.md measures it: what `pipeline.execution.cost` estimates a sweep from (None: unmeasured)
+    design_ms: float | None = None
+    native_ms: float | None = None
 
     @property
     def native_wire(self) -> bool:
@@ -129,12 +135,13 @@ class Engine:
 
 ENGINES: dict[str, Engine] = {e.name: e for e in (
     Engine("pybullet", "pipeline.sim.engine.pybullet_engine", "PyBulletEngine", None, "pybullet",
-           "pip install pybullet", package_version("pybullet")),
+           "pip install pybullet", package_version("pybullet"), design_ms=7.6),
     Engine("mujoco", "pipeline.sim.engine.mujoco_engine", "MuJoCoEngine", "MuJoCoWireEngine", "mujoco",
-           "pip install .[mujoco]", package_version("mujoco"), MujocoSettings, check=check_mujoco),
+           "pip install .[mujoco]", package_version("mujoco"), MujocoSettings, check=check_mujoco, design_ms=3.0,
+           native_ms=1.3),
     Engine("ode", "pipeline.sim.engine.ode_engine", "OdeEngine", None, "ode",
            "apt-get install python3-pyode (Debian), see README", lambda: debian_version("python3-pyode libode8"),
-           OdeSettings, loader="load_ode"),
+           OdeSettings, loader="load_ode", design_ms=4.4),
 )}
 
 EngineName = StrEnum("EngineName", [(name, name) for name in ENGINES], module=__name__)

@@ -13,7 +13,9 @@ passed to `on_result`; what to retry is the caller's decision (`pipeline.executi
 
 from __future__ import annotations
 
+import asyncio
 import contextlib
+import importlib.util
 import os
 import signal
 import sys
@@ -22,6 +24,7 @@ import uuid
 import warnings
 from collections.abc import Callable, Generator, Iterator, Sequence
 from concurrent.futures.process import BrokenProcessPool
+from multiprocessing import resource_tracker
 from pathlib import Path
 from typing import Any, Generic, TypeVar
 
@@ -56,8 +59,23 @@ class WorkerCrashed(RuntimeError):
 
 def ignore_ctrl_c() -> None:
     """Worker initializer: Ctrl-C reaches the whole process group, but stopping is the client's job (it
-    ends the pool); a worker interrupted on its own would only print a traceback of its queue wait."""
+    ends the pool); a worker interrupted on its own would only print a traceback. The worker started with
+    Ctrl-C held back (`_ctrl_c_held`): ignoring it drops one that arrived during its imports."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
+
+
+@contextlib.contextmanager
+def _ctrl_c_held() -> Iterator[None]:
+    """Hold Ctrl-C back in this thread while it starts worker processes: they and the pool's threads
+    inherit the blocked signal, so no worker is interrupted before `ignore_ctrl_c`; a Ctrl-C that came
+    meanwhile reaches this thread as the block lifts."""
+    resource_tracker.ensure_running()  # started later, the standard library's tracker would unblock Ctrl-C
+    held = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, held)
 
 
 def _indexed(index: int, fn: Callable[[T], R], chunk: T) -> tuple[int, R]:
@@ -129,6 +147,34 @@ def _stream(fn: Callable[[T], R], chunks: Sequence[T], cfg: ExecutorConfig, isol
     yield from _dask(fn, chunks, cfg)
 
 
+SCHEDULER_TIMEOUT = 3.0  # [s] for a scheduler to answer before the sweep starts
+
+
+def dask_problem(cfg: ExecutorConfig) -> str | None:
+    """Why the dask executor cannot run, found before any work (one line, None if it can): dask.distributed
+    not installed, or no scheduler completing dask's handshake at `address` within SCHEDULER_TIMEOUT (dask's
+    client waits 30 s, then raises; a bare TCP connect is not enough, as a proxy may accept any)."""
+    if ExecutorKind(cfg.kind) is not ExecutorKind.dask:
+        return None
+    if importlib.util.find_spec("distributed") is None:
+        return "executor.kind=dask: needs dask.distributed, which is not installed: pip install .[dask]"
+    if not cfg.address:
+        return None
+    from distributed.comm import connect
+
+    async def handshake() -> None:
+        comm = await connect(cfg.address, timeout=SCHEDULER_TIMEOUT)
+        await comm.close()
+
+    try:
+        asyncio.run(handshake())
+    except Exception as err:  # refused, timed out, a malformed address, or a reply that is not dask's
+        why = _first_line(err) if isinstance(err, OSError | ValueError) else (
+            f"what answers is not a dask scheduler: {type(err).__name__}")
+        return f"executor.address={cfg.address}: no dask scheduler reachable ({why})"
+    return None
+
+
 def worker_count(cfg: ExecutorConfig) -> int:
     """How many chunks run at once: loky's processes (n_jobs < 0 counts back from all cores, as joblib
     does) or the dask LocalCluster's threads (for a remote scheduler the same numbers, a guess)."""
@@ -144,7 +190,9 @@ def _loky(fn: Callable[[T], R], chunks: Sequence[T], n_jobs: int) -> Generator[t
         parallel = joblib.Parallel(n_jobs=n_jobs, backend=LokyBackend(initializer=ignore_ctrl_c),
                                    return_as="generator_unordered", batch_size=1, pre_dispatch="2*n_jobs")
         try:
-            yield from parallel(calls)
+            with _ctrl_c_held():
+                outputs = parallel(calls)  # starts the workers and dispatches the first chunks, waits for none
+            yield from outputs
         except BrokenProcessPool as err:  # loky's TerminatedWorkerError is one
             running = {int(name) for name in os.listdir(marks) if name.isdigit()}
             codes = next((line.split("are", 1)[-1].strip() for line in str(err).splitlines() if "exit codes" in line),
