@@ -48,7 +48,7 @@ def test_a_point_of_the_space_is_written_where_its_rows_say():
     (["search.x_h.high=80"], "search.x_h.high=80: gives design="),
     (["search.tension.key=actuator.tensio"], "search.tension.key=actuator.tensio: names no key"),
     (["search.tension.low=30"], "search.tension.low=30"),
-    (["optimize.rungs=[16,50]"], "optimize.rungs=[16, 50]: must grow by one integer factor"),
+    (["optimize.rungs=[16,50]"], "optimize.rungs=[16,50]: must grow by one integer factor"),
     (["robot.kp_flight=null"], "search.kp_flight.key=robot.kp_flight: holds None"),
 ])
 def test_a_range_that_cannot_work_is_one_line_naming_its_key(args, named):

@@ -33,11 +33,11 @@ def test_the_grid_and_the_wire_end_follow_the_links():
 
 
 CHECKS = [  # (overrides, the key named, the rule's words)
-    (["robot.p0a=[-60,-78]"], "robot.p0a=[-60.0, -78.0]", "off the trunk and the actuator"),
-    (["robot.p3a=[-60,0]"], "robot.p3a=[-60.0, 0.0]", "off the foot"),
+    (["robot.p0a=[-60,-78]"], "robot.p0a=[-60,-78]", "off the trunk and the actuator"),
+    (["robot.p3a=[-60,0]"], "robot.p3a=[-60,0]", "off the foot"),
     (["robot.thigh_pulley.x=[0,80]"], "robot.thigh_pulley=", "off the thigh"),
-    (["robot.shank_pulley.y=[-10,20]"], "robot.shank_pulley.y=[-10.0, 20.0]", "crosses the knee"),
-    (["grid.y_k=[-245,-215]"], "grid.y_k=[-245.0, -215.0]", "crosses the knee at -238.75 mm"),
+    (["robot.shank_pulley.y=[-10,20]"], "robot.shank_pulley.y=[-10,20]", "crosses the knee"),
+    (["grid.y_k=[-245,-215]"], "grid.y_k=[-245,-215]", "crosses the knee at -238.75 mm"),
     (["robot.p3a=[0,-60]"], "robot.p3a=[0.0, -60.0]", "the wire cannot extend the leg"),
     (["robot.foot_side=1"], "robot.foot_side", "lies"),  # the crouch puts the shank in the ground
 ]
