@@ -21,10 +21,10 @@ from collections.abc import Callable, Iterator
 import numpy as np
 import pandas as pd
 
+from pipeline.analyses.robust.ensemble import entering, robust_chunk
 from pipeline.config import RobustConfig
 from pipeline.model.design import PARAMETERS
 from pipeline.sim.engine import mujoco_engine
-from pipeline.analyses.robust.ensemble import entering, robust_chunk
 from pipeline.stages.simulate import simulate_chunk
 from tests.conftest import jump_config
 from tests.test_jump import grid_sample

@@ -24,13 +24,13 @@ import pandas as pd
 from omegaconf import OmegaConf
 from scipy.stats import fisher_exact
 
+from pipeline.analyses.robust.ensemble import entering
+from pipeline.analyses.robust.stages import DESIGN_COLUMNS, best_designs, refine, robust_set, simulate_ensembles
 from pipeline.cli import compose_config
 from pipeline.config import PipelineConfig, jump_slice
-from pipeline.model.design import make_grid
-from pipeline.analyses.robust.stages import DESIGN_COLUMNS, best_designs, refine, robust_set, simulate_ensembles
 from pipeline.execution.runner import Runner
+from pipeline.model.design import make_grid
 from pipeline.stages.cluster import cluster, table2
-from pipeline.analyses.robust.ensemble import entering
 from pipeline.stages.simulate import simulate
 
 

@@ -21,8 +21,8 @@ from omegaconf import OmegaConf
 
 from pipeline.cli import compose_config
 from pipeline.config import jump_slice
-from pipeline.model.design import make_grid
 from pipeline.execution.runner import Runner
+from pipeline.model.design import make_grid
 from pipeline.stages.simulate import simulate
 
 

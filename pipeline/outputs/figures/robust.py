@@ -4,10 +4,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from matplotlib import colormaps
-from matplotlib.figure import Figure
-import numpy as np
 import pandas as pd
+from matplotlib.figure import Figure
 
 from pipeline.model.design import PARAMETERS
 from pipeline.model.paper import CLUSTER_MEANS as PAPER_MEANS

@@ -18,9 +18,9 @@ import rerun.blueprint as rrb
 from pipeline.config import DesignConfig
 from pipeline.model.robot import LINKS, MM, Point, Robot, box_corners
 from pipeline.model.tendon import DegenerateGeometry, Wire
-from pipeline.sim.jumper import Trajectory, settings_line
 from pipeline.outputs.palette import LINK_COLORS, SLACK, TAUT
 from pipeline.outputs.recordings.stream import scalars, series_style, write_recording
+from pipeline.sim.jumper import Trajectory, settings_line
 from pipeline.sim.outcome import Outcome, describe
 from pipeline.sim.spec import RunSpec
 
@@ -324,6 +324,7 @@ def write_jump_recording(path: Path, spec: RunSpec, traj: Trajectory, outcome: O
         scalars(rec, "plots/contact", scene.t_after[change], flags[change])
 
     name = f"jump ({design.x_h:g}, {design.y_h:g}, {design.x_k:g}, {design.y_k:g}) mm: {outcome.category}"
-    return write_recording(path, jump_recording_id(design, settings), name, jump_blueprint(side_eye(scene.lo, scene.hi)), fill)
+    blueprint = jump_blueprint(side_eye(scene.lo, scene.hi))
+    return write_recording(path, jump_recording_id(design, settings), name, blueprint, fill)
 
 

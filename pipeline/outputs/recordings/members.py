@@ -8,8 +8,8 @@ from __future__ import annotations
 import uuid
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -18,12 +18,12 @@ import rerun.blueprint as rrb
 
 from pipeline.config import DesignConfig
 from pipeline.model.robot import LINKS, MM
-from pipeline.sim.jumper import Trajectory
-from pipeline.sim.outcome import Outcome
-from pipeline.sim.spec import RunSpec
 from pipeline.outputs.palette import CATEGORY_COLOR_NAMES, CATEGORY_COLORS
 from pipeline.outputs.recordings.jump import FRAME_MARGIN, JumpScene, jump_scene, log_scene, side_eye
 from pipeline.outputs.recordings.stream import scalars, series_style, write_recording
+from pipeline.sim.jumper import Trajectory
+from pipeline.sim.outcome import Outcome
+from pipeline.sim.spec import RunSpec
 
 COLUMNS_PER_ROW = 3  # members per row of the grid of origins
 
