@@ -46,7 +46,7 @@ def write_study(out: Path, r: StudyResults, log=print) -> dict:
     figures.field_map(out / "height.png", r.outcomes, "height", "jump height min(max heel, max toe) [mm]",
                       level=threshold, level_label=f"threshold {threshold:g} mm", labels=r.labels)
     figures.energy_histogram(out / "energy.png", r.outcomes)
-    figures.loci_plot(out / "loci.png", r.solutions, r.labels, r.loci)
+    figures.loci_plot(out / "loci.png", r.solutions, r.labels, r.loci, bounds)
     write_report(out, r)
     summary = summarise(r, r.elapsed_s + time.perf_counter() - start)
     atomic_write(out / "summary.json", lambda tmp: tmp.write_text(json.dumps(summary, indent=2, default=str)))

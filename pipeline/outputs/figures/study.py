@@ -7,23 +7,26 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
-from matplotlib import colormaps
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
-from matplotlib.patches import Patch
+from matplotlib.patches import Patch, Rectangle
 
 from pipeline.model.design import PARAMETERS
 from pipeline.model.paper import CLUSTER_MEANS as PAPER_MEANS
 from pipeline.outputs.figures.canvas import save
+from pipeline.outputs.palette import PAPER_MEAN, cluster_color, unit
 
 SLICES = (("x_h", "y_h"), ("x_k", "y_k"))  # the thigh pulley's plane, then the shank pulley's
-PAPER_STYLE = {"marker": "*", "s": 220, "edgecolor": "k", "facecolor": "gold", "linewidth": 0.8, "zorder": 6}
+PAPER_STYLE = {"marker": "*", "s": 220, "edgecolor": "k", "facecolor": unit(PAPER_MEAN), "linewidth": 0.8,
+               "zorder": 6}
+LABEL_BOX = {"boxstyle": "round,pad=0.15", "facecolor": "white", "edgecolor": "none", "alpha": 0.85}
 NO_VALUE = "0.85"  # axes background: cells without a finite value (degenerate or NaN) show through
 
 
-def cluster_colour(label: int) -> tuple[float, float, float, float]:
-    """One fixed colour per cluster label (1, 2, ...), shared by every figure so a cluster reads the same."""
-    return colormaps["tab10"]((int(label) - 1) % 10)
+def cluster_colour(label: int) -> tuple[float, float, float]:
+    """Cluster `label`'s palette colour in matplotlib's form: a cluster reads the same in every figure and
+    recording."""
+    return unit(cluster_color(label))
 
 
 def _with_clusters(solutions: pd.DataFrame, labels: pd.DataFrame | None) -> pd.DataFrame:
@@ -33,12 +36,15 @@ def _with_clusters(solutions: pd.DataFrame, labels: pd.DataFrame | None) -> pd.D
     return solutions.drop(columns="cluster", errors="ignore").merge(labels[["design_id", "cluster"]], on="design_id")
 
 
-def _mark_paper(ax, a: str, b: str) -> None:
-    """The paper's Table 2 means as stars, each named beside (not on) its star."""
+def mark_paper(ax, a: str, b: str, named: bool = True) -> None:
+    """The paper's Table 2 means as stars, each named beside (not on) its star, in black on a white box
+    that reads on any background; `named=False`: smaller stars only, for axes where the box is small."""
     for k, mean in PAPER_MEANS.items():
         x, y = mean[PARAMETERS.index(a)], mean[PARAMETERS.index(b)]
-        ax.scatter(x, y, **PAPER_STYLE)
-        ax.annotate(f"P{k}", (x, y), xytext=(6, 4), textcoords="offset points", fontsize=8, weight="bold")
+        ax.scatter(x, y, **(PAPER_STYLE if named else {**PAPER_STYLE, "s": 70}))
+        if named:
+            ax.annotate(f"P{k}", (x, y), xytext=(7, 5), textcoords="offset points", fontsize=8, weight="bold",
+                        color="black", bbox=LABEL_BOX, zorder=7)
 
 
 def _mark_clusters(ax, clustered: pd.DataFrame, a: str, b: str, size: float) -> None:
@@ -46,10 +52,13 @@ def _mark_clusters(ax, clustered: pd.DataFrame, a: str, b: str, size: float) -> 
         ax.scatter(group[a], group[b], s=size, color=cluster_colour(label), edgecolor="k", linewidth=0.4, zorder=5)
 
 
+PAPER_HANDLE = Line2D([], [], ls="", marker="*", markersize=13, markerfacecolor=unit(PAPER_MEAN), markeredgecolor="k",
+                      label="paper's Table 2 means (P1-P4)")
+
+
 def _legend_handles(clustered: pd.DataFrame) -> list:
     """A discrete legend: the paper's means, then one entry per cluster of ours with its size."""
-    handles = [Line2D([], [], ls="", marker="*", markersize=13, markerfacecolor="gold", markeredgecolor="k",
-                      label="paper's Table 2 means (P1-P4)")]
+    handles = [PAPER_HANDLE]
     sizes = clustered["cluster"].value_counts().sort_index()
     handles += [Line2D([], [], ls="", marker="o", markersize=6, markerfacecolor=cluster_colour(k), markeredgecolor="k",
                        label=f"our cluster {k} ({n} design{'s' if n != 1 else ''})") for k, n in sizes.items()]
@@ -65,7 +74,7 @@ def pairwise_scatter(path: Path, solutions: pd.DataFrame, labels: pd.DataFrame, 
     axes = fig.subplots(2, 3)
     for ax, (a, b) in zip(axes.ravel(), combinations(PARAMETERS, 2), strict=True):
         _mark_clusters(ax, data, a, b, size=14)
-        _mark_paper(ax, a, b)
+        mark_paper(ax, a, b)
         ax.set_xlim(*bounds[a])
         ax.set_ylim(*bounds[b])
         ax.set_xlabel(f"{a} [mm]")
@@ -116,7 +125,7 @@ def field_map(path: Path, outcomes: pd.DataFrame, column: str, label: str, *, cm
             ax.contour(grid.columns, grid.index, np.ma.masked_invalid(values), levels=[level], colors="red",
                        linewidths=1.5)
         _mark_clusters(ax, clustered, a, b, size=40)
-        _mark_paper(ax, a, b)
+        mark_paper(ax, a, b)
         ax.set_xlabel(f"{a} [mm]")
         ax.set_ylabel(f"{b} [mm]")
         ax.set_title(f"({a}, {b}): each pixel the max over ({c}, {d})", fontsize=10)
@@ -146,25 +155,61 @@ def energy_histogram(path: Path, outcomes: pd.DataFrame) -> Path:
     return save(fig, path)
 
 
-def loci_plot(path: Path, solutions: pd.DataFrame, labels: pd.DataFrame, loci: dict[int, dict]) -> Path:
-    """The Eq. (4) loci for each cluster's K over the clusters' solutions."""
-    data = solutions.merge(labels, on="design_id") if len(solutions) else None
-    fig = Figure(figsize=(12, 5))
+def _span(points: list[np.ndarray], margin: float = 0.06) -> tuple[tuple[float, float], tuple[float, float]]:
+    """(x, y) limits holding every (n, 2) array of `points`, with `margin` of the span on each side."""
+    every = np.concatenate([np.asarray(p, dtype=float).reshape(-1, 2) for p in points])
+    lo, hi = every.min(axis=0), every.max(axis=0)
+    pad = margin * np.maximum(hi - lo, 1.0)
+    return (lo[0] - pad[0], hi[0] + pad[0]), (lo[1] - pad[1], hi[1] + pad[1])
+
+
+def loci_figure(solutions: pd.DataFrame, labels: pd.DataFrame, loci: dict[int, dict], bounds: dict) -> Figure:
+    """The Eq. (4) loci for each cluster's K beside the swept box and the clusters' successes: the P1a points
+    (left) and the P2a rays (right), the axes framed on everything drawn however far from the box it lies."""
+    data = _with_clusters(solutions, labels)
+    fig = Figure(figsize=(13, 6.2), layout="constrained")
     axes = fig.subplots(1, 2)
-    for label, locus in loci.items():
-        colour = cluster_colour(label)
-        if data is not None:
-            group = data[data["cluster"] == label]
-            axes[0].scatter(group["x_h"], group["y_h"], s=8, color=colour, alpha=0.5)
-            axes[1].scatter(group["x_k"], group["y_k"], s=8, color=colour, alpha=0.5, label=f"cluster {label}")
-        for seg in locus["p2a"]:
-            axes[1].plot(seg[:, 0], seg[:, 1], color=colour, lw=1.5)
-        for point in locus["p1a"]:
-            axes[0].scatter(point[0], point[1], marker="x", s=80, color=colour)
-    axes[0].set(xlabel="x_h [mm]", ylabel="y_h [mm]", xlim=(-5, 35), ylim=(-130, -90),
-                title="P1a meeting rows 1-2 of Eq. (4) (x) given the cluster's mean P2a")
-    axes[1].set(xlabel="x_k [mm]", ylabel="y_k [mm]", xlim=(-20, 20), ylim=(-245, -200),
-                title="P2a locus meeting row 3 for the cluster's K (lines)")
-    if data is not None and len(data):
-        axes[1].legend(fontsize=8)
-    return save(fig, path)
+    for ax, (a, b), part in zip(axes, SLICES, ("p1a", "p2a"), strict=True):
+        (a_lo, a_hi), (b_lo, b_hi) = bounds[a], bounds[b]
+        ax.add_patch(Rectangle((a_lo, b_lo), a_hi - a_lo, b_hi - b_lo, fill=False, ls="--", ec="0.4", lw=1.0))
+        drawn = [np.array([[a_lo, b_lo], [a_hi, b_hi]]), data[[a, b]].to_numpy(), *(
+            np.array([m[PARAMETERS.index(a)], m[PARAMETERS.index(b)]]) for m in PAPER_MEANS.values())]
+        handles = [Patch(fill=False, ls="--", ec="0.4", label="the swept box"), PAPER_HANDLE]
+        for label, group in data.groupby("cluster"):
+            ax.scatter(group[a], group[b], s=18, color=cluster_colour(label), edgecolor="k", linewidth=0.3, zorder=5)
+        for label in sorted(set(loci) | set(data["cluster"].tolist())):
+            colour, found = cluster_colour(label), loci.get(label, {}).get(part, [])
+            n = int((data["cluster"] == label).sum())
+            if label not in loci:
+                what = "no locus (not a reported cluster)"
+            elif part == "p1a":
+                for point in found:
+                    ax.scatter(point[0], point[1], marker="x", s=90, linewidths=2, color=colour, zorder=6)
+                what = f"{len(found)} P1a solution{'s' if len(found) != 1 else ''} (x)" if found else "no P1a solution"
+            else:
+                for seg in found:
+                    ax.plot(seg[:, 0], seg[:, 1], color=colour, lw=1.8, zorder=4)
+                what = f"{len(found)} P2a ray{'s' if len(found) != 1 else ''} (lines)" if found else "no P2a ray"
+            drawn += [np.asarray(p) for p in found]
+            handles.append(Line2D([], [], ls="-" if part == "p2a" and found else "", marker="o", markersize=6,
+                                  color=colour, markeredgecolor="k", label=f"cluster {label}: {n} successes, {what}"))
+        if part == "p2a" and any(loci.get(k, {}).get("p2a") for k in loci):
+            start = next(seg[0] for k in loci for seg in loci[k]["p2a"])
+            ax.scatter(*start, marker="D", s=40, facecolor="white", edgecolor="k", zorder=7)
+            handles.append(Line2D([], [], ls="", marker="D", markerfacecolor="white", markeredgecolor="k",
+                                  label="P3a at the crouch: the rays' origin"))
+        if not loci:
+            ax.text(0.5, 0.5, "no clusters, no loci", transform=ax.transAxes, ha="center", va="center", color="0.4")
+        mark_paper(ax, a, b, named=False)
+        x_lim, y_lim = _span(drawn)
+        ax.set(xlim=x_lim, ylim=y_lim, xlabel=f"{a} [mm]", ylabel=f"{b} [mm]")
+        ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.12), fontsize=8, ncol=1, frameon=False)
+    axes[0].set_title("P1a meeting rows 1-2 of Eq. (4) given the cluster's mean P2a", fontsize=10)
+    axes[1].set_title("P2a locus meeting row 3 for the cluster's mean K", fontsize=10)
+    fig.suptitle("The static model's loci (Section 4) against the grid our successes come from")
+    return fig
+
+
+def loci_plot(path: Path, solutions: pd.DataFrame, labels: pd.DataFrame, loci: dict[int, dict], bounds: dict
+              ) -> Path:
+    return save(loci_figure(solutions, labels, loci, bounds), path)
