@@ -1,4 +1,4 @@
-"""The side-by-side recording of a design's ensemble members (issue 13): what the file holds, not a snapshot."""
+"""The side-by-side recording of a design's ensemble members: what the file holds, not a snapshot."""
 
 from __future__ import annotations
 
@@ -15,9 +15,10 @@ from pipeline.analyses.robust.stages import record_members
 from pipeline.config import RobustConfig
 from pipeline.model.design import PARAMETERS
 from pipeline.model.robot import LINKS
-from pipeline.outputs.palette import CATEGORY_COLORS
+from pipeline.outputs.palette import CATEGORY_COLOR_NAMES, CATEGORY_COLORS
 from pipeline.sim.outcome import SUCCESS
 from tests.conftest import jump_spec
+from tests.test_replay import blueprint_components
 
 # the coarse grid's most reliable design in MuJoCo (p 0.30 of 256 runs): some members land, others fall
 BEST = {"design_id": 10634, "x_h": 21.0, "y_h": -95.0, "x_k": 12.0, "y_k": -214.75, "label": "best_1"}
@@ -37,7 +38,7 @@ def recorded(tmp_path_factory):
     chunks = defaultdict(list)
     for chunk in RrdReader(path).stream().to_chunks():
         chunks[chunk.entity_path].append(chunk.to_record_batch())
-    return table, name, chunks
+    return table, name, chunks, path
 
 
 def static(chunks, entity: str, component: str) -> list:
@@ -47,7 +48,7 @@ def static(chunks, entity: str, component: str) -> list:
 
 
 def test_one_file_with_every_member_in_its_own_cell(recorded):
-    table, name, chunks = recorded
+    table, name, chunks, _ = recorded
     assert name == "replay/robust_best_1_design_10634_members.rrd" and len(table) == 4
     assert (table["recording"] == name).all() and table["member"].is_monotonic_increasing
     members = {e.split("/")[2] for e in chunks if e.startswith("/world/member_")}
@@ -60,7 +61,7 @@ def test_one_file_with_every_member_in_its_own_cell(recorded):
 
 
 def test_members_coloured_by_outcome_with_their_parameters(recorded):
-    table, _, chunks = recorded
+    table, _, chunks, _ = recorded
     assert SUCCESS in set(table["outcome"]) and len(set(table["outcome"])) >= 2  # lands and fails side by side
     text = static(chunks, "/info/members", "TextDocument:text")[0]
     for i, row in enumerate(table.itertuples(index=False)):
@@ -79,3 +80,18 @@ def test_pick_members_shows_every_outcome():
     cats = ["fell"] * 5 + [SUCCESS, "too_low", "fell", SUCCESS]
     assert pick_members(cats, 4) == [0, 5, 6, 8]  # a success, a fall, a too-low, then the next success
     assert pick_members(cats, 20) == list(range(len(cats)))
+
+
+
+def test_height_plot_keeps_its_legend_off_the_curves(recorded):
+    """The members' plot hides its legend (an entry per member over the curves) and its title says how the
+    curves are coloured: by outcome, the colours the key panel names and the curves carry."""
+    table, _, chunks, path = recorded
+    components = blueprint_components(path)
+    (view,) = [p for p, c in components.items() if c.get("ViewBlueprint:class_identifier") == ["TimeSeries"]]
+    assert components[f"{view}/PlotLegend"]["PlotLegend:visible"] == [False]
+    assert "each member in its outcome's colour" in components[view]["ViewBlueprint:display_name"][0]
+    key = static(chunks, "/info/key", "TextDocument:text")[0]
+    for i, row in enumerate(table.itertuples(index=False)):
+        assert static(chunks, f"/plots/height/member_{i}", "SeriesLines:colors") == [rgba(CATEGORY_COLORS[row.outcome])]
+        assert f"{CATEGORY_COLOR_NAMES[row.outcome]}** {row.outcome}" in key

@@ -6,6 +6,7 @@ from __future__ import annotations
 import os
 import time
 from collections import defaultdict
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -18,23 +19,26 @@ from pipeline import view
 from pipeline.model.design import design_points
 from pipeline.model.robot import LINKS, MM, build_robot
 from pipeline.model.tendon import Wire
-from pipeline.outputs.figures.filmstrip import filmstrip_png, frame_indices
-from pipeline.outputs.palette import CATEGORY_COLOR_NAMES, CATEGORY_COLORS, TAUT
+from pipeline.outputs.events import jump_events
+from pipeline.outputs.figures.filmstrip import film_frames, filmstrip_png
+from pipeline.outputs.palette import CATEGORY_COLOR_NAMES, CATEGORY_COLORS, PAPER_MEAN, TAUT, cluster_color
 from pipeline.outputs.recordings.jump import (
     CONTACT_MARK,
     FRAME_MARGIN,
     GEOMETRY_PERIOD,
+    PLOTS,
     VIEW_ASPECT,
     VIEW_FOV_Y,
     jump_recording_id,
     kinematics,
     write_jump_recording,
 )
-from pipeline.outputs.recordings.overview import write_overview_recording
+from pipeline.outputs.recordings.overview import OTHER_RADIUS, SUCCESS_RADIUS, write_overview_recording
 from pipeline.sim.jumper import settings_line, simulate
-from pipeline.sim.outcome import FELL, SUCCESS, TOO_LOW
+from pipeline.sim.outcome import FELL, NO_LIFTOFF, SUCCESS, TOO_LOW, Outcome
 from pipeline.sim.spec import run_spec
 from tests.conftest import jump_config
+from tests.test_plots import delta_e
 
 MB = 1_000_000
 # The designs below were picked for their outcome (cluster 4 falls, SUCCESS_DESIGN succeeds) at mu 0.5, which
@@ -99,6 +103,10 @@ def win(tmp_path_factory) -> Jump:
 def state_times(j: Jump) -> np.ndarray:
     """The n + 1 state times: the Trajectory's rows and the final post-step state at t_end."""
     return np.r_[j.traj.t, j.traj.t_end]
+
+
+def rgba(color: tuple[int, ...]) -> int:
+    return int.from_bytes(bytes([*color[:3], color[3] if len(color) > 3 else 255]), "big")
 
 
 def rotate(quat: list[float], v: np.ndarray) -> np.ndarray:
@@ -167,6 +175,51 @@ def test_3d_view_is_a_side_view_framing_the_whole_motion(name, request):
                                     "plots/height": "TimeSeries", "plots/joint_angles": "TimeSeries",
                                     "plots/wire/tension": "TimeSeries", "plots/wire/travel": "TimeSeries",
                                     "plots/contact": "TimeSeries"}
+
+
+def flight(j: Jump) -> tuple[float, float]:
+    """[s] lift-off and the apex, found from the recording's own plot: the highest logged CoM between lift-off
+    and touch-down (or the end)."""
+    times, rows = j.temporal("/plots/height", "Scalars:scalars")
+    com = np.asarray(rows)[:, 2]
+    end = j.outcome.t_touchdown if j.outcome.touched_down else times[-1]
+    inside = (times >= j.outcome.t_liftoff - 1e-9) & (times <= end + 1e-9)
+    return j.outcome.t_liftoff, float(times[inside][np.argmax(com[inside])])
+
+
+@pytest.mark.parametrize("name", ["jump", "fall", "win"])
+def test_recording_opens_playing_liftoff_to_apex(name, request):
+    """The viewer opens on the jump, not on the robot standing at the end: the time panel's loop selection is
+    lift-off to apex, looping, collapsed (the 0.46 viewer's expanded panel would replace it; docs)."""
+    j = request.getfixturevalue(name)
+    assert j.outcome.lifted_off
+    (panel,) = [c for e, c in blueprint_components(j.path).items() if e.endswith("time_panel")]
+    start, apex = flight(j)
+    assert panel["TimePanelBlueprint:time_selection"][0] == {"min": round(start * 1e9), "max": round(apex * 1e9)}
+    assert start < apex < j.outcome.t_end
+    assert panel["TimePanelBlueprint:timeline"] == ["sim_time"]
+    assert panel["TimePanelBlueprint:loop_mode"] == [2]  # LoopMode.Selection
+    assert panel["TimePanelBlueprint:state"] == [2]  # PanelState.Collapsed
+    _, rows = j.temporal("/plots/height", "Scalars:scalars")
+    assert max(r[2] for r in rows) >= abs(rows[0][2])  # the apex is above the crouch, not a standing frame
+
+
+def test_plot_legends_are_off_the_curves_and_titles_name_the_colours(jump):
+    """No legend over the curves: each plot hides its legend and its title says which colour is which curve,
+    for the names and colours the file holds."""
+    components = blueprint_components(jump.path)
+    views = {c["ViewBlueprint:space_origin"][0]: path for path, c in components.items()
+             if c.get("ViewBlueprint:class_identifier") == ["TimeSeries"]}
+    assert set(views) == {p.entity for p in PLOTS}
+    for plot in PLOTS:
+        assert components[f"{views[plot.entity]}/PlotLegend"]["PlotLegend:visible"] == [False]
+        title = components[views[plot.entity]]["ViewBlueprint:display_name"][0]
+        names = jump.static(f"/{plot.entity}", "SeriesLines:names")
+        colors = jump.static(f"/{plot.entity}", "SeriesLines:colors")
+        assert len(names) == len(plot.series)
+        for (name, rgb, colour), logged_name, logged in zip(plot.series, names, colors, strict=True):
+            assert logged_name == name and logged == rgba(rgb)
+            assert f"{name} ({colour})" in title, (title, name)
 
 
 def test_ground_is_at_the_robots_scale_and_labels_do_not_cover_the_links(jump):
@@ -417,7 +470,69 @@ def test_overview_says_which_colour_is_which(tmp_path):
         count = f"{n} design{'s' if n != 1 else ''}"
         assert rows[cat] == f"- **{CATEGORY_COLOR_NAMES[cat]}** #{r:02x}{g:02x}{b:02x}: `{cat}`, {count}"
     assert "cluster 1, 2 designs" in legend and "cluster 2, 1 design\n" in legend and "Table 2 means (1," in legend
-    assert view_origins(path) == {"/": "3D", "info/y_k": "TextDocument", "info/legend": "TextDocument"}
+    assert view_origins(path) == {"/": "3D", "thigh_plane": "2D", "shank_plane": "2D", "info/y_k": "TextDocument",
+                                  "info/legend": "TextDocument"}
+
+
+def statics(path: Path) -> dict[str, dict[str, list]]:
+    """Entity -> component -> its static value, over the recording's data store."""
+    out: dict[str, dict[str, list]] = defaultdict(dict)
+    for chunk in RrdReader(path).stream().to_chunks():
+        if chunk.is_static:
+            batch = chunk.to_record_batch()
+            for name in batch.schema.names:
+                if ":" in name:
+                    out[chunk.entity_path][name] = batch.column(name).to_pylist()[-1]
+    return out
+
+
+def unpack(color: int) -> tuple[int, int, int, int]:
+    return tuple(color.to_bytes(4, "big"))
+
+
+def test_overview_opens_on_flat_views_where_successes_stand_out(tmp_path):
+    """The default views are the two pulley planes, framed on the swept grid, holding only the successes (large,
+    in cluster colours no category uses) and the paper's means labelled P1, P2; in 3D the successes are large
+    and every other category small and dimmed, the cluster points hidden (their colours are the flat views')."""
+    df = overview_frame()
+    means = {1: (25.7, -102.5, -5.6, -217.85), 2: (13.4, -97.2, -5.5, -220.85)}
+    path = write_overview_recording(tmp_path / "overview.rrd", df, means, None)
+    data = statics(path)
+    for plane, a, b in (("thigh", "x_h", "y_h"), ("shank", "x_k", "y_k")):
+        for c in (1, 2):
+            group = df[(df["category"] == SUCCESS) & (df["cluster"] == c)]
+            entity = data[f"/{plane}_plane/cluster_{c}"]
+            assert sorted(entity["Points2D:positions"]) == sorted((group[[a, b]].to_numpy() * [1, -1]).tolist())
+            assert entity["Points2D:radii"] == [-SUCCESS_RADIUS]  # ui points
+            assert unpack(entity["Points2D:colors"][0])[:3] == cluster_color(c)
+            assert all(f"design {i}:" in text for i, text in zip(group["design_id"], entity["Points2D:labels"],
+                                                                 strict=True))
+        paper = data[f"/{plane}_plane/paper"]
+        assert paper["Points2D:labels"] == ["P1", "P2"] and paper["Points2D:show_labels"] == [True]
+        assert unpack(paper["Points2D:colors"][0])[:3] == PAPER_MEAN
+        assert not any(e.startswith(f"/{plane}_plane/designs") for e in data)  # no failure clutters the planes
+    assert data["/paper/cluster_1"]["Points3D:labels"] == ["P1"]
+    success, fell = data["/designs/success"], data["/designs/fell"]
+    assert success["Points3D:radii"] == [-SUCCESS_RADIUS] and fell["Points3D:radii"] == [-OTHER_RADIUS]
+    assert OTHER_RADIUS < SUCCESS_RADIUS
+    assert unpack(success["Points3D:colors"][0])[3] == 255 and unpack(fell["Points3D:colors"][0])[3] < 255
+    categories = [unpack(data[f"/designs/{c}"]["Points3D:colors"][0])[:3] for c in set(df["category"])]
+    for c in (1, 2):
+        logged = unpack(data[f"/clusters/cluster_{c}"]["Points3D:colors"][0])[:3]
+        assert min(delta_e(logged, category) for category in categories) >= 30, (c, logged)
+
+    components = blueprint_components(path)
+    flat = {c["ViewBlueprint:space_origin"][0]: p for p, c in components.items()
+            if c.get("ViewBlueprint:class_identifier") == ["2D"]}
+    for plane, a, b in (("thigh", "x_h", "y_h"), ("shank", "x_k", "y_k")):
+        bounds = components[f"{flat[f'{plane}_plane']}/VisualBounds2D"]["VisualBounds2D:range"][0]
+        x_range, y_range = bounds["x_range"], bounds["y_range"]
+        assert x_range[0] < df[a].min() and df[a].max() < x_range[1]  # every grid cell inside the frame
+        assert y_range[0] < -df[b].max() and -df[b].min() < y_range[1]
+        assert x_range[1] - x_range[0] < 1.5 * (df[a].max() - df[a].min())  # framed on the grid, not far out
+    hidden = [p for p, c in components.items() if c.get("EntityBehavior:visible") == [False]]
+    three_d = [p for p, c in components.items() if c.get("ViewBlueprint:class_identifier") == ["3D"]]
+    assert len(three_d) == 2 and all(any(h.startswith(v) and "clusters" in h for h in hidden) for v in three_d)
 
 
 def test_overview_labels_by_design_id(tmp_path):
@@ -431,19 +546,60 @@ def test_overview_labels_by_design_id(tmp_path):
 
 
 # ----- filmstrip ------------------------------------------------------------------------------------------
-def test_filmstrip_png(jump, tmp_path):
-    path = filmstrip_png(tmp_path / "strip.png", jump.robot, jump.wire, jump.traj, "cluster 1", frames=6)
+def com_heights(j: Jump) -> tuple[np.ndarray, np.ndarray]:
+    """(state times [s], CoM height [m]) as the recording's height plot holds them (an independent path to
+    the states the filmstrip places)."""
+    times, rows = j.temporal("/plots/height", "Scalars:scalars")
+    return times, np.asarray(rows)[:, 2] * MM
+
+
+@pytest.mark.parametrize("name, frames", [
+    ("win", ["crouch", "lift-off", "apex", "touch-down", "settled"]),
+    ("fall", ["crouch", "lift-off", "apex", "touch-down", "fallen"]),
+    ("jump", ["crouch", "lift-off", "apex", "touch-down / end (touchdown_below_threshold)"]),
+])
+def test_filmstrip_frames_are_the_events(name, frames, request):
+    """The frames are the crouch, lift-off, the apex, touch-down and the last state, at the outcome's times
+    (the apex: the highest CoM in flight), not evenly spaced states of a robot standing after landing."""
+    j = request.getfixturevalue(name)
+    times, com = com_heights(j)
+    o = j.outcome
+    chosen = film_frames(jump_events(times, com, o))
+    assert [title for _, title in chosen] == frames
+    at = [times[row] for row, _ in chosen]
+    _, apex = flight(j)
+    expected = list(dict.fromkeys([0.0, o.t_liftoff, apex, o.t_touchdown, o.t_end]))  # one frame per state
+    np.testing.assert_allclose(at, expected, atol=1e-12)
+    assert com[chosen[2][0]] == com.max() and com[chosen[2][0]] * 1e3 == pytest.approx(o.max_com, abs=1e-9)
+
+
+def test_events_without_liftoff_or_touchdown():
+    """A push that never leaves the ground: crouch, its highest CoM, the end; no lift-off, apex or touch-down."""
+    stuck = replace(Outcome.not_simulated(NO_LIFTOFF, "no_liftoff_timeout"), t_end=0.4, steps=400)
+    t = np.linspace(0.0, 0.4, 401)
+    com = 0.1 + 0.02 * np.sin(np.pi * t / 0.4)
+    events = jump_events(t, com, stuck)
+    assert [(e.kind, e.label) for e in events] == [("crouch", "crouch"), ("apex", "highest CoM"),
+                                                   ("end", "end (no_liftoff_timeout)")]
+    assert [e.row for e in events] == [0, 200, 400]
+    airborne = replace(stuck, category="unfinished", stop_reason="max_time", lifted_off=True, t_liftoff=0.1)
+    events = jump_events(t, com, airborne)  # lifted off, never landed: the apex is sought from lift-off on
+    assert [(e.kind, round(e.t, 9)) for e in events] == [("crouch", 0.0), ("lift-off", 0.1), ("apex", 0.2),
+                                                         ("end", 0.4)]
+
+
+def test_filmstrip_png(win, tmp_path):
+    path = filmstrip_png(tmp_path / "strip.png", win.robot, win.wire, win.traj, win.outcome, "success",
+                         threshold_mm=200.0)
     assert path.exists() and sorted(p.name for p in tmp_path.iterdir()) == ["strip.png"]
     with Image.open(path) as img:
         assert img.format == "PNG"
         width, height = img.size
         pixels = np.asarray(img.convert("RGB")).reshape(-1, 3).astype(int)
     assert width > 2 * height and 600 < width < 3000 and 150 < height < 1000
-    orange = np.abs(pixels - np.array([255, 120, 20])).sum(axis=1) < 40  # the taut wire of the crouch frames
+    orange = np.abs(pixels - np.array(TAUT)).sum(axis=1) < 40  # the taut wire of the crouch frame
     assert orange.sum() > 50
     assert len(np.unique(pixels, axis=0)) > 50  # drawn, not blank
-    assert list(frame_indices(len(jump.traj.t) + 1, 6)) == [0, 76, 153, 229, 306, 382]  # crouch .. final state
-    assert list(frame_indices(3, 8)) == [0, 1, 2]
 
 
 # ----- viewer launcher ------------------------------------------------------------------------------------

@@ -16,6 +16,7 @@ import pandas as pd
 
 from pipeline.config import DesignConfig, ReplayConfig
 from pipeline.model.design import PARAMETERS, design_of
+from pipeline.model.robot import MM
 from pipeline.outputs.figures.filmstrip import filmstrip_png
 from pipeline.outputs.recordings.jump import write_jump_recording
 from pipeline.sim.jumper import Jumper, simulate
@@ -64,9 +65,10 @@ def render(spec: RunSpec, rows: pd.DataFrame, picks: pd.DataFrame) -> tuple[pd.D
                 film = ""
                 if pick.reason.startswith("cluster_"):
                     film = f"filmstrip_{pick.reason}.png"
-                    filmstrip_png(out / film, run.robot, run.wire(), traj,
+                    filmstrip_png(out / film, run.robot, run.wire(), traj, outcome,
                                   f"{pick.reason}: design {pick.design_id} {tuple(design.__dict__.values())} mm, "
-                                  f"{outcome.category}, height {outcome.height:.0f} mm")
+                                  f"{outcome.category}, height {outcome.height:.0f} mm",
+                                  threshold_mm=run.limits.height_threshold / MM)
                 entries.append({"design_id": pick.design_id, "reason": pick.reason, "recording": name,
                                 "filmstrip": film, "reproduced": not outcome.differences(row)})
         finally:

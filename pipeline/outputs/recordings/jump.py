@@ -1,8 +1,9 @@
 """One jump's Rerun recording: the robot in a side view, its wire, contacts and plots (docs/recordings.md
 lists every entity). Timeline `sim_time` in simulated seconds; a run of n steps has n + 1 states, row k
 the state before step k (the crouch first) and then the state after the last step. 3D frames are logged
-every `geometry_period` and wherever a contact marker changes; the plots hold every state. The scene
-(`jump_scene`, `log_scene`) is shared with the side-by-side ensemble recording."""
+every `geometry_period` and wherever a contact marker changes; the plots hold every state. The viewer
+opens playing lift-off to apex in a slow loop; each plot names its curves' colours in its title instead
+of a legend over them. The scene (`jump_scene`, `log_scene`) is shared with the ensemble recording."""
 
 from __future__ import annotations
 
@@ -18,6 +19,7 @@ import rerun.blueprint as rrb
 from pipeline.config import DesignConfig
 from pipeline.model.robot import LINKS, MM, Point, Robot, box_corners
 from pipeline.model.tendon import DegenerateGeometry, Wire
+from pipeline.outputs.events import APEX, CROUCH, LIFTOFF, jump_events
 from pipeline.outputs.palette import LINK_COLORS, SLACK, TAUT
 from pipeline.outputs.recordings.stream import scalars, series_style, write_recording
 from pipeline.sim.jumper import Trajectory, settings_line
@@ -27,9 +29,32 @@ from pipeline.sim.spec import RunSpec
 GEOMETRY_PERIOD = 2e-3  # [s] simulated time between logged 3D frames (OUR CHOICE: display only)
 CONTACT_MARK = 1e-3  # [m] foot corners this close to the ground are drawn as contact points (display only)
 OVERLAY_GAP = 3e-3  # [m] wire, pulleys, CoM and contacts are drawn this far in front of the links' front face
-HEIGHT_SERIES = ("heel", "toe", "CoM", "threshold")
-ANGLE_SERIES = ("hip theta1", "knee theta2", "ankle theta3", "trunk psi")
-CONTACT_SERIES = ("foot", "body")
+OPENING_SPEED = 0.2  # playback speed of the opening loop: lift-off to apex (~0.2 s simulated) in about a second
+
+
+@dataclass(frozen=True)
+class Plot:
+    """One time-series panel: its entity, title and (name, colour, colour name) per curve."""
+
+    entity: str
+    title: str
+    series: tuple[tuple[str, tuple[int, int, int], str], ...]
+
+    @property
+    def view_name(self) -> str:
+        """The title with each curve's colour: the legend, kept off the curves."""
+        return f"{self.title}: " + ", ".join(f"{name} ({colour})" for name, _, colour in self.series)
+
+
+HEIGHT = Plot("plots/height", "height [mm]", (("heel", (200, 120, 30), "brown"), ("toe", (40, 120, 200), "blue"),
+                                              ("CoM", (60, 60, 60), "dark grey"), ("threshold", (200, 60, 60), "red")))
+ANGLES = Plot("plots/joint_angles", "joint angles [deg]",
+              (("hip", (230, 25, 75), "red"), ("knee", (60, 180, 75), "green"), ("ankle", (0, 130, 200), "blue"),
+               ("trunk psi", (120, 120, 120), "grey")))
+TENSION = Plot("plots/wire/tension", "wire tension [N]", (("tension", TAUT, "orange"),))
+TRAVEL = Plot("plots/wire/travel", "wire travel [mm]", (("travel L0 - L", (120, 60, 160), "purple"),))
+CONTACT = Plot("plots/contact", "contact (0/1)", (("foot", (40, 200, 60), "green"), ("body", (230, 20, 20), "red")))
+PLOTS = (HEIGHT, ANGLES, TENSION, TRAVEL, CONTACT)
 
 VIEW_FOV_Y = np.radians(55.0)  # the Rerun viewer's default vertical field of view (its 3D eye)
 VIEW_ASPECT = 1.5  # width / height of the jump layout's 3D view at a common window size (framing only)
@@ -140,7 +165,22 @@ def side_eye(lo: np.ndarray, hi: np.ndarray) -> rrb.EyeControls3D:
                              eye_up=(0.0, 0.0, 1.0))
 
 
-def jump_blueprint(eye: rrb.EyeControls3D) -> rrb.Blueprint:
+def opening(scene: JumpScene, outcome: Outcome) -> tuple[float, float]:
+    """[s] the part of the run the viewer opens on: lift-off to apex, or the crouch to the highest CoM
+    without a lift-off (the whole run if that is a single state)."""
+    events = {e.kind: e for e in jump_events(scene.t, scene.geo["com"][:, 1], outcome)}
+    start = events[LIFTOFF].t if LIFTOFF in events else events[CROUCH].t
+    end = events[APEX].t
+    return (start, end) if end > start else (float(scene.t[0]), float(scene.t[-1]))
+
+
+def style(rec: rr.RecordingStream, plot: Plot, **kwargs: object) -> None:
+    series_style(rec, plot.entity, [name for name, _, _ in plot.series], [c for _, c, _ in plot.series], **kwargs)
+
+
+def jump_blueprint(eye: rrb.EyeControls3D, start: float, end: float) -> rrb.Blueprint:
+    """The layout: the side view and text panels left, the plots right (legends hidden: `Plot.view_name`),
+    playing `start`..`end` [s] in a loop, side panels collapsed."""
     return rrb.Blueprint(
         rrb.Horizontal(
             rrb.Vertical(
@@ -152,15 +192,16 @@ def jump_blueprint(eye: rrb.EyeControls3D) -> rrb.Blueprint:
                 ),
                 row_shares=[3, 2],
             ),
-            rrb.Vertical(
-                rrb.TimeSeriesView(origin="plots/height", name="height [mm]"),
-                rrb.TimeSeriesView(origin="plots/joint_angles", name="joint angles [deg]"),
-                rrb.TimeSeriesView(origin="plots/wire/tension", name="wire tension [N]"),
-                rrb.TimeSeriesView(origin="plots/wire/travel", name="wire travel [mm]"),
-                rrb.TimeSeriesView(origin="plots/contact", name="contact (0/1)"),
-            ),
+            rrb.Vertical(*(rrb.TimeSeriesView(origin=p.entity, name=p.view_name,
+                                              plot_legend=rrb.PlotLegend(visible=False)) for p in PLOTS)),
             column_shares=[3, 2],
         ),
+        # collapsed: the expanded panel of the 0.46 viewer replaces a loop selection it draws before this one
+        # is applied with the whole run (docs/recordings.md)
+        rrb.TimePanel(state="collapsed", timeline="sim_time", loop_mode="selection", playback_speed=OPENING_SPEED,
+                      time_selection=rrb.components.AbsoluteTimeRange(min=round(start * 1e9), max=round(end * 1e9))),
+        rrb.BlueprintPanel(state="collapsed"),
+        rrb.SelectionPanel(state="collapsed"),
     )
 
 
@@ -306,25 +347,22 @@ def write_jump_recording(path: Path, spec: RunSpec, traj: Trajectory, outcome: O
                                              media_type=rr.MediaType.MARKDOWN), static=True)
         rec.log("info/key", rr.TextDocument(view_key(threshold_mm), media_type=rr.MediaType.MARKDOWN), static=True)
 
-        # plots
-        series_style(rec, "plots/height", HEIGHT_SERIES, [(200, 120, 30), (40, 120, 200), (60, 60, 60), (200, 60, 60)])
-        scalars(rec, "plots/height", t, np.column_stack(
+        style(rec, HEIGHT)
+        scalars(rec, HEIGHT.entity, t, np.column_stack(
             [geo["heel"][:, 1] / MM, geo["toe"][:, 1] / MM, geo["com"][:, 1] / MM, np.full(m, float(threshold_mm))]))
-        series_style(rec, "plots/joint_angles", ANGLE_SERIES,
-                      [(230, 25, 75), (60, 180, 75), (0, 130, 200), (120, 120, 120)])
-        scalars(rec, "plots/joint_angles", t, np.degrees(qs[:, [3, 4, 5, 2]]))
-        series_style(rec, "plots/wire/tension", ["tension"], [TAUT])
-        scalars(rec, "plots/wire/tension", t[:n], tension)
-        series_style(rec, "plots/wire/travel", ["travel L0 - L"], [(120, 60, 160)])
-        scalars(rec, "plots/wire/travel", t, travel)
+        style(rec, ANGLES)
+        scalars(rec, ANGLES.entity, t, np.degrees(qs[:, [3, 4, 5, 2]]))
+        style(rec, TENSION)
+        scalars(rec, TENSION.entity, t[:n], tension)
+        style(rec, TRAVEL)
+        scalars(rec, TRAVEL.entity, t, travel)
         flags = np.column_stack([foot_contact, body_contact]).astype(float)
         change = np.unique(np.r_[_changes(flags), n - 1])
-        series_style(rec, "plots/contact", CONTACT_SERIES, [(40, 200, 60), (230, 20, 20)],
-                      interpolation_mode="stepafter")
-        scalars(rec, "plots/contact", scene.t_after[change], flags[change])
+        style(rec, CONTACT, interpolation_mode="stepafter")
+        scalars(rec, CONTACT.entity, scene.t_after[change], flags[change])
 
     name = f"jump ({design.x_h:g}, {design.y_h:g}, {design.x_k:g}, {design.y_k:g}) mm: {outcome.category}"
-    blueprint = jump_blueprint(side_eye(scene.lo, scene.hi))
+    blueprint = jump_blueprint(side_eye(scene.lo, scene.hi), *opening(scene, outcome))
     return write_recording(path, jump_recording_id(design, settings), name, blueprint, fill)
 
 

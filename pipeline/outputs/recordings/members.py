@@ -81,12 +81,17 @@ def cell_origins(scenes: Sequence[JumpScene]) -> tuple[np.ndarray, np.ndarray, n
 
 
 def members_blueprint(eye: rrb.EyeControls3D) -> rrb.Blueprint:
-    return rrb.Blueprint(rrb.Horizontal(
-        rrb.Vertical(rrb.Spatial3DView(origin="world", name="ensemble members, side view [m]", eye_controls=eye),
-                     rrb.TextDocumentView(origin="info/members", name="members"), row_shares=[3, 2]),
-        rrb.Vertical(rrb.TimeSeriesView(origin="plots/height", name="jump height so far [mm]"),
-                     rrb.TextDocumentView(origin="info/key", name="key"), row_shares=[3, 2]),
-        column_shares=[3, 2]))
+    """Opens at the end of the runs, where each member's outcome shows; the plot's legend is its title."""
+    return rrb.Blueprint(
+        rrb.Horizontal(
+            rrb.Vertical(rrb.Spatial3DView(origin="world", name="ensemble members, side view [m]", eye_controls=eye),
+                         rrb.TextDocumentView(origin="info/members", name="members"), row_shares=[3, 2]),
+            rrb.Vertical(rrb.TimeSeriesView(origin="plots/height", plot_legend=rrb.PlotLegend(visible=False),
+                                            name="jump height so far [mm]: each member in its outcome's colour, "
+                                                 "threshold (red)"),
+                         rrb.TextDocumentView(origin="info/key", name="key"), row_shares=[3, 2]),
+            column_shares=[3, 2]),
+        rrb.TimePanel(state="collapsed"), rrb.BlueprintPanel(state="collapsed"), rrb.SelectionPanel(state="collapsed"))
 
 
 def write_members_recording(path: Path, members: Sequence[Member], design: DesignConfig, nominal: RunSpec,

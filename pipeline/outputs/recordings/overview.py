@@ -1,4 +1,10 @@
-"""The design-space overview recording of a sweep (docs/recordings.md lists its entities)."""
+"""The design-space overview recording of a sweep (docs/recordings.md lists its entities).
+
+It opens on two flat views, the thigh pulley's plane (x_h, y_h) and the shank pulley's (x_k, y_k): every
+success a large dot in its Ward cluster's colour over the swept grid's faint cells, the paper's Table 2
+means gold and labelled P1..P4. Below, 3D views of (x_h, y_h, x_k), one y_k per step of the timeline
+`y_k_index` (or all of them): every design in its category's colour, successes large, the rest small and
+dimmed. The flat views draw y upwards (positions hold (x, -y)); hovering a dot names its design."""
 
 from __future__ import annotations
 
@@ -12,50 +18,127 @@ import pandas as pd
 import rerun as rr
 import rerun.blueprint as rrb
 
-from pipeline.outputs.palette import CATEGORY_COLOR_NAMES, CATEGORY_COLORS, CLUSTER_COLOR_NAMES, CLUSTER_COLORS
+from pipeline.model.design import PARAMETERS
+from pipeline.outputs.palette import (
+    CATEGORY_COLOR_NAMES,
+    CATEGORY_COLORS,
+    PAPER_MEAN,
+    RGB,
+    cluster_color,
+    cluster_color_name,
+)
 from pipeline.outputs.recordings.stream import write_recording
 from pipeline.sim.outcome import CATEGORIES, SUCCESS
 
-
-def overview_blueprint() -> rrb.Blueprint:
-    contents = ["designs/**", "clusters/**", "paper/**", "axes/**"]
-    everything = rrb.VisibleTimeRange("y_k_index", start=rrb.TimeRangeBoundary.infinite(),
-                                      end=rrb.TimeRangeBoundary.infinite())
-    return rrb.Blueprint(
-        rrb.Horizontal(
-            rrb.Spatial3DView(origin="/", contents=contents, name="designs at the selected y_k: x_h, y_h, x_k [mm]"),
-            rrb.Vertical(
-                rrb.Spatial3DView(origin="/", contents=contents, name="all y_k", time_ranges=[everything]),
-                rrb.TextDocumentView(origin="info/y_k", name="y_k slice"),
-                rrb.TextDocumentView(origin="info/legend", name="colours"),
-                row_shares=[3, 1, 5],
-            ),
-            column_shares=[3, 2],
-        ),
-    )
+PLANES = (("thigh", "x_h", "y_h"), ("shank", "x_k", "y_k"))  # flat view, its horizontal and vertical axis
+SUCCESS_RADIUS, OTHER_RADIUS, PAPER_RADIUS = 5.0, 1.5, 7.0  # [ui points]
+DIMMED = 110  # alpha of the non-success categories in the 3D views: they are the context, not the finding
+GRID_CELL: RGB = (120, 120, 120)
+PLANE_MARGIN = 0.08  # of the grid's span, around the swept box in the flat views
 
 
 def _designs(n: int) -> str:
     return f"{n} design{'s' if n != 1 else ''}"
 
 
+def _hex(color: RGB) -> str:
+    return "#{:02x}{:02x}{:02x}".format(*color)
+
+
 def overview_legend(counts: dict[str, int], clusters: dict[int, int], paper_means: Sequence[int]) -> str:
-    """Colour -> meaning for the overview's points (the viewer draws no legend for a 3D view)."""
-    lines = ["# Colours", "", "Outcome categories (entity `designs/<category>`):", ""]
-    for cat, n in counts.items():
-        r, g, b = CATEGORY_COLORS.get(cat, (0, 0, 0))
-        lines.append(f"- **{CATEGORY_COLOR_NAMES.get(cat, 'black')}** #{r:02x}{g:02x}{b:02x}: `{cat}`, {_designs(n)}")
-    if clusters:
-        lines += ["", "Our Ward clusters, larger dots (entity `clusters/cluster_<c>`):", ""]
-    for c, n in clusters.items():
-        r, g, b = CLUSTER_COLORS[c % len(CLUSTER_COLORS)]
-        lines.append(f"- **{CLUSTER_COLOR_NAMES[c % len(CLUSTER_COLORS)]}** #{r:02x}{g:02x}{b:02x}: "
-                     f"cluster {c}, {_designs(n)}")
+    """Colour -> meaning for the overview's points (the viewer draws no legend for spatial views)."""
+    lines = ["# Colours", "",
+             "**Flat views** (thigh and shank pulley planes, y drawn upwards): the successes, large, over the "
+             "swept grid's cells (small grey dots); **3D views**: every design at its (x_h, y_h, x_k), y_k on the "
+             "timeline (scrub it), successes large, the rest small and dimmed.", ""]
     if paper_means:
-        lines += ["", f"- **black, large, labelled**: the paper's Table 2 means ({len(paper_means)}, "
-                      "entity `paper/cluster_<i>`)"]
-    lines += ["", "Toggle an entity's visibility in the blueprint panel."]
+        lines += [f"- **gold, labelled P1..P{max(paper_means)}**: the paper's Table 2 means ({len(paper_means)}, "
+                  "entity `paper/cluster_<i>` and `<plane>_plane/paper`)", ""]
+    if clusters:
+        lines += ["Successes by our Ward cluster (flat views; in 3D entity `clusters/cluster_<c>`, hidden: "
+                  "show it in the blueprint panel):", ""]
+    for c, n in clusters.items():
+        lines.append(f"- **{cluster_color_name(c)}** {_hex(cluster_color(c))}: cluster {c}, {_designs(n)}")
+    lines += ["", "Outcome categories (3D views, entity `designs/<category>`):", ""]
+    for cat, n in counts.items():
+        color = CATEGORY_COLORS.get(cat, (0, 0, 0))
+        lines.append(f"- **{CATEGORY_COLOR_NAMES.get(cat, 'black')}** {_hex(color)}: `{cat}`, {_designs(n)}")
+    lines += ["", "Toggle an entity in the blueprint panel (the panel button, top right)."]
     return "\n".join(lines)
+
+
+def _plane_bounds(outcomes: pd.DataFrame, a: str, b: str) -> tuple[tuple[float, float], tuple[float, float]]:
+    """The flat view's (x, y) range in its drawn coordinates (a, -b): the swept box with a margin."""
+    (a_lo, a_hi), (b_lo, b_hi) = ((float(outcomes[p].min()), float(outcomes[p].max())) for p in (a, b))
+    ma, mb = PLANE_MARGIN * max(a_hi - a_lo, 1.0), PLANE_MARGIN * max(b_hi - b_lo, 1.0)
+    return (a_lo - ma, a_hi + ma), (-b_hi - mb, -b_lo + mb)
+
+
+def overview_blueprint(outcomes: pd.DataFrame) -> rrb.Blueprint:
+    contents = ["designs/**", "clusters/**", "paper/**", "axes/**"]
+    hidden = {"clusters": rrb.EntityBehavior(visible=False)}  # the successes' cluster colours live in the flat views
+    everything = rrb.VisibleTimeRange("y_k_index", start=rrb.TimeRangeBoundary.infinite(),
+                                      end=rrb.TimeRangeBoundary.infinite())
+    planes = []
+    for plane, a, b in PLANES:
+        x_range, y_range = _plane_bounds(outcomes, a, b)
+        (a_lo, a_hi), (b_lo, b_hi) = ((outcomes[p].min(), outcomes[p].max()) for p in (a, b))
+        planes.append(rrb.Spatial2DView(origin=f"{plane}_plane",
+                                        name=f"{plane} pulley [mm]: {a} {a_lo:g}..{a_hi:g} (right), "
+                                             f"{b} {b_lo:g}..{b_hi:g} (up)",
+                                        visual_bounds=rrb.VisualBounds2D(x_range=x_range, y_range=y_range)))
+    return rrb.Blueprint(
+        rrb.Horizontal(
+            rrb.Vertical(
+                rrb.Horizontal(*planes),
+                rrb.Tabs(rrb.Spatial3DView(origin="/", contents=contents, overrides=hidden,
+                                           name="every design at the selected y_k: x_h, y_h, x_k [mm]"),
+                         rrb.Spatial3DView(origin="/", contents=contents, overrides=hidden, name="all y_k",
+                                           time_ranges=[everything])),
+                row_shares=[3, 2],
+            ),
+            rrb.Vertical(rrb.TextDocumentView(origin="info/legend", name="colours"),
+                         rrb.TextDocumentView(origin="info/y_k", name="y_k slice"), row_shares=[4, 1]),
+            column_shares=[3, 1],
+        ),
+        rrb.TimePanel(state="collapsed", timeline="y_k_index"),
+        rrb.BlueprintPanel(state="collapsed"),
+        rrb.SelectionPanel(state="collapsed"),
+    )
+
+
+def _hover(rows: pd.DataFrame) -> list[str]:
+    ids = rows["design_id"] if "design_id" in rows.columns else rows.index
+    height = rows["height"] if "height" in rows.columns else pd.Series(np.nan, index=rows.index)
+    return [f"design {i}: ({xh:g}, {yh:g}, {xk:g}, {yk:g}) mm, height {h:.0f} mm"
+            for i, xh, yh, xk, yk, h in zip(ids, rows["x_h"], rows["y_h"], rows["x_k"], rows["y_k"], height,
+                                          strict=True)]
+
+
+def _log_planes(rec: rr.RecordingStream, outcomes: pd.DataFrame, groups: dict[str, tuple[np.ndarray, RGB]],
+                paper_means: dict[int, tuple[float, float, float, float]]) -> None:
+    """Each flat view: the grid's cells, the swept box, the successes by group (entity name -> mask of
+    `outcomes`, colour) and the paper's means."""
+    for plane, a, b in PLANES:
+        root = f"{plane}_plane"
+        cells = outcomes[[a, b]].drop_duplicates().to_numpy(dtype=float)
+        rec.log(f"{root}/grid", rr.Points2D(cells * [1, -1], radii=rr.Radius.ui_points([1.0]), colors=[GRID_CELL],
+                                            draw_order=1.0), static=True)
+        lo, hi = cells.min(axis=0), cells.max(axis=0)
+        rec.log(f"{root}/box", rr.LineStrips2D([[(lo[0], -lo[1]), (hi[0], -lo[1]), (hi[0], -hi[1]), (lo[0], -hi[1]),
+                                                 (lo[0], -lo[1])]], colors=[GRID_CELL], draw_order=0.5,
+                                               labels=["the swept grid"], show_labels=False), static=True)
+        for name, (mask, color) in groups.items():
+            rows = outcomes[mask]
+            rec.log(f"{root}/{name}", rr.Points2D(rows[[a, b]].to_numpy(dtype=float) * [1, -1], colors=[color],
+                                                  radii=rr.Radius.ui_points([SUCCESS_RADIUS]), labels=_hover(rows),
+                                                  show_labels=False, draw_order=10.0), static=True)
+        if paper_means:
+            ia, ib = PARAMETERS.index(a), PARAMETERS.index(b)
+            means = sorted(paper_means.items())
+            rec.log(f"{root}/paper", rr.Points2D([(m[ia], -m[ib]) for _, m in means], colors=[PAPER_MEAN],
+                                                 radii=rr.Radius.ui_points([PAPER_RADIUS]), show_labels=True,
+                                                 labels=[f"P{k}" for k, _ in means], draw_order=20.0), static=True)
 
 
 def write_overview_recording(path: Path, outcomes: pd.DataFrame,
@@ -63,11 +146,11 @@ def write_overview_recording(path: Path, outcomes: pd.DataFrame,
                              labels: pd.Series | None) -> Path:
     """Write the sweep's design-space overview (entities: module docstring) atomically to `path`.
 
-    `outcomes`: one row per design with x_h, y_h, x_k, y_k [mm] and `category`, optionally `cluster`
-    (int, -1 for non-successes). `labels`: cluster labels, used instead of the `cluster` column when given;
-    matched on the `outcomes` column named like their index (e.g. `design_id`), else on `outcomes.index`;
-    designs without a label (missing, -1 or NaN) belong to no cluster. `paper_means`: Table 2's cluster
-    number -> (x_h, y_h, x_k, y_k) [mm]."""
+    `outcomes`: one row per design with x_h, y_h, x_k, y_k [mm] and `category`, optionally `design_id`,
+    `height` (hover text) and `cluster` (int, -1 for non-successes). `labels`: cluster labels, used instead
+    of the `cluster` column when given; matched on the `outcomes` column named like their index (e.g.
+    `design_id`), else on `outcomes.index`; designs without a label (missing, -1 or NaN) belong to no
+    cluster. `paper_means`: Table 2's cluster number -> (x_h, y_h, x_k, y_k) [mm]."""
     cluster = None
     if labels is not None:
         labels = pd.Series(labels)
@@ -87,16 +170,21 @@ def write_overview_recording(path: Path, outcomes: pd.DataFrame,
     ordered = [c for c in CATEGORIES if c in present] + sorted(present - set(CATEGORIES))
 
     success = category == SUCCESS
+    clustered = np.zeros(len(outcomes), dtype=bool) if cluster is None else success & (cluster >= 0)
     cluster_sizes = {} if cluster is None else {
-        c: int((success & (cluster == c)).sum()) for c in sorted(set(cluster[success & (cluster >= 0)].tolist()))}
+        c: int((success & (cluster == c)).sum()) for c in sorted(set(cluster[clustered].tolist()))}
+    groups = {f"cluster_{c}": (success & (cluster == c), cluster_color(c)) for c in cluster_sizes}
+    if (success & ~clustered).any():
+        groups[SUCCESS] = (success & ~clustered, CATEGORY_COLORS[SUCCESS])
 
     def fill(rec: rr.RecordingStream) -> None:
         seq = [rr.TimeColumn("y_k_index", sequence=np.arange(m))]
         rec.log("info/legend", rr.TextDocument(overview_legend({c: int((category == c).sum()) for c in ordered},
                                                                cluster_sizes, sorted(paper_means)),
                                                media_type=rr.MediaType.MARKDOWN), static=True)
+        _log_planes(rec, outcomes, groups, paper_means)
 
-        def points(entity: str, mask: np.ndarray, color: tuple[int, int, int], ui_radius: float) -> None:
+        def points(entity: str, mask: np.ndarray, color: tuple[int, ...], ui_radius: float) -> None:
             rec.log(entity, rr.Points3D.from_fields(colors=[color], radii=rr.Radius.ui_points([ui_radius])),
                     static=True)
             order = np.argsort(index[mask], kind="stable")
@@ -104,14 +192,17 @@ def write_overview_recording(path: Path, outcomes: pd.DataFrame,
                 positions=pos[mask][order].reshape(-1, 3)).partition(np.bincount(index[mask], minlength=m)))
 
         for cat in ordered:
-            points(f"designs/{cat}", category == cat, CATEGORY_COLORS.get(cat, (0, 0, 0)), 3.0)
-        if cluster is not None:
-            for c in cluster_sizes:
-                points(f"clusters/cluster_{c}", success & (cluster == c), CLUSTER_COLORS[c % len(CLUSTER_COLORS)], 4.0)
+            color = CATEGORY_COLORS.get(cat, (0, 0, 0))
+            if cat == SUCCESS:
+                points(f"designs/{cat}", category == cat, color, SUCCESS_RADIUS)
+            else:
+                points(f"designs/{cat}", category == cat, (*color, DIMMED), OTHER_RADIUS)
+        for c in cluster_sizes:
+            points(f"clusters/cluster_{c}", success & (cluster == c), cluster_color(c), SUCCESS_RADIUS)
         for i, mean in sorted(paper_means.items()):
             x_h, y_h, x_k, y_k = (float(v) for v in mean)
-            marker = rr.Points3D([(x_h, y_h, x_k)], radii=rr.Radius.ui_points([8.0]), colors=[(0, 0, 0)],
-                                 labels=[f"paper cluster {i} (y_k {y_k:g} mm)"], show_labels=True)
+            marker = rr.Points3D([(x_h, y_h, x_k)], radii=rr.Radius.ui_points([PAPER_RADIUS]), colors=[PAPER_MEAN],
+                                 labels=[f"P{i}"], show_labels=True)
             rec.log(f"paper/cluster_{i}", marker, static=True)
         if m:
             lo = pos.min(axis=0)
@@ -130,4 +221,4 @@ def write_overview_recording(path: Path, outcomes: pd.DataFrame,
     digest = hashlib.sha256(pd.util.hash_pandas_object(outcomes[["x_h", "y_h", "x_k", "y_k", "category"]],
                                                        index=False).to_numpy().tobytes()).hexdigest()
     return write_recording(path, str(uuid.uuid5(uuid.NAMESPACE_URL, f"jumpwire/overview/{digest}")),
-                  f"jumpwire overview: {len(outcomes)} designs", overview_blueprint(), fill)
+                           f"jumpwire overview: {len(outcomes)} designs", overview_blueprint(outcomes), fill)
