@@ -57,27 +57,55 @@ def _dt_text(r: RobustResults, dt: float) -> str:
     return text
 
 
+def robust_answer(r: RobustResults, threshold: float, tolerances: str = "the tolerances below") -> str:
+    """Whether any design is robust, and the most reliable design with its interval: the section's answer
+    and the report's verdict."""
+    rc = r.rc
+    best, robust = best_designs(r.table, 1), robust_set(r.table, rc.p_min)
+    top = best.iloc[0] if len(best) else None
+    where = ("" if top is None else
+             f"design {int(top['design_id'])} (x_h, y_h, x_k, y_k = {top['x_h']:g}, {top['y_h']:g}, {top['x_k']:g}, "
+             f"{top['y_k']:g} mm): p_success {top['p_success']:.2f}, {int(top['successes'])}/{int(top['runs'])} runs, "
+             f"95 % interval [{top['p_low']:.2f}, {top['p_high']:.2f}]")
+    if len(robust):
+        return (f"**{len(robust)} design{'s' if len(robust) != 1 else ''} jump over {threshold:g} mm and land upright "
+                f"with probability above {rc.p_min:g}** (95 % Wilson interval above it) under {tolerances}; the most "
+                f"reliable is {where}.")
+    return (f"**No design is robust**: none jumps over {threshold:g} mm and lands upright with a probability "
+            f"certainly above {rc.p_min:g} under {tolerances}."
+            + (f" The most reliable is {where}." if where else " No design entered the ensemble."))
+
+
+def _tolerance_text(r: RobustResults, p_min: float) -> list[str]:
+    """The tolerance radii and p per rho, with the designs that never succeed at any rho (all the rows of a
+    small grid) folded into one line instead of a table of zeros."""
+    tol, rc = r.tolerance, r.rc
+    never = tol.groupby("design_id")["successes"].transform("sum").eq(0)
+    rhos = ", ".join(f"{rho:g}" for rho in rc.tolerance_rhos)
+    lines = []
+    if r.radii[["radius_certified", "radius_estimated"]].isna().all().all():
+        lines.append(f"No design keeps p_success above {p_min:g} at any rho, not even with exact pulleys (rho 0): "
+                     f"no tolerance radius for the {len(r.radii)} designs tried.")
+    else:
+        lines.append(markdown_table(r.radii))
+    if never.any():
+        folded = tol[never].drop_duplicates("design_id")
+        names = ", ".join(f"{int(d)} ({label})" for d, label in zip(folded["design_id"], folded["label"], strict=True))
+        lines += ["", f"Design{'s' if len(folded) != 1 else ''} {names}: no success in any run at any rho ({rhos} mm, "
+                      f"{int(tol[never]['runs'].max())} runs each; 95 % upper bound "
+                      f"{tol[never]['p_high'].max():.2f})."]
+    if (~never).any():
+        lines += ["", markdown_table(tol.loc[~never, ["design_id", "label", "rho", "runs", "successes", "p_success",
+                                                      "p_low", "p_high"]])]
+    return lines
+
+
 def robust_section(r: RobustResults, outcomes: pd.DataFrame, cfg: PipelineConfig, timings: dict[str, float]) -> str:
     """The report's "Robust designs" section, leading with the answer."""
     rc, table, threshold = r.rc, r.table, cfg.outcome.height_threshold
     best = best_designs(table, 5)
     robust = robust_set(table, rc.p_min)
-    lines = ["## Robust designs", ""]
-    if len(robust):
-        top = best.iloc[0]
-        lines.append(f"**Answer: {len(robust)} design(s) jump over {threshold:g} mm and land upright with probability "
-                     f"above {rc.p_min:g} (95 % Wilson interval above it)**; the most reliable is design "
-                     f"{int(top['design_id'])} (x_h, y_h, x_k, y_k = {top['x_h']:g}, {top['y_h']:g}, {top['x_k']:g}, "
-                     f"{top['y_k']:g} mm): {int(top['successes'])}/{int(top['runs'])} runs succeed, "
-                     f"p in [{top['p_low']:.2f}, {top['p_high']:.2f}].")
-    else:
-        top = best.iloc[0] if len(best) else None
-        where = ("" if top is None else
-                 f" The highest p_success is {top['p_success']:.2f} ({int(top['successes'])}/{int(top['runs'])} runs, "
-                 f"95 % interval [{top['p_low']:.2f}, {top['p_high']:.2f}]) at design {int(top['design_id'])} "
-                 f"(x_h, y_h, x_k, y_k = {top['x_h']:g}, {top['y_h']:g}, {top['x_k']:g}, {top['y_k']:g} mm).")
-        lines.append(f"**Answer: no design is robust**: none jumps over {threshold:g} mm and lands upright with a "
-                     f"probability certainly above {rc.p_min:g} under the tolerances below.{where}")
+    lines = ["## Robust designs", "", "Answer: " + robust_answer(r, threshold)]
     f = table[[f"n_{c}" for c in COUNTED] + ["n_other"]].sum().to_dict() if len(table) else {}
     cost, simulate = stage_time(timings), timings.get("simulate", math.nan)
     lines += ["", f"{r.entered:,} of {len(outcomes):,} designs entered the ensemble, {int(table['runs'].sum()):,} runs "
@@ -113,9 +141,7 @@ def robust_section(r: RobustResults, outcomes: pd.DataFrame, cfg: PipelineConfig
                   f"p_success stays above {rc.p_min:g}: certified = 95 % lower bound above it, estimated = point "
                   f"estimate; rho tried: {', '.join(f'{rho:g}' for rho in rc.tolerance_rhos)} mm, {rc.tolerance_runs} "
                   "runs each (common random numbers); NaN: even exact pulleys (rho 0) do not reach it.", "",
-                  markdown_table(r.radii), "",
-                  markdown_table(r.tolerance[["design_id", "label", "rho", "runs", "successes", "p_success", "p_low",
-                                              "p_high"]]),
+                  *_tolerance_text(r, rc.p_min),
                   "", "![tolerance](robust_tolerance.png)"]
     lines += ["", "![p_success](robust_p_success.png)", ""]
     if len(r.recordings):

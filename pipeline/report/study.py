@@ -14,8 +14,9 @@ from pipeline.execution.versions import versions_line
 from pipeline.model import paper
 from pipeline.model.design import PARAMETERS
 from pipeline.outputs.markdown import markdown_table
-from pipeline.report.robust import robust_section
+from pipeline.report.robust import robust_answer, robust_section
 from pipeline.sim.jumper import settings_line
+from pipeline.sim.outcome import SUCCESS
 from pipeline.sim.spec import run_spec
 from pipeline.study.results import StudyResults
 
@@ -138,6 +139,39 @@ def _replay_text(replays: pd.DataFrame) -> str:
             f"each cluster mean):\n\n{films or '_(no clusters)_'}")
 
 
+def _paper_means_verdict(across: pd.DataFrame, r: StudyResults) -> str:
+    """Whether the paper's Table 2 means succeed: in each engine run (its own settings at this dt) and, with
+    the robust stage, under its ensemble."""
+    ran = across[~across["category"].str.startswith("unavailable")] if len(across) else across
+    if ran.empty:
+        return "The paper's Table 2 cluster means were not run (`compare.engines` is empty or unavailable)."
+    parts = []
+    for engine, rows in ran.groupby("engine", sort=False):
+        counts = rows["category"].value_counts()
+        parts.append(f"{engine} {int(counts.get(SUCCESS, 0))} of {len(rows)} ("
+                     + ", ".join(f"{n} {c}" for c, n in counts.items()) + ")")
+    ok = int((ran["category"] == SUCCESS).sum())
+    head = ("**None of the paper's four Table 2 cluster means succeeds**" if ok == 0 else
+            f"**{ok} of the {len(ran)} runs of the paper's Table 2 cluster means succeed**")
+    text = (f"{head} in the engines run here (each with its own settings at dt {ran['dt_ms'].iloc[0]:g} ms): "
+            + "; ".join(parts) + ".")
+    if r.robust is not None and len(r.robust.paper):
+        runs = ", ".join(f"P{int(row.paper_cluster)} {int(row.successes)}/{int(row.runs)}"
+                         for row in r.robust.paper.sort_values("paper_cluster").itertuples(index=False))
+        text += f" Under the robust ensemble their runs succeed: {runs}."
+    return text
+
+
+def verdict(r: StudyResults) -> str:
+    """The report's opening: what this run found, in its own numbers, before any setting."""
+    cfg, found = r.cfg, len(r.solutions)
+    robust = ("Robustness was not assessed (`robust=off`)." if r.robust is None else
+              robust_answer(r.robust, cfg.outcome.height_threshold, "the tolerances of the Robust section"))
+    return "\n".join([f"- **{found:,} of {len(r.designs):,} designs succeed** on this grid (step "
+                      f"{cfg.grid.step:g} mm); the paper reports {paper.SOLUTIONS} on its 1.5 mm grid.",
+                      f"- {_paper_means_verdict(r.engines, r)}", f"- {robust}"])
+
+
 def write_report(out: Path, r: StudyResults) -> None:
     """Write report.md from a finished study's results (the plots are already in `out`)."""
     cfg, solutions, stats, analysed, outcomes = r.cfg, r.solutions, r.table2, r.analysed, r.outcomes
@@ -154,6 +188,8 @@ def write_report(out: Path, r: StudyResults) -> None:
     our_sizes = ", ".join(map(str, stats["size"].tolist())) or "-"
     com_ahead = r.com_ahead_of_toe_mm
     text = f"""# jumpwire report
+
+{verdict(r)}
 
 Settings: {settings_line(run_spec(cfg))}.
 Software: {versions_line(r.versions)}.
