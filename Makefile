@@ -81,7 +81,7 @@ lint: $(STAMP)
 clean:
 	rm -rf $(VENV) outputs multirun .cache
 
-# Issue 14: the paper's unknowns (conf/unknowns). Optuna and SALib come with the `dev` extra (the lock).
+# The studies of the paper's unknowns (conf/unknowns). Optuna and SALib come with the `dev` extra (the lock).
 .PHONY: sensitivity calibrate
 
 # Morris screening of the unknowns (MuJoCo, 7.5 mm grid): outputs/sensitivity/<overrides>/sensitivity.md.

@@ -54,7 +54,7 @@ def test_report_opens_with_its_verdict_then_settings(run):
     assert (f"design {int(best['design_id'])} " in lines[4] and f"p_success {best['p_success']:.2f}, "
             f"{int(best['successes'])}/{int(best['runs'])} runs, 95 % interval [{best['p_low']:.2f}, "
             f"{best['p_high']:.2f}]" in lines[4])
-    assert lines[5] == "" and lines[6].startswith("Settings: engine mujoco, dt 1 ms")
+    assert lines[5] == "" and lines[6].startswith("Settings: robot paper (Table 1), engine mujoco, dt 1 ms")
 
 
 def test_a_tolerance_table_of_zeros_is_one_line(run):

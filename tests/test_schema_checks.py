@@ -19,12 +19,15 @@ from pathlib import Path
 import pytest
 
 from pipeline.cli import UsageError, check, compose_config
-from pipeline.config import JumpConfig, PipelineConfig, StudyConfig
+from pipeline.config import JumpConfig, OptimizeStudyConfig, PipelineConfig, ProcedureStudyConfig, StudyConfig
 from pipeline.config.rules import NO_COUNTEREXAMPLE, dict_groups, leaf_fields, rules_of
 
 ROOT = Path(__file__).resolve().parents[1]
-# the smallest entry point's config that holds a key (the calibration's holds the studies' groups)
-CONFIGS = ((JumpConfig, "jump"), (PipelineConfig, "pipeline"), (StudyConfig, "calibrate"))
+# the smallest entry point's config that holds a key (the calibration's holds the studies' groups; the
+# design procedure's and the search's their own)
+CONFIGS = ((JumpConfig, "jump"), (PipelineConfig, "pipeline"), (StudyConfig, "calibrate"),
+           (ProcedureStudyConfig, "design"), (OptimizeStudyConfig, "optimize"))
+ENTRY_CONFIG = {"design": "procedure"}  # an entry point whose config file is named otherwise
 
 
 def config_of(key: str) -> str:
@@ -32,13 +35,21 @@ def config_of(key: str) -> str:
 
 
 def leaves() -> list[tuple[str, dataclasses.Field, type]]:
-    """Every leaf key of the schema, the entries of dict groups (`unknowns.<name>.<field>`) at the first
-    entry the default config holds."""
-    found = leaf_fields(StudyConfig)
-    for key, entry in dict_groups(StudyConfig):
-        name = next(iter(compose_config(config_of(key), [])[key]))
-        found += leaf_fields(entry, f"{key}.{name}.")
-    return found
+    """Every leaf key of every entry point's schema, the entries of dict groups (`unknowns.<name>.<field>`,
+    `search.<name>.<field>`) at the first entry the default config holds."""
+    found: dict[str, tuple[str, dataclasses.Field, type]] = {}
+    for schema, _ in CONFIGS:
+        for leaf in leaf_fields(schema):
+            found.setdefault(leaf[0], leaf)
+        for key, entry in dict_groups(schema):
+            name = next(iter(compose_config(file_of(config_of(key)), [])[key]))
+            for leaf in leaf_fields(entry, f"{key}.{name}."):
+                found.setdefault(leaf[0], leaf)
+    return list(found.values())
+
+
+def file_of(config: str) -> str:
+    return ENTRY_CONFIG.get(config, config)
 
 
 def plain(hint: object) -> object:
@@ -87,8 +98,8 @@ def cases() -> list[tuple[str, str, str, str]]:
     out = []
     for key, f, owner in leaves():
         hint = typing.get_type_hints(owner)[f.name]
-        out.append((config_of(key), key, "type", f"{key}={wrong_type(hint)}"))
-        out.extend((config_of(key), key, "rule", f"{key}={typed(r.counterexample)}") for r in rules_of(f)
+        out.append((file_of(config_of(key)), key, "type", f"{key}={wrong_type(hint)}"))
+        out.extend((file_of(config_of(key)), key, "rule", f"{key}={typed(r.counterexample)}") for r in rules_of(f)
                    if r.counterexample is not NO_COUNTEREXAMPLE)
     return out
 
@@ -98,7 +109,10 @@ CASES = cases()
 
 def base(config: str, tmp: Path) -> list[str]:
     """Where a run would write, should a bad value pass: nothing of the checkout is touched."""
-    return [] if config == "jump" else [f"cache_dir={tmp / 'cache'}", f"hydra.run.dir={tmp / 'out'}"]
+    if config == "jump":
+        return []
+    run_dir = [f"hydra.run.dir={tmp / 'out'}"]
+    return run_dir if config == "optimize" else [f"cache_dir={tmp / 'cache'}", *run_dir]
 
 
 @pytest.mark.parametrize(("config", "key", "kind", "override"), CASES, ids=[c[3] for c in CASES])
@@ -138,7 +152,8 @@ def test_coverage_per_group_is_reported_and_complete(capsys):
         for name, (n, wrong, broken) in table.items():
             print(f"  {name}: {n}, {wrong}, {broken}")
         print(f"  all: {sum(v[0] for v in table.values())} keys, {len(CASES)} cases")
-    assert set(table) >= {"robot", "sim", "robust", "calibrate", "sensitivity", "compare", "unknowns", "frame"}
+    assert set(table) >= {"robot", "sim", "robust", "calibrate", "sensitivity", "compare", "unknowns", "frame",
+                          "procedure", "search", "optimize"}
     assert all(n == wrong for n, wrong, _ in table.values())  # every key has its wrong-type case
 
 

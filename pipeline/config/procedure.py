@@ -5,12 +5,12 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from pipeline.config.rules import at_least, checked, free, items, one_of
+from pipeline.config.rules import at_least, checked, free, greater, items, one_of
 
 
 @dataclass
 class ProcedureConfig:
-    k: list[float] = checked(None, items(free()), factory=list)  # K = -Fy/T to design for; empty: where it fits
+    k: list[float] = checked(None, items(greater(0), distinct=True, what="values of K"), factory=list)  # K = -Fy/T to design for; empty: where it fits
     crouch: str = checked("both", one_of(("paper", "over_toe", "both")))  # the robot's, one over the toe, or both
     region: str = checked("reach", one_of(("reach", "pulleys")))  # where pulleys may go: the links' reach or
     # the robot's pulley regions
