@@ -10,7 +10,8 @@ from pipeline.config.rules import at_least, checked, free, greater, items, one_o
 
 @dataclass
 class ProcedureConfig:
-    k: list[float] = checked(None, items(greater(0), distinct=True, what="values of K"), factory=list)  # K = -Fy/T to design for; empty: where it fits
+    # K = -Fy/T to design for; empty: the values that fit the region
+    k: list[float] = checked(None, items(greater(0), distinct=True, what="values of K"), factory=list)
     crouch: str = checked("both", one_of(("paper", "over_toe", "both")))  # the robot's, one over the toe, or both
     region: str = checked("reach", one_of(("reach", "pulleys")))  # where pulleys may go: the links' reach or
     # the robot's pulley regions
