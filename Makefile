@@ -54,7 +54,7 @@ reproduce-mujoco: $(STAMP)  # the whole study, robust stage included, on the pap
 	$(PY) -m pipeline grid=paper sim=mujoco
 
 optimize: $(STAMP) system-deps  # search for a robot that lands (MuJoCo; the winner checked in pybullet and ODE)
-	$(PY) -m pipeline.optimize
+	$(PY) -m pipeline.optimize $(or $(ARGS),--default-study)
 
 engines: $(STAMP)
 	$(PY) -m pipeline.compare grid=coarse

@@ -11,7 +11,28 @@ from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, OmegaConf
 
 from pipeline import cli
+from pipeline.config import ProcedureStudyConfig
+from pipeline.execution.cost import duration, sweep_seconds
+from pipeline.model.design import make_grid
 from pipeline.sim.checks import check_sweep_inputs
+
+
+def about(cfg: ProcedureStudyConfig) -> str:
+    grid = len(make_grid(cfg.grid)) if cfg.procedure.compare_grid else 0
+    cost = duration(sweep_seconds(grid, cfg.sim.engine, cfg.sim.dt, cfg.executor))
+    return f"""python -m pipeline.design key=value ...: Section 4 run forwards for the robot. At its crouch and at the
+nearest crouch that puts the centre of mass over the toe (procedure.crouch), the designs whose toe force is
+vertical for K = -Fy/T (procedure.k, or the values that fit where pulleys may go) are sampled, simulated
+nominally and as robust ensembles, and set beside the best designs of the grid's own study. Writes
+procedure.md, candidates.csv and procedure_loci.png into outputs/design/<date>/<time>_<overrides>/.
+
+Cost: the grid's study per crouch ({grid:,} designs in {cfg.sim.engine}: {cost} each, nominal part) plus
+the candidates' ensembles (seconds).
+
+Examples:
+  python -m pipeline.design                                   the paper's robot, both crouches, coarse grid
+  python -m pipeline.design tendon=eq1 procedure.k=[0.15]     the paper's Eq. (1), one K
+  python -m pipeline.design robot=scaled actuator=strong      your own robot"""
 
 
 def _task(dcfg: DictConfig) -> None:
@@ -22,7 +43,7 @@ def _task(dcfg: DictConfig) -> None:
 
 
 def main() -> None:
-    cli.run("procedure", _task, check_sweep_inputs)
+    cli.run("procedure", _task, check_sweep_inputs, about=about)
 
 
 if __name__ == "__main__":

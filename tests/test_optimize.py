@@ -59,7 +59,7 @@ def test_a_range_that_cannot_work_is_one_line_naming_its_key(args, named):
 
 def test_the_same_seed_gives_the_same_study_and_every_rung_rule_holds(tmp_path):
     cfg = composed(*SMALL, "optimize.trials=12")
-    studies = [opt.search(cfg, tmp_path / name, log=lambda _: None) for name in ("a", "b")]
+    studies = [opt.search(cfg, tmp_path / name, log=lambda _: None)[0] for name in ("a", "b")]
     tables = [opt.trial_table(s) for s in studies]
     assert tables[0].equals(tables[1]) and len(tables[0]) == 12
     assert tables[0].loc[0, "y_h"] == pytest.approx(30.0)  # the configured robot is trial 0
@@ -67,18 +67,19 @@ def test_the_same_seed_gives_the_same_study_and_every_rung_rule_holds(tmp_path):
     pruned = tables[0][tables[0]["state"] == "pruned"]
     assert (complete["runs"] == 8).all() and (pruned["runs"] == 4).all() and len(pruned)
     other = opt.trial_table(opt.search(replace(cfg, optimize=replace(cfg.optimize, seed=1)), tmp_path / "c",
-                                       log=lambda _: None))
+                                       log=lambda _: None)[0])
     assert not other[["x_h", "tension"]].equals(tables[0][["x_h", "tension"]])
 
 
 def test_a_killed_study_resumes_where_it_stopped(tmp_path):
     cfg = composed(*SMALL, "optimize.trials=8")
-    study = opt.search(cfg, tmp_path, log=lambda _: None)
+    study, _ = opt.search(cfg, tmp_path, log=lambda _: None)
     first = opt.trial_table(study)
     study.ask()  # a trial a killed run left RUNNING
     more = replace(cfg, optimize=replace(cfg.optimize, trials=12))
     lines: list[str] = []
-    resumed = opt.search(more, tmp_path, log=lines.append)
+    resumed, before = opt.search(more, tmp_path, log=lines.append)
+    assert before == 8
     states = [t.state for t in resumed.trials]
     assert states.count(optuna.trial.TrialState.FAIL) == 1 and len(opt.finished(resumed)) == 12
     assert opt.trial_table(resumed).head(8).equals(first)  # the trials already run are kept as they were

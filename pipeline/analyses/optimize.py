@@ -190,8 +190,9 @@ def run_batch(cfg: OptimizeStudyConfig, study: optuna.Study, size: int) -> None:
         study.tell(trial, runs.row(rc)["p_low"])
 
 
-def search(cfg: OptimizeStudyConfig, out: Path, log: Callable[[str], None] = print) -> optuna.Study:
-    """Run (or resume) the study until `optimize.trials` trials have finished."""
+def search(cfg: OptimizeStudyConfig, out: Path, log: Callable[[str], None] = print) -> tuple[optuna.Study, int]:
+    """Run (or resume) the study until `optimize.trials` trials have finished; (the study, how many had
+    finished before this run). Ctrl-C stops it with the finished trials stored."""
     study = open_study(cfg, out, log)
     o = cfg.optimize
     if not study.trials:
@@ -199,10 +200,14 @@ def search(cfg: OptimizeStudyConfig, out: Path, log: Callable[[str], None] = pri
     begun, at_start = time.perf_counter(), len(finished(study))
     if at_start:
         log(f"optimize: resuming {o.study_name} at {at_start} of {o.trials} trials")
-    while (count := len(finished(study))) < o.trials:
-        run_batch(cfg, study, min(o.batch, o.trials - count))
-        log(progress_line(study, count, at_start, begun, o.trials))
-    return study
+    try:
+        while (count := len(finished(study))) < o.trials:
+            run_batch(cfg, study, min(o.batch, o.trials - count))
+            log(progress_line(study, at_start, begun, o.trials))
+    except KeyboardInterrupt:
+        raise KeyboardInterrupt(f"{len(finished(study))} finished trials are stored in "
+                                f"{out / o.storage}") from None
+    return study, at_start
 
 
 def valid_complete(study: optuna.Study) -> list[optuna.trial.FrozenTrial]:
@@ -210,7 +215,7 @@ def valid_complete(study: optuna.Study) -> list[optuna.trial.FrozenTrial]:
     return [t for t in finished(study) if t.state == optuna.trial.TrialState.COMPLETE and INVALID not in t.user_attrs]
 
 
-def progress_line(study: optuna.Study, before: int, at_start: int, begun: float, total: int) -> str:
+def progress_line(study: optuna.Study, at_start: int, begun: float, total: int) -> str:
     """Trials done, the best p_low so far and the time left at this run's pace."""
     count = len(finished(study))
     elapsed = time.perf_counter() - begun

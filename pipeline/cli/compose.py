@@ -387,7 +387,7 @@ def interrupted_line(err: KeyboardInterrupt, cache_dir: str | None, args: list[s
     module = spec.name.removesuffix(".__main__") if spec is not None else "pipeline"
     exe = os.path.relpath(sys.executable)
     again = shlex.join([exe if not exe.startswith("..") else Path(sys.executable).name, "-m", module, *args])
-    if cache_dir is None:
+    if cache_dir is None and not str(err):
         return f"interrupted: nothing was stored; run it again with: {again}"
     kept = str(err) or f"every finished stage and simulated chunk is stored in cache_dir={cache_dir}"
     return f"interrupted: {kept}; the same command resumes from there: {again}"

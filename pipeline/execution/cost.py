@@ -17,6 +17,17 @@ def sweep_seconds(designs: int, engine: object, dt: float, executor: ExecutorCon
     return designs * ms * 1e-3 * (1e-3 / dt) / worker_count(executor)
 
 
+# CPU seconds per trial of the default search (`python -m pipeline.optimize`, MuJoCo: docs/optimize.md); the
+# pace grows as the search finds robots worth more runs
+OPTIMIZE_TRIAL_CPU_S = 2.2
+
+
+def optimize_seconds(trials: int, executor: ExecutorConfig) -> float:
+    """Wall seconds of a search of `trials` trials shared by the executor's workers (the re-runs after it
+    take a minute or two more)."""
+    return trials * OPTIMIZE_TRIAL_CPU_S / worker_count(executor)
+
+
 def duration(seconds: float) -> str:
     """A rough duration: 'about 40 s', 'about 12 min', 'about 2.5 h' ('an unknown time' for nan)."""
     if seconds != seconds:

@@ -18,6 +18,7 @@ from pipeline.report.robust import robust_answer, robust_section
 from pipeline.sim.jumper import settings_line
 from pipeline.sim.outcome import SUCCESS
 from pipeline.sim.spec import run_spec
+from pipeline.stages.analytic import locus_test
 from pipeline.study.results import StudyResults
 
 
@@ -108,6 +109,22 @@ def _loci_text(cluster_loci: dict, cfg: PipelineConfig) -> str:
     return ("Loci for each cluster's mean K under the configured torque model (rays of P2a, points of P1a):\n\n"
             "| cluster | P2a rays | a ray crosses the (x_k, y_k) box | P1a points | one lies in the (x_h, y_h) box |\n"
             "|---|---|---|---|---|\n" + "\n".join(lines))
+
+
+def _locus_text(test: dict[str, float]) -> str:
+    """The locus measurement in one answer: are successes closer to their own K's locus than the failures
+    that jumped as high?"""
+    if not test["successes"] or not test["as_high"]:
+        return "Not measurable here: it needs successes and failures that jumped as high."
+    closer = test["p_value"] < 0.05 and test["auc"] > 0.5
+    answer = "Yes, in part" if closer else "No"
+    return (f"{answer}: the successes lie a median {test['median_successes_mm']:.1f} mm from the designs whose "
+            f"toe force is vertical at their own K, the failures that jumped as high {test['median_as_high_mm']:.1f}"
+            f" mm (n {test['successes']:.0f} and {test['as_high']:.0f}; a success lies closer in "
+            f"{test['auc']:.0%} of pairs, one-sided Mann-Whitney p = {test['p_value']:.2g}). "
+            + ("Closer, but more than 10 mm off: the loci narrow where to look, they do not pick the successes "
+               "out." if closer and test["median_successes_mm"] > 10 else
+               "Closer and near it." if closer else "The loci do not tell successes from jumps as high."))
 
 
 def _engines_text(across: pd.DataFrame, engine: str) -> str:
@@ -239,7 +256,11 @@ wire torques through Eq. (2), K = -Fy/T, and how far that explanation is off.
 The crouch posture is the same for every design; its centre of mass lies
 {com_ahead:.1f} mm ahead of the paper's toe (negative: behind it), so the condition
 of Section 4 that the CoM projects onto the toe is {"met" if abs(com_ahead) < 5 else "NOT met"}
-by the paper's own crouch angles with Table 1's masses.
+by the crouch angles and masses of robot {cfg.robot.name}{" (Table 1's)" if not run_spec(cfg).robot.differs else ""}.
+
+**Does Section 4 predict where the successes are?** {_locus_text(locus_test(analysed))}
+
+![locus distances](locus_distance.png)
 
 ![loci](loci.png)
 

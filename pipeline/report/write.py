@@ -4,6 +4,7 @@ all from one `StudyResults`."""
 from __future__ import annotations
 
 import json
+import math
 import time
 from pathlib import Path
 
@@ -11,9 +12,12 @@ from pipeline.atomic import atomic_write, write_table
 from pipeline.model.design import DESIGN_COLUMNS, PARAMETERS
 from pipeline.model.paper import CLUSTER_MEANS as PAPER_MEANS
 from pipeline.outputs.figures import study as figures
+from pipeline.outputs.figures.loci import locus_distance_figure
 from pipeline.outputs.recordings.overview import write_overview_recording
 from pipeline.report.robust import robust_summary, write_robust_files
 from pipeline.report.study import write_report
+from pipeline.sim.spec import run_spec
+from pipeline.stages.analytic import locus_test
 from pipeline.study.results import StudyResults
 
 
@@ -47,6 +51,7 @@ def write_study(out: Path, r: StudyResults, log=print) -> dict:
                       level=threshold, level_label=f"threshold {threshold:g} mm", labels=r.labels)
     figures.energy_histogram(out / "energy.png", r.outcomes)
     figures.loci_plot(out / "loci.png", r.solutions, r.labels, r.loci, bounds)
+    locus_distance_figure(out / "locus_distance.png", r.analysed, threshold)
     write_report(out, r)
     summary = summarise(r, r.elapsed_s + time.perf_counter() - start)
     atomic_write(out / "summary.json", lambda tmp: tmp.write_text(json.dumps(summary, indent=2, default=str)))
@@ -61,11 +66,13 @@ def summarise(r: StudyResults, wall_time: float) -> dict:
         "successes": len(r.solutions),
         "categories": r.outcomes["category"].value_counts().to_dict(),
         "cluster_sizes": r.labels["cluster"].value_counts().sort_index().tolist(),
+        "robot": {"name": r.cfg.robot.name, "differs_from_table_1": list(run_spec(r.cfg).robot.differs)},
         "engine": r.cfg.sim.engine,
         "dt": r.cfg.sim.dt,
         "tendon": str(r.cfg.tendon.model),
         "stability": r.stability.to_dict("records"),
         "com_ahead_of_toe_mm": r.com_ahead_of_toe_mm,
+        "locus_test": {k: None if math.isnan(v) else v for k, v in locus_test(r.analysed).items()},
         "paper_means": PAPER_MEANS,
         "wall_time_s": wall_time,
         "versions": r.versions,  # what these numbers came from (Python, numpy, engines, lock)

@@ -42,8 +42,7 @@ def run_optimization(cfg: OptimizeStudyConfig, out: Path, engine_sims: dict[str,
                      log: Callable[[str], None] = print) -> OptimizeResults:
     o = cfg.optimize
     begun = time.perf_counter()
-    before = len(opt.finished(opt.open_study(cfg, out, lambda _: None)))
-    study = opt.search(cfg, out, log)
+    study, before = opt.search(cfg, out, log)
     seconds = time.perf_counter() - begun
     top = opt.top_trials(study, o.top)
     if not top:

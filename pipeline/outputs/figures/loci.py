@@ -57,3 +57,25 @@ def loci_figure(path: Path, rows: Sequence[dict], title: str) -> Path:
                       markerscale=3)
     fig.suptitle(title)
     return save(fig, path)
+
+
+def locus_distance_figure(path: Path, analysed: pd.DataFrame, threshold_mm: float) -> Path:
+    """How far each analysed design lies from the vertical-force designs of its own K, per group: the
+    successes, the failures that jumped as high, and random failures (Section 4's claim: the first closest)."""
+    fig = Figure(figsize=(8, 4.2), layout="constrained")
+    ax = fig.subplots()
+    groups = (("success", "successes", "tab:green"),
+              ("as_high", f"failed, but above {threshold_mm:g} mm", "tab:orange"),
+              ("failure", "other failures (sample)", "0.6"))
+    data, names = [], []
+    for group, name, _ in groups:
+        d = analysed.loc[analysed["group"] == group, "locus_distance"]
+        d = d[np.isfinite(d)]
+        data.append(d.to_numpy() if len(d) else np.array([np.nan]))
+        names.append(f"{name}\n(n = {len(d)})")
+    parts = ax.boxplot(data, tick_labels=names, patch_artist=True, showfliers=False)
+    for patch, (_, _, colour) in zip(parts["boxes"], groups, strict=True):
+        patch.set_facecolor(colour)
+    ax.set(ylabel="distance to the designs of vertical toe force at the design's own K [mm]",
+           title="Section 4: do successes lie on their K's locus?")
+    return save(fig, path)
