@@ -27,7 +27,7 @@ Exit 0 when it matches, 1 when it does not (the differing fields are printed), 2
 MORE = """Cost: one design, a second or two.
 
 Example:
-  python -m pipeline.replay_design outputs/2026-01-01/10-00-00_grid=smoke 40 --out fell.rrd
+  python -m pipeline.replay_design outputs/<date>/<time>_grid=smoke 40 --out fell.rrd
   python -m pipeline.view fell.rrd"""
 
 

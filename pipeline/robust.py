@@ -33,7 +33,7 @@ MORE = """Cost: (rhos) x robust.tolerance_runs runs of one design; the default 5
 and a minute or two in pybullet.
 
 Example:
-  python -m pipeline.robust outputs/2026-01-01/10-00-00_grid=smoke 40 --rho 0,0.5,1 --p-min 0.5"""
+  python -m pipeline.robust outputs/<date>/<time>_grid=smoke 40 --rho 0,0.5,1 --p-min 0.5"""
 
 
 def parser() -> Parser:

@@ -75,7 +75,7 @@ MORE = """Cost: none (reads one file). Without a display it prints how to open t
 
 Examples:
   python -m pipeline.view                       (make view)
-  python -m pipeline.view outputs/2026-01-01/10-00-00_grid=smoke/replay/design_40.rrd"""
+  python -m pipeline.view outputs/<date>/<time>_grid=smoke/replay/design_40.rrd"""
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -1,4 +1,4 @@
-"""The unknowns, the sensitivity screening and the calibration (issue 14)."""
+"""The unknowns, the sensitivity screening and the calibration."""
 
 from __future__ import annotations
 

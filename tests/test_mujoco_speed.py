@@ -1,4 +1,4 @@
-"""Issue 15's MuJoCo speed levers leave results bit-identical, and `mujoco.batch.Batch` keeps its
+"""MuJoCo's speed levers leave results bit-identical, and `mujoco.batch.Batch` keeps its
 documented promise (bit-identical to a serial loop over one MjData per simulation, at any thread
 count, with per-simulation model fields) on this robot."""
 

@@ -1,4 +1,4 @@
-"""The robust stage (issue 13): intervals, perturbations, determinism, screening == full ensemble."""
+"""The robust stage: intervals, perturbations, determinism, screening == full ensemble."""
 
 from __future__ import annotations
 

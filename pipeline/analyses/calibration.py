@@ -186,7 +186,7 @@ def run_calibration(cfg: StudyConfig, out: Path, second_sim: SimConfig | None = 
     default = next((t for t in trials if t.user_attrs.get("default")), None)
     table = trial_table(trials)
     atomic_write(out / "calibration_trials.csv", lambda tmp: table.to_csv(tmp, index=False))
-    header = (f"Calibrated setting (issue 14): trial {best[0].number} of study '{c.study_name}', objective "
+    header = (f"Calibrated setting: trial {best[0].number} of study '{c.study_name}', objective "
               f"{best[0].value:.6f}\non grid step {cfg.grid.step} mm, engine {cfg.sim.engine}. Written by "
               "python -m pipeline.calibrate.")
     atomic_write(out / "best.yaml", lambda tmp: tmp.write_text(setting_yaml(cfg, best[0].params, header)))

@@ -19,7 +19,7 @@ def sweep_seconds(designs: int, engine: object, dt: float, executor: ExecutorCon
 
 # CPU seconds per trial of the default search (`python -m pipeline.optimize`, MuJoCo: docs/optimize.md); the
 # pace grows as the search finds robots worth more runs
-OPTIMIZE_TRIAL_CPU_S = 2.2
+OPTIMIZE_TRIAL_CPU_S = 0.6
 
 
 def optimize_seconds(trials: int, executor: ExecutorConfig) -> float:
