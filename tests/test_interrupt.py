@@ -97,12 +97,14 @@ def test_ctrl_c_on_a_sweep_is_one_line_and_the_same_command_resumes(tmp_path):
 
 
 def test_ctrl_c_on_one_jump_is_one_line(tmp_path):
-    args = ["sim.early_stop=false", "sim.max_time=600"]  # 10 min of simulated time: still running when hit
-    code, out, err, _ = interrupt("pipeline.jump", args, tmp_path, lambda text, _: "pybullet build time" in text)
+    # a robot that lands and stands, required to stand for minutes: still running when hit
+    args = ["+optimized=best", "sim.early_stop=false", "sim.max_time=600", "outcome.settle_time=500"]
+    started = time.monotonic()  # the jump prints nothing until it ends: interrupt it well inside its run
+    code, out, err, _ = interrupt("pipeline.jump", args, tmp_path, lambda text, _: time.monotonic() - started > 4)
     assert code == 130 and "Traceback" not in err + out, err
     lines = interruption_lines(err)
     assert len(lines) == 1 and lines[0].startswith("interrupted: nothing was stored; run it again with: "), lines
-    assert lines[0].endswith(" -m pipeline.jump sim.early_stop=false sim.max_time=600")
+    assert lines[0].endswith(" -m pipeline.jump " + " ".join(args))
 
 
 # Every Python process of the test imports this at start-up (site); a loky worker then takes seconds,
@@ -144,3 +146,22 @@ def test_ctrl_c_while_the_workers_start_prints_no_worker_traceback(tmp_path):
     err = (tmp_path / "stderr.txt").read_text()
     assert "Traceback" not in err and "KeyboardInterrupt" not in err and "Fatal" not in err, err
     assert sorted(err.splitlines()) == ["interrupted", "worker importing", "worker importing"], err
+
+
+def test_ctrl_c_in_a_search_keeps_its_trials_and_the_same_command_resumes(tmp_path):
+    small = ["optimize.rungs=[4,8]", "optimize.batch=4", "robust=quick", "optimize.top=1", "optimize.final_runs=8",
+             "optimize.verify=[]", "robust.tolerance_runs=2", "optimize.recordings=0", "hydra.run.dir=run"]
+    args = ["optimize.trials=400", *small]
+    code, out, err, _ = interrupt("pipeline.optimize", args, tmp_path,
+                                  lambda _, cwd: "trials," in (cwd / "stdout.txt").read_text())
+    assert code == 130 and "Traceback" not in err + out, err
+    lines = interruption_lines(err)
+    assert len(lines) == 1 and " finished trials are stored in " in lines[0], lines
+    assert lines[0].endswith(" -m pipeline.optimize " + shlex.join(args)), lines
+    kept = int(lines[0].removeprefix("interrupted: ").split()[0])
+    again = subprocess.run([sys.executable, "-m", "pipeline.optimize", f"optimize.trials={kept + 4}", *small],
+                           capture_output=True, text=True, cwd=tmp_path, timeout=300,
+                           env={**os.environ, "PYTHONPATH": str(ROOT)})
+    assert again.returncode == 0, again.stderr[-2000:]
+    assert f"resuming optimize at {kept} of {kept + 4} trials" in again.stdout
+    assert (tmp_path / "run" / "optimize.md").exists()

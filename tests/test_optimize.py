@@ -96,7 +96,7 @@ def test_the_winner_is_a_config_the_jump_takes(tmp_path):
     report = (run / "optimize.md").read_text()
     assert "## The winner in each engine" in report and "| pybullet |" in report
     start = composed(*SMALL)
-    winner = merge_setting(start, run / "best.yaml")
+    winner = merge_setting(start, run / "best.yaml", "best.yaml")
     finalists = pd.read_csv(run / "finalists.csv")
     study = optuna.load_study(study_name="optimize", storage=f"sqlite:///{run / 'optimize.db'}")
     chosen = study.trials[int(finalists.loc[0, "trial"])].params

@@ -122,9 +122,11 @@ def load_module(entry: Engine) -> ModuleType:
     """The engine's implementation module, its simulator imported (through its loader if it has one);
     EngineUnavailable, saying how to install it, if the simulator is missing."""
     try:
-        module = importlib.import_module(entry.module)
+        module = importlib.import_module(entry.module)  # imports its library (quietly, where it prints)
         if entry.loader is not None:
             getattr(module, entry.loader)()
+        else:  # the library itself, even when the module was imported before it went missing
+            importlib.import_module(entry.library)
     except ImportError as err:
         raise EngineUnavailable(f"sim.engine={entry.name}: cannot import {entry.library} ({err}); "
                                 f"{entry.install}") from err
