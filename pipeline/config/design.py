@@ -1,6 +1,7 @@
 """`design` and `grid`: the four pulley coordinates of one design, and the box of designs a sweep runs.
-Designs and grid boxes are in Sigma0 at theta = 0, as the paper's tables; the grids of `conf/grid` take
-their box from the robot's pulley regions (`${jw.pulleys:y_h}`), so it follows the robot's links."""
+Designs and grid boxes are in Sigma0 at theta = 0, as the paper's tables. The shipped ones are placed on
+their links: a grid takes its box from the robot's pulley regions (`${jw.pulleys:y_h}`) and a design its
+heights from its joint (`${jw.hip:22.5}`: 22.5 mm above the hip), so both follow the robot's links."""
 
 from __future__ import annotations
 
@@ -37,6 +38,14 @@ def pulley_box(axis: str, *, _root_: Any) -> list[float]:
     return [joint + float(v) for v in region.y]
 
 
+def above_joint(joint: str, offset: float, *, _root_: Any) -> float:
+    """Sigma0's y [mm] of a point `offset` mm above the robot's hip or knee at theta = 0 (towards the trunk):
+    the config resolvers `jw.hip` and `jw.knee`."""
+    robot = _root_.robot
+    hip = -float(robot.trunk.height)
+    return (hip if joint == "hip" else hip - float(robot.thigh.height)) + float(offset)
+
+
 def pulley_middle(axis: str, *, _root_: Any) -> float:
     """The middle of the robot's pulley region for a design coordinate (`design=middle`): `jw.middle`."""
     return sum(pulley_box(axis, _root_=_root_)) / 2
@@ -45,6 +54,10 @@ def pulley_middle(axis: str, *, _root_: Any) -> float:
 # registered on import: every config that names them (a grid, a run directory's saved config) resolves them
 OmegaConf.register_new_resolver("jw.pulleys", pulley_box, replace=True)
 OmegaConf.register_new_resolver("jw.middle", pulley_middle, replace=True)
+OmegaConf.register_new_resolver("jw.hip", lambda offset, _root_: above_joint("hip", offset, _root_=_root_),
+                                replace=True)
+OmegaConf.register_new_resolver("jw.knee", lambda offset, _root_: above_joint("knee", offset, _root_=_root_),
+                                replace=True)
 
 
 def axis_length(bounds: list[float], step: float) -> int:

@@ -15,7 +15,7 @@ from pipeline.config.design import DesignConfig, GridConfig
 from pipeline.config.engines import ENGINES
 from pipeline.config.outcome import OutcomeConfig
 from pipeline.config.procedure import ProcedureConfig
-from pipeline.config.robot import RobotConfig, outside
+from pipeline.config.robot import RobotConfig
 from pipeline.config.rules import (
     MISSING,
     ConfigError,
@@ -55,6 +55,54 @@ class JumpConfig:
         engine = ENGINES[str(self.sim.engine)]
         if engine.check is not None:
             engine.check(self.sim, self)
+        check_design(self.robot, self.design, f"{prefix}design.")
+
+
+PULLEYS = (("P1a", "thigh", "hip", "x_h", "y_h"), ("P2a", "shank", "knee", "x_k", "y_k"))
+
+
+def _reach(robot: RobotConfig, link: str) -> tuple[float, float, float, float]:
+    """Where an attachment on `link` may sit (x_lo, x_hi, y_lo, y_hi) [mm] from its proximal joint: the link's
+    box widened by robot.lever."""
+    x_lo, x_hi, y_lo, y_hi = robot.link_boxes()[link]
+    return x_lo - robot.lever, x_hi + robot.lever, y_lo - robot.lever, y_hi + robot.lever
+
+
+def _where(value: float, joint: str) -> str:
+    return f"{abs(value):g} mm {'above' if value >= 0 else 'below'} the {joint}"
+
+
+def check_design(robot: RobotConfig, design: DesignConfig, at: str) -> None:
+    """Each pulley of a design within its link's reach (one line naming the coordinate that leaves it)."""
+    (_, hip), (_, knee), _ = robot.joints_mm()
+    for (name, link, joint, x_key, y_key), origin in zip(PULLEYS, (hip, knee), strict=True):
+        x_lo, x_hi, y_lo, y_hi = _reach(robot, link)
+        x, y = getattr(design, x_key), getattr(design, y_key) - origin
+        off_x, off_y = max(x_lo - x, x - x_hi, 0.0), max(y_lo - y, y - y_hi, 0.0)
+        if off_x or off_y:
+            key, off = (x_key, off_x) if off_x >= off_y else (y_key, off_y)
+            where = _where(y, joint) if key == y_key else f"{x:g} mm across the {link} from the {joint}"
+            require(False, f"{at}{key}", getattr(design, key), f"puts {name} {where}, {off + robot.lever:g} mm off "
+                    f"the {link}, beyond robot.lever={robot.lever:g} mm (design=middle is the middle of the robot's "
+                    "pulley regions)")
+
+
+def check_grid(robot: RobotConfig, grid: GridConfig, at: str) -> None:
+    """Every pulley of a grid box on one side of its joint and within its link's reach."""
+    (_, hip), (_, knee), _ = robot.joints_mm()
+    for (_, link, joint, x_key, y_key), origin in zip(PULLEYS, (hip, knee), strict=True):
+        x_lo, x_hi, y_lo, y_hi = _reach(robot, link)
+        lo, hi = (float(v) for v in getattr(grid, y_key))
+        require(lo >= origin or hi <= origin, f"{at}{y_key}", [lo, hi], f"crosses the {joint} at {origin:g} mm: a "
+                "pulley box lies on one side of its joint (the robot's pulley regions: conf/robot)")
+        for key, (low, high), shift in ((x_key, (x_lo, x_hi), 0.0), (y_key, (y_lo, y_hi), origin)):
+            lo, hi = (float(v) - shift for v in getattr(grid, key))
+            off = max(low - lo, hi - high, 0.0)
+            end = lo if low - lo >= hi - high else hi
+            where = _where(end, joint) if key == y_key else f"{end:g} mm across the {link} from the {joint}"
+            require(off == 0, f"{at}{key}", [float(v) for v in getattr(grid, key)], f"reaches {where}, "
+                    f"{off + robot.lever:g} mm off the {link}, beyond robot.lever={robot.lever:g} mm (the robot's "
+                    f"pulley regions: ${{jw.pulleys:{key}}})")
 
 
 @dataclass
@@ -72,11 +120,7 @@ class PipelineConfig(JumpConfig):
 
     def validate(self, prefix: str) -> None:
         super().validate(prefix)
-        (_, hip), (_, knee), _ = self.robot.joints_mm()
-        for axis, joint, name in (("y_h", hip, "hip"), ("y_k", knee, "knee")):
-            lo, hi = (float(v) for v in getattr(self.grid, axis))
-            require(lo >= joint or hi <= joint, f"{prefix}grid.{axis}", [lo, hi], f"crosses the {name} at {joint:g} "
-                    "mm: a pulley box lies on one side of its joint (the robot's pulley regions: conf/robot)")
+        check_grid(self.robot, self.grid, f"{prefix}grid.")
 
 
 @dataclass
@@ -177,13 +221,7 @@ class OptimizeStudyConfig(JumpConfig):
         """What a trial's robot and design must pass: every rule of the robot, and pulleys its links reach."""
         check_tree(cfg.robot, "robot.")
         check_tree(cfg.actuator, "actuator.")
-        robot, d = cfg.robot, cfg.design
-        (_, hip), (_, knee), _ = robot.joints_mm()
-        boxes = robot.link_boxes()
-        for name, link, point in (("P1a", "thigh", (d.x_h, d.y_h - hip)), ("P2a", "shank", (d.x_k, d.y_k - knee))):
-            off = outside(point, boxes[link])
-            require(off <= robot.lever, "design", [d.x_h, d.y_h, d.x_k, d.y_k], f"puts {name} {off:g} mm off the "
-                    f"{link}, beyond robot.lever={robot.lever:g} mm")
+        check_design(cfg.robot, cfg.design, "design.")
 
 
 STUDY_GROUPS = ("unknowns", "sensitivity", "calibrate")  # the studies' own settings: no unknown sets one

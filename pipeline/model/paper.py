@@ -15,6 +15,20 @@ CLUSTER_MEANS = {  # Table 2, (x_h, y_h, x_k, y_k) [mm]
     3: (24.3, -97.3, 8.6, -223.75),
     4: (14.0, -100.4, 11.7, -215.25),
 }
+HIP, KNEE = -125.0, -238.75  # [mm] Table 1's hip and knee in Sigma0 at theta = 0: where Table 2's means sit
+
+
+def cluster_means_on(hip: float, knee: float) -> dict[int, tuple[float, float, float, float]]:
+    """Table 2's means at the same place on a robot's links whose hip and knee are at these heights [mm]
+    (Sigma0): each pulley keeps its offset from its joint. Table 1's robot gets Table 2's own numbers."""
+    return {k: (x_h, hip + (y_h - HIP), x_k, knee + (y_k - KNEE)) for k, (x_h, y_h, x_k, y_k) in CLUSTER_MEANS.items()}
+
+
+def is_table1(robot: Any) -> bool:
+    """Whether a robot config is Table 1's robot (the robot the paper's count and means belong to)."""
+    return not differences(robot)
+
+
 CLUSTER_SDS = {  # Table 2 standard deviations [mm]
     1: (3.2, 4.6, 4.8, 4.3),
     2: (4.5, 2.9, 3.5, 2.2),

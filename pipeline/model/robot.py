@@ -274,6 +274,11 @@ class Robot:
         d = _rotate((sigma0[0] - trunk_com[0], sigma0[1] - trunk_com[1]), q[2])
         return (q[0] + d[0], q[1] + d[1])
 
+    def paper_means(self) -> dict[int, tuple[float, float, float, float]]:
+        """Table 2's means [mm] at the same place on this robot's links (`paper.cluster_means_on`)."""
+        (_, hip), (_, knee), _ = self.joints
+        return paper.cluster_means_on(round(hip / MM, 9), round(knee / MM, 9))
+
     def paper_toe(self, theta: tuple[float, float, float]) -> Point:
         """The toe of Section 4: on the foot's axis, l4 from the ankle (the paper's x, y)."""
         l1, l2, l3, l4 = self.lengths

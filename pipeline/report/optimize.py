@@ -3,6 +3,7 @@ the winner as a config file, its parameters beside the start's, failure modes, t
 
 from __future__ import annotations
 
+from dataclasses import fields, is_dataclass
 from pathlib import Path
 
 import pandas as pd
@@ -12,7 +13,7 @@ from pipeline.analyses.optimize import INVALID
 from pipeline.analyses.robust.ensemble import COUNTED
 from pipeline.analyses.robust.factors import describe
 from pipeline.atomic import atomic_write, write_table
-from pipeline.config import OptimizeStudyConfig, search_values
+from pipeline.config import CONF_DIR, ActuatorConfig, OptimizeStudyConfig, RobotConfig, search_values
 from pipeline.config.search import get_key
 from pipeline.outputs.figures.optimize import optimize_figure
 from pipeline.outputs.markdown import markdown_table
@@ -23,20 +24,56 @@ from pipeline.study.optimize import OptimizeResults
 GOAL, FLOOR = 0.9, 0.8  # the issue's answer: p >= 0.9 with its interval above 0.8, in every engine
 
 
+def _table1(group: str, name: str, schema: type) -> object:
+    """A group's shipped default (Table 1's robot, the paper's actuator) as its typed config."""
+    return OmegaConf.to_object(OmegaConf.merge(OmegaConf.structured(schema),
+                                               OmegaConf.load(Path(CONF_DIR) / group / f"{name}.yaml")))
+
+
+def _differing(ours: object, theirs: object) -> dict:
+    """The fields of a config dataclass that differ from another's, nested blocks as their differing fields."""
+    out: dict = {}
+    for f in fields(ours):  # type: ignore[arg-type]
+        a, b = getattr(ours, f.name), getattr(theirs, f.name)
+        if is_dataclass(a):
+            if inner := _differing(a, b):
+                out[f.name] = inner
+        elif a != b:
+            out[f.name] = [float(v) for v in a] if isinstance(a, list) else a
+    return out
+
+
+def _on_joint(y: float, joint: float, resolver: str) -> float | str:
+    """A pulley's height as `${jw.hip:offset}` (the same place on any robot's links), if that gives the same
+    float back; else the Sigma0 value itself."""
+    offset = y - joint
+    return f"${{{resolver}:{offset!r}}}" if joint + offset == y else y
+
+
 def setting_yaml(cfg: OptimizeStudyConfig, header: str, name: str) -> str:
-    """The winner's searched keys (with those they move or scale) and the robot's `name` as a Hydra
-    config file for `+optimized=<name>`; a list element writes its whole list."""
-    tree: dict = {"robot": {"name": name}}
+    """The winner as a Hydra config file for `+optimized=<name>`: every robot and actuator key that differs
+    from Table 1's (the links included) with the robot's `name`, the design on its links, and every other
+    searched key (a list element writes its whole list): complete on top of the default config alone."""
+    robot = _differing(cfg.robot, _table1("robot", "paper", RobotConfig))
+    tree: dict = {"robot": {**robot, "name": name},
+                  "actuator": _differing(cfg.actuator, _table1("actuator", "cdu_j6", ActuatorConfig))}
     for p in cfg.search.values():
         for key in (p.key, *p.moves, *p.scales):
             parts = key.split(".")
             if parts[-1].isdigit():
                 parts = parts[:-1]
+            if parts[0] in ("robot", "actuator", "design"):
+                continue  # written whole above and below
             node = tree
             for part in parts[:-1]:
                 node = node.setdefault(part, {})
             value = get_key(cfg, ".".join(parts))
             node[parts[-1]] = [float(v) for v in value] if isinstance(value, list) else float(value)
+    (_, hip), (_, knee), _ = cfg.robot.joints_mm()
+    d = cfg.design
+    tree["design"] = {"x_h": float(d.x_h), "y_h": _on_joint(float(d.y_h), hip, "jw.hip"),
+                      "x_k": float(d.x_k), "y_k": _on_joint(float(d.y_k), knee, "jw.knee")}
+    tree = {k: v for k, v in tree.items() if v}
     lines = "".join(f"# {line}\n" for line in header.splitlines())
     return "# @package _global_\n" + lines + OmegaConf.to_yaml(OmegaConf.create(tree))
 
@@ -93,7 +130,8 @@ def write_optimization(out: Path, r: OptimizeResults) -> None:
               f"{_interval(r.engines.iloc[0])} in {r.engines.iloc[0]['engine']} on {o.final_runs} fresh members.\n"
               "Written by python -m pipeline.optimize; use: copy to conf/optimized/<name>.yaml, then "
               "python -m pipeline.jump +optimized=<name>")
-    best = setting_yaml(r.winner, header, f"{o.study_name}-seed{o.seed}")
+    named = f"{o.study_name}-seed{o.seed}"
+    best = setting_yaml(r.winner, header, named if cfg.robot.name == "paper" else f"{cfg.robot.name}-{named}")
     atomic_write(out / "best.yaml", lambda tmp: tmp.write_text(best))
     optimize_figure(out / "optimize.png", trials, r.importances, [int(x) for x in o.rungs], cfg.robust.p_min)
 

@@ -5,6 +5,7 @@ tolerance radii and recordings), its tables, figures and recordings, and summary
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -17,7 +18,6 @@ from pipeline.analyses.robust.select import best_designs, robust_set, stage_time
 from pipeline.atomic import atomic_write, write_table
 from pipeline.config import PipelineConfig
 from pipeline.model.design import DESIGN_COLUMNS, PARAMETERS
-from pipeline.model.paper import CLUSTER_MEANS as PAPER_MEANS
 from pipeline.outputs.figures import robust as robust_figures
 from pipeline.outputs.markdown import markdown_table
 from pipeline.outputs.recordings.p_success import write_robust_overview
@@ -153,7 +153,8 @@ def robust_section(r: RobustResults, outcomes: pd.DataFrame, cfg: PipelineConfig
     return "\n".join(lines)
 
 
-def write_robust_files(out: Path, r: RobustResults, outcomes: pd.DataFrame, bounds: dict) -> None:
+def write_robust_files(out: Path, r: RobustResults, outcomes: pd.DataFrame, bounds: dict,
+                       means: Mapping[int, Sequence[float]]) -> None:
     """robust.parquet (with cluster labels), robust_table2/_paper_means/_tolerance tables, figures, the
     design-space recording and the member recordings."""
     for name, data in r.recording_files.items():
@@ -162,10 +163,10 @@ def write_robust_files(out: Path, r: RobustResults, outcomes: pd.DataFrame, boun
     write_table(out, "robust_table2", r.table2)
     write_table(out, "robust_paper_means", r.paper)
     write_table(out, "robust_tolerance", r.tolerance)
-    robust_figures.p_success_map(out / "robust_p_success.png", r.table, outcomes, bounds, r.rc.p_min)
+    robust_figures.p_success_map(out / "robust_p_success.png", r.table, outcomes, bounds, r.rc.p_min, means)
     if len(r.tolerance):
         robust_figures.tolerance_plot(out / "robust_tolerance.png", r.tolerance, r.rc.p_min)
-    write_robust_overview(out / "robust_overview.rrd", r.table, PAPER_MEANS)
+    write_robust_overview(out / "robust_overview.rrd", r.table, means)
 
 
 def robust_summary(r: RobustResults, timings: dict[str, float]) -> dict:

@@ -22,11 +22,21 @@ from pipeline.stages.analytic import locus_test
 from pipeline.study.results import StudyResults
 
 
-def _paper_vs_ours(stats: pd.DataFrame, solutions: pd.DataFrame) -> pd.DataFrame:
+def not_table1(cfg: PipelineConfig) -> str:
+    """Empty for Table 1's robot; else the words that say the paper's numbers belong to another robot."""
+    differ = paper.differences(cfg.robot, cfg.actuator.tension)
+    if not differ:
+        return ""
+    return (f"The paper's numbers are Table 1's robot's; robot {cfg.robot.name} differs from it in {len(differ)} "
+            "key(s) (the settings line lists them), so they are quoted for orientation, not as its target, and the "
+            "paper's cluster means are placed at the same place on this robot's links (from the hip and the knee)")
+
+
+def _paper_vs_ours(stats: pd.DataFrame, solutions: pd.DataFrame, means: dict) -> pd.DataFrame:
     rows = []
     ours = stats[[f"{p}_mean" for p in PARAMETERS]].to_numpy() if len(stats) else np.empty((0, 4))
     pts = solutions[list(PARAMETERS)].to_numpy() if len(solutions) else np.empty((0, 4))
-    for k, mean in paper.CLUSTER_MEANS.items():
+    for k, mean in means.items():
         m = np.array(mean)
         row = {"paper cluster": k, "paper size": paper.CLUSTER_SIZES[k],
                "paper mean (x_h, y_h, x_k, y_k)": ", ".join(f"{v:g}" for v in mean),
@@ -184,8 +194,10 @@ def verdict(r: StudyResults) -> str:
     cfg, found = r.cfg, len(r.solutions)
     robust = ("Robustness was not assessed (`robust=off`)." if r.robust is None else
               robust_answer(r.robust, cfg.outcome.height_threshold, "the tolerances of the Robust section"))
+    whose = not_table1(cfg)
     return "\n".join([f"- **{found:,} of {len(r.designs):,} designs succeed** on this grid (step "
-                      f"{cfg.grid.step:g} mm); the paper reports {paper.SOLUTIONS} on its 1.5 mm grid.",
+                      f"{cfg.grid.step:g} mm); the paper reports {paper.SOLUTIONS} on its 1.5 mm grid"
+                      + (f" for Table 1's robot. {whose}." if whose else "."),
                       f"- {_paper_means_verdict(r.engines, r)}", f"- {robust}"])
 
 
@@ -214,7 +226,7 @@ Grid: {len(r.designs):,} designs (step {cfg.grid.step:g} mm). Wall time of this 
 ({", ".join(f"{k} {v:.1f} s" for k, v in r.timings.items())}).
 
 ## Paper vs. ours
-
+{f"{chr(10)}{not_table1(cfg)}.{chr(10)}" if not_table1(cfg) else ""}
 | | paper | ours |
 |---|---|---|
 | successful designs | {paper.SOLUTIONS} | {len(solutions)} |
@@ -226,7 +238,7 @@ Our Table 2 (mean and sample SD [mm] of the {cfg.cluster.n_report} largest clust
 
 Each of the paper's cluster means against ours:
 
-{markdown_table(_paper_vs_ours(stats, solutions))}
+{markdown_table(_paper_vs_ours(stats, solutions, r.spec.robot.paper_means()))}
 
 **Cut of the tree.** The paper does not say where it cut Ward's tree. Its four largest clusters hold
 273 + 165 + 126 + 93 = 657 of its 658 solutions, so it cut into at least five clusters with one nearly

@@ -10,7 +10,6 @@ from pathlib import Path
 
 from pipeline.atomic import atomic_write, write_table
 from pipeline.model.design import DESIGN_COLUMNS, PARAMETERS
-from pipeline.model.paper import CLUSTER_MEANS as PAPER_MEANS
 from pipeline.outputs.figures import study as figures
 from pipeline.outputs.figures.loci import locus_distance_figure
 from pipeline.outputs.recordings.overview import write_overview_recording
@@ -24,6 +23,7 @@ from pipeline.study.results import StudyResults
 def write_study(out: Path, r: StudyResults, log=print) -> dict:
     """Every file of a finished study in `out`; returns summary.json's content."""
     cfg, start = r.cfg, time.perf_counter()
+    means = r.spec.robot.paper_means()  # Table 2's means on this robot's links
     out.mkdir(parents=True, exist_ok=True)
     for name, data in r.replay_files.items():
         atomic_write(out / name, lambda tmp, data=data: tmp.write_bytes(data))
@@ -31,7 +31,7 @@ def write_study(out: Path, r: StudyResults, log=print) -> dict:
         if not r.replays["reproduced"].all():
             log(f"[replay] WARNING: {int((~r.replays['reproduced']).sum())} replays did not reproduce their sweep row")
         overview = r.outcomes[DESIGN_COLUMNS + ["category", "height"]]
-        write_overview_recording(out / "overview.rrd", overview, PAPER_MEANS,
+        write_overview_recording(out / "overview.rrd", overview, means,
                                  r.labels.set_index("design_id")["cluster"])
         log(f"[replay] {len(r.replays)} recordings in {out / 'replay'}, overview {out / 'overview.rrd'}")
     write_table(out, "outcomes", r.outcomes, csv=False)
@@ -43,14 +43,14 @@ def write_study(out: Path, r: StudyResults, log=print) -> dict:
     write_table(out, "stability", r.stability)
     bounds = {p: list(getattr(cfg.grid, p)) for p in PARAMETERS}
     if r.robust is not None:
-        write_robust_files(out, r.robust, r.outcomes, bounds)
+        write_robust_files(out, r.robust, r.outcomes, bounds, means)
     margins = {p: (lo - 1, hi + 1) for p, (lo, hi) in bounds.items()}
-    figures.pairwise_scatter(out / "pairwise.png", r.solutions, r.labels, margins)
+    figures.pairwise_scatter(out / "pairwise.png", r.solutions, r.labels, margins, means)
     threshold = cfg.outcome.height_threshold
     figures.field_map(out / "height.png", r.outcomes, "height", "jump height min(max heel, max toe) [mm]",
-                      level=threshold, level_label=f"threshold {threshold:g} mm", labels=r.labels)
+                      level=threshold, level_label=f"threshold {threshold:g} mm", labels=r.labels, means=means)
     figures.energy_histogram(out / "energy.png", r.outcomes)
-    figures.loci_plot(out / "loci.png", r.solutions, r.labels, r.loci, bounds)
+    figures.loci_plot(out / "loci.png", r.solutions, r.labels, r.loci, bounds, means)
     locus_distance_figure(out / "locus_distance.png", r.analysed, threshold)
     write_report(out, r)
     summary = summarise(r, r.elapsed_s + time.perf_counter() - start)
@@ -73,7 +73,7 @@ def summarise(r: StudyResults, wall_time: float) -> dict:
         "stability": r.stability.to_dict("records"),
         "com_ahead_of_toe_mm": r.com_ahead_of_toe_mm,
         "locus_test": {k: None if math.isnan(v) else v for k, v in locus_test(r.analysed).items()},
-        "paper_means": PAPER_MEANS,
+        "paper_means": r.spec.robot.paper_means(),  # Table 2's, placed on this robot's links
         "wall_time_s": wall_time,
         "versions": r.versions,  # what these numbers came from (Python, numpy, engines, lock)
         **({"robust": robust_summary(r.robust, r.timings)} if r.robust is not None else {}),

@@ -4,7 +4,7 @@ distances to the paper's clusters and how p moves with dt."""
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import replace
 
 import numpy as np
@@ -16,7 +16,6 @@ from pipeline.analyses.robust.factors import dt_factors
 from pipeline.analyses.robust.results import RobustResults
 from pipeline.config import RobustConfig
 from pipeline.model.design import DESIGN_COLUMNS, PARAMETERS
-from pipeline.model.paper import CLUSTER_MEANS as PAPER_MEANS
 from pipeline.model.paper import CLUSTER_SDS as PAPER_SDS
 from pipeline.sim.outcome import SUCCESS
 
@@ -115,14 +114,16 @@ def _nearest(mean: np.ndarray, sd: np.ndarray, points: np.ndarray) -> tuple[int 
     return i, float(d[i])
 
 
-def distances_to_paper(stats: pd.DataFrame, table: pd.DataFrame, n_best: int) -> pd.DataFrame:
-    """Each paper cluster mean's distance, in paper SDs, to the nearest robust cluster mean and to the
-    nearest of the `n_best` designs the report recommends (highest p_low with a success): the second
-    still says how far the paper's clusters lie from our best region when no design is robust."""
+def distances_to_paper(stats: pd.DataFrame, table: pd.DataFrame, n_best: int,
+                       means: Mapping[int, Sequence[float]]) -> pd.DataFrame:
+    """Each paper cluster mean's (`means`: on the robot's links) distance, in paper SDs, to the nearest robust
+    cluster mean and to the nearest of the `n_best` designs the report recommends (highest p_low with a
+    success): the second still says how far the paper's clusters lie from our best region when no design is
+    robust."""
     best = best_designs(table[table["successes"] > 0], n_best)
     ours = stats[[f"{p}_mean" for p in PARAMETERS]].to_numpy() if len(stats) else np.empty((0, 4))
     rows = []
-    for k, mean in PAPER_MEANS.items():
+    for k, mean in means.items():
         m, sd = np.array(mean), np.array(PAPER_SDS[k])
         c, d_cluster = _nearest(m, sd, ours)
         b, d_best = _nearest(m, sd, best[list(PARAMETERS)].to_numpy())

@@ -34,7 +34,7 @@ from pipeline.config import ClusterConfig, DesignConfig, PipelineConfig, RobustC
 from pipeline.execution.executor import worker_count
 from pipeline.execution.runner import ChunkJob, Runner, Stage
 from pipeline.model.design import DESIGN_COLUMNS, PARAMETERS, design_of
-from pipeline.model.paper import CLUSTER_MEANS as PAPER_MEANS
+from pipeline.model.robot import build_robot
 from pipeline.outputs.recordings.members import Member, members_table, write_members_recording
 from pipeline.sim.jumper import Jumper
 from pipeline.sim.rules import landing_margin
@@ -64,15 +64,16 @@ def paper_means_ensemble(spec: RunSpec, rc: RobustConfig) -> pd.DataFrame:
     """Every paper cluster mean's own p_success: the full ensemble (max_runs) at each mean."""
     full = replace(rc, sequential=False)  # max_runs at each mean
     jumper = Jumper(spec)
+    means = spec.robot.paper_means()
     try:
-        designs = [DesignConfig(*m) for m in PAPER_MEANS.values()]
+        designs = [DesignConfig(*m) for m in means.values()]
         rows = ens.ensemble(jumper, designs, full)
     finally:
         jumper.close()
     table = pd.DataFrame(rows, columns=ens.columns(rc))
-    table.insert(0, "paper_cluster", list(PAPER_MEANS))
+    table.insert(0, "paper_cluster", list(means))
     for i, p in enumerate(PARAMETERS):
-        table.insert(1 + i, p, [m[i] for m in PAPER_MEANS.values()])
+        table.insert(1 + i, p, [m[i] for m in means.values()])
     return table
 
 
@@ -211,5 +212,6 @@ def results(cfg: PipelineConfig, values: dict[str, Any]) -> RobustResults | None
         rc=rc, entered=len(values["robust designs"]), table=table, labels=labels, table2=stats,
         paper=values["robust paper means"], tolerance=tolerance,
         radii=radii(tolerance, rc.p_min) if len(tolerance) else pd.DataFrame(),
-        distances=distances_to_paper(stats, table, rc.refine) if len(table) else pd.DataFrame(),
+        distances=(distances_to_paper(stats, table, rc.refine, build_robot(cfg.robot).paper_means()) if len(table)
+                   else pd.DataFrame()),
         recordings=recordings, recording_files=files, dt_levels=dt_comparison(table, rc, cfg.sim.dt))

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 
 import numpy as np
@@ -9,13 +10,15 @@ import pandas as pd
 from matplotlib.figure import Figure
 
 from pipeline.model.design import PARAMETERS
+from pipeline.model.paper import CLUSTER_MEANS as PAPER_MEANS
 from pipeline.outputs.figures.canvas import save
 from pipeline.outputs.figures.study import SLICES, mark_paper
 
 DODGE = 0.4  # of the smallest gap between tried rhos: the width the designs' markers at one rho spread over
 
 
-def p_success_figure(table: pd.DataFrame, outcomes: pd.DataFrame, bounds: dict, p_min: float) -> Figure:
+def p_success_figure(table: pd.DataFrame, outcomes: pd.DataFrame, bounds: dict, p_min: float,
+                     means: Mapping[int, Sequence[float]] = PAPER_MEANS) -> Figure:
     """Two readable projections: for each (x_h, y_h) the best p_success over (x_k, y_k), and vice versa;
     designs not entering the ensemble count as 0; robust designs ringed; the paper's means as named stars."""
     full = outcomes[["design_id", *PARAMETERS]].merge(table[["design_id", "p_success", "p_low"]], on="design_id",
@@ -31,7 +34,7 @@ def p_success_figure(table: pd.DataFrame, outcomes: pd.DataFrame, bounds: dict, 
             ax.scatter(robust[a], robust[b], s=30, facecolor="none", edgecolor="cyan",
                        label=f"robust (p_low > {p_min:g})")
             ax.legend(loc="lower right", fontsize=8)
-        mark_paper(ax, a, b)
+        mark_paper(ax, a, b, means=means)
         ax.set_xlim(*bounds[a])
         ax.set_ylim(*bounds[b])
         ax.set_xlabel(f"{a} [mm]")
@@ -42,8 +45,9 @@ def p_success_figure(table: pd.DataFrame, outcomes: pd.DataFrame, bounds: dict, 
     return fig
 
 
-def p_success_map(path: Path, table: pd.DataFrame, outcomes: pd.DataFrame, bounds: dict, p_min: float) -> Path:
-    return save(p_success_figure(table, outcomes, bounds, p_min), path)
+def p_success_map(path: Path, table: pd.DataFrame, outcomes: pd.DataFrame, bounds: dict, p_min: float,
+                  means: Mapping[int, Sequence[float]] = PAPER_MEANS) -> Path:
+    return save(p_success_figure(table, outcomes, bounds, p_min, means), path)
 
 
 def tolerance_figure(tolerance: pd.DataFrame, p_min: float) -> Figure:

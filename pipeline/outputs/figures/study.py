@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping, Sequence
 from itertools import combinations
 from pathlib import Path
 
@@ -36,10 +37,11 @@ def _with_clusters(solutions: pd.DataFrame, labels: pd.DataFrame | None) -> pd.D
     return solutions.drop(columns="cluster", errors="ignore").merge(labels[["design_id", "cluster"]], on="design_id")
 
 
-def mark_paper(ax, a: str, b: str, named: bool = True) -> None:
-    """The paper's Table 2 means as stars, each named beside (not on) its star, in black on a white box
-    that reads on any background; `named=False`: smaller stars only, for axes where the box is small."""
-    for k, mean in PAPER_MEANS.items():
+def mark_paper(ax, a: str, b: str, named: bool = True, means: Mapping[int, Sequence[float]] = PAPER_MEANS) -> None:
+    """The paper's Table 2 means (`means`: placed on the robot's links, `Robot.paper_means`) as stars, each
+    named beside (not on) its star, in black on a white box that reads on any background; `named=False`:
+    smaller stars only, for axes where the box is small."""
+    for k, mean in means.items():
         x, y = mean[PARAMETERS.index(a)], mean[PARAMETERS.index(b)]
         ax.scatter(x, y, **(PAPER_STYLE if named else {**PAPER_STYLE, "s": 70}))
         if named:
@@ -67,14 +69,15 @@ def _legend_handles(clustered: pd.DataFrame) -> list:
     return handles
 
 
-def pairwise_scatter(path: Path, solutions: pd.DataFrame, labels: pd.DataFrame, bounds: dict) -> Path:
+def pairwise_scatter(path: Path, solutions: pd.DataFrame, labels: pd.DataFrame, bounds: dict,
+                     means: Mapping[int, Sequence[float]] = PAPER_MEANS) -> Path:
     """Successes in every pair of the four parameters, coloured by cluster; paper means as stars."""
     data = _with_clusters(solutions, labels)
     fig = Figure(figsize=(13, 8), layout="constrained")
     axes = fig.subplots(2, 3)
     for ax, (a, b) in zip(axes.ravel(), combinations(PARAMETERS, 2), strict=True):
         _mark_clusters(ax, data, a, b, size=14)
-        mark_paper(ax, a, b)
+        mark_paper(ax, a, b, means=means)
         ax.set_xlim(*bounds[a])
         ax.set_ylim(*bounds[b])
         ax.set_xlabel(f"{a} [mm]")
@@ -100,7 +103,8 @@ def field_slice(outcomes: pd.DataFrame, column: str, a: str, b: str) -> pd.DataF
 
 def field_map(path: Path, outcomes: pd.DataFrame, column: str, label: str, *, cmap: str = "viridis",
               level: float | None = None, level_label: str | None = None, labels: pd.DataFrame | None = None,
-              vmin: float | None = None, vmax: float | None = None) -> Path:
+              vmin: float | None = None, vmax: float | None = None,
+              means: Mapping[int, Sequence[float]] = PAPER_MEANS) -> Path:
     """A per-design quantity (`column`: jump height, later p_success) over the design space, in two slices a
     reader needs no code for: the thigh pulley's (x_h, y_h) and the shank pulley's (x_k, y_k) plane, each
     pixel the max over the other two coordinates. Paper means as stars, our clusters as coloured dots with
@@ -125,7 +129,7 @@ def field_map(path: Path, outcomes: pd.DataFrame, column: str, label: str, *, cm
             ax.contour(grid.columns, grid.index, np.ma.masked_invalid(values), levels=[level], colors="red",
                        linewidths=1.5)
         _mark_clusters(ax, clustered, a, b, size=40)
-        mark_paper(ax, a, b)
+        mark_paper(ax, a, b, means=means)
         ax.set_xlabel(f"{a} [mm]")
         ax.set_ylabel(f"{b} [mm]")
         ax.set_title(f"({a}, {b}): each pixel the max over ({c}, {d})", fontsize=10)
@@ -163,7 +167,8 @@ def _span(points: list[np.ndarray], margin: float = 0.06) -> tuple[tuple[float, 
     return (lo[0] - pad[0], hi[0] + pad[0]), (lo[1] - pad[1], hi[1] + pad[1])
 
 
-def loci_figure(solutions: pd.DataFrame, labels: pd.DataFrame, loci: dict[int, dict], bounds: dict) -> Figure:
+def loci_figure(solutions: pd.DataFrame, labels: pd.DataFrame, loci: dict[int, dict], bounds: dict,
+                means: Mapping[int, Sequence[float]] = PAPER_MEANS) -> Figure:
     """The Eq. (4) loci for each cluster's K beside the swept box and the clusters' successes: the P1a points
     (left) and the P2a rays (right), the axes framed on everything drawn however far from the box it lies."""
     data = _with_clusters(solutions, labels)
@@ -173,7 +178,7 @@ def loci_figure(solutions: pd.DataFrame, labels: pd.DataFrame, loci: dict[int, d
         (a_lo, a_hi), (b_lo, b_hi) = bounds[a], bounds[b]
         ax.add_patch(Rectangle((a_lo, b_lo), a_hi - a_lo, b_hi - b_lo, fill=False, ls="--", ec="0.4", lw=1.0))
         drawn = [np.array([[a_lo, b_lo], [a_hi, b_hi]]), data[[a, b]].to_numpy(), *(
-            np.array([m[PARAMETERS.index(a)], m[PARAMETERS.index(b)]]) for m in PAPER_MEANS.values())]
+            np.array([m[PARAMETERS.index(a)], m[PARAMETERS.index(b)]]) for m in means.values())]
         handles = [Patch(fill=False, ls="--", ec="0.4", label="the swept box"), PAPER_HANDLE]
         for label, group in data.groupby("cluster"):
             ax.scatter(group[a], group[b], s=18, color=cluster_colour(label), edgecolor="k", linewidth=0.3, zorder=5)
@@ -200,7 +205,7 @@ def loci_figure(solutions: pd.DataFrame, labels: pd.DataFrame, loci: dict[int, d
                                   label="P3a at the crouch: the rays' origin"))
         if not loci:
             ax.text(0.5, 0.5, "no clusters, no loci", transform=ax.transAxes, ha="center", va="center", color="0.4")
-        mark_paper(ax, a, b, named=False)
+        mark_paper(ax, a, b, named=False, means=means)
         x_lim, y_lim = _span(drawn)
         ax.set(xlim=x_lim, ylim=y_lim, xlabel=f"{a} [mm]", ylabel=f"{b} [mm]")
         ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.12), fontsize=8, ncol=1, frameon=False)
@@ -210,6 +215,6 @@ def loci_figure(solutions: pd.DataFrame, labels: pd.DataFrame, loci: dict[int, d
     return fig
 
 
-def loci_plot(path: Path, solutions: pd.DataFrame, labels: pd.DataFrame, loci: dict[int, dict], bounds: dict
-              ) -> Path:
-    return save(loci_figure(solutions, labels, loci, bounds), path)
+def loci_plot(path: Path, solutions: pd.DataFrame, labels: pd.DataFrame, loci: dict[int, dict], bounds: dict,
+              means: Mapping[int, Sequence[float]] = PAPER_MEANS) -> Path:
+    return save(loci_figure(solutions, labels, loci, bounds, means), path)
