@@ -86,22 +86,30 @@ def test_a_killed_study_resumes_where_it_stopped(tmp_path):
     assert any("marked FAIL" in line for line in lines) and any("resuming" in line for line in lines)
 
 
-def test_the_winner_is_a_config_the_jump_takes(tmp_path):
+def test_the_winner_file_alone_gives_the_robot_and_the_study_s_numbers(tmp_path):
+    """A search of another robot writes a best.yaml that, on top of the default config alone (Table 1's
+    robot), is that robot with the winner's keys, and re-measured on the same members gives the study's own
+    count; the shipped winner runs as a jump."""
     run = tmp_path / "run"
     result = subprocess.run(
-        [sys.executable, "-m", "pipeline.optimize", *SMALL, "optimize.trials=8", "optimize.top=2",
+        [sys.executable, "-m", "pipeline.optimize", *SMALL, "robot=long_thigh", "optimize.trials=8", "optimize.top=2",
          "optimize.final_runs=8", "optimize.verify=[pybullet]", "robust.tolerance_runs=2", "optimize.recordings=2",
          f"hydra.run.dir={run}"], capture_output=True, text=True, timeout=600, cwd=ROOT)
     assert result.returncode == 0, result.stderr[-3000:]
     report = (run / "optimize.md").read_text()
     assert "## The winner in each engine" in report and "| pybullet |" in report
-    start = composed(*SMALL)
-    winner = merge_setting(start, run / "best.yaml", "best.yaml")
+    assert "- What limited it: budget 8 trials, 1% of the default study's 1,500" in report
+    start = composed(*SMALL, "robot=long_thigh")
+    winner = merge_setting(composed(*SMALL), run / "best.yaml", "best.yaml")  # onto Table 1's robot
+    assert winner.robot.name == "long_thigh-optimize-seed0"
+    assert (winner.robot.thigh.height, winner.robot.shank.height, winner.robot.foot.mass) == (136.5, 73.125, 25.0)
     finalists = pd.read_csv(run / "finalists.csv")
     study = optuna.load_study(study_name="optimize", storage=f"sqlite:///{run / 'optimize.db'}")
     chosen = study.trials[int(finalists.loc[0, "trial"])].params
     found = search_values(winner, start.search)  # best.yaml holds every searched key of the winner
     assert all(found[k] == pytest.approx(v, abs=1e-9) for k, v in chosen.items())
+    again = opt.ensemble_of(winner, winner, 8, start.optimize.final_seed)
+    assert (again["runs"], again["successes"]) == (finalists.loc[0, "runs"], finalists.loc[0, "successes"])
     jump = subprocess.run([sys.executable, "-m", "pipeline.jump", "+optimized=best", "sim=mujoco"],
                           capture_output=True, text=True, timeout=300, cwd=ROOT)
     assert jump.returncode == 0, jump.stderr[-2000:]

@@ -40,7 +40,35 @@ CHECKS = [  # (overrides, the key named, the rule's words)
     (["grid.y_k=[-245,-215]"], "grid.y_k=[-245,-215]", "crosses the knee at -238.75 mm"),
     (["robot.p3a=[0,-60]"], "robot.p3a=[0.0, -60.0]", "the wire cannot extend the leg"),
     (["robot.foot_side=1"], "robot.foot_side", "lies"),  # the crouch puts the shank in the ground
+    (["grid.y_k=[-200,-170]"], "grid.y_k=[-200,-170]", "reaches 68.75 mm above the knee, 68.75 mm off the shank"),
+    (["grid.x_h=[0,60]"], "grid.x_h=[0,60]", "reaches 60 mm across the thigh from the hip, 45 mm off the thigh"),
+    (["design.y_k=-100"], "design.y_k=-100", "puts P2a 138.75 mm above the knee, 138.75 mm off the shank"),
+    (["design.x_h=-50"], "design.x_h=-50", "puts P1a -50 mm across the thigh from the hip, 35 mm off the thigh"),
 ]
+
+
+@pytest.mark.parametrize("entry", ["jump", "pipeline", "optimize", "procedure", "calibrate", "sensitivity"])
+def test_a_design_off_its_link_is_refused_by_every_entry_point(entry, tmp_path):
+    with pytest.raises(UsageError) as err:
+        check(entry, ["design.y_k=-100", f"hydra.run.dir={tmp_path / 'r'}"], writes_run_dir=False)
+    assert str(err.value) == ("design.y_k=-100: puts P2a 138.75 mm above the knee, 138.75 mm off the shank, beyond "
+                              "robot.lever=30 mm (design=middle is the middle of the robot's pulley regions)")
+
+
+def test_the_shipped_designs_are_the_same_place_on_any_robot_s_links():
+    """Table 2's means and the grid's best are Table 1's own numbers on Table 1's robot, and keep their
+    offsets from the hip and the knee on a robot whose links differ."""
+    from pipeline.model import paper
+
+    for k in range(1, 5):
+        d = jump_config(f"design=cluster{k}").design
+        assert (d.x_h, d.y_h, d.x_k, d.y_k) == paper.CLUSTER_MEANS[k]  # bit for bit
+        other = jump_config(f"design=cluster{k}", "robot=long_thigh").design
+        robot = build_robot(jump_config("robot=long_thigh").robot)
+        assert (other.x_h, other.y_h, other.x_k, other.y_k) == pytest.approx(robot.paper_means()[k], abs=1e-9)
+        assert other.y_h == d.y_h and other.y_k == pytest.approx(d.y_k - 136.5 + 113.75)  # the knee is 22.75 lower
+    best = jump_config("design=best_robust").design
+    assert (best.x_h, best.y_h, best.x_k, best.y_k) == (24.0, -95.0, 1.5, -213.25)
 
 
 @pytest.mark.parametrize(("overrides", "named", "rule"), CHECKS, ids=[c[0][0] for c in CHECKS])
@@ -68,8 +96,8 @@ def test_every_run_says_which_robot():
     assert "robot.thigh 30, 20, 100, 25 (paper 30, 20, 113.75, 25)" in line and "robot.kp_flight 0.4" in line
 
 
-@pytest.mark.parametrize("example", [["robot=scaled", "actuator=strong"], ["robot=long_foot"]],
-                         ids=["scaled", "long_foot"])
+@pytest.mark.parametrize("example", [["robot=scaled", "actuator=strong"], ["robot=long_foot"], ["robot=long_thigh"]],
+                         ids=["scaled", "long_foot", "long_thigh"])
 def test_the_example_robots_run_end_to_end(example, tmp_path):
     run = tmp_path / "run"
     result = subprocess.run([sys.executable, "-m", "pipeline", *example, "grid=smoke", "sim=mujoco", "robust=quick",
@@ -81,6 +109,8 @@ def test_the_example_robots_run_end_to_end(example, tmp_path):
     cfg = OmegaConf.to_object(compose_config("pipeline", [*example, "grid=smoke"]))
     designs = len(make_grid(cfg.grid))  # its own pulley regions at 15 mm
     assert len(outcomes) == designs and outcomes["category"].notna().all()
-    assert f"robot {name} (" in (run / "report.md").read_text()
+    report = (run / "report.md").read_text()
+    assert f"robot {name} (" in report
+    assert f"The paper's numbers are Table 1's robot's; robot {name} differs from it" in report
     assert outcomes["y_h"].min() == cfg.grid.y_h[0] and outcomes["y_k"].max() == cfg.grid.y_k[1]
     assert json.loads((run / "summary.json").read_text())["designs"] == designs

@@ -10,11 +10,12 @@ import pandas as pd
 from omegaconf import OmegaConf
 
 from pipeline.analyses.optimize import INVALID
+from pipeline.analyses.optimize import finished as opt_finished
 from pipeline.analyses.robust.ensemble import COUNTED
 from pipeline.analyses.robust.factors import describe
 from pipeline.atomic import atomic_write, write_table
 from pipeline.config import CONF_DIR, ActuatorConfig, OptimizeStudyConfig, RobotConfig, search_values
-from pipeline.config.search import get_key
+from pipeline.config.search import OptimizeConfig, get_key
 from pipeline.outputs.figures.optimize import optimize_figure
 from pipeline.outputs.markdown import markdown_table
 from pipeline.sim.jumper import settings_line
@@ -108,6 +109,37 @@ def _parameters(cfg: OptimizeStudyConfig, winner: OptimizeStudyConfig) -> pd.Dat
     return pd.DataFrame(rows)
 
 
+def _limits(r: OptimizeResults) -> str:
+    """What limited the search: its budget against the default study's, whether its best was still
+    improving at the end, whether the rungs separated the trials, and how much signal its importances had."""
+    o, trials = r.cfg.optimize, r.trials
+    default = OptimizeConfig().trials
+    complete = trials[(trials["state"] == "complete") & trials["value"].notna()].sort_values("trial")
+    if INVALID in complete:
+        complete = complete[complete[INVALID].isna()]
+    parts = [f"budget {len(trials):,} trials, {len(trials) / default:.0%} of the default study's {default:,}"]
+    if len(complete):
+        running = complete["value"].cummax()
+        found = int(complete.loc[running.idxmax(), "trial"]) if running.max() > 0 else None
+        last_quarter = complete["trial"] >= 0.75 * len(trials)
+        before = running[~last_quarter].max() if (~last_quarter).any() else 0.0
+        rose = bool(last_quarter.any() and running[last_quarter].max() > before)
+        parts.append("no trial has a success" if found is None else
+                     f"the best search p_low {running.max():.2f} first reached at trial {found}: " +
+                     ("still improving in the last quarter of the trials, so the budget limited it (a larger "
+                      "optimize.trials resumes this study)" if rose else
+                      "no better trial in the last quarter of the trials"))
+    if not (trials["state"] == "pruned").any():
+        parts.append("no trial was pruned: every trial ran every rung, too few to rank by successive halving")
+    first = int(o.rungs[0])
+    values = [t.intermediate_values[first] for t in opt_finished(r.study) if first in t.intermediate_values]
+    nonzero = sum(v > 0 for v in values)
+    if values and nonzero < max(10, 0.1 * len(values)):
+        parts.append(f"only {nonzero} of {len(values)} trials have p_low > 0 at {first} runs: the importances "
+                     "below rest on little signal, read them as a guess")
+    return "- What limited it: " + "; ".join(parts) + "."
+
+
 def _failures(engines: pd.DataFrame) -> pd.DataFrame:
     cols = ["engine", "runs", "successes", *(f"n_{c}" for c in COUNTED), "n_other", "height_median", "margin_p05"]
     return engines[[c for c in cols if c in engines]]
@@ -150,6 +182,7 @@ def write_optimization(out: Path, r: OptimizeResults) -> None:
         f"ran every rung ({', '.join(map(str, o.rungs))} runs), {int(states.get('pruned', 0))} pruned, {invalid} "
         f"invalid (no robot); {runs:,} runs in all.",
         f"- Each trial: {describe(cfg.robust)}; its value the {cfg.robust.confidence:.0%} Wilson lower bound.",
+        _limits(r),
         f"- The best {len(r.finalists)} trials again on {o.final_runs} members of seed {o.final_seed} (no trial saw "
         "them): the search's p_low is biased upwards (it picked the lucky draws), the re-run is not.",
         f"- Tolerance radius of the winner ({cfg.sim.engine}): certified {_mm(certified)}, estimated "
@@ -181,7 +214,8 @@ def write_optimization(out: Path, r: OptimizeResults) -> None:
         f"fANOVA importance of each parameter for p_low at {o.rungs[0]} runs, over every valid trial "
         "(`importances.csv`, `optimize.png`):",
         "",
-        markdown_table(r.importances.rename("importance").rename_axis("parameter").reset_index(), ".3f"),
+        markdown_table(r.importances.rename("importance").rename_axis("parameter").reset_index(), ".3f")
+        if len(r.importances) else "_None: fewer than two valid trials, or every trial has the same p_low._",
         "",
         "## Tolerance",
         "",
