@@ -184,14 +184,14 @@ def test_distances_to_the_paper_means_in_paper_sds():
     table = pd.DataFrame({"design_id": [7, 8, 9], **{p: [at[i], off[i], 0.0] for i, p in enumerate(PARAMETERS)},
                           "successes": [3, 5, 0], "p_success": [0.3, 0.5, 0.0], "p_low": [0.1, 0.2, 0.0],
                           "p_high": [0.6, 0.8, 0.1], "runs": [10, 10, 10]})
-    none = distances_to_paper(pd.DataFrame(), table, 10).set_index("paper_cluster")
+    none = distances_to_paper(pd.DataFrame(), table, 10, CLUSTER_MEANS).set_index("paper_cluster")
     assert none.loc[1, "nearest_best_design"] == 7 and none.loc[1, "distance_sd_best"] == 0.0
     assert none["nearest_robust_cluster"].isna().all() and none["distance_sd"].isna().all()
-    only_off = distances_to_paper(pd.DataFrame(), table, 1).set_index("paper_cluster")  # the best by p_low: 8
+    only_off = distances_to_paper(pd.DataFrame(), table, 1, CLUSTER_MEANS).set_index("paper_cluster")  # the best by p_low: 8
     assert only_off.loc[1, "nearest_best_design"] == 8
     assert only_off.loc[1, "distance_sd_best"] == pytest.approx(np.sqrt(5))
     stats = pd.DataFrame({"cluster": [4], **{f"{p}_mean": [off[i]] for i, p in enumerate(PARAMETERS)}})
-    robust = distances_to_paper(stats, table, 10).set_index("paper_cluster")
+    robust = distances_to_paper(stats, table, 10, CLUSTER_MEANS).set_index("paper_cluster")
     assert robust.loc[1, "nearest_robust_cluster"] == 4 and robust.loc[1, "distance_sd"] == pytest.approx(np.sqrt(5))
 
 

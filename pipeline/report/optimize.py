@@ -133,7 +133,7 @@ def _limits(r: OptimizeResults) -> str:
         parts.append("no trial was pruned: every trial ran every rung, too few to rank by successive halving")
     first = int(o.rungs[0])
     values = [t.intermediate_values[first] for t in opt_finished(r.study) if first in t.intermediate_values]
-    nonzero = sum(v > 0 for v in values)
+    nonzero = sum(v > 1e-9 for v in values)  # a Wilson bound of 0 successes is 0 up to round-off
     if values and nonzero < max(10, 0.1 * len(values)):
         parts.append(f"only {nonzero} of {len(values)} trials have p_low > 0 at {first} runs: the importances "
                      "below rest on little signal, read them as a guess")
