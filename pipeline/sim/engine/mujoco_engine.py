@@ -104,13 +104,14 @@ def _ground_pairs(robot: Robot, sim: Physics, solref: str, solimp: str) -> str:
 
 
 def robot_mjcf(robot: Robot, sim: Physics, p1a: Point | None = None, p2a: Point | None = None,
-               actuated: bool = False) -> str:
+               actuated: bool = False, crouch_tension: float | None = None) -> str:
     """MJCF of the planar robot on a ground plane. Body frames: the trunk's at its centre of mass,
     thigh, shank and foot at their proximal joints, all axes aligned with Sigma0 (X, Y -> x, z).
     The wire's pulley sites default to the hip and knee axes; each run moves them (`MuJoCoModel._move_sites`).
     `actuated` adds a motor on the wire (control = -tension: a tendon force shortens it for negative
     values), position actuators at hip, knee, ankle with the PD gains of Section 3.1 (control = the
-    crouch angles), and sensors for the wire's length and the actuator torque at each joint."""
+    crouch angles), and sensors for the wire's length and the actuator torque at each joint;
+    `crouch_tension` (actuated only) a keyframe "crouch": at rest in the crouch, the wire at that tension."""
     trunk = robot.links[0]
     origins = [trunk.com, *robot.joints]
     p1a = robot.joints[0] if p1a is None else p1a
@@ -168,6 +169,10 @@ def robot_mjcf(robot: Robot, sim: Physics, p1a: Point | None = None, p2a: Point 
                   '</actuator><sensor><tendonpos tendon="wire"/>',
                   *(f'<jointactuatorfrc joint="{name}"/>' for name in ("hip", "knee", "ankle")),
                   "</sensor>"]
+    if actuated and crouch_tension is not None:
+        qpos = " ".join(_f(v) for v in robot.crouch_pose())
+        ctrl = " ".join(_f(v) for v in (-crouch_tension, *robot.crouch))
+        parts.append(f'<keyframe><key name="crouch" qpos="{qpos}" ctrl="{ctrl}"/></keyframe>')
     parts.append("</mujoco>")
     return "".join(parts)
 
@@ -176,12 +181,12 @@ class MuJoCoModel:
     """One compiled MjModel/MjData pair for the ground and the robot, and the checks every MuJoCo
     engine offers against the numpy model (wire length and Jacobian, link CoMs, kinetic energy)."""
 
-    def __init__(self, sim: Physics, actuated: bool):
+    def __init__(self, sim: Physics, actuated: bool, xml: str | None = None):
         if sim.restitution != 0:
             raise ConfigError(f"sim.restitution={sim.restitution}: the mujoco engine has no restitution (must be 0)")
         self.robot = robot = sim.robot
         self.sim = sim
-        self.xml = robot_mjcf(robot, sim, actuated=actuated)
+        self.xml = robot_mjcf(robot, sim, actuated=actuated) if xml is None else xml  # given: a kit's, read back
         self.model = mujoco.MjModel.from_xml_string(self.xml)
         self.data = mujoco.MjData(self.model)
         self._scratch = mujoco.MjData(self.model)  # for wire queries; never disturbs the simulation
@@ -344,10 +349,10 @@ class MuJoCoWireEngine(MuJoCoModel):
     the solver's warm start off (sim.mujoco.warmstart) that is all a step depends on, so a block
     re-run from a checkpoint, or a design run beside others, gives the same numbers as any other."""
 
-    def __init__(self, sim: Physics, capacity: int = 1):
+    def __init__(self, sim: Physics, capacity: int = 1, xml: str | None = None):
         if sim.settings.warmstart:  # config.validate says so on the command line
             raise ConfigError("sim.mujoco.warmstart=true: the native wire needs the warm start off")
-        super().__init__(sim, actuated=True)
+        super().__init__(sim, actuated=True, xml=xml)
         self._place(self.robot.crouch_pose())  # the data rollout works in starts from the crouch too
         m = self.model
         self._spec = mujoco.mjtState.mjSTATE_FULLPHYSICS

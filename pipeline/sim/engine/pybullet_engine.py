@@ -16,7 +16,7 @@ import ctypes
 import os
 import tempfile
 
-from pipeline.model.robot import Link, Robot
+from pipeline.model.robot import Link, Point, Robot
 from pipeline.sim.engine import NO_CONTACT, Contacts, State
 from pipeline.sim.spec import Physics
 
@@ -42,7 +42,6 @@ with _quiet():
     import pybullet as pb
 
 SLIDERS = 3  # slider x, slider z, pitch: pybullet joints 0..2; hip, knee, ankle are 3..5
-TRUNK, THIGH, SHANK, FOOT = 2, 3, 4, 5
 
 
 def _inertial(mass: float, inertia: float, xyz: tuple[float, float, float]) -> str:
@@ -53,19 +52,22 @@ def _inertial(mass: float, inertia: float, xyz: tuple[float, float, float]) -> s
     )
 
 
-def _collisions(link: Link, origin: tuple[float, float]) -> str:
+def _collisions(link: Link, origin: tuple[float, float], kinds: tuple[str, ...] = ("collision",)) -> str:
     parts = []
     for (cx, cy), sx, sy in link.boxes:
-        parts.append(
-            f'<collision><origin xyz="{cx - origin[0]!r} 0 {cy - origin[1]!r}"/>'
-            f'<geometry><box size="{sx!r} {link.depth!r} {sy!r}"/></geometry></collision>'
+        parts.extend(
+            f'<{kind}><origin xyz="{cx - origin[0]!r} 0 {cy - origin[1]!r}"/>'
+            f'<geometry><box size="{sx!r} {link.depth!r} {sy!r}"/></geometry></{kind}>' for kind in kinds
         )
     return "".join(parts)
 
 
-def robot_urdf(robot: Robot, slider_mass: float) -> str:
+def robot_urdf(robot: Robot, slider_mass: float, frames: dict[str, tuple[int, Point]] | None = None) -> str:
     """URDF of the planar robot; the link frames of thigh, shank and foot sit at their proximal
-    joints, the trunk's at its centre of mass, all axes aligned with Sigma0 (x, y -> x, z)."""
+    joints, the trunk's at its centre of mass, all axes aligned with Sigma0 (x, y -> x, z). `frames`
+    (name: link index, point in Sigma0 at theta = 0) adds massless frames on fixed joints and a visual per
+    box, for other tools (pybullet's URDF_MERGE_FIXED_LINKS would drop the links' centre-of-mass offsets:
+    the engine finds its joints and links by name instead)."""
     tiny = slider_mass * 1e-4
     trunk = robot.links[0]
     frame_origins = [trunk.com, *robot.joints]
@@ -75,8 +77,9 @@ def robot_urdf(robot: Robot, slider_mass: float) -> str:
     for k, link in enumerate(robot.links):
         origin = frame_origins[k]
         com = (link.com[0] - origin[0], 0.0, link.com[1] - origin[1])
+        kinds = ("collision",) if frames is None else ("visual", "collision")
         parts.append(f'<link name="{link.name}">{_inertial(link.mass, link.inertia, com)}'
-                     f"{_collisions(link, origin)}</link>")
+                     f"{_collisions(link, origin, kinds)}</link>")
     parts.append('<joint name="slide_x" type="prismatic"><parent link="world"/><child link="slider_x"/>'
                  '<axis xyz="1 0 0"/><limit lower="-1000" upper="1000" effort="0" velocity="1000"/></joint>')
     parts.append('<joint name="slide_z" type="prismatic"><parent link="slider_x"/><child link="slider_z"/>'
@@ -92,6 +95,11 @@ def robot_urdf(robot: Robot, slider_mass: float) -> str:
             f'<origin xyz="{co[0] - po[0]!r} 0 {co[1] - po[1]!r}"/><axis xyz="0 -1 0"/>'
             f'<limit lower="{lo!r}" upper="{hi!r}" effort="0" velocity="1000"/></joint>'
         )
+    for name, (k, p) in (frames or {}).items():
+        origin = frame_origins[k]
+        parts.append(f'<link name="{name}">{_inertial(0.0, 0.0, (0.0, 0.0, 0.0))}</link>'
+                     f'<joint name="{name}_fixed" type="fixed"><parent link="{robot.links[k].name}"/>'
+                     f'<child link="{name}"/><origin xyz="{p[0] - origin[0]!r} 0 {p[1] - origin[1]!r}"/></joint>')
     parts.append("</robot>")
     return "".join(parts)
 
@@ -99,14 +107,12 @@ def robot_urdf(robot: Robot, slider_mass: float) -> str:
 class PyBulletEngine:
     """One DIRECT client holding the ground and the robot; reused across designs via `reset`."""
 
-    def __init__(self, sim: Physics):
+    def __init__(self, sim: Physics, urdf: str | None = None):
         with _quiet():
             self.client = pb.connect(pb.DIRECT)
         self.robot = sim.robot
         self.sim = sim
-        self._urdf = robot_urdf(sim.robot, sim.slider_mass)
-        # pybullet link index of robot link k is TRUNK + k; the contacts that are a fall (Robot.fall)
-        self._fall = frozenset(TRUNK + k for k, fall in enumerate(sim.robot.fall) if fall)
+        self._urdf = robot_urdf(sim.robot, sim.slider_mass) if urdf is None else urdf  # given: a kit's, read back
         self._build()
 
     def _build(self) -> None:
@@ -144,8 +150,14 @@ class PyBulletEngine:
             )
         self._mu = None  # pybullet drops lateralFriction from a changeDynamics call that also sets damping or
         self.set_friction(self.sim.friction)  # maxJointVelocity (the URDF default 0.5 stays): set it alone
-        self.joints = list(range(6))
+        # joints and links by name: TRUNK + k is robot link k in our own URDF, not in one with extra frames
+        child = {pb.getJointInfo(self.body, j, physicsClientId=c)[12].decode(): j
+                 for j in range(pb.getNumJoints(self.body, physicsClientId=c))}
+        links = [child[link.name] for link in self.robot.links]
+        self.joints = [child[name] for name in ("slider_x", "slider_z", "trunk")] + links[1:]
         self._driven = self.joints[SLIDERS:]
+        self._foot = links[3]
+        self._fall = frozenset(links[k] for k, fall in enumerate(self.robot.fall) if fall)  # Robot.fall
         pb.setJointMotorControlArray(
             self.body, self.joints, pb.VELOCITY_CONTROL, forces=[0.0] * 6, physicsClientId=c
         )
@@ -206,7 +218,7 @@ class PyBulletEngine:
             if distance <= tolerance:
                 if -distance > depth:
                     depth = -distance
-                if point[3] == FOOT:
+                if point[3] == self._foot:
                     foot = True
                 elif point[3] in fall:
                     body = True
