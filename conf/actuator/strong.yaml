@@ -3,3 +3,5 @@
 tension: 33.75       # [N]
 stroke_limit: false
 stroke: 45.0         # [mm] the scaled robot's travel
+bore: null           # no cylinder chosen: a build sheet gives no supply pressure
+max_pressure: null

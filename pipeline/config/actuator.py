@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from enum import StrEnum
 
-from pipeline.config.rules import MISSING, at_least, checked, free, greater
+from pipeline.config.rules import MISSING, at_least, checked, free, greater, optional
 
 
 class TendonModel(StrEnum):
@@ -22,6 +22,8 @@ class ActuatorConfig:
     tension: float = checked(MISSING, at_least(0, " N"))
     stroke_limit: bool = checked(False, free())
     stroke: float = checked(MISSING, greater(0, " mm"))
+    bore: float | None = checked(None, optional(greater(0, " mm")))  # a pneumatic cylinder's: supply = T / area
+    max_pressure: float | None = checked(None, optional(greater(0, " MPa")))  # its data sheet's working maximum
 
 
 @dataclass
