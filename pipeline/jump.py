@@ -5,12 +5,9 @@ from __future__ import annotations
 from omegaconf import DictConfig, OmegaConf
 
 from pipeline import cli
-from pipeline.config import ConfigError, JumpConfig, TendonModel
-from pipeline.model.design import design_points
-from pipeline.model.robot import build_robot
-from pipeline.model.tendon import check_fixed_points, check_geometry
+from pipeline.config import JumpConfig, TendonModel
+from pipeline.sim.checks import check_jump_inputs
 from pipeline.sim.jumper import settings_line, simulate
-from pipeline.sim.libraries import library_problem
 from pipeline.sim.outcome import describe
 from pipeline.sim.spec import run_spec
 
@@ -26,21 +23,6 @@ Examples:
   python -m pipeline.jump design.x_h=24 design.y_h=-95 design.x_k=1.5 design.y_k=-213.25 sim=mujoco"""
 
 
-def check_inputs(cfg: JumpConfig) -> None:
-    """Reject fixed wire points, and a single design, whose wire has no defined torque, and a crouch with a
-    link in the ground."""
-    robot = build_robot(cfg.robot)
-    problem = check_fixed_points(robot) or robot.crouch_problem()
-    if problem is None:
-        reason = check_geometry(robot, *design_points(cfg.design))
-        if reason is not None:
-            d = cfg.design
-            problem = f"design=({d.x_h}, {d.y_h}, {d.x_k}, {d.y_k}) mm: {reason}"
-    problem = problem or library_problem(str(cfg.sim.engine))
-    if problem is not None:
-        raise ConfigError(problem)
-
-
 def _task(dcfg: DictConfig) -> None:
     cfg: JumpConfig = OmegaConf.to_object(dcfg)
     spec = run_spec(cfg)
@@ -52,7 +34,7 @@ def _task(dcfg: DictConfig) -> None:
 
 
 def main() -> None:
-    cli.run("jump", _task, check_inputs, writes_run_dir=False, about=about)
+    cli.run("jump", _task, check_jump_inputs, writes_run_dir=False, about=about)
 
 
 if __name__ == "__main__":

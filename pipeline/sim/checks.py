@@ -1,4 +1,4 @@
-"""What makes a configuration impossible to simulate, found before a sweep starts (not in every chunk)."""
+"""What makes a configuration impossible to simulate, found before a sweep or a jump starts (not in every chunk)."""
 
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ from pipeline.config import PARAMETERS, ConfigError, DesignConfig, JumpConfig
 from pipeline.config.design import pulley_box
 from pipeline.model.design import design_points
 from pipeline.model.robot import Robot, build_robot
-from pipeline.model.tendon import DegenerateGeometry, Wire, check_fixed_points
+from pipeline.model.tendon import DegenerateGeometry, Wire, check_fixed_points, check_geometry
 from pipeline.sim.libraries import library_problem
 
 
@@ -37,5 +37,20 @@ def check_sweep_inputs(cfg: JumpConfig) -> None:
     robot = build_robot(cfg.robot)
     problem = (check_fixed_points(robot) or robot.crouch_problem() or wire_problem(robot, cfg)
                or library_problem(str(cfg.sim.engine)))
+    if problem is not None:
+        raise ConfigError(problem)
+
+
+def check_jump_inputs(cfg: JumpConfig) -> None:
+    """Reject fixed wire points, and a single design, whose wire has no defined torque, and a crouch with a
+    link in the ground."""
+    robot = build_robot(cfg.robot)
+    problem = check_fixed_points(robot) or robot.crouch_problem()
+    if problem is None:
+        reason = check_geometry(robot, *design_points(cfg.design))
+        if reason is not None:
+            d = cfg.design
+            problem = f"design=({d.x_h}, {d.y_h}, {d.x_k}, {d.y_k}) mm: {reason}"
+    problem = problem or library_problem(str(cfg.sim.engine))
     if problem is not None:
         raise ConfigError(problem)
