@@ -5,12 +5,14 @@ specification (`pipeline.sim.spec.run_spec`) converts them to SI once."""
 from pathlib import Path
 
 from pipeline.config.actuator import ActuatorConfig, TendonConfig, TendonModel
+from pipeline.config.build import Count, KitConfig, Measured, MeasuredFile
 from pipeline.config.design import PARAMETERS, DesignConfig, GridConfig, axis_length
 from pipeline.config.engines import ENGINES, Engine, EngineName, MujocoSettings, OdeSettings
 from pipeline.config.outcome import FALL_PARTS, OutcomeConfig
 from pipeline.config.procedure import ProcedureConfig
 from pipeline.config.robot import BoxConfig, RobotConfig
 from pipeline.config.root import (
+    BuildConfig,
     JumpConfig,
     OptimizeStudyConfig,
     PipelineConfig,
@@ -37,7 +39,8 @@ from pipeline.config.unknowns import CalibrateConfig, FrameConfig, SensitivityCo
 CONF_DIR = str(Path(__file__).resolve().parents[2] / "conf")  # the YAML files (a checkout's conf/)
 
 __all__ = [
-    "CONF_DIR", "ENGINES", "FALL_PARTS", "PARAMETERS", "ActuatorConfig", "AnalyticConfig", "BoxConfig",
+    "CONF_DIR", "ENGINES", "FALL_PARTS", "PARAMETERS", "ActuatorConfig", "AnalyticConfig", "BoxConfig", "BuildConfig",
+    "Count", "KitConfig", "Measured", "MeasuredFile",
     "CalibrateConfig", "ClusterConfig", "CompareConfig", "ConfigError", "DesignConfig", "Engine", "EngineName",
     "ExecutorConfig", "ExecutorKind", "FrameConfig", "GridConfig", "JumpConfig", "MujocoSettings", "OdeSettings",
     "OptimizeConfig", "OptimizeStudyConfig", "OutcomeConfig", "PipelineConfig", "ProcedureConfig",

@@ -11,6 +11,7 @@ from omegaconf import DictConfig, OmegaConf
 from omegaconf.errors import OmegaConfBaseException
 
 from pipeline.config.actuator import ActuatorConfig, TendonConfig
+from pipeline.config.build import KitConfig
 from pipeline.config.design import DesignConfig, GridConfig
 from pipeline.config.engines import ENGINES
 from pipeline.config.outcome import OutcomeConfig
@@ -186,6 +187,15 @@ class OptimizeStudyConfig(JumpConfig):
                     f"{link}, beyond robot.lever={robot.lever:g} mm")
 
 
+@dataclass
+class BuildConfig(JumpConfig):
+    """One robot and design, the tolerances it is checked at (the robust group) and what its parts need
+    beyond the model (`python -m pipeline.build`)."""
+
+    robust: RobustConfig = field(default_factory=RobustConfig)
+    kit: KitConfig = field(default_factory=KitConfig)
+
+
 STUDY_GROUPS = ("unknowns", "sensitivity", "calibrate")  # the studies' own settings: no unknown sets one
 
 
@@ -215,6 +225,7 @@ def register_schemas() -> None:
     store.store(name="study_schema", node=StudyConfig)
     store.store(name="procedure_schema", node=ProcedureStudyConfig)
     store.store(name="optimize_schema", node=OptimizeStudyConfig)
+    store.store(name="build_schema", node=BuildConfig)
 
 
 def validate(cfg: JumpConfig) -> None:

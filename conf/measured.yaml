@@ -1,0 +1,10 @@
+# Measured reliabilities that build sheets quote (python -m pipeline.build). A record's numbers are quoted
+# only for a robot whose composed config (robot, design, actuator, tendon, outcome, robust, sim.dt) equals
+# the one its `overrides` compose from conf/build.yaml; every other robot's sheet says "not measured".
+winner_seed0:
+  source: "python -m pipeline.optimize, seed 0: the winner re-run on 256 fresh members per engine (docs/optimize.md)"
+  overrides: ["+optimized=best"]
+  engines:
+    mujoco: {successes: 232, runs: 256}
+    pybullet: {successes: 233, runs: 256}
+    ode: {successes: 239, runs: 256}
