@@ -7,7 +7,7 @@ LOCK := requirements.lock
 # existing venv up to date, a changed lock builds a new one.
 STAMP := $(VENV)/.installed-$(shell cat pyproject.toml $(LOCK) | sha256sum | cut -c1-16)
 
-.PHONY: system-deps install lock test test-slow reproduce reproduce-mujoco optimize demo smoke engines bench view lint clean
+.PHONY: system-deps install lock test test-slow reproduce reproduce-mujoco optimize build demo smoke engines bench view lint clean
 
 # Every dependency (all extras) at the exact version and hashes of the lock, on a venv cleared first so
 # nothing else lingers; then the project itself, editable, without resolving anything again.
@@ -55,6 +55,9 @@ reproduce-mujoco: $(STAMP)  # the whole study, robust stage included, on the pap
 
 optimize: $(STAMP) system-deps  # search for a robot that lands (MuJoCo; the winner checked in pybullet and ODE)
 	$(PY) -m pipeline.optimize $(or $(ARGS),--default-study)
+
+build: $(STAMP)  # the build kit of the shipped winner (conf/optimized/best.yaml): sheet, plates, URDF, MJCF
+	$(PY) -m pipeline.build $(or $(ARGS),+optimized=best)
 
 engines: $(STAMP)
 	$(PY) -m pipeline.compare grid=coarse

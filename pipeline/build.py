@@ -78,9 +78,11 @@ def check_inputs(cfg: BuildConfig) -> None:
         if problem is not None:
             raise ConfigError(problem)
     problem = kit_problem(cfg, run_spec(cfg))
-    if problem is not None:
+    if problem is not None:  # worded for the design and for each kit key, so the one typed is named
         d = cfg.design
-        raise ConfigError(f"design=({d.x_h:g}, {d.y_h:g}, {d.x_k:g}, {d.y_k:g}): {problem}")
+        keys = [("design", f"({d.x_h:g}, {d.y_h:g}, {d.x_k:g}, {d.y_k:g})"),
+                *((f"kit.{f.name}", getattr(cfg.kit, f.name)) for f in dataclasses.fields(cfg.kit))]
+        raise ConfigError(f"{keys[0][0]}={keys[0][1]}: {problem}", [(k, str(v), problem) for k, v in keys])
     for name, record in load_measured().items():
         try:
             cli.compose_config("build", list(record.overrides))
@@ -102,9 +104,9 @@ def _task(dcfg: DictConfig) -> None:
     group = HydraConfig.get().runtime.choices.get("robust", "?")
     measured = measured_for(cfg, load_measured(), lambda o: compose("build", overrides=o), group)
     written = write_kit(out, cfg, specs_of(cfg), measured)
-    print(f"[build] p_success {'from conf/measured.yaml' if measured else 'not measured'}; {len(written)} files:")
-    for path in written:
-        print(f"[build] {path}")
+    shown = out.relative_to(Path.cwd()) if out.is_relative_to(Path.cwd()) else out
+    print(f"[build] p_success {'from conf/measured.yaml' if measured else 'not measured'}; {len(written)} files in "
+          f"{shown}/: {', '.join(str(p.relative_to(out)) for p in written)}")
 
 
 def main() -> None:

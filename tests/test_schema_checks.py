@@ -19,14 +19,21 @@ from pathlib import Path
 import pytest
 
 from pipeline.cli import UsageError, check, compose_config
-from pipeline.config import JumpConfig, OptimizeStudyConfig, PipelineConfig, ProcedureStudyConfig, StudyConfig
+from pipeline.config import (
+    BuildConfig,
+    JumpConfig,
+    OptimizeStudyConfig,
+    PipelineConfig,
+    ProcedureStudyConfig,
+    StudyConfig,
+)
 from pipeline.config.rules import NO_COUNTEREXAMPLE, dict_groups, leaf_fields, rules_of
 
 ROOT = Path(__file__).resolve().parents[1]
 # the smallest entry point's config that holds a key (the calibration's holds the studies' groups; the
 # design procedure's and the search's their own)
 CONFIGS = ((JumpConfig, "jump"), (PipelineConfig, "pipeline"), (StudyConfig, "calibrate"),
-           (ProcedureStudyConfig, "design"), (OptimizeStudyConfig, "optimize"))
+           (ProcedureStudyConfig, "design"), (OptimizeStudyConfig, "optimize"), (BuildConfig, "build"))
 ENTRY_CONFIG = {"design": "procedure"}  # an entry point whose config file is named otherwise
 
 
@@ -112,7 +119,7 @@ def base(config: str, tmp: Path) -> list[str]:
     if config == "jump":
         return []
     run_dir = [f"hydra.run.dir={tmp / 'out'}"]
-    return run_dir if config == "optimize" else [f"cache_dir={tmp / 'cache'}", *run_dir]
+    return run_dir if config in ("optimize", "build") else [f"cache_dir={tmp / 'cache'}", *run_dir]
 
 
 @pytest.mark.parametrize(("config", "key", "kind", "override"), CASES, ids=[c[3] for c in CASES])

@@ -7,10 +7,12 @@ import math
 from dataclasses import dataclass
 from pathlib import Path
 
+import numpy as np
+
 from pipeline.config import BuildConfig
 from pipeline.kit.models import mjcf_text, urdf_text
 from pipeline.kit.plates import Plate, overlaps, plates, write_dxf
-from pipeline.kit.sheet import Sheet, fits, write_sheet
+from pipeline.kit.sheet import Crouch, Sheet, fits, write_sheet
 from pipeline.model import paper
 from pipeline.model.robot import MM
 from pipeline.sim.jumper import simulate
@@ -56,23 +58,41 @@ def kit_problem(cfg: BuildConfig, spec: RunSpec) -> str | None:
 
 def write_kit(out: Path, cfg: BuildConfig, specs: Specs, measured: Reliability | None) -> list[Path]:
     """Every file of the kit into `out`; returns them in the order written."""
-    plate_list = kit_plates(cfg, specs.nominal)
     parts = out / "parts"
     parts.mkdir(parents=True, exist_ok=True)
     written = []
-    for plate in plate_list:
+    for plate in kit_plates(cfg, specs.nominal):
         path = parts / f"{plate.link}.dxf"
         write_dxf(plate, path)
         written.append(path)
     for name, text in (("jumpwire.urdf", urdf_text(specs.pybullet)), ("jumpwire.xml", mjcf_text(specs.mujoco))):
         (out / name).write_text(text)
         written.append(out / name)
+    written += write_sheet(build_sheet(cfg, specs, measured), out / "sheet.pdf", out / "sheet")
+    return written
+
+
+def build_sheet(cfg: BuildConfig, specs: Specs, measured: Reliability | None) -> Sheet:
+    """What the sheet says, its nominal jump simulated."""
     outcome, _ = simulate(specs.nominal)
     tolerances = {"pulley": cfg.robust.pulley_tol, "wire end": cfg.robust.wire_end_tol}
-    sheet = Sheet(f"Build sheet: robot {cfg.robot.name}", _sections(cfg, specs.nominal, outcome, measured),
-                  tuple(plate_list), tolerances)
-    written += write_sheet(sheet, out / "sheet.pdf", out / "sheet")
-    return written
+    return Sheet(f"Build sheet: robot {cfg.robot.name}", _sections(cfg, specs.nominal, outcome, measured),
+                 crouch(specs.nominal), tuple(kit_plates(cfg, specs.nominal)), tolerances)
+
+
+def crouch(spec: RunSpec) -> Crouch:
+    """The robot in its crouch pose (`Robot.crouch_pose`), in mm."""
+    robot = spec.robot
+    place = robot.place(np.array([robot.crouch_pose()]))
+
+    def mm(z: complex) -> tuple[float, float]:
+        return (z.real / MM, z.imag / MM)
+
+    corners, link_of = robot.corners(place)
+    boxes = tuple(tuple(mm(z) for z in corners[0, i:i + 4]) for i in range(0, len(link_of), 4))
+    joints = tuple((name, mm(robot.points(place, k + 1, robot.joints[k])[0, 0]), math.degrees(robot.crouch[k]))
+                   for k, name in enumerate(("hip", "knee", "ankle")))
+    return Crouch(boxes, tuple(mm(z) for z in spec.wire().world_points(place)[0]), joints)
 
 
 def _sections(cfg: BuildConfig, spec: RunSpec, outcome: object, measured: Reliability | None

@@ -4,6 +4,7 @@ pulley seat and wire end; one DXF per plate (ezdxf), read back by tests/test_bui
 
 from __future__ import annotations
 
+import logging
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -105,6 +106,7 @@ def overlaps(plate: Plate) -> str | None:
 
 def write_dxf(plate: Plate, path: Path) -> None:
     """The plate as a DXF in millimetres: the outline and the holes on layers to cut, names on a layer not cut."""
+    logging.getLogger("ezdxf").setLevel(logging.WARNING)  # it logs each header variable it leaves out at INFO
     doc = ezdxf.new("R2010", setup=True)
     doc.units = units.MM
     doc.header["$MEASUREMENT"] = 1  # metric

@@ -6,6 +6,7 @@ dimensioned from the link's joint. Every page has a 50 mm ruler to check the pri
 from __future__ import annotations
 
 import logging
+import textwrap
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -17,23 +18,36 @@ from matplotlib.figure import Figure  # noqa: E402
 from matplotlib.patches import Circle, Polygon  # noqa: E402
 
 from pipeline.kit.plates import Plate  # noqa: E402
+from pipeline.model.robot import Point  # noqa: E402
 
 A4 = (210.0, 297.0)  # [mm]
 INCH = 25.4  # [mm]
 RULER = 50.0  # [mm] the check ruler's length
 RULER_COLOR = (1.0, 0.0, 0.0)  # pure red: no other stroke on a page has it (tests find the ruler by it)
 RULER_AT = (20.0, 18.0)  # [mm] its left end on the page
-DRAWING = (15.0, 195.0, 40.0, 250.0)  # [mm] the area a plate is drawn in (x0, x1, y0, y1)
+DRAWING = (15.0, 195.0, 42.0, 272.0)  # [mm] the area a plate is drawn in (x0, x1, y0, y1)
 FONT = {"family": "DejaVu Sans"}
+WRAP = 125  # characters per line of the first page
+
+
+@dataclass(frozen=True)
+class Crouch:
+    """The robot standing in its crouch, foot flat, in mm (x forward, z up, the heel at x = 0): each link's
+    boxes as polygons, the wire P0a..P3a, the joints with their angles [deg]."""
+
+    boxes: tuple[tuple[Point, ...], ...]
+    wire: tuple[Point, ...]
+    joints: tuple[tuple[str, Point, float], ...]
 
 
 @dataclass(frozen=True)
 class Sheet:
-    """What the sheet says: a title, the first page's sections (heading, lines), the plates and the
-    tolerance to write beside each hole (`tolerances`: hole kind -> +- mm)."""
+    """What the sheet says: a title, the first page's sections (heading, lines), the crouch, the plates and
+    the tolerance to write beside each hole (`tolerances`: hole kind -> +- mm)."""
 
     title: str
     sections: tuple[tuple[str, tuple[str, ...]], ...]
+    crouch: Crouch
     plates: tuple[Plate, ...]
     tolerances: dict[str, float]
 
@@ -61,7 +75,7 @@ def sheet_pages(sheet: Sheet) -> list[Figure]:
     """The sheet's pages: the numbers, then a plate per page."""
     matplotlib.rcParams.update({"pdf.fonttype": 42, "svg.fonttype": "none"})  # text stays text
     logging.getLogger("fontTools").setLevel(logging.WARNING)  # its font subsetting logs every table at INFO
-    return [_summary(sheet), *(_plate_page(sheet, p) for p in sheet.plates)]
+    return [_summary(sheet), _crouch_page(sheet), *(_plate_page(sheet, p) for p in sheet.plates)]
 
 
 def _page(title: str) -> tuple[Figure, object]:
@@ -71,7 +85,7 @@ def _page(title: str) -> tuple[Figure, object]:
     ax.set_xlim(0, A4[0])
     ax.set_ylim(0, A4[1])
     ax.set_axis_off()
-    ax.text(15, 282, title, fontsize=12, weight="bold", **FONT)
+    ax.text(15, 284, title, fontsize=12, weight="bold", **FONT)
     _ruler(ax)
     return fig, ax
 
@@ -88,6 +102,12 @@ def _ruler(ax: object) -> None:
             va="center", **FONT)
 
 
+def _notes(ax: object, lines: list[str]) -> None:
+    """A page's notes, above its ruler."""
+    for k, line in enumerate(lines):
+        ax.text(15, 36 - 3.5 * k, line, fontsize=6, **FONT)
+
+
 def _dimension(ax: object, a: tuple[float, float], b: tuple[float, float], text: str) -> None:
     """A dimension line with arrows from a to b [page mm] and its value at the middle."""
     if abs(a[0] - b[0]) + abs(a[1] - b[1]) < 1e-9:
@@ -102,14 +122,44 @@ def _dimension(ax: object, a: tuple[float, float], b: tuple[float, float], text:
 
 def _summary(sheet: Sheet) -> Figure:
     fig, ax = _page(sheet.title)
-    y = 272.0
+    y = 275.0
     for heading, lines in sheet.sections:
         ax.text(15, y, heading, fontsize=8, weight="bold", **FONT)
         y -= 4.2
-        for line in lines:
+        for line in (part for text in lines for part in textwrap.wrap(text, WRAP, subsequent_indent="    ")):
             ax.text(19, y, line, fontsize=6.5, **FONT)
             y -= 3.4
         y -= 2.0
+    return fig
+
+
+def _crouch_page(sheet: Sheet) -> Figure:
+    """The crouch at 1:1 if it fits (else 1:2): the assembled robot laid on it shows its stops are right."""
+    c = sheet.crouch
+    xs = [p[0] for box in c.boxes for p in box] + [p[0] for p in c.wire]
+    zs = [p[1] for box in c.boxes for p in box] + [p[1] for p in c.wire]
+    width, height = DRAWING[1] - DRAWING[0], DRAWING[3] - DRAWING[2]
+    scale = 1.0 if max(xs) - min(xs) <= width and max(zs) <= height else 0.5
+    fig, ax = _page(f"{sheet.title}: the crouch, {'1:1' if scale == 1 else '1:2'}")
+    ox = (DRAWING[0] + DRAWING[1]) / 2 - scale * (min(xs) + max(xs)) / 2
+    oz = DRAWING[2]
+
+    def at(p: Point) -> Point:
+        return (ox + scale * p[0], oz + scale * p[1])
+
+    ax.plot([DRAWING[0], DRAWING[1]], [oz, oz], color="black", lw=0.5)  # the ground
+    for box in c.boxes:
+        ax.add_patch(Polygon([at(p) for p in box], closed=True, fill=False, lw=0.4, color="black"))
+    ax.plot(*zip(*(at(p) for p in c.wire), strict=True), color=(0.9, 0.45, 0.1), lw=0.5)
+    for name, p in zip(("P0a", "P1a", "P2a", "P3a"), c.wire, strict=True):
+        ax.text(*at((p[0] + 2, p[1] + 2)), name, fontsize=5, color=(0.9, 0.45, 0.1), **FONT)
+    for name, p, angle in c.joints:
+        ax.add_patch(Circle(at(p), 1.0, fill=False, lw=0.3, color="black"))
+        ax.text(*at((p[0] + 3, p[1] - 4)), f"{name} {angle:.2f} deg", fontsize=5.5, **FONT)
+    notes = ["the robot at rest in its crouch, the foot flat on the ground: each joint on its folding stop (page 1)",
+             "the wire (orange) runs P0a-P1a-P2a-P3a; a joint's angle: its child link's turn from the straight leg",
+             "(counter-clockwise, the robot's front to the right)"]
+    _notes(ax, notes)
     return fig
 
 
@@ -123,7 +173,7 @@ def _plate_page(sheet: Sheet, plate: Plate) -> Figure:
                          color="black"))
     ax.plot([ox + x0 - 5, ox + x1 + 5], [oy, oy], color="0.5", lw=0.2, ls=(0, (4, 2, 1, 2)))  # the joint's axes
     ax.plot([ox, ox], [oy + y0 - 5, oy + y1 + 5], color="0.5", lw=0.2, ls=(0, (4, 2, 1, 2)))
-    right, label_y = min(ox + x1 + 8, 150.0), DRAWING[3] + 10
+    right, label_y = min(ox + x1 + 8, 150.0), DRAWING[3] + 6
     for h in sorted(plate.holes, key=lambda h: -h.y):  # labels top to bottom, each beside its hole if it can be
         cx, cy = ox + h.x, oy + h.y
         ax.add_patch(Circle((cx, cy), h.diameter / 2, fill=False, lw=0.3, color="black"))
@@ -146,6 +196,5 @@ def _plate_page(sheet: Sheet, plate: Plate) -> Figure:
              f"mass {plate.mass:.1f} g with its centre of mass at x {plate.com[0]:.2f}, y {plate.com[1]:.2f} mm: "
              "the simulated robot's (Table 1 unless listed on page 1)",
              "tolerance: the pulley seats' and wire ends' the robot was checked at (page 1); joint holes are the axes"]
-    for k, line in enumerate(notes):
-        ax.text(15, 34 - 4 * k, line, fontsize=6, **FONT)
+    _notes(ax, notes)
     return fig
