@@ -73,6 +73,7 @@ bench: $(STAMP)
 	PYTHONPATH=. $(PY) benchmarks/mujoco_physics_check.py 50
 	PYTHONPATH=. $(PY) benchmarks/robust_cost.py 300 2 200
 	PYTHONPATH=. $(PY) benchmarks/robust_seeds.py screen grid=smoke sim=mujoco
+	PYTHONPATH=. $(PY) benchmarks/kit_models.py
 
 view: $(STAMP)
 	$(PY) -m pipeline.view

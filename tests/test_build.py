@@ -132,6 +132,10 @@ def test_sheet_quotes_the_measured_p_of_best_yaml_and_the_supply_pressure(kit, w
     assert f"{pressure:.3f} MPa" in text and "6 mm bore" in text
     assert "actuator.tension 11.3522 (paper 10)" in text
     assert f"crouch {winner.robot.crouch_deg[1]:.2f} deg" in text
+    # its wire travels further than the CDUJ6's 30 mm stroke: the sheet says what the stroke leaves of the jump
+    limited, _ = simulate(specs_of(build_config(*WINNER, "actuator.stroke_limit=true")).nominal)
+    assert f"MORE THAN THE STROKE: with the stroke limited (actuator.stroke_limit=true) the nominal jump is " \
+           f"{limited.category}, height {limited.height:.1f} mm" in text
 
 
 def test_a_robot_changed_in_one_number_is_not_measured(winner):

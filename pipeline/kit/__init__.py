@@ -3,6 +3,7 @@ the robot as URDF and MJCF, all from the run specs the entry point built from th
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -16,6 +17,7 @@ from pipeline.kit.sheet import Crouch, Sheet, fits, write_sheet
 from pipeline.model import paper
 from pipeline.model.robot import MM
 from pipeline.sim.jumper import simulate
+from pipeline.sim.outcome import Outcome
 from pipeline.sim.spec import RunSpec
 
 ENGINE_NAMES = {"mujoco": "MuJoCo", "pybullet": "pybullet", "ode": "ODE"}
@@ -75,8 +77,12 @@ def write_kit(out: Path, cfg: BuildConfig, specs: Specs, measured: Reliability |
 def build_sheet(cfg: BuildConfig, specs: Specs, measured: Reliability | None) -> Sheet:
     """What the sheet says, its nominal jump simulated."""
     outcome, _ = simulate(specs.nominal)
+    act = cfg.actuator
+    limited = None  # beyond a stroke the model ignores, the same jump with the stroke limited
+    if not act.stroke_limit and outcome.wire_travel > act.stroke:
+        limited, _ = simulate(dataclasses.replace(specs.nominal, stroke=act.stroke * MM))
     tolerances = {"pulley": cfg.robust.pulley_tol, "wire end": cfg.robust.wire_end_tol}
-    return Sheet(f"Build sheet: robot {cfg.robot.name}", _sections(cfg, specs.nominal, outcome, measured),
+    return Sheet(f"Build sheet: robot {cfg.robot.name}", _sections(cfg, specs.nominal, outcome, limited, measured),
                  crouch(specs.nominal), tuple(kit_plates(cfg, specs.nominal)), tolerances)
 
 
@@ -95,8 +101,8 @@ def crouch(spec: RunSpec) -> Crouch:
     return Crouch(boxes, tuple(mm(z) for z in spec.wire().world_points(place)[0]), joints)
 
 
-def _sections(cfg: BuildConfig, spec: RunSpec, outcome: object, measured: Reliability | None
-              ) -> tuple[tuple[str, tuple[str, ...]], ...]:
+def _sections(cfg: BuildConfig, spec: RunSpec, outcome: Outcome, limited: Outcome | None,
+              measured: Reliability | None) -> tuple[tuple[str, tuple[str, ...]], ...]:
     robot, act, rc = spec.robot, cfg.actuator, cfg.robust
     wire = spec.wire()
     crouch_length = wire.length(robot.crouch) / MM
@@ -111,9 +117,11 @@ def _sections(cfg: BuildConfig, spec: RunSpec, outcome: object, measured: Reliab
     d = cfg.design
     wire_lines = (f"P0a-P1a-P2a-P3a through point pulleys: {crouch_length:.2f} mm at the crouch, "
                   f"{straight:.2f} mm with the leg straight",
-                  f"travel from the crouch to lift-off: {outcome.wire_travel:.2f} mm in the nominal jump "
-                  f"(actuator stroke {act.stroke:g} mm, {'limited' if act.stroke_limit else 'not limited'} in the "
-                  "model)",
+                  f"travel from the crouch to lift-off: {outcome.wire_travel:.2f} mm in the nominal jump (the actuator "
+                  f"strokes {act.stroke:g} mm, {'limited' if act.stroke_limit else 'not limited'} in the model)",
+                  *(() if limited is None else (
+                      f"MORE THAN THE STROKE: with the stroke limited (actuator.stroke_limit=true) the nominal jump is "
+                      f"{limited.category}, height {limited.height:.1f} mm: a longer stroke or another design",)),
                   f"pulleys (design, Sigma0): x_h {d.x_h:.2f}, y_h {d.y_h:.2f}, x_k {d.x_k:.2f}, y_k {d.y_k:.2f} mm")
     tension = [f"T = {spec.tension:.2f} N, held to +-{rc.tension_rel:.0%} in the checks"]
     if act.bore is None:
