@@ -20,8 +20,6 @@ from pipeline.sim.jumper import simulate
 from pipeline.sim.outcome import Outcome
 from pipeline.sim.spec import RunSpec
 
-ENGINE_NAMES = {"mujoco": "MuJoCo", "pybullet": "pybullet", "ode": "ODE"}
-
 
 @dataclass(frozen=True)
 class Reliability:
@@ -140,10 +138,10 @@ def _sections(cfg: BuildConfig, spec: RunSpec, outcome: Outcome, limited: Outcom
         expected = ("not measured: no record of conf/measured.yaml is this robot, design and tolerance group",
                     f"tolerances to check it at: {tol}")
     else:
-        expected = tuple(f"{ENGINE_NAMES.get(e, e)}: {k} of {n} runs, p_success {k / n:.2f} [{lo:.2f}, {hi:.2f}] "
+        expected = tuple(f"{e}: {k} of {n} runs, p_success {k / n:.2f} [{lo:.2f}, {hi:.2f}] "
                          f"(95 % Wilson)" for e, (k, n, lo, hi) in measured.engines.items())
         expected += (f"under the tolerance group robust={measured.group}: {tol}", f"source: {measured.source}")
-    nominal = (f"{ENGINE_NAMES.get(str(spec.physics.engine), spec.physics.engine)}, dt {spec.dt * 1e3:g} ms: "
+    nominal = (f"{spec.physics.engine}, dt {spec.dt * 1e3:g} ms: "
                f"{outcome.category}, height {outcome.height:.1f} mm (threshold {cfg.outcome.height_threshold:g} mm)",)
     differs = tuple(paper.differences(cfg.robot, cfg.actuator.tension)) or ("none: Table 1's robot",)
     return (("Joint stops (the crouch is the folding stop: the wire pulls each joint onto it)", tuple(stops)),
