@@ -225,3 +225,10 @@ def test_the_paper_robot_kit_says_not_measured(tmp_path):
     write_kit(tmp_path, cfg, specs_of(cfg), None)
     text = " ".join(pypdf.PdfReader(tmp_path / "sheet.pdf").pages[0].extract_text().split())
     assert "not measured" in text and "none: Table 1's robot" in text
+
+
+def test_a_pulley_beyond_the_links_lever_is_refused(tmp_path):
+    """P1a 85 mm above the hip: beyond the 30 mm a lever may reach off the thigh (as for a searched robot)."""
+    with pytest.raises(UsageError) as err:
+        check("build", ["design.y_h=-40", f"hydra.run.dir={tmp_path}"], check_inputs)
+    assert "puts P1a 85 mm off the thigh, beyond robot.lever=30 mm" in str(err.value)
