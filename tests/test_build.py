@@ -19,8 +19,9 @@ import pypdf
 import pytest
 from omegaconf import OmegaConf
 
-from pipeline.build import check_inputs, load_measured, measured_for, specs_of
+from pipeline.build import about, check_inputs, load_measured, measured_for, specs_of
 from pipeline.cli import UsageError, check, compose_config
+from pipeline.cli.compose import help_text
 from pipeline.config import BuildConfig
 from pipeline.kit import write_kit
 from pipeline.model.tendon import Wire
@@ -232,3 +233,9 @@ def test_a_pulley_beyond_the_links_lever_is_refused(tmp_path):
     with pytest.raises(UsageError) as err:
         check("build", ["design.y_h=-40", f"hydra.run.dir={tmp_path}"], check_inputs)
     assert "puts P1a 85 mm off the thigh, beyond robot.lever=30 mm" in str(err.value)
+
+
+def test_help_says_what_it_writes_costs_and_an_example():
+    text = help_text("build", about)
+    assert text.startswith("python -m pipeline.build ") and "Cost: " in text and "sheet.pdf" in text
+    assert "\n  python -m pipeline.build +optimized=best " in text and "--cfg job" in text
