@@ -1,7 +1,7 @@
 """The build sheet: A4 pages drawn in millimetres at 1:1 (matplotlib), one PDF with a page per sheet and an
 SVG per page. The first page holds the numbers a builder sets (stops, wire, tension and supply pressure,
-tolerances, expected p_success, differences from Table 1); each further page one link plate with its holes
-dimensioned from the link's joint. Every page has a 50 mm ruler to check the print's scale."""
+tolerances, expected p_success, differences from Table 1), the second the robot in its crouch, each further
+page one link plate with its holes dimensioned from the link's joint. Every page has a 50 mm check ruler."""
 
 from __future__ import annotations
 
@@ -11,14 +11,12 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import matplotlib
+from matplotlib.backends.backend_pdf import PdfPages
+from matplotlib.figure import Figure
+from matplotlib.patches import Circle, Polygon
 
-matplotlib.use("Agg")
-from matplotlib.backends.backend_pdf import PdfPages  # noqa: E402
-from matplotlib.figure import Figure  # noqa: E402
-from matplotlib.patches import Circle, Polygon  # noqa: E402
-
-from pipeline.kit.plates import Plate  # noqa: E402
-from pipeline.model.robot import Point  # noqa: E402
+from pipeline.kit.plates import Plate
+from pipeline.model.robot import Point
 
 A4 = (210.0, 297.0)  # [mm]
 INCH = 25.4  # [mm]
@@ -61,9 +59,9 @@ def fits(plate: Plate) -> bool:
 def write_sheet(sheet: Sheet, pdf: Path, svg_stem: Path) -> list[Path]:
     """The PDF (a page per sheet) and an SVG per page (`<svg_stem>_<n>.svg`); returns the files written."""
     written = [pdf]
-    pages = sheet_pages(sheet)
-    with PdfPages(pdf) as out:
-        for n, fig in enumerate(pages, 1):
+    logging.getLogger("fontTools").setLevel(logging.WARNING)  # its font subsetting logs every table at INFO
+    with matplotlib.rc_context({"pdf.fonttype": 42, "svg.fonttype": "none"}), PdfPages(pdf) as out:  # text as text
+        for n, fig in enumerate(sheet_pages(sheet), 1):
             out.savefig(fig)
             path = svg_stem.with_name(f"{svg_stem.name}_{n}.svg")
             fig.savefig(path)
@@ -72,9 +70,7 @@ def write_sheet(sheet: Sheet, pdf: Path, svg_stem: Path) -> list[Path]:
 
 
 def sheet_pages(sheet: Sheet) -> list[Figure]:
-    """The sheet's pages: the numbers, then a plate per page."""
-    matplotlib.rcParams.update({"pdf.fonttype": 42, "svg.fonttype": "none"})  # text stays text
-    logging.getLogger("fontTools").setLevel(logging.WARNING)  # its font subsetting logs every table at INFO
+    """The sheet's pages: the numbers, the crouch, then a plate per page."""
     return [_summary(sheet), _crouch_page(sheet), *(_plate_page(sheet, p) for p in sheet.plates)]
 
 
