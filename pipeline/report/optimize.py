@@ -3,17 +3,19 @@ the winner as a config file, its parameters beside the start's, failure modes, t
 
 from __future__ import annotations
 
+from dataclasses import fields, is_dataclass
 from pathlib import Path
 
 import pandas as pd
 from omegaconf import OmegaConf
 
 from pipeline.analyses.optimize import INVALID
+from pipeline.analyses.optimize import finished as opt_finished
 from pipeline.analyses.robust.ensemble import COUNTED
 from pipeline.analyses.robust.factors import describe
 from pipeline.atomic import atomic_write, write_table
-from pipeline.config import OptimizeStudyConfig, search_values
-from pipeline.config.search import get_key
+from pipeline.config import CONF_DIR, ActuatorConfig, OptimizeStudyConfig, RobotConfig, search_values
+from pipeline.config.search import OptimizeConfig, get_key
 from pipeline.outputs.figures.optimize import optimize_figure
 from pipeline.outputs.markdown import markdown_table
 from pipeline.sim.jumper import settings_line
@@ -23,20 +25,56 @@ from pipeline.study.optimize import OptimizeResults
 GOAL, FLOOR = 0.9, 0.8  # the issue's answer: p >= 0.9 with its interval above 0.8, in every engine
 
 
+def _table1(group: str, name: str, schema: type) -> object:
+    """A group's shipped default (Table 1's robot, the paper's actuator) as its typed config."""
+    return OmegaConf.to_object(OmegaConf.merge(OmegaConf.structured(schema),
+                                               OmegaConf.load(Path(CONF_DIR) / group / f"{name}.yaml")))
+
+
+def _differing(ours: object, theirs: object) -> dict:
+    """The fields of a config dataclass that differ from another's, nested blocks as their differing fields."""
+    out: dict = {}
+    for f in fields(ours):  # type: ignore[arg-type]
+        a, b = getattr(ours, f.name), getattr(theirs, f.name)
+        if is_dataclass(a):
+            if inner := _differing(a, b):
+                out[f.name] = inner
+        elif a != b:
+            out[f.name] = [float(v) for v in a] if isinstance(a, list) else a
+    return out
+
+
+def _on_joint(y: float, joint: float, resolver: str) -> float | str:
+    """A pulley's height as `${jw.hip:offset}` (the same place on any robot's links), if that gives the same
+    float back; else the Sigma0 value itself."""
+    offset = y - joint
+    return f"${{{resolver}:{offset!r}}}" if joint + offset == y else y
+
+
 def setting_yaml(cfg: OptimizeStudyConfig, header: str, name: str) -> str:
-    """The winner's searched keys (with those they move or scale) and the robot's `name` as a Hydra
-    config file for `+optimized=<name>`; a list element writes its whole list."""
-    tree: dict = {"robot": {"name": name}}
+    """The winner as a Hydra config file for `+optimized=<name>`: every robot and actuator key that differs
+    from Table 1's (the links included) with the robot's `name`, the design on its links, and every other
+    searched key (a list element writes its whole list): complete on top of the default config alone."""
+    robot = _differing(cfg.robot, _table1("robot", "paper", RobotConfig))
+    tree: dict = {"robot": {**robot, "name": name},
+                  "actuator": _differing(cfg.actuator, _table1("actuator", "cdu_j6", ActuatorConfig))}
     for p in cfg.search.values():
         for key in (p.key, *p.moves, *p.scales):
             parts = key.split(".")
             if parts[-1].isdigit():
                 parts = parts[:-1]
+            if parts[0] in ("robot", "actuator", "design"):
+                continue  # written whole above and below
             node = tree
             for part in parts[:-1]:
                 node = node.setdefault(part, {})
             value = get_key(cfg, ".".join(parts))
             node[parts[-1]] = [float(v) for v in value] if isinstance(value, list) else float(value)
+    (_, hip), (_, knee), _ = cfg.robot.joints_mm()
+    d = cfg.design
+    tree["design"] = {"x_h": float(d.x_h), "y_h": _on_joint(float(d.y_h), hip, "jw.hip"),
+                      "x_k": float(d.x_k), "y_k": _on_joint(float(d.y_k), knee, "jw.knee")}
+    tree = {k: v for k, v in tree.items() if v}
     lines = "".join(f"# {line}\n" for line in header.splitlines())
     return "# @package _global_\n" + lines + OmegaConf.to_yaml(OmegaConf.create(tree))
 
@@ -71,6 +109,37 @@ def _parameters(cfg: OptimizeStudyConfig, winner: OptimizeStudyConfig) -> pd.Dat
     return pd.DataFrame(rows)
 
 
+def _limits(r: OptimizeResults) -> str:
+    """What limited the search: its budget against the default study's, whether its best was still
+    improving at the end, whether the rungs separated the trials, and how much signal its importances had."""
+    o, trials = r.cfg.optimize, r.trials
+    default = OptimizeConfig().trials
+    complete = trials[(trials["state"] == "complete") & trials["value"].notna()].sort_values("trial")
+    if INVALID in complete:
+        complete = complete[complete[INVALID].isna()]
+    parts = [f"budget {len(trials):,} trials, {len(trials) / default:.0%} of the default study's {default:,}"]
+    if len(complete):
+        running = complete["value"].cummax()
+        found = int(complete.loc[running.idxmax(), "trial"]) if running.max() > 0 else None
+        last_quarter = complete["trial"] >= 0.75 * len(trials)
+        before = running[~last_quarter].max() if (~last_quarter).any() else 0.0
+        rose = bool(last_quarter.any() and running[last_quarter].max() > before)
+        parts.append("no trial has a success" if found is None else
+                     f"the best search p_low {running.max():.2f} first reached at trial {found}: " +
+                     ("still improving in the last quarter of the trials, so the budget limited it (a larger "
+                      "optimize.trials resumes this study)" if rose else
+                      "no better trial in the last quarter of the trials"))
+    if not (trials["state"] == "pruned").any():
+        parts.append("no trial was pruned: every trial ran every rung, too few to rank by successive halving")
+    first = int(o.rungs[0])
+    values = [t.intermediate_values[first] for t in opt_finished(r.study) if first in t.intermediate_values]
+    nonzero = sum(v > 0 for v in values)
+    if values and nonzero < max(10, 0.1 * len(values)):
+        parts.append(f"only {nonzero} of {len(values)} trials have p_low > 0 at {first} runs: the importances "
+                     "below rest on little signal, read them as a guess")
+    return "- What limited it: " + "; ".join(parts) + "."
+
+
 def _failures(engines: pd.DataFrame) -> pd.DataFrame:
     cols = ["engine", "runs", "successes", *(f"n_{c}" for c in COUNTED), "n_other", "height_median", "margin_p05"]
     return engines[[c for c in cols if c in engines]]
@@ -93,7 +162,8 @@ def write_optimization(out: Path, r: OptimizeResults) -> None:
               f"{_interval(r.engines.iloc[0])} in {r.engines.iloc[0]['engine']} on {o.final_runs} fresh members.\n"
               "Written by python -m pipeline.optimize; use: copy to conf/optimized/<name>.yaml, then "
               "python -m pipeline.jump +optimized=<name>")
-    best = setting_yaml(r.winner, header, f"{o.study_name}-seed{o.seed}")
+    named = f"{o.study_name}-seed{o.seed}"
+    best = setting_yaml(r.winner, header, named if cfg.robot.name == "paper" else f"{cfg.robot.name}-{named}")
     atomic_write(out / "best.yaml", lambda tmp: tmp.write_text(best))
     optimize_figure(out / "optimize.png", trials, r.importances, [int(x) for x in o.rungs], cfg.robust.p_min)
 
@@ -112,6 +182,7 @@ def write_optimization(out: Path, r: OptimizeResults) -> None:
         f"ran every rung ({', '.join(map(str, o.rungs))} runs), {int(states.get('pruned', 0))} pruned, {invalid} "
         f"invalid (no robot); {runs:,} runs in all.",
         f"- Each trial: {describe(cfg.robust)}; its value the {cfg.robust.confidence:.0%} Wilson lower bound.",
+        _limits(r),
         f"- The best {len(r.finalists)} trials again on {o.final_runs} members of seed {o.final_seed} (no trial saw "
         "them): the search's p_low is biased upwards (it picked the lucky draws), the re-run is not.",
         f"- Tolerance radius of the winner ({cfg.sim.engine}): certified {_mm(certified)}, estimated "
@@ -143,7 +214,8 @@ def write_optimization(out: Path, r: OptimizeResults) -> None:
         f"fANOVA importance of each parameter for p_low at {o.rungs[0]} runs, over every valid trial "
         "(`importances.csv`, `optimize.png`):",
         "",
-        markdown_table(r.importances.rename("importance").rename_axis("parameter").reset_index(), ".3f"),
+        markdown_table(r.importances.rename("importance").rename_axis("parameter").reset_index(), ".3f")
+        if len(r.importances) else "_None: fewer than two valid trials, or every trial has the same p_low._",
         "",
         "## Tolerance",
         "",
