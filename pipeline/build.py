@@ -16,7 +16,7 @@ from omegaconf.errors import OmegaConfBaseException
 
 from pipeline import cli
 from pipeline.analyses.robust.ensemble import wilson
-from pipeline.config import CONF_DIR, BuildConfig, ConfigError, Measured, MeasuredFile, OptimizeStudyConfig
+from pipeline.config import CONF_DIR, BuildConfig, ConfigError, Measured, MeasuredFile
 from pipeline.config.rules import check_tree
 from pipeline.kit import Reliability, Specs, kit_problem, write_kit
 from pipeline.sim.checks import check_jump_inputs
@@ -39,9 +39,9 @@ jumpwire.xml (MJCF). p_success is quoted from conf/measured.yaml for the robot a
 Cost: one nominal jump and the drawings, a few seconds (plus the start-up).
 
 Examples:
-  python -m pipeline.build +optimized=best                the shipped winner (make build)
-  python -m pipeline.build design=cluster3                Table 1's robot at Table 2's cluster 3
-  python -m pipeline.build robot=long_foot design=middle  another robot, its pulleys mid-region"""
+  python -m pipeline.build +optimized=best              the shipped winner (make build)
+  python -m pipeline.build design=cluster3              Table 1's robot at Table 2's cluster 3
+  python -m pipeline.build robot=scaled actuator=strong your own robot"""
 
 
 def load_measured(path: Path = MEASURED) -> dict[str, Measured]:
@@ -71,10 +71,8 @@ def measured_for(cfg: BuildConfig, records: dict[str, Measured], composer: Calla
 
 
 def check_inputs(cfg: BuildConfig) -> None:
-    """One jump's checks, pulleys the links' levers reach (as a searched robot's), the model files' engines, a
-    kit that can be drawn, and conf/measured.yaml."""
+    """One jump's checks, the model files' engines, a kit that can be drawn, and conf/measured.yaml."""
     check_jump_inputs(cfg)
-    OptimizeStudyConfig.trial_checks(cfg)
     for engine in MODEL_ENGINES:
         problem = library_problem(engine, "the kit's model files")
         if problem is not None:

@@ -23,7 +23,7 @@ from pipeline.build import about, check_inputs, load_measured, measured_for, spe
 from pipeline.cli import UsageError, check, compose_config
 from pipeline.cli.compose import help_text
 from pipeline.config import BuildConfig
-from pipeline.kit import write_kit
+from pipeline.kit import kit_problem, write_kit
 from pipeline.model.tendon import Wire
 from pipeline.sim import jumper
 from pipeline.sim.engine.mujoco_engine import MuJoCoWireEngine
@@ -228,11 +228,15 @@ def test_the_paper_robot_kit_says_not_measured(tmp_path):
     assert "not measured" in text and "none: Table 1's robot" in text
 
 
-def test_a_pulley_beyond_the_links_lever_is_refused(tmp_path):
-    """P1a 85 mm above the hip: beyond the 30 mm a lever may reach off the thigh (as for a searched robot)."""
+def test_a_pulley_beyond_the_links_lever_is_refused_and_the_scaled_robot_fits_a4(tmp_path):
+    """P1a 85 mm above the hip: beyond the 30 mm a lever may reach off the thigh. The 1.5x robot's plates
+    (its thigh 171 mm, the pulley's lever above the hip) still fit A4 at 1:1."""
     with pytest.raises(UsageError) as err:
         check("build", ["design.y_h=-40", f"hydra.run.dir={tmp_path}"], check_inputs)
-    assert "puts P1a 85 mm off the thigh, beyond robot.lever=30 mm" in str(err.value)
+    assert str(err.value).startswith("design.y_h=-40: puts P1a 85 mm above the hip, 85 mm off the thigh")
+    scaled = build_config("robot=scaled", "actuator=strong")
+    check_inputs(scaled)
+    assert kit_problem(scaled, specs_of(scaled).nominal) is None
 
 
 def test_help_says_what_it_writes_costs_and_an_example():
