@@ -187,7 +187,7 @@ def test_distances_to_the_paper_means_in_paper_sds():
     none = distances_to_paper(pd.DataFrame(), table, 10, CLUSTER_MEANS).set_index("paper_cluster")
     assert none.loc[1, "nearest_best_design"] == 7 and none.loc[1, "distance_sd_best"] == 0.0
     assert none["nearest_robust_cluster"].isna().all() and none["distance_sd"].isna().all()
-    only_off = distances_to_paper(pd.DataFrame(), table, 1, CLUSTER_MEANS).set_index("paper_cluster")  # the best by p_low: 8
+    only_off = distances_to_paper(pd.DataFrame(), table, 1, CLUSTER_MEANS).set_index("paper_cluster")  # best p_low: 8
     assert only_off.loc[1, "nearest_best_design"] == 8
     assert only_off.loc[1, "distance_sd_best"] == pytest.approx(np.sqrt(5))
     stats = pd.DataFrame({"cluster": [4], **{f"{p}_mean": [off[i]] for i, p in enumerate(PARAMETERS)}})
