@@ -7,7 +7,7 @@ LOCK := requirements.lock
 # existing venv up to date, a changed lock builds a new one.
 STAMP := $(VENV)/.installed-$(shell cat pyproject.toml $(LOCK) | sha256sum | cut -c1-16)
 
-.PHONY: system-deps install lock test test-slow reproduce reproduce-mujoco optimize demo smoke engines bench view lint clean
+.PHONY: system-deps install lock test test-slow reproduce reproduce-mujoco optimize demo smoke engines bench view view-best lint clean
 
 # Every dependency (all extras) at the exact version and hashes of the lock, on a venv cleared first so
 # nothing else lingers; then the project itself, editable, without resolving anything again.
@@ -73,6 +73,12 @@ bench: $(STAMP)
 
 view: $(STAMP)
 	$(PY) -m pipeline.view
+
+# The shipped winner's jump (conf/optimized/best.yaml), recorded and opened; ARGS for more overrides (sim=mujoco).
+VIEW_BEST := outputs/jump/view-best
+view-best: $(STAMP)
+	$(PY) -m pipeline.jump +optimized=best jump.record=true hydra.run.dir=$(VIEW_BEST) $(ARGS)
+	$(PY) -m pipeline.view $(VIEW_BEST)/jump.rrd
 
 lint: $(STAMP)
 	$(PY) -m ruff check .

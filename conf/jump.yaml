@@ -11,9 +11,18 @@ defaults:
   - override hydra/job_logging: disabled
   - override hydra/hydra_logging: disabled
 
+jump:
+  record: false            # true: write the jump's Rerun recording (jump.rrd) into a run directory
+
 hydra:
-  output_subdir: null      # a single jump writes nothing; keep Hydra from making run folders
+  # a plain jump writes nothing (no run folder); jump.record=true a run folder like the sweep's, with its config
+  output_subdir: ${jumpwire.if:${jump.record},.hydra,null}
   run:
-    dir: .
+    dir: ${jumpwire.if:${jump.record},'outputs/jump/${now:%Y-%m-%d}/${now:%H-%M-%S}_${hydra.job.override_dirname}',.}
   job:
     chdir: false
+    config:
+      override_dirname:
+        kv_sep: "="
+        item_sep: ","
+        exclude_keys: [jump.record]

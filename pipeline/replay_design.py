@@ -9,13 +9,12 @@ RUN_DIR/replay/design_<id>.rrd (or --out FILE.rrd). Exit 0 when the outcome matc
 
 from __future__ import annotations
 
-import shlex
 import sys
 from pathlib import Path
 
 from pipeline.cli.args import Parser, design_id, out_file, run_dir
 from pipeline.cli.compose import unusable_dir
-from pipeline.cli.rundir import ReplayInputError, load_config, load_row
+from pipeline.cli.rundir import ReplayInputError, load_config, load_row, recording_line
 from pipeline.model.design import design_of
 from pipeline.sim.outcome import Outcome
 from pipeline.sim.spec import run_spec
@@ -70,7 +69,7 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     print(f"design {args.design_id}: x_h {d.x_h:g}, y_h {d.y_h:g}, x_k {d.x_k:g}, y_k {d.y_k:g} mm: "
           f"{outcome.category} (height {outcome.height:.1f} mm)")
-    print(f"recording {path}   (open: {shlex.join(['python', '-m', 'pipeline.view', str(path)])})")
+    print(recording_line(path))
     if diff:
         print(f"outcome differs from the sweep's table in {len(diff)} field(s):")
         for name, (table, fresh) in diff.items():

@@ -19,13 +19,13 @@ from pathlib import Path
 import pytest
 
 from pipeline.cli import UsageError, check, compose_config
-from pipeline.config import JumpConfig, OptimizeStudyConfig, PipelineConfig, ProcedureStudyConfig, StudyConfig
+from pipeline.config import OneJumpConfig, OptimizeStudyConfig, PipelineConfig, ProcedureStudyConfig, StudyConfig
 from pipeline.config.rules import NO_COUNTEREXAMPLE, dict_groups, leaf_fields, rules_of
 
 ROOT = Path(__file__).resolve().parents[1]
 # the smallest entry point's config that holds a key (the calibration's holds the studies' groups; the
 # design procedure's and the search's their own)
-CONFIGS = ((JumpConfig, "jump"), (PipelineConfig, "pipeline"), (StudyConfig, "calibrate"),
+CONFIGS = ((OneJumpConfig, "jump"), (PipelineConfig, "pipeline"), (StudyConfig, "calibrate"),
            (ProcedureStudyConfig, "design"), (OptimizeStudyConfig, "optimize"))
 ENTRY_CONFIG = {"design": "procedure"}  # an entry point whose config file is named otherwise
 

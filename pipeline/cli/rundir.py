@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import os
+import shlex
 from pathlib import Path
 
 import pandas as pd
@@ -14,6 +16,14 @@ from pipeline.config import ConfigError, PipelineConfig, validate
 
 CONFIG = Path(".hydra") / "config.yaml"
 OUTCOMES = "outcomes.parquet"
+
+
+def recording_line(path: Path) -> str:
+    """The line naming a written recording and the command that opens it (relative below the working
+    directory)."""
+    shown = os.path.relpath(path)
+    shown = str(path) if shown.startswith("..") else shown
+    return f"recording {shown}   (open: {shlex.join(['python', '-m', 'pipeline.view', shown])})"
 
 
 class ReplayInputError(ValueError):

@@ -12,6 +12,8 @@ from pipeline.config.procedure import ProcedureConfig
 from pipeline.config.robot import BoxConfig, RobotConfig
 from pipeline.config.root import (
     JumpConfig,
+    JumpOptions,
+    OneJumpConfig,
     OptimizeStudyConfig,
     PipelineConfig,
     ProcedureStudyConfig,
@@ -39,9 +41,9 @@ CONF_DIR = str(Path(__file__).resolve().parents[2] / "conf")  # the YAML files (
 __all__ = [
     "CONF_DIR", "ENGINES", "FALL_PARTS", "PARAMETERS", "ActuatorConfig", "AnalyticConfig", "BoxConfig",
     "CalibrateConfig", "ClusterConfig", "CompareConfig", "ConfigError", "DesignConfig", "Engine", "EngineName",
-    "ExecutorConfig", "ExecutorKind", "FrameConfig", "GridConfig", "JumpConfig", "MujocoSettings", "OdeSettings",
-    "OptimizeConfig", "OptimizeStudyConfig", "OutcomeConfig", "PipelineConfig", "ProcedureConfig",
-    "ProcedureStudyConfig", "ReplayConfig", "RobotConfig", "RobustConfig", "SearchParameter", "SensitivityConfig",
-    "SimConfig", "StabilityConfig", "StudyConfig", "TendonConfig", "TendonModel", "UnknownConfig", "axis_length",
-    "register_schemas", "search_values", "with_search", "validate",
+    "ExecutorConfig", "ExecutorKind", "FrameConfig", "GridConfig", "JumpConfig", "JumpOptions", "MujocoSettings",
+    "OdeSettings", "OneJumpConfig", "OptimizeConfig", "OptimizeStudyConfig", "OutcomeConfig", "PipelineConfig",
+    "ProcedureConfig", "ProcedureStudyConfig", "ReplayConfig", "RobotConfig", "RobustConfig", "SearchParameter",
+    "SensitivityConfig", "SimConfig", "StabilityConfig", "StudyConfig", "TendonConfig", "TendonModel", "UnknownConfig",
+    "axis_length", "register_schemas", "search_values", "with_search", "validate",
 ]

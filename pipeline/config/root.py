@@ -23,6 +23,7 @@ from pipeline.config.rules import (
     check_tree,
     checked,
     field_at,
+    free,
     path,
     require,
     rules_of,
@@ -55,6 +56,20 @@ class JumpConfig:
         engine = ENGINES[str(self.sim.engine)]
         if engine.check is not None:
             engine.check(self.sim, self)
+
+
+@dataclass
+class JumpOptions:
+    """What `python -m pipeline.jump` writes besides its printed outcome."""
+
+    record: bool = checked(False, free())  # the jump's Rerun recording, into a run directory (conf/jump.yaml)
+
+
+@dataclass
+class OneJumpConfig(JumpConfig):
+    """One jump's config plus the entry point's own options (`python -m pipeline.jump`)."""
+
+    jump: JumpOptions = field(default_factory=JumpOptions)
 
 
 @dataclass
@@ -210,7 +225,9 @@ def _refused(cfg: object, schema: DictConfig, key: str, value: object) -> str | 
 @functools.cache  # once per process: the store outlives every composition, and storing copies each schema
 def register_schemas() -> None:
     store = ConfigStore.instance()
-    store.store(name="jump_schema", node=JumpConfig)
+    store.store(name="jump_schema", node=OneJumpConfig)
+    if not OmegaConf.has_resolver("jumpwire.if"):  # a value chosen by a flag, e.g. the run directory of a jump
+        OmegaConf.register_new_resolver("jumpwire.if", lambda flag, yes, no: yes if flag else no)
     store.store(name="pipeline_schema", node=PipelineConfig)
     store.store(name="study_schema", node=StudyConfig)
     store.store(name="procedure_schema", node=ProcedureStudyConfig)
