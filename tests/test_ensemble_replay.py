@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import colorsys
+import itertools
 from collections import defaultdict
 from dataclasses import replace
 
@@ -15,9 +17,10 @@ from pipeline.analyses.robust.stages import record_members
 from pipeline.config import RobustConfig
 from pipeline.model.design import PARAMETERS
 from pipeline.model.robot import LINKS
-from pipeline.outputs.palette import CATEGORY_COLOR_NAMES, CATEGORY_COLORS
+from pipeline.outputs.palette import CATEGORY_COLOR_NAMES, CATEGORY_COLORS, shades
 from pipeline.sim.outcome import SUCCESS
 from tests.conftest import jump_spec
+from tests.test_plots import delta_e
 from tests.test_replay import blueprint_components
 
 # the coarse grid's most reliable design in MuJoCo (p 0.30 of 256 runs): some members land, others fall
@@ -65,9 +68,20 @@ def test_members_coloured_by_outcome_with_their_parameters(recorded):
     assert SUCCESS in set(table["outcome"]) and len(set(table["outcome"])) >= 2  # lands and fails side by side
     text = static(chunks, "/info/members", "TextDocument:text")[0]
     for i, row in enumerate(table.itertuples(index=False)):
+        colours = {}
         for link in LINKS:
-            assert static(chunks, f"/world/member_{i}/robot/{link}", "Boxes3D:colors") == [
-                rgba(CATEGORY_COLORS[row.outcome])]  # one colour for all the link's boxes
+            (logged,) = static(chunks, f"/world/member_{i}/robot/{link}", "Boxes3D:colors")  # all the link's boxes
+            colours[link] = tuple(logged.to_bytes(4, "big")[:3])
+        # each link a shade of the outcome's colour (its hue), the links told apart (trunk darkest, foot lightest)
+        assert colours == shades(CATEGORY_COLORS[row.outcome])
+        hue = colorsys.rgb_to_hsv(*(c / 255 for c in CATEGORY_COLORS[row.outcome]))[0]
+        for rgb in colours.values():
+            assert abs(colorsys.rgb_to_hsv(*(c / 255 for c in rgb))[0] - hue) < 0.02
+        assert min(delta_e(a, b) for a, b in itertools.combinations(colours.values(), 2)) >= 10
+        assert [sum(colours[link]) for link in LINKS] == sorted(sum(c) for c in colours.values())
+        # each cell says which member it holds
+        assert static(chunks, f"/world/member_{i}/label", "Points3D:labels") == [f"member {row.member}: {row.outcome}"]
+        assert static(chunks, f"/world/member_{i}/label", "Points3D:show_labels") == [True]
         hover = static(chunks, f"/world/member_{i}/robot/trunk", "Boxes3D:labels")[0]
         assert f"member {row.member}" in hover and f"friction {row.friction}" in hover
         assert f"| {row.member} | {row.outcome} |" in text

@@ -3,6 +3,7 @@ the simulation it came from."""
 
 from __future__ import annotations
 
+import itertools
 import os
 import time
 from collections import defaultdict
@@ -28,14 +29,21 @@ from pipeline.outputs.recordings.jump import (
     GEOMETRY_PERIOD,
     PLOTS,
     VIEW_ASPECT,
+    VIEW_CENTRE,
     VIEW_FOV_Y,
     jump_recording_id,
     kinematics,
     write_jump_recording,
 )
-from pipeline.outputs.recordings.overview import OTHER_RADIUS, SUCCESS_RADIUS, write_overview_recording
+from pipeline.outputs.recordings.overview import (
+    LABEL_CLEARANCE,
+    NO_SUCCESS,
+    OTHER_RADIUS,
+    SUCCESS_RADIUS,
+    write_overview_recording,
+)
 from pipeline.sim.jumper import settings_line, simulate
-from pipeline.sim.outcome import FELL, NO_LIFTOFF, SUCCESS, TOO_LOW, Outcome
+from pipeline.sim.outcome import FELL, NO_LIFTOFF, SUCCESS, TOO_LOW, Outcome, describe
 from pipeline.sim.spec import run_spec
 from tests.conftest import jump_config
 from tests.test_plots import delta_e
@@ -155,26 +163,67 @@ def view_origins(path: Path) -> dict[str, str]:
 
 
 @pytest.mark.parametrize("name", ["jump", "fall", "win"])
-def test_3d_view_is_a_side_view_framing_the_whole_motion(name, request):
-    """The eye looks along +y (the depth axis) from the links' front at the middle of everything drawn, from
-    just far enough that it all fits: the robot fills the view instead of a few percent of it."""
+def test_3d_view_is_a_side_view_following_the_robot_which_fills_most_of_it(name, request):
+    """The eye looks along +y (the depth axis) from the links' front and follows the middle of the box around
+    the links (`world/view_centre`), from just far enough that the robot at its largest fits: in the opening
+    loop (lift-off to apex) the robot fills most of the view's height instead of a third of it."""
     j = request.getfixturevalue(name)
     (eye,) = [c for c in blueprint_components(j.path).values() if "EyeControls3D:position" in c]
     position, target = np.array(eye["EyeControls3D:position"][0]), np.array(eye["EyeControls3D:look_target"][0])
     assert eye["EyeControls3D:eye_up"][0] == [0.0, 0.0, 1.0]
+    assert eye["EyeControls3D:tracking_entity"] == [VIEW_CENTRE]
     assert target[1] == 0 and position[1] < 0 and np.allclose(position[[0, 2]], target[[0, 2]])
     _, qs, _ = j.traj.states()
     geo = kinematics(j.robot, j.wire, qs)
-    drawn = np.concatenate([geo[k].reshape(-1, 2) for k in ("link_origin", "wire", "foot_corners", "com")])
+    lo, hi = geo["robot_lo"], geo["robot_hi"]
+    times, centres = j.temporal(f"/{VIEW_CENTRE}", "Points3D:positions")
+    rows = np.searchsorted(state_times(j), times - 1e-12)
+    np.testing.assert_allclose(np.asarray(centres)[:, 0, [0, 2]], (lo[rows] + hi[rows]) / 2, atol=1e-12)
+    start, apex = flight(j)
+    k = int(np.searchsorted(state_times(j), start - 1e-12))
+    assert np.allclose(target[[0, 2]], (lo[k] + hi[k]) / 2)  # the eye starts on the robot at lift-off
     half_z = -position[1] * np.tan(VIEW_FOV_Y / 2)  # visible half-height at the robot's plane
-    reach = np.abs(drawn - target[[0, 2]]) / [half_z * VIEW_ASPECT, half_z]
-    assert reach.max() <= 1 - FRAME_MARGIN / (2 * half_z)  # everything inside, with a margin
-    assert reach.max() > 0.6  # and the frame is not much larger than the motion
-    assert 2 * half_z < 1.5  # [m] the robot's scale, not a wide scene
+    size = hi - lo
+    assert (size[:, 1] / 2 <= half_z * (1 - 0.05)).all()  # the robot at its tallest fits, with a margin
+    assert (size[:, 0] / 2 <= half_z * VIEW_ASPECT).all()
+    loop = (state_times(j) >= start) & (state_times(j) <= apex)
+    assert (size[loop, 1] / (2 * half_z)).min() > 0.6, (size[loop, 1] / (2 * half_z)).min()  # most of the height
     assert view_origins(j.path) == {"world": "3D", "info/jump": "TextDocument", "info/key": "TextDocument",
                                     "plots/height": "TimeSeries", "plots/joint_angles": "TimeSeries",
                                     "plots/wire/tension": "TimeSeries", "plots/wire/travel": "TimeSeries",
                                     "plots/contact": "TimeSeries"}
+
+
+def test_height_plot_tells_heel_from_toe(jump):
+    """Heel and toe often coincide: the heel is a wide light band under the thin toe line (drawn after it), so
+    where they overlap both show, and the title says so."""
+    names = jump.static("/plots/height", "SeriesLines:names")
+    widths = jump.static("/plots/height", "SeriesLines:widths")
+    colors = jump.static("/plots/height", "SeriesLines:colors")
+    heel, toe = names.index("heel"), names.index("toe")
+    assert heel < toe and widths[heel] >= 3 * widths[toe]
+    unpacked = [tuple(c.to_bytes(4, "big")[:3]) for c in colors]
+    assert delta_e(unpacked[heel], unpacked[toe]) >= 30
+    title = [c["ViewBlueprint:display_name"][0] for c in blueprint_components(jump.path).values()
+             if c.get("ViewBlueprint:space_origin") == ["plots/height"]][0]
+    assert "heel (wide orange band), toe (blue)" in title
+
+
+@pytest.mark.parametrize("name", ["jump", "fall", "win"])
+def test_outcome_panel_leads_with_the_whole_outcome(name, request):
+    """The panel opens on the outcome, every line of `python -m pipeline.jump`'s block in full, then the design
+    and the settings; the 3D view's key is a second tab."""
+    j = request.getfixturevalue(name)
+    text = j.static("/info/jump", "TextDocument:text")[0]
+    lines = text.splitlines()
+    assert lines[0] == f"# Jump: {j.outcome.category}"
+    block = describe(j.outcome, j.cfg.outcome.height_threshold, True)
+    items = [line for line in lines if line.startswith("- ")]
+    assert len(items) == sum(1 for line in block.splitlines() if line[:16].strip())  # one item per label
+    assert " ".join(" ".join(i[2:] for i in items).replace("**", "").split()) == " ".join(block.split())
+    assert text.index(items[-1]) < text.index("## Design") < text.index("**Settings:**")
+    tabs = [c for c in blueprint_components(j.path).values() if c.get("ViewBlueprint:space_origin") == ["info/jump"]]
+    assert tabs[0]["ViewBlueprint:display_name"] == ["outcome and design"]
 
 
 def flight(j: Jump) -> tuple[float, float]:
@@ -508,14 +557,26 @@ def test_overview_opens_on_flat_views_where_successes_stand_out(tmp_path):
             assert all(f"design {i}:" in text for i, text in zip(group["design_id"], entity["Points2D:labels"],
                                                                  strict=True))
         paper = data[f"/{plane}_plane/paper"]
-        assert paper["Points2D:labels"] == ["P1", "P2"] and paper["Points2D:show_labels"] == [True]
+        assert paper["Points2D:labels"] == ["P1", "P2"] and paper["Points2D:show_labels"] == [False]  # on hover
         assert unpack(paper["Points2D:colors"][0])[:3] == PAPER_MEAN
+        # the names are written beside the means, clear of every success marker
+        names = data[f"/{plane}_plane/paper_labels"]
+        assert names["Points2D:labels"] == ["P1", "P2"] and names["Points2D:show_labels"] == [True]
+        scale = max(np.ptp(df[a]), np.ptp(df[b]))
+        successes = df.loc[df["category"] == SUCCESS, [a, b]].to_numpy() * [1, -1]
+        at = np.array(names["Points2D:positions"])
+        assert np.linalg.norm(at[:, None] - successes[None], axis=2).min() >= LABEL_CLEARANCE * scale
+        assert np.linalg.norm(at - np.array(paper["Points2D:positions"]), axis=1).max() < 2 * LABEL_CLEARANCE * scale
         assert not any(e.startswith(f"/{plane}_plane/designs") for e in data)  # no failure clutters the planes
     assert data["/paper/cluster_1"]["Points3D:labels"] == ["P1"]
+    assert data["/paper/cluster_1"]["Points3D:show_labels"] == [False]  # in 3D a label covers the successes
     success, fell = data["/designs/success"], data["/designs/fell"]
     assert success["Points3D:radii"] == [-SUCCESS_RADIUS] and fell["Points3D:radii"] == [-OTHER_RADIUS]
-    assert OTHER_RADIUS < SUCCESS_RADIUS
-    assert unpack(success["Points3D:colors"][0])[3] == 255 and unpack(fell["Points3D:colors"][0])[3] < 255
+    assert 2.5 <= OTHER_RADIUS < SUCCESS_RADIUS  # large enough to show its colour
+    # opaque: the viewer draws a translucent point darker (the fell orange read as brown)
+    assert all(unpack(data[f"/designs/{c}"]["Points3D:colors"][0])[3] == 255 for c in set(df["category"]))
+    shown = [unpack(data[f"/designs/{c}"]["Points3D:colors"][0])[:3] for c in set(df["category"])]
+    assert min(delta_e(x, y) for x, y in itertools.combinations(shown, 2)) >= 30
     categories = [unpack(data[f"/designs/{c}"]["Points3D:colors"][0])[:3] for c in set(df["category"])]
     for c in (1, 2):
         logged = unpack(data[f"/clusters/cluster_{c}"]["Points3D:colors"][0])[:3]
@@ -543,6 +604,49 @@ def test_overview_labels_by_design_id(tmp_path):
     _, rows8 = read_points(path, "/clusters/cluster_8")
     assert sorted(p for r in rows7 for p in r) == [[3.0, -120.0, -10.0], [4.5, -110.0, -10.0]]
     assert [p for r in rows8 for p in r] == [[6.0, -110.0, -5.0]]
+
+
+def test_overview_opens_at_the_slice_with_most_successes_and_keeps_its_axes_apart(tmp_path):
+    df = overview_frame()  # successes: one at y_k -238.75 (index 0), two at -237.25 (index 1)
+    extra = df[df["category"] == SUCCESS].assign(y_k=-235.75, design_id=[20, 21, 22])
+    for frame, start in ((df, 1), (pd.concat([df, extra], ignore_index=True), 2)):
+        path = write_overview_recording(tmp_path / "overview.rrd", frame, {}, None)
+        (panel,) = [c for e, c in blueprint_components(path).items() if e.endswith("time_panel")]
+        assert panel["TimePanelBlueprint:timeline"] == ["y_k_index"]
+        assert panel["TimePanelBlueprint:time_selection"][0] == {"min": start, "max": start}
+        assert panel["TimePanelBlueprint:loop_mode"] == [2]  # stays on that slice while playing
+    components = blueprint_components(path)
+    views = [c for c in components.values() if c.get("ViewBlueprint:class_identifier") == ["3D"]]
+    assert all("x_h (red), y_h (green), x_k (blue) [mm]" in v["ViewBlueprint:display_name"][0] for v in views)
+    assert statics(path)["/axes"]["Arrows3D:show_labels"] == [False]  # named by the view: no label on another
+    (eye,) = {(tuple(c["EyeControls3D:position"][0]), tuple(c["EyeControls3D:look_target"][0]))
+              for c in components.values() if "EyeControls3D:position" in c}
+    look = np.subtract(eye[1], eye[0])
+    look /= np.linalg.norm(look)
+    span = np.ptp(frame[["x_h", "y_h", "x_k"]].to_numpy(), axis=0)
+    drawn = [v * s - np.dot(v * s, look) * look for v, s in zip(np.eye(3), span, strict=True)]  # on screen
+    for u, v in itertools.combinations(drawn, 2):
+        angle = np.degrees(np.arccos(abs(np.dot(u, v)) / np.linalg.norm(u) / np.linalg.norm(v)))
+        assert angle > 30, angle  # no two axes along one line
+
+
+def test_overview_without_success_says_so(tmp_path):
+    df = overview_frame()
+    df = df[df["category"] != SUCCESS]
+    df = pd.concat([df, df.tail(1).assign(y_k=-230.0, design_id=30)], ignore_index=True)  # three y_k slices
+    path = write_overview_recording(tmp_path / "overview.rrd", df, {1: (25.7, -102.5, -5.6, -217.85)}, None)
+    data = statics(path)
+    for plane in ("thigh", "shank"):
+        assert data[f"/{plane}_plane/no_success"]["Points2D:labels"] == [NO_SUCCESS]
+        assert data[f"/{plane}_plane/no_success"]["Points2D:show_labels"] == [True]
+    names = [c["ViewBlueprint:display_name"][0] for c in blueprint_components(path).values()
+             if c.get("ViewBlueprint:class_identifier") in (["2D"], ["3D"])]
+    assert len(names) == 4 and all("(no success)" in n for n in names)
+    assert data["/info/legend"]["TextDocument:text"][0].startswith("**No success**")
+    (panel,) = [c for e, c in blueprint_components(path).items() if e.endswith("time_panel")]
+    assert panel["TimePanelBlueprint:time_selection"][0] == {"min": 1, "max": 1}  # the middle of 3 slices
+    assert "no_success" not in " ".join(statics(write_overview_recording(tmp_path / "ok.rrd", overview_frame(),
+                                                                         {}, None)))
 
 
 # ----- filmstrip ------------------------------------------------------------------------------------------

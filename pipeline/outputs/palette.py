@@ -40,3 +40,16 @@ def unit(rgb: RGB) -> tuple[float, float, float]:
     """matplotlib's 0-1 form of an RGB colour."""
     r, g, b = rgb
     return r / 255, g / 255, b / 255
+
+
+LINK_SHADES = (0.55, 0.8, 1.0, 1.45)  # trunk, thigh, shank, foot: darker (< 1) or lighter (> 1) than the colour
+
+
+def shades(rgb: RGB) -> dict[str, RGB]:
+    """One colour in a distinguishable shade per link (trunk darkest, foot lightest): a robot drawn in its
+    outcome's colour whose links still read apart."""
+    def shade(f: float) -> RGB:
+        if f <= 1:
+            return tuple(round(c * f) for c in rgb)
+        return tuple(round(c + (255 - c) * (f - 1)) for c in rgb)
+    return {name: shade(f) for name, f in zip(("trunk", "thigh", "shank", "foot"), LINK_SHADES, strict=True)}

@@ -39,6 +39,7 @@ class Plot:
     entity: str
     title: str
     series: tuple[tuple[str, tuple[int, int, int], str], ...]
+    widths: tuple[float, ...] | None = None  # [ui points] per curve; None: LINE_WIDTH each
 
     @property
     def view_name(self) -> str:
@@ -46,8 +47,10 @@ class Plot:
         return f"{self.title}: " + ", ".join(f"{name} ({colour})" for name, _, colour in self.series)
 
 
-HEIGHT = Plot("plots/height", "height [mm]", (("heel", (200, 120, 30), "brown"), ("toe", (40, 120, 200), "blue"),
-                                              ("CoM", (60, 60, 60), "dark grey"), ("threshold", (200, 60, 60), "red")))
+# heel and toe often coincide: the heel is a wide light band under the thin toe line, so both stay visible
+HEIGHT = Plot("plots/height", "height [mm]", (("heel", (240, 170, 90), "wide orange band"),
+                                              ("toe", (40, 120, 200), "blue"), ("CoM", (60, 60, 60), "dark grey"),
+                                              ("threshold", (200, 60, 60), "red")), widths=(6.0, 1.5, 1.5, 1.5))
 ANGLES = Plot("plots/joint_angles", "joint angles [deg]",
               (("hip", (230, 25, 75), "red"), ("knee", (60, 180, 75), "green"), ("ankle", (0, 130, 200), "blue"),
                ("trunk psi", (120, 120, 120), "grey")))
@@ -60,13 +63,17 @@ VIEW_FOV_Y = np.radians(55.0)  # the Rerun viewer's default vertical field of vi
 VIEW_ASPECT = 1.5  # width / height of the jump layout's 3D view at a common window size (framing only)
 FRAME_MARGIN = 0.04  # [m] free space around the robot's motion in the 3D view and beyond the ground's ends
 GROUND_THICKNESS = 0.01  # [m] thick enough to read as ground in a side view
+ROBOT_MARGIN = 0.02  # [m] around the robot in the tracked 3D view
+VIEW_CENTRE = "world/view_centre"  # the middle of the box around the links, which the 3D view's eye follows
+OUTCOME_LABEL = 16  # columns of the label in `describe`'s block
 
 
 
 # ----- geometry -----------------------------------------------------------------------------------
 def kinematics(robot: Robot, wire: Wire, qs: Sequence[Sequence[float]]) -> dict[str, np.ndarray]:
     """World (x, z) geometry [m] of the states `qs`: link frame origins and absolute angles, the wire
-    points, heel, toe, CoM, the foot box's corners and the lowest corner of the other links."""
+    points, heel, toe, CoM, the foot box's corners, the lowest corner of the other links and the corners of the
+    box around all links."""
     q = np.asarray(qs, dtype=float).reshape(-1, 6)
     place = robot.place(q)
     corners, link_of = robot.corners(place)
@@ -76,6 +83,8 @@ def kinematics(robot: Robot, wire: Wire, qs: Sequence[Sequence[float]]) -> dict[
         "heel": robot.points(place, 3, robot.heel)[:, 0], "toe": robot.points(place, 3, robot.toe)[:, 0],
         "com": robot.coms(place), "foot_corners": robot.points(place, 3, box_corners(*robot.links[3].boxes[0])),
         "body_low": body[np.arange(len(q)), np.argmin(body.imag, axis=1)],
+        "robot_lo": corners.real.min(axis=1) + 1j * corners.imag.min(axis=1),
+        "robot_hi": corners.real.max(axis=1) + 1j * corners.imag.max(axis=1),
     }
     out = {name: np.stack([value.real, value.imag], axis=-1) for name, value in geometry.items()}
     out["link_angle"] = robot.link_angles(q)
@@ -108,11 +117,29 @@ def _changes(values: np.ndarray) -> np.ndarray:
     return np.flatnonzero(np.r_[True, (flat[1:] != flat[:-1]).any(axis=1)])
 
 
+def outcome_items(block: str) -> list[str]:
+    """The outcome block of `describe` (a label in its first OUTCOME_LABEL columns, continuation lines
+    indented) as markdown list items that wrap at words in a narrow panel."""
+    items: list[list[str]] = []
+    for line in block.splitlines():
+        label, value = line[:OUTCOME_LABEL].strip(), line[OUTCOME_LABEL:].strip()
+        if label or not items:
+            items.append([f"**{label}**" if label else "", value])
+        else:
+            items[-1].append(value)
+    return [f"- {' '.join(part for part in item if part)}" for item in items]
+
+
 def jump_markdown(design: DesignConfig, settings: str, outcome: Outcome, threshold_mm: float,
                   energy_consistent: bool) -> str:
+    """The outcome first and in full (the panel opens on it), then the design and the settings."""
     d = design
     return "\n".join([
         f"# Jump: {outcome.category}",
+        "",
+        *outcome_items(describe(outcome, threshold_mm, energy_consistent)),
+        "",
+        "## Design",
         "",
         "| pulley (Sigma0, theta = 0) | mm |",
         "|---|---|",
@@ -122,10 +149,6 @@ def jump_markdown(design: DesignConfig, settings: str, outcome: Outcome, thresho
         f"| y_k (shank pulley P2a) | {d.y_k:g} |",
         "",
         f"**Settings:** {settings}",
-        "",
-        "```",
-        describe(outcome, threshold_mm, energy_consistent),
-        "```",
     ])
 
 
@@ -156,14 +179,25 @@ def jump_frame(geo: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
     return lo, hi
 
 
-def side_eye(lo: np.ndarray, hi: np.ndarray) -> rrb.EyeControls3D:
+def side_eye(lo: np.ndarray, hi: np.ndarray, tracking: str | None = None) -> rrb.EyeControls3D:
     """A camera on the -y side (the links' front) looking along +y at the middle of the box (lo, hi) in the
-    x-z plane, far enough back that the whole box fits the view: a side view of the jump at the robot's scale."""
+    x-z plane, far enough back that the whole box fits the view: a side view at the robot's scale. With
+    `tracking` (an entity) the eye follows that entity as it moves."""
     centre, size = (lo + hi) / 2, hi - lo
     half = np.tan(VIEW_FOV_Y / 2)
     distance = max(size[1] / (2 * half), size[0] / (2 * half * VIEW_ASPECT))
     return rrb.EyeControls3D(position=(centre[0], -distance, centre[1]), look_target=(centre[0], 0.0, centre[1]),
-                             eye_up=(0.0, 0.0, 1.0))
+                             eye_up=(0.0, 0.0, 1.0), tracking_entity=tracking)
+
+
+def robot_box(scene: JumpScene, start: float) -> tuple[np.ndarray, np.ndarray]:
+    """(lo, hi) world (x, z) [m] of a box as large as the robot's largest extent over the run, with a margin,
+    centred on the robot at `start`: the tracked view's frame, in which the robot fills most of the height."""
+    lo, hi = scene.geo["robot_lo"], scene.geo["robot_hi"]
+    half = (hi - lo).max(axis=0) / 2 + ROBOT_MARGIN
+    k = int(np.searchsorted(scene.t, start))
+    centre = (lo[k] + hi[k]) / 2
+    return centre - half, centre + half
 
 
 def opening(scene: JumpScene, outcome: Outcome) -> tuple[float, float]:
@@ -176,7 +210,8 @@ def opening(scene: JumpScene, outcome: Outcome) -> tuple[float, float]:
 
 
 def style(rec: rr.RecordingStream, plot: Plot, **kwargs: object) -> None:
-    series_style(rec, plot.entity, [name for name, _, _ in plot.series], [c for _, c, _ in plot.series], **kwargs)
+    series_style(rec, plot.entity, [name for name, _, _ in plot.series], [c for _, c, _ in plot.series],
+                 plot.widths, **kwargs)
 
 
 def jump_blueprint(eye: rrb.EyeControls3D, start: float, end: float) -> rrb.Blueprint:
@@ -186,11 +221,8 @@ def jump_blueprint(eye: rrb.EyeControls3D, start: float, end: float) -> rrb.Blue
         rrb.Horizontal(
             rrb.Vertical(
                 rrb.Spatial3DView(origin="world", name="robot, side view [m]: x forward, z up", eye_controls=eye),
-                rrb.Horizontal(
-                    rrb.TextDocumentView(origin="info/jump", name="design and outcome"),
-                    rrb.TextDocumentView(origin="info/key", name="3D view key"),
-                    column_shares=[1, 1],
-                ),
+                rrb.Tabs(rrb.TextDocumentView(origin="info/jump", name="outcome and design"),
+                         rrb.TextDocumentView(origin="info/key", name="3D view key")),
                 row_shares=[3, 2],
             ),
             rrb.Vertical(*(rrb.TimeSeriesView(origin=p.entity, name=p.view_name,
@@ -344,6 +376,10 @@ def write_jump_recording(path: Path, spec: RunSpec, traj: Trajectory, outcome: O
     def fill(rec: rr.RecordingStream) -> None:
         rec.log("world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
         log_scene(rec, "world", scene, threshold_mm)
+        centre = (scene.geo["robot_lo"][scene.rows] + scene.geo["robot_hi"][scene.rows]) / 2
+        rec.log(VIEW_CENTRE, rr.Points3D.from_fields(radii=[0.0], colors=[(0, 0, 0, 0)]), static=True)
+        rec.send_columns(VIEW_CENTRE, indexes=[rr.TimeColumn("sim_time", duration=scene.t[scene.rows])],
+                         columns=rr.Points3D.columns(positions=_xz(centre)))
         about = jump_markdown(design, settings, outcome, threshold_mm, spec.tendon == TendonModel.wire)
         rec.log("info/jump", rr.TextDocument(about, media_type=rr.MediaType.MARKDOWN), static=True)
         rec.log("info/key", rr.TextDocument(view_key(threshold_mm), media_type=rr.MediaType.MARKDOWN), static=True)
@@ -363,7 +399,8 @@ def write_jump_recording(path: Path, spec: RunSpec, traj: Trajectory, outcome: O
         scalars(rec, CONTACT.entity, scene.t_after[change], flags[change])
 
     name = f"jump ({design.x_h:g}, {design.y_h:g}, {design.x_k:g}, {design.y_k:g}) mm: {outcome.category}"
-    blueprint = jump_blueprint(side_eye(scene.lo, scene.hi), *opening(scene, outcome))
+    start, end = opening(scene, outcome)
+    blueprint = jump_blueprint(side_eye(*robot_box(scene, start), tracking=VIEW_CENTRE), start, end)
     return write_recording(path, jump_recording_id(design, settings), name, blueprint, fill)
 
 

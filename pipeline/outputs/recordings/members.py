@@ -1,7 +1,8 @@
 """One Rerun recording of several ensemble members of one design side by side, so a user sees why some
 runs land and some fall (docs/recordings.md lists its entities). Member i's whole jump (`jump.log_scene`)
-sits in its own cell of a grid of origins, `world/member_<i>`, its links in the colour of its outcome,
-its parameters (how its run differs from the nominal one) on hover and in `info/members`."""
+sits in its own cell of a grid of origins, `world/member_<i>`, labelled with its member number, its links in
+shades of its outcome's colour, its parameters (how its run differs from the nominal one) on hover and in
+`info/members`."""
 
 from __future__ import annotations
 
@@ -17,8 +18,8 @@ import rerun as rr
 import rerun.blueprint as rrb
 
 from pipeline.config import DesignConfig
-from pipeline.model.robot import LINKS, MM
-from pipeline.outputs.palette import CATEGORY_COLOR_NAMES, CATEGORY_COLORS
+from pipeline.model.robot import MM
+from pipeline.outputs.palette import CATEGORY_COLOR_NAMES, CATEGORY_COLORS, shades
 from pipeline.outputs.recordings.jump import FRAME_MARGIN, JumpScene, jump_scene, log_scene, side_eye
 from pipeline.outputs.recordings.stream import scalars, series_style, write_recording
 from pipeline.sim.jumper import Trajectory
@@ -55,14 +56,20 @@ def members_markdown(rows: Sequence[dict], design: DesignConfig, label: str) -> 
                       "pulleys and wire ends P0a, P3a).", "", _table(rows)])
 
 
+def member_label(m: Member) -> str:
+    """The text over a member's cell: its number (the members table's `member`) and outcome."""
+    return f"member {m.index}: {m.outcome.category}"
+
+
 def members_key(outcomes: Sequence[str], threshold_mm: float) -> str:
     colours = ", ".join(f"**{CATEGORY_COLOR_NAMES.get(c, c)}** {c}" for c in dict.fromkeys(outcomes))
     return "\n".join([
         "# Key", "",
-        f"One cell per member, {COLUMNS_PER_ROW} per row (member 0 top left), each with its own ground and the "
-        f"{threshold_mm:g} mm threshold line. Side view along the depth axis; hover a link for the member's "
-        "parameters.", "",
-        f"Links coloured by the member's outcome: {colours}. Wire orange while it pulls, black dot the CoM, "
+        f"One cell per member, {COLUMNS_PER_ROW} per row, each labelled top left with its member number (the "
+        f"members table's `member`) and outcome, with its own ground and the {threshold_mm:g} mm threshold line. "
+        "Side view along the depth axis; hover a link for the member's parameters.", "",
+        f"Links coloured by the member's outcome: {colours}, each link its own shade (trunk darkest, then thigh, "
+        "shank, foot lightest). Wire orange while it pulls, black dot the CoM, "
         "green dots the foot on the ground, red dot a body touching the ground (a fall).", "",
         "Plot: each member's jump height so far, min(max heel, max toe) [mm], in its outcome's colour."])
 
@@ -114,7 +121,10 @@ def write_members_recording(path: Path, members: Sequence[Member], design: Desig
             color = CATEGORY_COLORS.get(m.outcome.category, (120, 120, 120))
             rec.log(root, rr.Transform3D(translation=origin), static=True)
             hover = "; ".join(f"{k} {v}" for k, v in row.items())
-            log_scene(rec, root, scene, threshold_mm, link_colors=dict.fromkeys(LINKS, color), link_label=hover)
+            log_scene(rec, root, scene, threshold_mm, link_colors=shades(color), link_label=hover)
+            rec.log(f"{root}/label", rr.Points3D([(float(scene.lo[0]), scene.front, float(scene.hi[1]))], radii=[0.0],
+                                                 colors=[color], labels=[member_label(m)], show_labels=True),
+                    static=True)
             entity = f"plots/height/member_{i}"
             series_style(rec, entity, [f"member {m.index} ({m.outcome.category})"], [color])
             so_far = np.minimum(np.maximum.accumulate(scene.geo["heel"][:, 1]),

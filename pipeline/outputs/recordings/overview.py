@@ -31,8 +31,11 @@ from pipeline.outputs.recordings.stream import write_recording
 from pipeline.sim.outcome import CATEGORIES, SUCCESS
 
 PLANES = (("thigh", "x_h", "y_h"), ("shank", "x_k", "y_k"))  # flat view, its horizontal and vertical axis
-SUCCESS_RADIUS, OTHER_RADIUS, PAPER_RADIUS = 5.0, 1.5, 7.0  # [ui points]
-DIMMED = 110  # alpha of the non-success categories in the 3D views: they are the context, not the finding
+# [ui points]; the other categories are opaque (the viewer darkens a translucent point: orange read as brown)
+# and large enough that their colours are told apart
+SUCCESS_RADIUS, OTHER_RADIUS, PAPER_RADIUS = 5.0, 2.5, 7.0
+LABEL_CLEARANCE = 0.07  # of the plane's span: a paper mean's label this far from every success marker
+AXES = (("x_h", "red", (200, 0, 0)), ("y_h", "green", (0, 160, 0)), ("x_k", "blue", (0, 0, 200)))  # the 3D axes
 GRID_CELL: RGB = (120, 120, 120)
 PLANE_MARGIN = 0.08  # of the grid's span, around the swept box in the flat views
 
@@ -47,10 +50,11 @@ def _hex(color: RGB) -> str:
 
 def overview_legend(counts: dict[str, int], clusters: dict[int, int], paper_means: Sequence[int]) -> str:
     """Colour -> meaning for the overview's points (the viewer draws no legend for spatial views)."""
-    lines = ["# Colours", "",
+    lines = [] if counts.get(SUCCESS) else [f"**No success**: {NO_SUCCESS}.", ""]
+    lines += ["# Colours", "",
              "**Flat views** (thigh and shank pulley planes, y drawn upwards): the successes, large, over the "
              "swept grid's cells (small grey dots); **3D views**: every design at its (x_h, y_h, x_k), y_k on the "
-             "timeline (scrub it), successes large, the rest small and dimmed.", ""]
+             "timeline (scrub it; it opens at the y_k with the most successes), successes large, the rest small.", ""]
     if paper_means:
         lines += [f"- **gold, labelled P1..P{max(paper_means)}**: the paper's Table 2 means ({len(paper_means)}, "
                   "entity `paper/cluster_<i>` and `<plane>_plane/paper`)", ""]
@@ -67,6 +71,11 @@ def overview_legend(counts: dict[str, int], clusters: dict[int, int], paper_mean
     return "\n".join(lines)
 
 
+def _scale(outcomes: pd.DataFrame, a: str, b: str) -> float:
+    """[mm] the larger span of a flat view's two axes: its drawn size (one scale for both axes)."""
+    return max(float(outcomes[a].max() - outcomes[a].min()), float(outcomes[b].max() - outcomes[b].min()), 1.0)
+
+
 def _plane_bounds(outcomes: pd.DataFrame, a: str, b: str) -> tuple[tuple[float, float], tuple[float, float]]:
     """The flat view's (x, y) range in its drawn coordinates (a, -b): the swept box with a margin."""
     (a_lo, a_hi), (b_lo, b_hi) = ((float(outcomes[p].min()), float(outcomes[p].max())) for p in (a, b))
@@ -74,37 +83,76 @@ def _plane_bounds(outcomes: pd.DataFrame, a: str, b: str) -> tuple[tuple[float, 
     return (a_lo - ma, a_hi + ma), (-b_hi - mb, -b_lo + mb)
 
 
-def overview_blueprint(outcomes: pd.DataFrame) -> rrb.Blueprint:
+NO_SUCCESS = "no design of this grid succeeded: every category is in the 3D views below"
+
+
+def opening_slice(index: np.ndarray, success: np.ndarray, m: int) -> int:
+    """The y_k slice the overview opens at: the one holding the most successes, else the middle one."""
+    return int(np.bincount(index[success], minlength=m).argmax()) if success.any() else (m - 1) // 2
+
+
+def overview_eye(pos: np.ndarray) -> rrb.EyeControls3D:
+    """An oblique eye on the box of (x_h, y_h, x_k) positions, from a direction that keeps the three axes
+    apart on screen (a view along one axis puts two on top of each other)."""
+    lo, hi = pos.min(axis=0), pos.max(axis=0)
+    centre, span = (lo + hi) / 2, np.maximum(hi - lo, 1.0)
+    return rrb.EyeControls3D(position=centre + span * np.array([-1.3, -2.0, 1.1]), look_target=centre,
+                             eye_up=(0.0, 0.0, 1.0))
+
+
+def overview_blueprint(outcomes: pd.DataFrame, start: int, any_success: bool) -> rrb.Blueprint:
+    """The layout, opening at the y_k slice `start` (a one-step loop selection on `y_k_index`)."""
     contents = ["designs/**", "clusters/**", "paper/**", "axes/**"]
     hidden = {"clusters": rrb.EntityBehavior(visible=False)}  # the successes' cluster colours live in the flat views
     everything = rrb.VisibleTimeRange("y_k_index", start=rrb.TimeRangeBoundary.infinite(),
                                       end=rrb.TimeRangeBoundary.infinite())
+    none = "" if any_success else " (no success)"
+    axes = ", ".join(f"{a} ({colour})" for a, colour, _ in AXES)
+    eye = overview_eye(outcomes[["x_h", "y_h", "x_k"]].to_numpy(dtype=float))
     planes = []
     for plane, a, b in PLANES:
         x_range, y_range = _plane_bounds(outcomes, a, b)
         (a_lo, a_hi), (b_lo, b_hi) = ((outcomes[p].min(), outcomes[p].max()) for p in (a, b))
         planes.append(rrb.Spatial2DView(origin=f"{plane}_plane",
                                         name=f"{plane} pulley [mm]: {a} {a_lo:g}..{a_hi:g} (right), "
-                                             f"{b} {b_lo:g}..{b_hi:g} (up)",
+                                             f"{b} {b_lo:g}..{b_hi:g} (up){none}",
                                         visual_bounds=rrb.VisualBounds2D(x_range=x_range, y_range=y_range)))
     return rrb.Blueprint(
         rrb.Horizontal(
             rrb.Vertical(
                 rrb.Horizontal(*planes),
-                rrb.Tabs(rrb.Spatial3DView(origin="/", contents=contents, overrides=hidden,
-                                           name="every design at the selected y_k: x_h, y_h, x_k [mm]"),
-                         rrb.Spatial3DView(origin="/", contents=contents, overrides=hidden, name="all y_k",
-                                           time_ranges=[everything])),
+                rrb.Tabs(rrb.Spatial3DView(origin="/", contents=contents, overrides=hidden, eye_controls=eye,
+                                           name=f"every design at the selected y_k{none}: {axes} [mm]"),
+                         rrb.Spatial3DView(origin="/", contents=contents, overrides=hidden, eye_controls=eye,
+                                           name=f"all y_k{none}: {axes} [mm]", time_ranges=[everything])),
                 row_shares=[3, 2],
             ),
             rrb.Vertical(rrb.TextDocumentView(origin="info/legend", name="colours"),
                          rrb.TextDocumentView(origin="info/y_k", name="y_k slice"), row_shares=[4, 1]),
             column_shares=[3, 1],
         ),
-        rrb.TimePanel(state="collapsed", timeline="y_k_index"),
+        rrb.TimePanel(state="collapsed", timeline="y_k_index", loop_mode="selection",
+                      time_selection=rrb.components.AbsoluteTimeRange(min=start, max=start)),
         rrb.BlueprintPanel(state="collapsed"),
         rrb.SelectionPanel(state="collapsed"),
     )
+
+
+def label_positions(means: np.ndarray, markers: np.ndarray, scale: float) -> np.ndarray:
+    """Where to write each paper mean's name in a flat view (drawn coordinates): beside its mean, in the
+    direction (of eight) farthest from every success marker and the labels placed before."""
+    angles = np.arange(8) * np.pi / 4
+    offsets = LABEL_CLEARANCE * 1.2 * scale * np.stack([np.cos(angles), np.sin(angles)], axis=1)
+    placed: list[np.ndarray] = []
+    for mean in means:
+        candidates = mean + offsets
+        others = np.concatenate([markers.reshape(-1, 2), np.array(placed).reshape(-1, 2)])
+        if len(others) == 0:
+            placed.append(candidates[2])  # above
+            continue
+        gap = np.linalg.norm(candidates[:, None, :] - others[None, :, :], axis=2).min(axis=1)
+        placed.append(candidates[int(np.argmax(gap))])
+    return np.array(placed).reshape(-1, 2)
 
 
 def _hover(rows: pd.DataFrame) -> list[str]:
@@ -136,9 +184,19 @@ def _log_planes(rec: rr.RecordingStream, outcomes: pd.DataFrame, groups: dict[st
         if paper_means:
             ia, ib = PARAMETERS.index(a), PARAMETERS.index(b)
             means = sorted(paper_means.items())
-            rec.log(f"{root}/paper", rr.Points2D([(m[ia], -m[ib]) for _, m in means], colors=[PAPER_MEAN],
-                                                 radii=rr.Radius.ui_points([PAPER_RADIUS]), show_labels=True,
-                                                 labels=[f"P{k}" for k, _ in means], draw_order=20.0), static=True)
+            at = np.array([(m[ia], -m[ib]) for _, m in means], dtype=float)
+            names = [f"P{k}" for k, _ in means]
+            rec.log(f"{root}/paper", rr.Points2D(at, colors=[PAPER_MEAN], radii=rr.Radius.ui_points([PAPER_RADIUS]),
+                                                 show_labels=False, labels=names, draw_order=20.0), static=True)
+            success = np.any([mask for mask, _ in groups.values()], axis=0) if groups else np.zeros(len(outcomes), bool)
+            markers = outcomes.loc[success, [a, b]].to_numpy(dtype=float) * [1, -1]
+            rec.log(f"{root}/paper_labels", rr.Points2D(label_positions(at, markers, _scale(outcomes, a, b)),
+                                                        radii=[0.0], colors=[PAPER_MEAN], labels=names,
+                                                        show_labels=True, draw_order=30.0), static=True)
+        if not groups:
+            rec.log(f"{root}/no_success", rr.Points2D([(lo + hi) / 2 * [1, -1]], radii=[0.0], colors=[(60, 60, 60)],
+                                                      labels=[NO_SUCCESS], show_labels=True, draw_order=30.0),
+                    static=True)
 
 
 def write_overview_recording(path: Path, outcomes: pd.DataFrame,
@@ -196,20 +254,19 @@ def write_overview_recording(path: Path, outcomes: pd.DataFrame,
             if cat == SUCCESS:
                 points(f"designs/{cat}", category == cat, color, SUCCESS_RADIUS)
             else:
-                points(f"designs/{cat}", category == cat, (*color, DIMMED), OTHER_RADIUS)
+                points(f"designs/{cat}", category == cat, color, OTHER_RADIUS)
         for c in cluster_sizes:
             points(f"clusters/cluster_{c}", success & (cluster == c), cluster_color(c), SUCCESS_RADIUS)
         for i, mean in sorted(paper_means.items()):
             x_h, y_h, x_k, y_k = (float(v) for v in mean)
             marker = rr.Points3D([(x_h, y_h, x_k)], radii=rr.Radius.ui_points([PAPER_RADIUS]), colors=[PAPER_MEAN],
-                                 labels=[f"P{i}"], show_labels=True)
+                                 labels=[f"P{i}"], show_labels=False)  # named on hover: a label covers successes
             rec.log(f"paper/cluster_{i}", marker, static=True)
         if m:
             lo = pos.min(axis=0)
             span = np.maximum(pos.max(axis=0) - lo, 1.0)
-            rec.log("axes", rr.Arrows3D(origins=[lo] * 3, vectors=np.diag(span),
-                                        colors=[(200, 0, 0), (0, 160, 0), (0, 0, 200)],
-                                        labels=["x_h [mm]", "y_h [mm]", "x_k [mm]"], show_labels=True), static=True)
+            rec.log("axes", rr.Arrows3D(origins=[lo] * 3, vectors=np.diag(span), colors=[c for _, _, c in AXES],
+                                        labels=[f"{a} [mm]" for a, _, _ in AXES], show_labels=False), static=True)
             texts = []
             for i, v in enumerate(y_values):
                 here = category[index == i]
@@ -220,5 +277,6 @@ def write_overview_recording(path: Path, outcomes: pd.DataFrame,
 
     digest = hashlib.sha256(pd.util.hash_pandas_object(outcomes[["x_h", "y_h", "x_k", "y_k", "category"]],
                                                        index=False).to_numpy().tobytes()).hexdigest()
+    blueprint = overview_blueprint(outcomes, opening_slice(index, success, m), bool(success.any()))
     return write_recording(path, str(uuid.uuid5(uuid.NAMESPACE_URL, f"jumpwire/overview/{digest}")),
-                           f"jumpwire overview: {len(outcomes)} designs", overview_blueprint(outcomes), fill)
+                           f"jumpwire overview: {len(outcomes)} designs", blueprint, fill)

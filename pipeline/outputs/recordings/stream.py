@@ -33,10 +33,13 @@ def write_recording(path: Path, recording_id: str, name: str, blueprint: rrb.Blu
     return path
 
 
+LINE_WIDTH = 1.5  # [ui points] a plot's curve
+
+
 def series_style(rec: rr.RecordingStream, entity: str, names: Sequence[str], colors: Sequence[tuple[int, int, int]],
-                  **kwargs: object) -> None:
-    rec.log(entity, rr.SeriesLines(colors=list(colors), names=list(names), widths=[1.5] * len(names), **kwargs),
-            static=True)
+                 widths: Sequence[float] | None = None, **kwargs: object) -> None:
+    widths = [LINE_WIDTH] * len(names) if widths is None else list(widths)
+    rec.log(entity, rr.SeriesLines(colors=list(colors), names=list(names), widths=widths, **kwargs), static=True)
 
 
 def scalars(rec: rr.RecordingStream, entity: str, times: np.ndarray, values: np.ndarray) -> None:
