@@ -26,15 +26,15 @@ RECORDING = "jump.rrd"  # in the run directory of `jump.record=true`
 def about(cfg: JumpConfig) -> str:
     return """python -m pipeline.jump [key=value ...]: simulate one design and print its outcome: category and why
 the run ended, lift-off, heel and toe heights, landing, and the wire's energy budget. Writes nothing, unless
-jump.record=true: then also the jump's Rerun recording (the same file a sweep's replay of this design writes) to
-outputs/jump/<date>/<time>_<overrides>/jump.rrd (hydra.run.dir=DIR elsewhere), with the config in .hydra/, and
+jump.record=true: then also the jump's Rerun recording (the file a sweep's replay of this design writes) to
+outputs/jump/<date>/<time>_<overrides>/jump.rrd (hydra.run.dir=DIR elsewhere), its config in .hydra/, and
 prints its path and the command that opens it.
 
 Cost: one design, a second or less (plus the start-up); recording it adds a second or two and about 0.5 MB.
 
 Examples:
   python -m pipeline.jump design=cluster3 tendon=eq1 sim.dt=0.0005
-  python -m pipeline.jump +optimized=best sim=mujoco jump.record=true      (make view-best records and opens it)
+  python -m pipeline.jump +optimized=best sim=mujoco jump.record=true    (make view-best: records, opens)
   python -m pipeline.jump design.x_h=24 design.y_h=-95 design.x_k=1.5 design.y_k=-213.25 sim=mujoco"""
 
 

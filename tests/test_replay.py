@@ -165,8 +165,9 @@ def view_origins(path: Path) -> dict[str, str]:
 @pytest.mark.parametrize("name", ["jump", "fall", "win"])
 def test_3d_view_is_a_side_view_following_the_robot_which_fills_most_of_it(name, request):
     """The eye looks along +y (the depth axis) from the links' front and follows the middle of the box around
-    the links (`world/view_centre`), from just far enough that the robot at its largest fits: in the opening
-    loop (lift-off to apex) the robot fills most of the view's height instead of a third of it."""
+    the links (`world/view_centre`), from just far enough that the robot at its largest fits: at its tallest
+    it fills most of the view's height, and never less than half of it in the opening loop (lift-off to apex),
+    where its legs fold."""
     j = request.getfixturevalue(name)
     (eye,) = [c for c in blueprint_components(j.path).values() if "EyeControls3D:position" in c]
     position, target = np.array(eye["EyeControls3D:position"][0]), np.array(eye["EyeControls3D:look_target"][0])
@@ -187,7 +188,8 @@ def test_3d_view_is_a_side_view_following_the_robot_which_fills_most_of_it(name,
     assert (size[:, 1] / 2 <= half_z * (1 - 0.05)).all()  # the robot at its tallest fits, with a margin
     assert (size[:, 0] / 2 <= half_z * VIEW_ASPECT).all()
     loop = (state_times(j) >= start) & (state_times(j) <= apex)
-    assert (size[loop, 1] / (2 * half_z)).min() > 0.6, (size[loop, 1] / (2 * half_z)).min()  # most of the height
+    fill = size[loop, 1] / (2 * half_z)
+    assert fill.max() > 0.85 and fill.min() > 0.5, (fill.min(), fill.max())  # the legs fold in flight
     assert view_origins(j.path) == {"world": "3D", "info/jump": "TextDocument", "info/key": "TextDocument",
                                     "plots/height": "TimeSeries", "plots/joint_angles": "TimeSeries",
                                     "plots/wire/tension": "TimeSeries", "plots/wire/travel": "TimeSeries",
@@ -613,8 +615,11 @@ def test_overview_opens_at_the_slice_with_most_successes_and_keeps_its_axes_apar
         path = write_overview_recording(tmp_path / "overview.rrd", frame, {}, None)
         (panel,) = [c for e, c in blueprint_components(path).items() if e.endswith("time_panel")]
         assert panel["TimePanelBlueprint:timeline"] == ["y_k_index"]
-        assert panel["TimePanelBlueprint:time_selection"][0] == {"min": start, "max": start}
-        assert panel["TimePanelBlueprint:loop_mode"] == [2]  # stays on that slice while playing
+        if start < frame["y_k"].nunique() - 1:  # the viewer opens at the start of the loop selection ...
+            assert panel["TimePanelBlueprint:time_selection"][0] == {"min": start, "max": start + 1}
+            assert panel["TimePanelBlueprint:loop_mode"] == [2] and panel["TimePanelBlueprint:fps"][0] <= 1e-3
+        else:  # ... or at the last slice
+            assert "TimePanelBlueprint:time_selection" not in panel
     components = blueprint_components(path)
     views = [c for c in components.values() if c.get("ViewBlueprint:class_identifier") == ["3D"]]
     assert all("x_h (red), y_h (green), x_k (blue) [mm]" in v["ViewBlueprint:display_name"][0] for v in views)
@@ -644,7 +649,7 @@ def test_overview_without_success_says_so(tmp_path):
     assert len(names) == 4 and all("(no success)" in n for n in names)
     assert data["/info/legend"]["TextDocument:text"][0].startswith("**No success**")
     (panel,) = [c for e, c in blueprint_components(path).items() if e.endswith("time_panel")]
-    assert panel["TimePanelBlueprint:time_selection"][0] == {"min": 1, "max": 1}  # the middle of 3 slices
+    assert panel["TimePanelBlueprint:time_selection"][0] == {"min": 1, "max": 2}  # the middle of 3 slices
     assert "no_success" not in " ".join(statics(write_overview_recording(tmp_path / "ok.rrd", overview_frame(),
                                                                          {}, None)))
 

@@ -91,12 +91,25 @@ def opening_slice(index: np.ndarray, success: np.ndarray, m: int) -> int:
     return int(np.bincount(index[success], minlength=m).argmax()) if success.any() else (m - 1) // 2
 
 
+HOLD_FPS = 1e-3  # [steps/s] the opening loop's playback: one y_k slice for many minutes, in effect a pause
+
+
+def opening_panel(start: int, m: int) -> dict:
+    """The time panel's settings that open the viewer at y_k slice `start` of `m`: the viewer opens at the last
+    slice, or at the start of a loop selection, which must span two steps (a one-step selection is ignored);
+    played so slowly that it stays at `start`."""
+    if start >= m - 1:
+        return {}
+    return {"loop_mode": "selection", "fps": HOLD_FPS,
+            "time_selection": rrb.components.AbsoluteTimeRange(min=start, max=start + 1)}
+
+
 def overview_eye(pos: np.ndarray) -> rrb.EyeControls3D:
-    """An oblique eye on the box of (x_h, y_h, x_k) positions, from a direction that keeps the three axes
-    apart on screen (a view along one axis puts two on top of each other)."""
+    """An isometric eye (in units of each axis' span) on the box of (x_h, y_h, x_k) positions: the three axes
+    60 degrees apart on screen (a view along one axis puts two on top of each other)."""
     lo, hi = pos.min(axis=0), pos.max(axis=0)
     centre, span = (lo + hi) / 2, np.maximum(hi - lo, 1.0)
-    return rrb.EyeControls3D(position=centre + span * np.array([-1.3, -2.0, 1.1]), look_target=centre,
+    return rrb.EyeControls3D(position=centre + span * np.array([-1.15, -1.15, 1.15]), look_target=centre,
                              eye_up=(0.0, 0.0, 1.0))
 
 
@@ -131,8 +144,7 @@ def overview_blueprint(outcomes: pd.DataFrame, start: int, any_success: bool) ->
                          rrb.TextDocumentView(origin="info/y_k", name="y_k slice"), row_shares=[4, 1]),
             column_shares=[3, 1],
         ),
-        rrb.TimePanel(state="collapsed", timeline="y_k_index", loop_mode="selection",
-                      time_selection=rrb.components.AbsoluteTimeRange(min=start, max=start)),
+        rrb.TimePanel(state="collapsed", timeline="y_k_index", **opening_panel(start, len(outcomes["y_k"].unique()))),
         rrb.BlueprintPanel(state="collapsed"),
         rrb.SelectionPanel(state="collapsed"),
     )
@@ -140,13 +152,13 @@ def overview_blueprint(outcomes: pd.DataFrame, start: int, any_success: bool) ->
 
 def label_positions(means: np.ndarray, markers: np.ndarray, scale: float) -> np.ndarray:
     """Where to write each paper mean's name in a flat view (drawn coordinates): beside its mean, in the
-    direction (of eight) farthest from every success marker and the labels placed before."""
+    direction (of eight) farthest from every success marker, the other means and the labels placed before."""
     angles = np.arange(8) * np.pi / 4
     offsets = LABEL_CLEARANCE * 1.2 * scale * np.stack([np.cos(angles), np.sin(angles)], axis=1)
     placed: list[np.ndarray] = []
-    for mean in means:
+    for i, mean in enumerate(means):
         candidates = mean + offsets
-        others = np.concatenate([markers.reshape(-1, 2), np.array(placed).reshape(-1, 2)])
+        others = np.concatenate([markers.reshape(-1, 2), np.delete(means, i, axis=0), np.array(placed).reshape(-1, 2)])
         if len(others) == 0:
             placed.append(candidates[2])  # above
             continue
