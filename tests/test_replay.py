@@ -499,14 +499,16 @@ def test_overview_points_per_category(tmp_path):
     y_values = sorted(df["y_k"].unique())
     for cat, group in df.groupby("category"):
         index, rows = read_points(path, f"/designs/{cat}")
-        assert index == list(range(len(y_values)))  # a row at every slice, empty or not
+        assert index == list(range(len(y_values) + 1))  # a row at every slice, empty or not, and the opening one
+        assert rows[-1] == rows[1]  # the slice with the most successes (2 of 3) again: the viewer opens there
+        index, rows = index[:-1], rows[:-1]
         assert sum(len(r) for r in rows) == len(group)
         for i, y in enumerate(y_values):
             expect = group[group["y_k"] == y][["x_h", "y_h", "x_k"]].to_numpy().tolist()
             assert sorted(rows[i]) == sorted(expect), (cat, y)
     for c, size in ((1, 2), (2, 1)):
         _, rows = read_points(path, f"/clusters/cluster_{c}")
-        assert sum(len(r) for r in rows) == size
+        assert sum(len(r) for r in rows[:-1]) == size
 
 
 def test_overview_says_which_colour_is_which(tmp_path):
@@ -604,8 +606,8 @@ def test_overview_labels_by_design_id(tmp_path):
     path = write_overview_recording(tmp_path / "overview.rrd", df, {}, labels)
     _, rows7 = read_points(path, "/clusters/cluster_7")
     _, rows8 = read_points(path, "/clusters/cluster_8")
-    assert sorted(p for r in rows7 for p in r) == [[3.0, -120.0, -10.0], [4.5, -110.0, -10.0]]
-    assert [p for r in rows8 for p in r] == [[6.0, -110.0, -5.0]]
+    assert sorted(p for r in rows7[:-1] for p in r) == [[3.0, -120.0, -10.0], [4.5, -110.0, -10.0]]
+    assert [p for r in rows8[:-1] for p in r] == [[6.0, -110.0, -5.0]]  # the last step: the opening slice again
 
 
 def test_overview_opens_at_the_slice_with_most_successes_and_keeps_its_axes_apart(tmp_path):
@@ -615,11 +617,15 @@ def test_overview_opens_at_the_slice_with_most_successes_and_keeps_its_axes_apar
         path = write_overview_recording(tmp_path / "overview.rrd", frame, {}, None)
         (panel,) = [c for e, c in blueprint_components(path).items() if e.endswith("time_panel")]
         assert panel["TimePanelBlueprint:timeline"] == ["y_k_index"]
-        if start < frame["y_k"].nunique() - 1:  # the viewer opens at the start of the loop selection ...
-            assert panel["TimePanelBlueprint:time_selection"][0] == {"min": start, "max": start + 1}
-            assert panel["TimePanelBlueprint:loop_mode"] == [2] and panel["TimePanelBlueprint:fps"][0] <= 1e-3
-        else:  # ... or at the last slice
-            assert "TimePanelBlueprint:time_selection" not in panel
+        # the viewer opens at the timeline's last step: it shows the slice with the most successes
+        y_k = np.sort(frame["y_k"].unique())
+        index, rows = read_points(path, "/designs/success")
+        opened = frame[(frame["category"] == SUCCESS) & (frame["y_k"] == y_k[start])][["x_h", "y_h", "x_k"]]
+        assert sorted(rows[np.argmax(index)]) == sorted(opened.to_numpy().tolist())
+        assert len(index) == len(y_k) + (start < len(y_k) - 1)  # repeated at the end unless it is the last
+        texts = [c.to_record_batch().column("TextDocument:text").to_pylist()
+                 for c in RrdReader(path).stream().to_chunks() if c.entity_path == "/info/y_k"]
+        assert texts[0][-1][0].startswith(f"**y_k = {y_k[start]:g} mm** (index {start} of")
     components = blueprint_components(path)
     views = [c for c in components.values() if c.get("ViewBlueprint:class_identifier") == ["3D"]]
     assert all("x_h (red), y_h (green), x_k (blue) [mm]" in v["ViewBlueprint:display_name"][0] for v in views)
@@ -648,8 +654,8 @@ def test_overview_without_success_says_so(tmp_path):
              if c.get("ViewBlueprint:class_identifier") in (["2D"], ["3D"])]
     assert len(names) == 4 and all("(no success)" in n for n in names)
     assert data["/info/legend"]["TextDocument:text"][0].startswith("**No success**")
-    (panel,) = [c for e, c in blueprint_components(path).items() if e.endswith("time_panel")]
-    assert panel["TimePanelBlueprint:time_selection"][0] == {"min": 1, "max": 2}  # the middle of 3 slices
+    index, rows = read_points(path, "/designs/fell")  # opens on the middle of 3 slices, repeated at the end
+    assert len(index) == 4 and sorted(rows[3]) == sorted(rows[1])
     assert "no_success" not in " ".join(statics(write_overview_recording(tmp_path / "ok.rrd", overview_frame(),
                                                                          {}, None)))
 

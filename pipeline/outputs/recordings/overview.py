@@ -2,9 +2,10 @@
 
 It opens on two flat views, the thigh pulley's plane (x_h, y_h) and the shank pulley's (x_k, y_k): every
 success a large dot in its Ward cluster's colour over the swept grid's faint cells, the paper's Table 2
-means gold and labelled P1..P4. Below, 3D views of (x_h, y_h, x_k), one y_k per step of the timeline
-`y_k_index` (or all of them): every design in its category's colour, successes large, the rest small and
-dimmed. The flat views draw y upwards (positions hold (x, -y)); hovering a dot names its design."""
+means gold with their names P1..P4 beside them, clear of the successes (or a line saying that no design
+succeeded). Below, 3D views of (x_h, y_h, x_k), one y_k per step of the timeline `y_k_index` (or all of them),
+opening at the y_k with the most successes (`slice_steps`): every design in its category's colour, successes
+large, the rest small. The flat views draw y upwards (positions hold (x, -y)); hovering a dot names its design."""
 
 from __future__ import annotations
 
@@ -91,17 +92,10 @@ def opening_slice(index: np.ndarray, success: np.ndarray, m: int) -> int:
     return int(np.bincount(index[success], minlength=m).argmax()) if success.any() else (m - 1) // 2
 
 
-HOLD_FPS = 1e-3  # [steps/s] the opening loop's playback: one y_k slice for many minutes, in effect a pause
-
-
-def opening_panel(start: int, m: int) -> dict:
-    """The time panel's settings that open the viewer at y_k slice `start` of `m`: the viewer opens at the last
-    slice, or at the start of a loop selection, which must span two steps (a one-step selection is ignored);
-    played so slowly that it stays at `start`."""
-    if start >= m - 1:
-        return {}
-    return {"loop_mode": "selection", "fps": HOLD_FPS,
-            "time_selection": rrb.components.AbsoluteTimeRange(min=start, max=start + 1)}
+def slice_steps(start: int, m: int) -> np.ndarray:
+    """The y_k slice shown at each step of the timeline `y_k_index`: 0..m-1, then `start` once more unless it
+    is the last one: the viewer opens at the last step (a loop selection only holds while the time moves)."""
+    return np.arange(m) if start >= m - 1 else np.r_[np.arange(m), start]
 
 
 def overview_eye(pos: np.ndarray) -> rrb.EyeControls3D:
@@ -113,8 +107,7 @@ def overview_eye(pos: np.ndarray) -> rrb.EyeControls3D:
                              eye_up=(0.0, 0.0, 1.0))
 
 
-def overview_blueprint(outcomes: pd.DataFrame, start: int, any_success: bool) -> rrb.Blueprint:
-    """The layout, opening at the y_k slice `start` (a one-step loop selection on `y_k_index`)."""
+def overview_blueprint(outcomes: pd.DataFrame, any_success: bool) -> rrb.Blueprint:
     contents = ["designs/**", "clusters/**", "paper/**", "axes/**"]
     hidden = {"clusters": rrb.EntityBehavior(visible=False)}  # the successes' cluster colours live in the flat views
     everything = rrb.VisibleTimeRange("y_k_index", start=rrb.TimeRangeBoundary.infinite(),
@@ -144,7 +137,7 @@ def overview_blueprint(outcomes: pd.DataFrame, start: int, any_success: bool) ->
                          rrb.TextDocumentView(origin="info/y_k", name="y_k slice"), row_shares=[4, 1]),
             column_shares=[3, 1],
         ),
-        rrb.TimePanel(state="collapsed", timeline="y_k_index", **opening_panel(start, len(outcomes["y_k"].unique()))),
+        rrb.TimePanel(state="collapsed", timeline="y_k_index"),
         rrb.BlueprintPanel(state="collapsed"),
         rrb.SelectionPanel(state="collapsed"),
     )
@@ -247,8 +240,11 @@ def write_overview_recording(path: Path, outcomes: pd.DataFrame,
     if (success & ~clustered).any():
         groups[SUCCESS] = (success & ~clustered, CATEGORY_COLORS[SUCCESS])
 
+    start = opening_slice(index, success, m)
+    steps = slice_steps(start, m)
+
     def fill(rec: rr.RecordingStream) -> None:
-        seq = [rr.TimeColumn("y_k_index", sequence=np.arange(m))]
+        seq = [rr.TimeColumn("y_k_index", sequence=np.arange(len(steps)))]
         rec.log("info/legend", rr.TextDocument(overview_legend({c: int((category == c).sum()) for c in ordered},
                                                                cluster_sizes, sorted(paper_means)),
                                                media_type=rr.MediaType.MARKDOWN), static=True)
@@ -257,9 +253,9 @@ def write_overview_recording(path: Path, outcomes: pd.DataFrame,
         def points(entity: str, mask: np.ndarray, color: tuple[int, ...], ui_radius: float) -> None:
             rec.log(entity, rr.Points3D.from_fields(colors=[color], radii=rr.Radius.ui_points([ui_radius])),
                     static=True)
-            order = np.argsort(index[mask], kind="stable")
+            shown = [pos[mask & (index == i)] for i in steps]
             rec.send_columns(entity, indexes=seq, columns=rr.Points3D.columns(
-                positions=pos[mask][order].reshape(-1, 3)).partition(np.bincount(index[mask], minlength=m)))
+                positions=np.concatenate(shown).reshape(-1, 3)).partition([len(p) for p in shown]))
 
         for cat in ordered:
             color = CATEGORY_COLORS.get(cat, (0, 0, 0))
@@ -280,15 +276,18 @@ def write_overview_recording(path: Path, outcomes: pd.DataFrame,
             rec.log("axes", rr.Arrows3D(origins=[lo] * 3, vectors=np.diag(span), colors=[c for _, _, c in AXES],
                                         labels=[f"{a} [mm]" for a, _, _ in AXES], show_labels=False), static=True)
             texts = []
-            for i, v in enumerate(y_values):
+            for step, i in enumerate(steps):
                 here = category[index == i]
                 counts = ", ".join(f"{c} {int((here == c).sum())}" for c in ordered if (here == c).any())
-                texts.append(f"**y_k = {v:g} mm** (index {i} of {m - 1}): {len(here)} designs; {counts}")
+                again = (", shown again here at the end of the timeline: the slice with the most successes"
+                         if step == m else "")
+                texts.append(f"**y_k = {y_values[i]:g} mm** (index {i} of {m - 1}{again}): {len(here)} designs; "
+                             f"{counts}")
             rec.send_columns("info/y_k", indexes=seq, columns=rr.TextDocument.columns(
-                text=texts, media_type=[rr.MediaType.MARKDOWN] * m))
+                text=texts, media_type=[rr.MediaType.MARKDOWN] * len(steps)))
 
     digest = hashlib.sha256(pd.util.hash_pandas_object(outcomes[["x_h", "y_h", "x_k", "y_k", "category"]],
                                                        index=False).to_numpy().tobytes()).hexdigest()
-    blueprint = overview_blueprint(outcomes, opening_slice(index, success, m), bool(success.any()))
+    blueprint = overview_blueprint(outcomes, bool(success.any()))
     return write_recording(path, str(uuid.uuid5(uuid.NAMESPACE_URL, f"jumpwire/overview/{digest}")),
                            f"jumpwire overview: {len(outcomes)} designs", blueprint, fill)
