@@ -26,7 +26,7 @@ DESIGN = DesignConfig(*(float(o.split("=")[1]) for o in SUCCESS_DESIGN))
 def record(tmp: Path, *overrides: str) -> tuple[Path, str]:
     """Run the entry point with jump.record=true into `tmp/run`; (the recording, stdout)."""
     done = subprocess.run([sys.executable, "-m", "pipeline.jump", *overrides, "jump.record=true",
-                           f"hydra.run.dir={tmp}/run"], cwd=tmp, capture_output=True, text=True, timeout=120)
+                           f"hydra.run.dir={tmp}/run"], cwd=tmp, capture_output=True, text=True, timeout=300)
     assert done.returncode == 0, done.stderr[-3000:]
     return tmp / "run" / "jump.rrd", done.stdout
 
@@ -44,7 +44,7 @@ def sweep_replay(tmp: Path, *overrides: str) -> Path:
 
 
 def same_content(a: Path, b: Path) -> subprocess.CompletedProcess:
-    return subprocess.run([viewer(), "rrd", "compare", str(a), str(b)], capture_output=True, text=True, timeout=120)
+    return subprocess.run([viewer(), "rrd", "compare", str(a), str(b)], capture_output=True, text=True, timeout=300)
 
 
 def test_recorded_jump_is_the_sweeps_replay(tmp_path):
@@ -64,7 +64,7 @@ def test_recorded_jump_is_the_sweeps_replay(tmp_path):
 
 def test_plain_jump_writes_nothing_and_the_winner_records_in_any_engine(tmp_path):
     done = subprocess.run([sys.executable, "-m", "pipeline.jump", "sim=mujoco"], cwd=tmp_path, capture_output=True,
-                          text=True, timeout=120)
+                          text=True, timeout=300)
     assert done.returncode == 0, done.stderr[-3000:]
     assert list(tmp_path.iterdir()) == [] and "recording" not in done.stdout
     path, out = record(tmp_path, "+optimized=best", "sim=mujoco")

@@ -199,7 +199,8 @@ def _log_planes(rec: rr.RecordingStream, outcomes: pd.DataFrame, groups: dict[st
                                                         radii=[0.0], colors=[PAPER_MEAN], labels=names,
                                                         show_labels=True, draw_order=30.0), static=True)
         if not groups:
-            rec.log(f"{root}/no_success", rr.Points2D([(lo + hi) / 2 * [1, -1]], radii=[0.0], colors=[(60, 60, 60)],
+            low = ((lo[0] + hi[0]) / 2, -hi[1] + 0.12 * (hi[1] - lo[1]))  # low in the box, where few means lie
+            rec.log(f"{root}/no_success", rr.Points2D([low], radii=[0.0], colors=[(60, 60, 60)],
                                                       labels=[NO_SUCCESS], show_labels=True, draw_order=30.0),
                     static=True)
 
@@ -279,8 +280,8 @@ def write_overview_recording(path: Path, outcomes: pd.DataFrame,
             for step, i in enumerate(steps):
                 here = category[index == i]
                 counts = ", ".join(f"{c} {int((here == c).sum())}" for c in ordered if (here == c).any())
-                again = (", shown again here at the end of the timeline: the slice with the most successes"
-                         if step == m else "")
+                why = "the slice with the most successes" if success.any() else "the middle slice (no success)"
+                again = f", shown again here at the end of the timeline: {why}" if step == m else ""
                 texts.append(f"**y_k = {y_values[i]:g} mm** (index {i} of {m - 1}{again}): {len(here)} designs; "
                              f"{counts}")
             rec.send_columns("info/y_k", indexes=seq, columns=rr.TextDocument.columns(
