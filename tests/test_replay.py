@@ -647,9 +647,12 @@ def test_overview_without_success_says_so(tmp_path):
     df = pd.concat([df, df.tail(1).assign(y_k=-230.0, design_id=30)], ignore_index=True)  # three y_k slices
     path = write_overview_recording(tmp_path / "overview.rrd", df, {1: (25.7, -102.5, -5.6, -217.85)}, None)
     data = statics(path)
-    for plane in ("thigh", "shank"):
+    for plane, b in (("thigh", "y_h"), ("shank", "y_k")):
         assert data[f"/{plane}_plane/no_success"]["Points2D:labels"] == [NO_SUCCESS]
         assert data[f"/{plane}_plane/no_success"]["Points2D:show_labels"] == [True]
+        ((_, y),) = data[f"/{plane}_plane/no_success"]["Points2D:positions"]
+        # drawn y = -b runs down the screen: the line sits in the box's lower part, away from the paper's means
+        assert -(df[b].min() + df[b].max()) / 2 < y < -df[b].min()
     names = [c["ViewBlueprint:display_name"][0] for c in blueprint_components(path).values()
              if c.get("ViewBlueprint:class_identifier") in (["2D"], ["3D"])]
     assert len(names) == 4 and all("(no success)" in n for n in names)

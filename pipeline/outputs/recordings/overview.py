@@ -199,7 +199,8 @@ def _log_planes(rec: rr.RecordingStream, outcomes: pd.DataFrame, groups: dict[st
                                                         radii=[0.0], colors=[PAPER_MEAN], labels=names,
                                                         show_labels=True, draw_order=30.0), static=True)
         if not groups:
-            low = ((lo[0] + hi[0]) / 2, -hi[1] + 0.12 * (hi[1] - lo[1]))  # low in the box, where few means lie
+            # low in the box (the view's y runs down the screen), where few means lie
+            low = ((lo[0] + hi[0]) / 2, -lo[1] - 0.12 * (hi[1] - lo[1]))
             rec.log(f"{root}/no_success", rr.Points2D([low], radii=[0.0], colors=[(60, 60, 60)],
                                                       labels=[NO_SUCCESS], show_labels=True, draw_order=30.0),
                     static=True)
