@@ -14,6 +14,8 @@ from pipeline.config.robot import BoxConfig, RobotConfig
 from pipeline.config.root import (
     BuildConfig,
     JumpConfig,
+    JumpOptions,
+    OneJumpConfig,
     OptimizeStudyConfig,
     PipelineConfig,
     ProcedureStudyConfig,
@@ -42,9 +44,9 @@ __all__ = [
     "CONF_DIR", "ENGINES", "FALL_PARTS", "PARAMETERS", "ActuatorConfig", "AnalyticConfig", "BoxConfig", "BuildConfig",
     "Count", "KitConfig", "Measured", "MeasuredFile",
     "CalibrateConfig", "ClusterConfig", "CompareConfig", "ConfigError", "DesignConfig", "Engine", "EngineName",
-    "ExecutorConfig", "ExecutorKind", "FrameConfig", "GridConfig", "JumpConfig", "MujocoSettings", "OdeSettings",
-    "OptimizeConfig", "OptimizeStudyConfig", "OutcomeConfig", "PipelineConfig", "ProcedureConfig",
-    "ProcedureStudyConfig", "ReplayConfig", "RobotConfig", "RobustConfig", "SearchParameter", "SensitivityConfig",
-    "SimConfig", "StabilityConfig", "StudyConfig", "TendonConfig", "TendonModel", "UnknownConfig", "axis_length",
-    "register_schemas", "search_values", "with_search", "validate",
+    "ExecutorConfig", "ExecutorKind", "FrameConfig", "GridConfig", "JumpConfig", "JumpOptions", "MujocoSettings",
+    "OdeSettings", "OneJumpConfig", "OptimizeConfig", "OptimizeStudyConfig", "OutcomeConfig", "PipelineConfig",
+    "ProcedureConfig", "ProcedureStudyConfig", "ReplayConfig", "RobotConfig", "RobustConfig", "SearchParameter",
+    "SensitivityConfig", "SimConfig", "StabilityConfig", "StudyConfig", "TendonConfig", "TendonModel", "UnknownConfig",
+    "axis_length", "register_schemas", "search_values", "with_search", "validate",
 ]

@@ -24,6 +24,7 @@ from pipeline.config.rules import (
     check_tree,
     checked,
     field_at,
+    free,
     path,
     require,
     rules_of,
@@ -104,6 +105,20 @@ def check_grid(robot: RobotConfig, grid: GridConfig, at: str) -> None:
             require(off == 0, f"{at}{key}", [float(v) for v in getattr(grid, key)], f"reaches {where}, "
                     f"{off + robot.lever:g} mm off the {link}, beyond robot.lever={robot.lever:g} mm (the robot's "
                     f"pulley regions: ${{jw.pulleys:{key}}})")
+
+
+@dataclass
+class JumpOptions:
+    """What `python -m pipeline.jump` writes besides its printed outcome."""
+
+    record: bool = checked(False, free())  # the jump's Rerun recording, into a run directory (conf/jump.yaml)
+
+
+@dataclass
+class OneJumpConfig(JumpConfig):
+    """One jump's config plus the entry point's own options (`python -m pipeline.jump`)."""
+
+    jump: JumpOptions = field(default_factory=JumpOptions)
 
 
 @dataclass
@@ -258,7 +273,9 @@ def _refused(cfg: object, schema: DictConfig, key: str, value: object) -> str | 
 @functools.cache  # once per process: the store outlives every composition, and storing copies each schema
 def register_schemas() -> None:
     store = ConfigStore.instance()
-    store.store(name="jump_schema", node=JumpConfig)
+    store.store(name="jump_schema", node=OneJumpConfig)
+    if not OmegaConf.has_resolver("jumpwire.if"):  # a value chosen by a flag, e.g. the run directory of a jump
+        OmegaConf.register_new_resolver("jumpwire.if", lambda flag, yes, no: yes if flag else no)
     store.store(name="pipeline_schema", node=PipelineConfig)
     store.store(name="study_schema", node=StudyConfig)
     store.store(name="procedure_schema", node=ProcedureStudyConfig)
