@@ -1,4 +1,4 @@
-"""What every engine must do alike, run for pybullet, MuJoCo and ODE: kinematics, kinetic energy and one
+"""What every engine must do alike, run for pybullet, MuJoCo, ODE and Drake: kinematics, kinetic energy and one
 step's dynamics against the numpy model, reset/read, contacts, standing, joint stops, the energy audit
 and determinism. Engine-specific checks stay in tests/test_engine_{mujoco,ode}.py. MuJoCo is optional
 (skipped when missing); ODE's bindings are required (CI installs Debian's python3-pyode): not skipped."""
@@ -35,14 +35,16 @@ STOP_OVERSHOOT = {  # max over the four cluster jumps of the deepest pass beyond
     # step: cluster 2's hip hits the straight stop at 47 rad/s, 2.05 deg at 1 ms (0.54 deg at 0.5 ms).
     # Then the stop's ERP pushes it back within a few steps.
     "ode": 2.5,
+    "drake": 0.01,  # 0.0006 (cluster 3): SAP's joint limits are near-rigid constraints
 }
 FIRST_STEPS = {  # the crouch on its stops over the first two steps, before anything moves fast
     "pybullet": 0.01,  # 0
     # MuJoCo's limits are soft (solref 2 dt, solimp 0.99): the wire presses the crouch 0.016-0.024 deg in
     "mujoco": 0.05,
     "ode": 0.01,  # -1e-14: sim.ode.stop_margin makes the stops hold the crouch from the first step
+    "drake": 0.01,  # 1e-4
 }
-ROUND_TRIP = {"pybullet": 1e-15, "mujoco": 1e-15, "ode": 1e-14}  # reset(q) then read() [m, rad]
+ROUND_TRIP = {"pybullet": 1e-15, "mujoco": 1e-15, "ode": 1e-14, "drake": 1e-15}  # reset(q) then read() [m, rad]
 
 
 @pytest.fixture(scope="module", params=ENGINES)
@@ -103,10 +105,11 @@ def _place(engine, name, q, qd):
 
 def _coms_and_kinetic_energy(engine, name, q, qd):
     """World (x, z) of every link's centre of mass and the kinetic energy [J], as the engine has them:
-    Bullet's link states with Bullet's masses and inertias, MuJoCo's kinematics and mass matrix, ODE's bodies."""
+    Bullet's link states with Bullet's masses and inertias, MuJoCo's kinematics and mass matrix, ODE's and
+    Drake's bodies."""
     if name == "mujoco":
         return engine.link_coms(q), engine.kinetic_energy(q, qd)
-    if name == "ode":
+    if name in ("ode", "drake"):
         return engine.link_coms(), engine.kinetic_energy()
     coms, kinetic, c = [], 0.0, engine.client
     for k in range(len(engine.robot.links)):

@@ -18,5 +18,7 @@ FIXTURES = Path(__file__).resolve().parent / "fixtures"
 def test_outcomes_equal_the_reference(name: str) -> None:
     if name.startswith("mujoco"):
         pytest.importorskip("mujoco")
+    if name.startswith("drake"):
+        pytest.importorskip("pydrake")
     expected = pd.read_parquet(FIXTURES / f"reference_{name}.parquet")
     assert_frame_equal(reference_table(name), expected, check_exact=True)

@@ -109,6 +109,25 @@ class OdeSettings:
     bounce_vel: float = checked(0.01, at_least(0, " m/s"))  # with restitution > 0: slower impacts stick
 
 
+@dataclass
+class DrakeSettings:
+    """`sim.drake`: Drake's own numerics (conf/sim/drake.yaml gives each value's reason)."""
+
+    solver: str = checked("sap", one_of(("sap", "tamsi", "lagged", "similar")))  # the discrete contact approximation
+    contact: str = checked("point", one_of(("point", "hydroelastic")))
+    stiffness: float = checked(1e8, greater(0, " N/m"))  # point contact, robot against ground
+    dissipation: float = checked(10.0, at_least(0, " s/m"))  # Hunt-Crossley: tamsi, lagged, similar
+    relaxation_time: float = checked(0.0, at_least(0, " s"))  # linear Kelvin-Voigt: sap
+    hydroelastic_modulus: float = checked(1e8, greater(0, " Pa"))  # contact=hydroelastic
+    resolution: float = checked(0.01, greater(0, " m"))  # contact=hydroelastic: the boxes' mesh size
+
+
+def check_drake(sim: Any, run: Any) -> None:
+    require(sim.restitution == 0, "sim.restitution", sim.restitution,
+            "must be 0 with sim.engine=drake (Drake's contact has no restitution)",
+            also=[("sim.engine", sim.engine, f"has no restitution: sim.restitution={sim.restitution:g} must be 0")])
+
+
 @dataclass(frozen=True)
 class Engine:
     """One engine as the rest of the pipeline needs to know it."""
@@ -142,6 +161,8 @@ ENGINES: dict[str, Engine] = {e.name: e for e in (
     Engine("ode", "pipeline.sim.engine.ode_engine", "OdeEngine", None, "ode",
            "apt-get install python3-pyode (Debian), see README", lambda: debian_version("python3-pyode libode8"),
            OdeSettings, loader="load_ode", design_ms=4.4),
+    Engine("drake", "pipeline.sim.engine.drake_engine", "DrakeEngine", None, "pydrake", "pip install .[drake]",
+           package_version("drake"), DrakeSettings, check=check_drake),
 )}
 
 EngineName = StrEnum("EngineName", [(name, name) for name in ENGINES], module=__name__)

@@ -1,0 +1,98 @@
+"""The Drake engine: its model and settings, the lazy import, the missing library. What every engine must do
+(kinematics, one step's dynamics, contacts, stops, standing, energy, determinism): tests/test_engines.py.
+Drake is in the lock (`pip install .[drake]`); skipped only where it is missing."""
+
+from __future__ import annotations
+
+import math
+import re
+import subprocess
+import sys
+
+import pytest
+
+from pipeline.config import ConfigError, validate
+from pipeline.sim.engine import EngineUnavailable, torque_engine
+from tests.conftest import jump_config, jump_spec
+from tests.test_engines import engine_fixture
+from tests.test_jump import CLUSTERS
+
+pytest.importorskip("pydrake")
+
+from pipeline.sim.engine.drake_engine import DrakeEngine  # noqa: E402
+
+engine = engine_fixture("drake")
+
+
+def test_torque_engine_builds_drake(engine):
+    assert isinstance(engine, DrakeEngine)
+    plant = engine.plant
+    assert plant.num_positions() == 6 and plant.num_velocities() == 6 and plant.num_actuators() == 3
+    assert math.isclose(sum(body.default_mass() for body in engine.bodies), engine.robot.mass, rel_tol=1e-12)
+    assert plant.time_step() == engine.dt == 0.001
+    limits = [(j.position_lower_limits()[0], j.position_upper_limits()[0]) for j in engine.joints]
+    assert limits == list(zip(engine.robot.stop_lower, engine.robot.stop_upper, strict=True))
+
+
+def test_missing_drake_says_how_to_install(engine, monkeypatch):
+    monkeypatch.setitem(sys.modules, "pydrake", None)  # makes `import pydrake` raise ImportError
+    with pytest.raises(EngineUnavailable, match=r"^sim.engine=drake: cannot import pydrake .*pip install \.\[drake\]$"):
+        torque_engine(engine.sim)
+
+
+def test_drake_is_imported_only_when_asked_for():
+    """A jump in another engine never imports pydrake (a second or so, and 170 MB, for nothing)."""
+    code = ("import sys; from tests.conftest import jump_spec; from pipeline.sim.jumper import simulate; "
+            "simulate(jump_spec('sim=pybullet')); print('pydrake' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.strip().splitlines()[-1] == "False"
+
+
+@pytest.mark.parametrize("override", ["sim.drake.solver=pgs", "sim.drake.contact=soft", "sim.drake.stiffness=0",
+                                      "sim.drake.relaxation_time=-1", "sim.drake.dissipation=-1"])
+def test_bad_drake_settings_are_rejected(override):
+    """Before any work: the config's validation names the key (the engine never sees the value)."""
+    with pytest.raises(ConfigError, match=re.escape(override.split("=")[0] + "=")):
+        validate(jump_config("sim=drake", override))
+
+
+def test_restitution_is_rejected():
+    with pytest.raises(ConfigError, match="sim.restitution"):
+        validate(jump_config("sim=drake", "sim.restitution=0.5"))
+
+
+def test_friction_is_set_per_run(engine):
+    """The crouch sliding forward at 1 m/s on its foot: friction, the only horizontal force, brakes the
+    centre of mass by up to mu N (N about m g; the robot tips, so the trunk alone would not show it);
+    friction is changed on the same engine between runs (as an ensemble does), and going back gives the
+    first run's numbers."""
+    crouch = engine.robot.crouch_pose()
+
+    def braking(mu):
+        engine.set_friction(mu)
+        engine.set_state(crouch, (1.0, 0.0, 0.0, 0.0, 0.0, 0.0))
+        for _ in range(10):
+            engine.step((0.0, 0.0, 0.0))
+        return 1.0 - engine.plant.CalcCenterOfMassTranslationalVelocityInWorld(engine._plant_context)[0]
+
+    high, low, again = braking(0.8), braking(0.05), braking(0.8)
+    assert high == again
+    assert 0.5 < low / (0.05 * 9.81 * 0.01) < 1.1  # [m/s] over 10 ms; 0.73 measured
+    assert high > 10 * low
+
+
+def test_the_plant_step_is_the_simulators():
+    """A step is the plant's own discrete update, the one `Simulator.AdvanceTo` runs: the same states."""
+    from pydrake.systems.analysis import Simulator
+
+    spec = jump_spec("sim=drake").with_design(CLUSTERS[2])
+    ours = DrakeEngine(spec.physics)
+    theirs = DrakeEngine(spec.physics)
+    simulator = Simulator(theirs.diagram, theirs.context)
+    simulator.Initialize()
+    for k in range(60):  # through lift-off of a push with the crouch's PD and a wire-like hip torque
+        torques = (0.3 if k < 40 else 0.0, -0.1, 0.05)
+        ours.step(torques)
+        theirs._actuation.GetMutableData().set_value(list(torques))
+        simulator.AdvanceTo((k + 1) * spec.dt)
+        assert ours.read() == theirs.read()
