@@ -10,8 +10,10 @@ import subprocess
 import sys
 
 import pytest
+from omegaconf import OmegaConf
 
-from pipeline.config import ConfigError, validate
+from pipeline.cli import compose_config
+from pipeline.config import ConfigError, OptimizeConfig, validate
 from pipeline.sim.engine import EngineUnavailable, torque_engine
 from tests.conftest import jump_config, jump_spec
 from tests.test_engines import engine_fixture
@@ -96,3 +98,11 @@ def test_the_plant_step_is_the_simulators():
         theirs._actuation.GetMutableData().set_value(list(torques))
         simulator.AdvanceTo((k + 1) * spec.dt)
         assert ours.read() == theirs.read()
+
+
+def test_drake_is_held_out_from_the_search():
+    """No search runs in Drake; by default a search's winner is checked there."""
+    cfg = OmegaConf.to_object(compose_config("optimize", ["sim=drake"]))
+    with pytest.raises(ConfigError, match=r"^sim.engine=drake: is held out"):
+        validate(cfg)
+    assert "drake" in [str(e) for e in OptimizeConfig().verify]

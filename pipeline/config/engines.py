@@ -142,6 +142,7 @@ class Engine:
     settings: type | None = None  # the dataclass of `sim.<name>`
     loader: str | None = None  # a function of `module` that imports the library where `import` cannot
     check: Callable[[Any, Any], None] | None = None  # its rules on (sim config, the run's config)
+    held_out: bool = False  # a judge only: no search runs in it, `optimize.verify` checks a winner there
     # CPU time per design [ms] at dt = 1 ms in one process, with Python torques and with the native wire, as
     # docs/performance.md measures it: what `pipeline.execution.cost` estimates a sweep from (None: unmeasured)
     design_ms: float | None = None
@@ -162,7 +163,7 @@ ENGINES: dict[str, Engine] = {e.name: e for e in (
            "apt-get install python3-pyode (Debian), see README", lambda: debian_version("python3-pyode libode8"),
            OdeSettings, loader="load_ode", design_ms=4.4),
     Engine("drake", "pipeline.sim.engine.drake_engine", "DrakeEngine", None, "pydrake", "pip install .[drake]",
-           package_version("drake"), DrakeSettings, check=check_drake),
+           package_version("drake"), DrakeSettings, check=check_drake, held_out=True),
 )}
 
 EngineName = StrEnum("EngineName", [(name, name) for name in ENGINES], module=__name__)

@@ -155,6 +155,8 @@ class OptimizeStudyConfig(JumpConfig):
 
     def validate(self, prefix: str) -> None:
         super().validate(prefix)
+        require(not ENGINES[str(self.sim.engine)].held_out, f"{prefix}sim.engine", self.sim.engine,
+                "is held out: no search runs in it (optimize.verify checks the winner there)")
         require(bool(self.search), f"{prefix}search", {}, "names no parameter to search")
         for name, p in self.search.items():
             for what, key in (("key", p.key), *(("moves", k) for k in p.moves), *(("scales", k) for k in p.scales)):

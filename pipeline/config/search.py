@@ -63,7 +63,7 @@ class OptimizeConfig:
     final_runs: int = checked(256, at_least(1))
     final_seed: int = checked(1, at_least(0))  # robust.seed of the re-runs and checks: members no trial saw
     verify: list[EngineName] = checked(None, items(free(), distinct=True, what="engines", example=EngineName("ode")),
-                                       factory=lambda: [EngineName("pybullet"), EngineName("ode")])
+                                       factory=lambda: [EngineName(e) for e in ("pybullet", "ode", "drake")])
     recordings: int = checked(6, at_least(0))  # the winner's ensemble members recorded side by side
     storage: str = checked("optimize.db", text())  # SQLite file in the run directory
     study_name: str = checked("optimize", text())
