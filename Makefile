@@ -70,6 +70,9 @@ bench: $(STAMP)
 	PYTHONPATH=. $(PY) benchmarks/mujoco_physics_check.py 50
 	PYTHONPATH=. $(PY) benchmarks/robust_cost.py 300 2 200
 	PYTHONPATH=. $(PY) benchmarks/robust_seeds.py screen grid=smoke sim=mujoco
+	PYTHONPATH=. $(PY) benchmarks/drake_cost.py 100
+	PYTHONPATH=. $(PY) benchmarks/drake_settings.py
+	PYTHONPATH=. $(PY) benchmarks/drake_judge.py means
 
 view: $(STAMP)
 	$(PY) -m pipeline.view

@@ -20,7 +20,7 @@ from collections.abc import Iterator
 import numpy as np
 
 from pipeline.model.robot import box_corners
-from pipeline.sim.engine import Contacts, State, Stepped
+from pipeline.sim.engine import Contacts, State
 from pipeline.sim.spec import Physics
 
 with contextlib.redirect_stdout(None):
@@ -69,7 +69,7 @@ def _quiet_drake() -> Iterator[None]:
         log.setLevel(level)
 
 
-class DrakeEngine(Stepped):
+class DrakeEngine:
     """One diagram (plant and scene graph) and one context holding the ground and the robot; reused across
     designs via `reset`."""
 
@@ -123,10 +123,8 @@ class DrakeEngine(Stepped):
         self._body_index = [int(body.index()) for body in self.bodies]
         order = [self.planar.position_start(), *(j.position_start() for j in self.joints)]
         assert order == [0, 3, 4, 5], order  # q and qd read straight off the plant's vectors
-        self._corner_link = [k for k, _, _ in self._corners]
-        self._is_foot = [k == 3 for k in self._corner_link]
-        self._is_fall = [robot.fall[k] for k in self._corner_link]
-        self._bottom: list[float] = []
+        self._link_corners = [[(x, z) for k, x, z in self._corners if k == link] for link in range(4)]
+        self._low = (math.inf, math.inf, math.inf)  # lowest corner of the foot, of the fall links, of all [m]
         self.reset(robot.crouch_pose())
 
     def _register_collisions(self, plant: object, cfg: object) -> None:
@@ -199,27 +197,31 @@ class DrakeEngine(Stepped):
         self._measure()
 
     def contacts(self, tolerance: float) -> Contacts:
-        foot = body = False
-        lowest = math.inf
-        for bottom, is_foot, is_fall in zip(self._bottom, self._is_foot, self._is_fall, strict=True):
-            if bottom <= tolerance:
-                if is_foot:
-                    foot = True
-                elif is_fall:
-                    body = True
-                lowest = min(lowest, bottom)
-        return Contacts(foot, body, max(0.0, -lowest) if lowest < math.inf else 0.0)
+        foot, fall, lowest = self._low
+        return Contacts(foot <= tolerance, fall <= tolerance, max(0.0, -lowest) if lowest <= tolerance else 0.0)
+
+    def advance(self, torques: tuple[float, float, float], tolerance: float) -> tuple:
+        """`step`, `read` and `contacts` in one call, as the jump loop uses them every step."""
+        self.step(torques)
+        x = self.plant.GetPositionsAndVelocities(self._plant_context).tolist()
+        foot, fall, lowest = self._low
+        return (tuple(x[:6]), tuple(x[6:]), foot <= tolerance, fall <= tolerance,
+                max(0.0, -lowest) if lowest <= tolerance else 0.0)
 
     def close(self) -> None:
         pass
 
     # ----- internals ----------------------------------------------------------------------------
     def _measure(self) -> None:
-        """Height above the ground of every box corner, from Drake's body poses (a box's lowest point is a
-        corner: its exact distance to the ground)."""
+        """The lowest box corner above the ground of the foot, of the links whose contact is a fall, and of
+        all, from Drake's body poses (a box's lowest point is a corner: its exact distance to the ground)."""
         poses = self._poses.Eval(self._plant_context)
-        rows = [poses[i].GetAsMatrix34()[2].tolist() for i in self._body_index]
-        self._bottom = [rows[k][3] + rows[k][0] * x + rows[k][2] * z for k, x, z in self._corners]
+        lows = []
+        for i, corners in zip(self._body_index, self._link_corners, strict=True):
+            r0, _, r2, height = poses[i].GetAsMatrix34()[2].tolist()
+            lows.append(min([height + r0 * x + r2 * z for x, z in corners]))
+        fall = min([low for k, low in enumerate(lows[:3]) if self.robot.fall[k]], default=math.inf)  # foot: not a fall
+        self._low = (lows[3], fall, min(lows))
 
     # ----- checks -------------------------------------------------------------------------------
     def set_state(self, q: State, qd: State) -> None:
