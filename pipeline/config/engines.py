@@ -163,7 +163,8 @@ ENGINES: dict[str, Engine] = {e.name: e for e in (
            "apt-get install python3-pyode (Debian), see README", lambda: debian_version("python3-pyode libode8"),
            OdeSettings, loader="load_ode", design_ms=4.4),
     Engine("drake", "pipeline.sim.engine.drake_engine", "DrakeEngine", None, "pydrake", "pip install .[drake]",
-           package_version("drake"), DrakeSettings, check=check_drake, held_out=True),
+           package_version("drake"), DrakeSettings, check=check_drake, held_out=True,
+           design_ms=32.0),
 )}
 
 EngineName = StrEnum("EngineName", [(name, name) for name in ENGINES], module=__name__)
