@@ -15,6 +15,7 @@ from omegaconf import OmegaConf
 from pipeline.cli import compose_config
 from pipeline.config import ConfigError, OptimizeConfig, validate
 from pipeline.sim.engine import EngineUnavailable, torque_engine
+from pipeline.sim.jumper import simulate
 from tests.conftest import jump_config, jump_spec
 from tests.test_engines import engine_fixture
 from tests.test_jump import CLUSTERS
@@ -106,3 +107,15 @@ def test_drake_is_held_out_from_the_search():
     with pytest.raises(ConfigError, match=r"^sim.engine=drake: is held out"):
         validate(cfg)
     assert "drake" in [str(e) for e in OptimizeConfig().verify]
+
+
+@pytest.mark.slow
+def test_drake_agrees_with_ode_on_the_cluster_means_at_a_small_step():
+    """At 0.25 ms the held-out engine and the paper's engine give the cluster means the same categories and
+    heights within 5 mm (measured: 2.0, 3.3, 3.2, 9.9 mm; cluster 4's height is that of a fall)."""
+    for cluster, design in sorted(CLUSTERS.items()):
+        drake, _ = simulate(jump_spec("sim=drake", "sim.dt=0.00025").with_design(design))
+        ode, _ = simulate(jump_spec("sim=ode", "sim.dt=0.00025").with_design(design))
+        assert drake.category == ode.category
+        if drake.category != "fell":
+            assert abs(drake.height - ode.height) < 5.0  # [mm]
