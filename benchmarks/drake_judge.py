@@ -1,10 +1,11 @@
 """Drake as the held-out judge, beside the other engines: the paper's four cluster means (nominal, each
-engine with its own conf/sim settings, at 1 and 0.25 ms), and the shipped winner (+optimized=best) on the
-members a search's winner is checked on (optimize.final_runs members of Sobol seed optimize.final_seed, the
-robust group's factors), p_success with its Wilson interval and the failure modes.
+engine with its own conf/sim settings, at 1 and 0.25 ms), and a robot on the members a search's winner is
+checked on (optimize.final_runs members of Sobol seed optimize.final_seed, the robust group's factors),
+p_success with its Wilson interval and the failure modes: the shipped winner (+optimized=best) or the
+search's start (the paper's robot with the paper grid's most reliable design in MuJoCo, design=best_robust).
 
     .venv/bin/python benchmarks/drake_judge.py means
-    .venv/bin/python benchmarks/drake_judge.py winner [engine ...]    (default: drake)
+    .venv/bin/python benchmarks/drake_judge.py winner|start [engine ...]    (default: drake)
 """
 
 from __future__ import annotations
@@ -30,8 +31,8 @@ def means() -> None:
         print(table.to_string(index=False, float_format=lambda v: f"{v:.1f}"), flush=True)
 
 
-def winner(engines: list[str]) -> None:
-    cfg = OmegaConf.to_object(compose_config("optimize", ["+optimized=best"]))
+def ensembles(robot: list[str], engines: list[str]) -> None:
+    cfg = OmegaConf.to_object(compose_config("optimize", robot))
     o = cfg.optimize
     for engine in engines:
         start = time.perf_counter()
@@ -44,4 +45,4 @@ if __name__ == "__main__":
     if sys.argv[1:2] == ["means"]:
         means()
     else:
-        winner(sys.argv[2:] or ["drake"])
+        ensembles(["+optimized=best"] if sys.argv[1:2] == ["winner"] else [], sys.argv[2:] or ["drake"])

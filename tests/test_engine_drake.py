@@ -113,9 +113,22 @@ def test_drake_is_held_out_from_the_search():
 def test_drake_agrees_with_ode_on_the_cluster_means_at_a_small_step():
     """At 0.25 ms the held-out engine and the paper's engine give the cluster means the same categories and
     heights within 5 mm (measured: 2.0, 3.3, 3.2, 9.9 mm; cluster 4's height is that of a fall)."""
-    for cluster, design in sorted(CLUSTERS.items()):
-        drake, _ = simulate(jump_spec("sim=drake", "sim.dt=0.00025").with_design(design))
-        ode, _ = simulate(jump_spec("sim=ode", "sim.dt=0.00025").with_design(design))
+    for cluster in sorted(CLUSTERS):
+        drake, _ = simulate(jump_spec("sim=drake", "sim.dt=0.00025").with_design(CLUSTERS[cluster]))
+        ode, _ = simulate(jump_spec("sim=ode", "sim.dt=0.00025").with_design(CLUSTERS[cluster]))
         assert drake.category == ode.category
         if drake.category != "fell":
             assert abs(drake.height - ode.height) < 5.0  # [mm]
+
+
+def test_installed_like_the_rest():
+    """The registry's install line names pyproject's extra, and the lock pins it (make test installs it)."""
+    import tomllib
+    from pathlib import Path
+
+    from pipeline.config import ENGINES
+
+    root = Path(__file__).resolve().parents[1]
+    extras = tomllib.loads((root / "pyproject.toml").read_text())["project"]["optional-dependencies"]
+    assert ENGINES["drake"].install == "pip install .[drake]" and any(d.startswith("drake") for d in extras["drake"])
+    assert re.search(r"^drake==\d", (root / "requirements.lock").read_text(), re.MULTILINE)
