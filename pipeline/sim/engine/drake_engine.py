@@ -18,37 +18,35 @@ import math
 from collections.abc import Iterator
 
 import numpy as np
+from pydrake.geometry import (
+    AddCompliantHydroelasticProperties,
+    AddContactMaterial,
+    AddRigidHydroelasticProperties,
+    Box,
+    HalfSpace,
+    ProximityProperties,
+    RoleAssign,
+    Sphere,
+)
+from pydrake.math import RigidTransform, RotationMatrix
+from pydrake.multibody.plant import (
+    AddMultibodyPlantSceneGraph,
+    ContactModel,
+    CoulombFriction,
+    DiscreteContactApproximation,
+)
+from pydrake.multibody.tree import (
+    FixedOffsetFrame,
+    PlanarJoint,
+    RevoluteJoint,
+    RotationalInertia,
+    SpatialInertia,
+)
+from pydrake.systems.framework import DiagramBuilder
 
 from pipeline.model.robot import box_corners
 from pipeline.sim.engine import Contacts, State
 from pipeline.sim.spec import Physics
-
-with contextlib.redirect_stdout(None):
-    from pydrake.geometry import (
-        AddCompliantHydroelasticProperties,
-        AddContactMaterial,
-        AddRigidHydroelasticProperties,
-        Box,
-        HalfSpace,
-        ProximityProperties,
-        RoleAssign,
-        Sphere,
-    )
-    from pydrake.math import RigidTransform, RotationMatrix
-    from pydrake.multibody.plant import (
-        AddMultibodyPlantSceneGraph,
-        ContactModel,
-        CoulombFriction,
-        DiscreteContactApproximation,
-    )
-    from pydrake.multibody.tree import (
-        FixedOffsetFrame,
-        PlanarJoint,
-        RevoluteJoint,
-        RotationalInertia,
-        SpatialInertia,
-    )
-    from pydrake.systems.framework import DiagramBuilder
 
 SOLVERS = {"sap": DiscreteContactApproximation.kSap, "tamsi": DiscreteContactApproximation.kTamsi,
            "lagged": DiscreteContactApproximation.kLagged, "similar": DiscreteContactApproximation.kSimilar}
