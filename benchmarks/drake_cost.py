@@ -29,10 +29,9 @@ class SimulatorStepped(DrakeEngine):
         self._simulator = Simulator(self.diagram, self.context)
         self._simulator.Initialize()
 
-    def step(self, torques):
+    def _update(self, torques):
         self.plant.get_actuation_input_port().FixValue(self._plant_context, list(torques))
         self._simulator.AdvanceTo(self.context.get_time() + self.dt)
-        self._measure()
 
 
 def main(n: int) -> None:
@@ -40,31 +39,37 @@ def main(n: int) -> None:
     spec = jump_spec("sim=drake")
     engines = {"pybullet": Jumper(jump_spec("sim=pybullet")), "drake": Jumper(spec),
                "drake-simulator": Jumper(spec, engine=SimulatorStepped(spec.physics))}
-    inside = {"seconds": 0.0}
-    original = DrakeEngine.step
+    inside = {"seconds": 0.0, "heights": 0.0}
+    original, measure = DrakeEngine._update, DrakeEngine._measure
 
     def counted(self, torques):
         start = time.process_time()
         original(self, torques)
         inside["seconds"] += time.process_time() - start
 
+    def measured(self, q):
+        start = time.process_time()
+        measure(self, q)
+        inside["heights"] += time.process_time() - start
+
     cost, steps = dict.fromkeys(engines, 0.0), dict.fromkeys(engines, 0)
     for first in range(0, n, GROUP):
         group = designs[first:first + GROUP]
         for name, jumper in engines.items():
             if name == "drake":
-                DrakeEngine.step = counted
+                DrakeEngine._update, DrakeEngine._measure = counted, measured
             start = time.process_time()
             results = jumper.run_many(group)
             cost[name] += time.process_time() - start
-            DrakeEngine.step = original
+            DrakeEngine._update, DrakeEngine._measure = original, measure
             steps[name] += sum(outcome.steps for outcome, _ in results)
     print(f"{n} designs, dt 1 ms, {time.strftime('%Y-%m-%d')}")
     for name in engines:
         print(f"{name:16s} {cost[name] / n * 1e3:7.1f} ms/jump  {cost[name] / max(steps[name], 1) * 1e6:6.1f} us/step"
               f"  ({steps[name] / n:.0f} steps/jump)  {cost[name] / cost['pybullet']:5.1f} x pybullet")
-    print(f"drake: {inside['seconds'] / cost['drake']:.0%} of its time in its step (plant update and contact "
-          f"heights), 256 runs ~{256 * cost['drake'] / n:.0f} s on one core")
+    print(f"drake: {inside['seconds'] / cost['drake']:.0%} of its time in Drake's update, "
+          f"{inside['heights'] / cost['drake']:.0%} in the corners' heights; 256 runs ~{256 * cost['drake'] / n:.0f} s "
+          "on one core")
     for jumper in engines.values():
         jumper.close()
 

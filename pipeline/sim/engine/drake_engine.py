@@ -117,8 +117,9 @@ class DrakeEngine:
         self._geometry_context = scene_graph.GetMyMutableContextFromRoot(self.context)
         self._actuation = plant.get_actuation_input_port().FixValue(self._plant_context, np.zeros(3))
         self._torques = np.zeros(3)
-        self._poses = plant.get_body_poses_output_port()
-        self._body_index = [int(body.index()) for body in self.bodies]
+        # per joint: (joint - parent's CoM, child's CoM - joint) in Sigma0 at theta = 0
+        self._chain = [((jx - parent.com[0], jy - parent.com[1]), (child.com[0] - jx, child.com[1] - jy))
+                       for (jx, jy), parent, child in zip(robot.joints, robot.links, robot.links[1:], strict=False)]
         order = [self.planar.position_start(), *(j.position_start() for j in self.joints)]
         assert order == [0, 3, 4, 5], order  # q and qd read straight off the plant's vectors
         self._link_corners = [[(x, z) for k, x, z in self._corners if k == link] for link in range(4)]
@@ -170,7 +171,7 @@ class DrakeEngine:
         pc = self._plant_context
         self.plant.SetDefaultState(pc, pc.get_mutable_state())
         self.plant.SetPositions(pc, np.array(q, dtype=float))
-        self._measure()
+        self._measure([float(v) for v in q])
 
     def read(self) -> tuple[State, State]:
         x = self.plant.GetPositionsAndVelocities(self._plant_context).tolist()
@@ -188,11 +189,8 @@ class DrakeEngine:
             self.scene_graph.AssignRole(self._geometry_context, source, gid, props, RoleAssign.kReplace)
 
     def step(self, torques: tuple[float, float, float]) -> None:
-        t = self._torques
-        t[0], t[1], t[2] = torques
-        self._actuation.GetMutableData().set_value(t)
-        self.diagram.ExecuteForcedEvents(self.context, False)
-        self._measure()
+        self._update(torques)
+        self._measure(self.plant.GetPositions(self._plant_context).tolist())
 
     def contacts(self, tolerance: float) -> Contacts:
         foot, fall, lowest = self._low
@@ -200,8 +198,9 @@ class DrakeEngine:
 
     def advance(self, torques: tuple[float, float, float], tolerance: float) -> tuple:
         """`step`, `read` and `contacts` in one call, as the jump loop uses them every step."""
-        self.step(torques)
+        self._update(torques)
         x = self.plant.GetPositionsAndVelocities(self._plant_context).tolist()
+        self._measure(x)
         foot, fall, lowest = self._low
         return (tuple(x[:6]), tuple(x[6:]), foot <= tolerance, fall <= tolerance,
                 max(0.0, -lowest) if lowest <= tolerance else 0.0)
@@ -210,14 +209,30 @@ class DrakeEngine:
         pass
 
     # ----- internals ----------------------------------------------------------------------------
-    def _measure(self) -> None:
+    def _update(self, torques: tuple[float, float, float]) -> None:
+        """One discrete update of the plant with these joint torques."""
+        t = self._torques
+        t[0], t[1], t[2] = torques
+        self._actuation.GetMutableData().set_value(t)
+        self.diagram.ExecuteForcedEvents(self.context, False)
+
+    def _measure(self, q: list[float]) -> None:
         """The lowest box corner above the ground of the foot, of the links whose contact is a fall, and of
-        all, from Drake's body poses (a box's lowest point is a corner: its exact distance to the ground)."""
-        poses = self._poses.Eval(self._plant_context)
+        all, at Drake's state q (a box's lowest point is a corner: its exact distance to the ground). A body
+        point (X, Y) of a link turned by a sits sin(a) X + cos(a) Y above the link's centre of mass: Drake's
+        own poses (tests/test_engines.py holds its CoMs to the robot's to 1e-12 m), without a call per body."""
+        angle = q[2]
+        s, c = math.sin(angle), math.cos(angle)
+        height = q[1]
         lows = []
-        for i, corners in zip(self._body_index, self._link_corners, strict=True):
-            r0, _, r2, height = poses[i].GetAsMatrix34()[2].tolist()
-            lows.append(min([height + r0 * x + r2 * z for x, z in corners]))
+        for k, corners in enumerate(self._link_corners):
+            if k:
+                (dx, dy), (ex, ey) = self._chain[k - 1]
+                joint = height + s * dx + c * dy
+                angle += q[2 + k]
+                s, c = math.sin(angle), math.cos(angle)
+                height = joint + s * ex + c * ey
+            lows.append(min([height + s * x + c * z for x, z in corners]))
         fall = min([low for k, low in enumerate(lows[:3]) if self.robot.fall[k]], default=math.inf)  # foot: not a fall
         self._low = (lows[3], fall, min(lows))
 
@@ -226,7 +241,6 @@ class DrakeEngine:
         """Place the robot at q moving with qd (Drake's generalised velocities are qd)."""
         self.reset(q)
         self.plant.SetVelocities(self._plant_context, np.array(qd, dtype=float))
-        self._measure()
 
     def link_coms(self) -> list[tuple[float, float]]:
         """World (x, z) of every body's centre of mass (its frame's origin) now."""
