@@ -98,6 +98,8 @@ class RobustConfig:
     tension_rel: float = checked(0.05, between(0, 1, hi_open=True))  # +- relative wire tension, uniform
     friction: list[float] = checked(None, interval(at_least(0)), factory=lambda: [0.6, 1.0])  # ground mu, uniform
     wire_end_tol: float = checked(0.5, at_least(0, " mm"))  # +- per coordinate of P0a and P3a, uniform
+    mass_rel: float = checked(0.0, between(0, 1, hi_open=True))  # +- relative mass of each link on its own (0: none)
+    crouch_tol: float = checked(0.0, at_least(0, " deg"))  # +- each crouch angle with its folding stop (0: none)
     dt_factors: list[int] = checked(None, items(at_least(1), min_length=1, increasing=True, what="divisor of sim.dt"),
                                     factory=lambda: [1, 2])  # timesteps sim.dt / f, balanced over members
     p_min: float = checked(0.8, between(0, 1, lo_open=True, hi_open=True))  # robust: interval above this

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import NamedTuple
 
 import numpy as np
@@ -124,6 +124,31 @@ class Robot:
     @property
     def mass(self) -> float:
         return self._mass
+
+    # ----- the variations of a built robot an ensemble draws (pipeline/analyses/robust/factors.py) ------
+    def with_link_masses(self, scales: Sequence[float]) -> Robot:
+        """The robot with each link's mass scaled, its inertia by the same factor and its centre of mass
+        kept (the material differs, not the shape)."""
+        links = tuple(replace(link, mass=link.mass * float(s), inertia=link.inertia * float(s))
+                      for link, s in zip(self.links, scales, strict=True))
+        return replace(self, links=links)
+
+    def with_crouch(self, offsets: Sequence[float]) -> Robot:
+        """The robot with each crouch angle moved by offsets[i] [rad], and with it the joint stop it rests
+        on (the folding side's); a stop elsewhere stays."""
+        def moved(stops: tuple[float, float, float]) -> tuple[float, float, float]:
+            return tuple(s + float(d) if math.isclose(s, c, abs_tol=1e-12) else s  # type: ignore[return-value]
+                         for s, c, d in zip(stops, self.crouch, offsets, strict=True))
+
+        crouch = tuple(c + float(d) for c, d in zip(self.crouch, offsets, strict=True))
+        return replace(self, crouch=crouch, stop_lower=moved(self.stop_lower), stop_upper=moved(self.stop_upper))
+
+    def frame(self) -> Robot:
+        """The robot without what an engine sets per slot (link masses and inertias, crouch, joint stops;
+        `NativeWireEngine.load`): robots with equal frames share one such engine."""
+        unit = tuple(replace(link, mass=1.0, inertia=1.0) for link in self.links)
+        zero = (0.0, 0.0, 0.0)
+        return replace(self, links=unit, crouch=zero, stop_lower=zero, stop_upper=zero)
 
     # ----- the kinematics: every link placed for whole blocks of states ---------------------------
     @staticmethod

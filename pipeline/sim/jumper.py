@@ -76,7 +76,7 @@ class Jumper:
         self.robot = spec.robot
         # ((native?, engine key), engine), least recently used first (a Physics is not hashable)
         self._engines: list[tuple[tuple[bool, Physics], TorqueEngine | NativeWireEngine]] = (
-            [] if engine is None else [((False, self.spec.physics.engine_key()), engine)])
+            [] if engine is None else [((False, self.spec.physics.engine_key(False)), engine)])
         self._python_only = engine is not None  # a given engine: every run steps in Python on it
         self._rules: dict[tuple, Rules] = {}
 
@@ -138,10 +138,11 @@ class Jumper:
         return spec.native and not self._python_only
 
     def _same_group(self, a: RunSpec, b: RunSpec) -> bool:
-        """Runs step together on one engine: same loop and Physics, and (natively) the same rules."""
+        """Runs step together on one engine: same loop and engine key, and (natively) the same limits
+        (the native loop steps runs of one timestep; each slot keeps its own robot's rules)."""
         native = self._steps_natively(a)
-        return (native == self._steps_natively(b) and a.physics.engine_key() == b.physics.engine_key()
-                and (not native or Rules.key(a) == Rules.key(b)))
+        return (native == self._steps_natively(b) and a.physics.engine_key(native) == b.physics.engine_key(native)
+                and (not native or a.limits == b.limits))
 
     def _rules_for(self, spec: RunSpec) -> Rules:
         key = Rules.key(spec)
@@ -153,7 +154,7 @@ class Jumper:
         """The engine for the spec's loop and Physics: a kept one, or a new one (closing the least
         recently used beyond `ENGINES_KEPT`)."""
         native = self._steps_natively(spec)
-        key = (native, spec.physics.engine_key())
+        key = (native, spec.physics.engine_key(native))
         kept = next((i for i, (k, _) in enumerate(self._engines) if k == key), None)
         if kept is not None:
             engine = self._engines.pop(kept)[1]

@@ -15,9 +15,9 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from pipeline.model.robot import Robot
+from pipeline.model.robot import Placement, Robot
 from pipeline.sim.engine import NativeWireEngine
-from pipeline.sim.rules import Rules, StepLogs
+from pipeline.sim.rules import Derived, Rules, StepLogs
 from pipeline.sim.stepping import Finish, Run
 
 BLOCK = 48  # steps per engine call; a run's steps past its stop are waste, ~BLOCK / 2 on average
@@ -43,37 +43,60 @@ def step_native(engine: NativeWireEngine, runs: Sequence[Run], finish: Finish) -
     """The stepping contract (pipeline.sim.stepping) for an engine that runs the wire natively."""
     if not runs:
         return
-    robot, rules = runs[0].spec.robot, runs[0].rules  # shared by every run of the call
+    # The runs share the robot's geometry, timestep and limits (so `robot` places every slot and `rules`
+    # counts every slot's steps); each slot's own robot (masses, crouch) and rules judge its run.
+    robot, rules = runs[0].spec.robot, runs[0].rules
     bank = StepLogs(engine.capacity, rules.max_steps)
-    crouch = robot.crouch_pose()
     logs = bank.logs
     wires = _Wires(engine.capacity)
     pending = deque(enumerate(runs))
     free = list(range(engine.capacity))[::-1]
     active: dict[int, int] = {}  # slot -> run index
+    judge: list[Rules] = [rules] * engine.capacity  # slot -> its run's rules
     while pending or active:
         while free and pending:
             slot = free.pop()
             i, run = pending.popleft()
             engine.load(slot, run.spec)
-            engine.start(crouch, slot)
+            engine.start(run.spec.robot.crouch_pose(), slot)
             logs[slot].start(*engine.state(slot))
             wires.load(slot, run)
             active[slot] = i
+            judge[slot] = run.rules
         slots = sorted(active)
         steps = min(BLOCK, rules.max_steps - max(logs[s].n for s in slots))
-        may_stop = _advance(engine, bank, wires, robot, rules, slots, steps)
+        may_stop = _advance(engine, bank, wires, robot, rules, [judge[s] for s in slots], slots, steps)
         for r in np.flatnonzero(may_stop):
             slot = slots[r]
-            stop = rules.stop(logs[slot])
+            stop = judge[slot].stop(logs[slot])
             if stop is not None:
                 finish(active.pop(slot), logs[slot], stop)
                 free.append(slot)
 
 
+def _derive(judges: list[Rules], q: np.ndarray, qd: np.ndarray, depth: np.ndarray, place: Placement) -> Derived:
+    """`Rules.derive` of each slot's block (k x steps) by its own rules: one call per distinct rules."""
+    if all(r is judges[0] for r in judges):
+        return judges[0].derive(q, qd, depth, place)
+    k, steps = q.shape[:2]
+    rows = np.arange(k * steps).reshape(k, steps)
+    parts: Derived | None = None
+    for rules in dict.fromkeys(judges):
+        mine = np.array([r is rules for r in judges])
+        at = rows[mine].ravel()
+        sub = Placement(place.rot[at], place.shift[at])
+        part = rules.derive(q[mine], qd[mine], depth[mine], sub)
+        if parts is None:
+            parts = Derived(*(np.empty((k, steps), dtype=v.dtype) for v in part))
+        for whole, values in zip(parts, part, strict=True):
+            whole[mine] = values
+    return parts  # type: ignore[return-value]
+
+
 def _advance(engine: NativeWireEngine, bank: StepLogs, wires: _Wires, robot: Robot, rules: Rules,
-             slots: list[int], steps: int) -> np.ndarray:
-    """One block for the slots; per slot, whether a rule may have fired in it (`Rules.may_stop_rows`)."""
+             judges: list[Rules], slots: list[int], steps: int) -> np.ndarray:
+    """One block for the slots (`judges`: each slot's rules); per slot, whether a rule may have fired
+    in it (`Rules.may_stop_rows`)."""
     logs = [bank.logs[s] for s in slots]
     k, ids = len(slots), np.array(slots)
     n = np.array([log.n for log in logs])
@@ -111,7 +134,7 @@ def _advance(engine: NativeWireEngine, bank: StepLogs, wires: _Wires, robot: Rob
                                                                 for log in logs])
     body = body_low <= rules.tolerance
     depth = np.maximum(0.0, -any_low)
-    derived = rules.derive(q, qd, depth, place)
+    derived = _derive(judges, q, qd, depth, place)
     bank.write(slots, n, kept, q, qd, foot, body, depth, _work(bank, slots, n, q, torque, stance), plan, derived)
     for log, lo in zip(logs, liftoff.tolist(), strict=True):
         log.liftoff = None if lo < 0 else lo

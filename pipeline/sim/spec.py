@@ -35,10 +35,11 @@ class Physics:
     slider_mass: float  # [kg] pybullet's planar sliders
     settings: Any  # the engine's own settings block (`sim.<engine>`, copied), or None
 
-    def engine_key(self) -> Physics:
+    def engine_key(self, per_slot: bool = False) -> Physics:
         """What an engine instance cannot change between runs: everything but the friction, which
-        every engine sets per run (an ensemble varies it without rebuilding models)."""
-        return replace(self, friction=0.0)
+        every engine sets per run (an ensemble varies it without rebuilding models); with `per_slot`
+        (an engine that runs the wire itself) not the link masses, crouch and stops either (`Robot.frame`)."""
+        return replace(self, friction=0.0, robot=self.robot.frame() if per_slot else self.robot)
 
 
 @dataclass(frozen=True)
@@ -107,6 +108,10 @@ class RunSpec:
 
     def with_friction(self, mu: float) -> RunSpec:
         return replace(self, physics=replace(self.physics, friction=float(mu)))
+
+    def with_robot(self, robot: Robot) -> RunSpec:
+        """The same run with a varied robot (`Robot.with_link_masses`, `Robot.with_crouch`)."""
+        return replace(self, physics=replace(self.physics, robot=robot))
 
     def with_dt(self, dt: float) -> RunSpec:
         return replace(self, physics=replace(self.physics, dt=float(dt)))

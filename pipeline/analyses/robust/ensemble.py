@@ -163,6 +163,9 @@ def simulation_part(rc: RobustConfig) -> dict:
     data = asdict(rc)
     for key in ("enabled", "chunk_size", "tolerance_rhos", "tolerance_runs", "recordings", "refine", "refine_runs"):
         data.pop(key)
+    for key in ("mass_rel", "crouch_tol"):  # a factor added later and not varied keeps the cached ensembles
+        if not data[key]:
+            data.pop(key)
     return data
 
 

@@ -34,7 +34,7 @@ class Factor:
     name: str
     columns: Callable[[RobustConfig], int]  # random columns in [0, 1) it takes (0: not varied)
     vary: Callable[[RunSpec, np.ndarray, RobustConfig], RunSpec]  # the member's run from its columns
-    describe: Callable[[RobustConfig], str]  # its range, in words
+    describe: Callable[[RobustConfig], str]  # its range, in words ("": nothing to say)
     shown: Callable[[RunSpec, RunSpec], dict[str, Any]]  # a member's value against the nominal run
     block: str = ""  # its Sobol block ("": its own, named after it)
 
@@ -103,6 +103,27 @@ def _timestep_text(rc: RobustConfig) -> str:
     return "the timestep sim.dt / " + " or / ".join(map(str, factors)) + ", balanced over the members"
 
 
+def _masses(spec: RunSpec, u: np.ndarray, rc: RobustConfig) -> RunSpec:
+    return spec.with_robot(spec.robot.with_link_masses(1.0 + _offsets(u) * rc.mass_rel))
+
+
+def _masses_shown(member: RunSpec, nominal: RunSpec) -> dict[str, Any]:
+    if member.robot.links == nominal.robot.links:
+        return {}
+    return {f"mass_{a.name}_g": round(a.mass * 1e3, 2) for a in member.robot.links}
+
+
+def _crouch(spec: RunSpec, u: np.ndarray, rc: RobustConfig) -> RunSpec:
+    return spec.with_robot(spec.robot.with_crouch(np.radians(_offsets(u) * rc.crouch_tol)))
+
+
+def _crouch_shown(member: RunSpec, nominal: RunSpec) -> dict[str, Any]:
+    if member.robot.crouch == nominal.robot.crouch:
+        return {}
+    return {f"dcrouch{i + 1}_deg": round(math.degrees(a - b), 3)
+            for i, (a, b) in enumerate(zip(member.robot.crouch, nominal.robot.crouch, strict=True))}
+
+
 FACTORS: tuple[Factor, ...] = (
     Factor("pulleys", lambda rc: 4, _pulleys, lambda rc: f"pulleys +-{rc.pulley_tol:g} mm per coordinate",
            _pulleys_shown, WORKSHOP),
@@ -114,6 +135,12 @@ FACTORS: tuple[Factor, ...] = (
            lambda rc: f"wire ends P0a/P3a +-{rc.wire_end_tol:g} mm per coordinate", _wire_ends_shown, WORKSHOP),
     Factor("timestep", lambda rc: int(len(dt_factors(rc)) > 1), _timestep, _timestep_text,
            lambda m, n: {"dt_ms": m.dt * 1e3}, WORKSHOP),
+    Factor("masses", lambda rc: 4 * int(rc.mass_rel > 0), _masses,
+           lambda rc: f"each link's mass +-{100 * rc.mass_rel:g} % on its own" if rc.mass_rel else "",
+           _masses_shown),
+    Factor("crouch", lambda rc: 3 * int(rc.crouch_tol > 0), _crouch,
+           lambda rc: f"each crouch angle with its folding stop +-{rc.crouch_tol:g} deg" if rc.crouch_tol else "",
+           _crouch_shown),
 )
 
 
@@ -127,14 +154,17 @@ def _sobol_points(d: int, seed: int | tuple[int, int], m: int) -> np.ndarray:
 
 
 def draws(rc: RobustConfig, n: int, factors: Sequence[Factor] = FACTORS) -> dict[str, np.ndarray]:
-    """The first n members' columns of every factor ((n x columns) each; (n x 0) when not varied)."""
+    """The first n members' columns of every factor ((n x columns) each; (n x 0) when not varied), of the
+    blocks that vary anything (a factor of its own block not varied draws nothing: as if it did not exist)."""
     m = max(0, math.ceil(math.log2(max(n, 1))))
     out: dict[str, np.ndarray] = {}
     for block in dict.fromkeys(f.sequence for f in factors):
         members = [f for f in factors if f.sequence == block]
         widths = [f.columns(rc) for f in members]
+        if not sum(widths):
+            continue
         seed = int(rc.seed) if block == WORKSHOP else (int(rc.seed), zlib.crc32(block.encode()))
-        points = _sobol_points(sum(widths), seed, m)[:n] if sum(widths) else np.zeros((n, 0))
+        points = _sobol_points(sum(widths), seed, m)[:n]
         start = 0
         for f, width in zip(members, widths, strict=True):
             out[f.name] = points[:, start:start + width]
@@ -153,7 +183,7 @@ def member(nominal: RunSpec, columns: dict[str, np.ndarray], j: int, rc: RobustC
 
 
 def describe(rc: RobustConfig, factors: Sequence[Factor] = FACTORS) -> str:
-    return ", ".join(f.describe(rc) for f in factors)
+    return ", ".join(text for f in factors if (text := f.describe(rc)))  # a factor not varied may say nothing
 
 
 def shown(spec: RunSpec, nominal: RunSpec, factors: Sequence[Factor] = FACTORS) -> dict[str, Any]:

@@ -90,7 +90,8 @@ class NativeWireEngine(Protocol):
     capacity: int
 
     def load(self, slot: int, spec: RunSpec) -> None:
-        """Give a slot a run's per-run settings: its pulleys P1a, P2a and its ground friction."""
+        """Give a slot a run's per-run settings: its wire points, its ground friction, and its robot's link
+        masses, crouch and joint stops (what `Physics.engine_key(per_slot=True)` leaves out)."""
 
     def start(self, q: State, slot: int) -> None:
         """Place a slot's robot at q, at rest."""

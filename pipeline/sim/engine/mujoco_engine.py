@@ -355,9 +355,11 @@ class MuJoCoWireEngine(MuJoCoModel):
         if size != 1 + m.nq + m.nv:  # time, qpos, qvel: no activations, mocap or plugins in this model
             raise RuntimeError(f"unexpected MuJoCo physics state size {size}")
         self._pool = rollout.Rollout(nthread=0)  # runs on the calling thread; workers are processes
-        self._crouch = np.array(self.robot.crouch)
         self.capacity = capacity
         self._models = [m] + [copy.copy(m) for _ in range(capacity - 1)]
+        self._crouch = np.tile(self.robot.crouch, (capacity, 1))  # each slot's PD target: its robot's crouch
+        self._body = [self._body_of(self.robot)] * capacity  # what each slot's model holds
+        self._joints = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, n) for n in ("hip", "knee", "ankle")]
         self._begin = np.zeros((capacity, size))
         self._switches = (self.robot.kp_flight, self.robot.kd_flight) != (self.robot.kp, self.robot.kd)
         self._flight = [False] * capacity  # which gains each slot's model holds
@@ -366,6 +368,28 @@ class MuJoCoWireEngine(MuJoCoModel):
         model = self._models[slot]
         self._move_sites(model, {0: spec.p0a, 1: spec.p1a, 2: spec.p2a, 3: spec.p3a})
         self._set_friction(model, spec.physics.friction)
+        body = self._body_of(spec.robot)
+        if body != self._body[slot]:
+            self._set_body(slot, spec.robot)
+            self._body[slot] = body
+
+    @staticmethod
+    def _body_of(robot: Robot) -> tuple:
+        """What a slot's model takes from its run's robot (masses, inertias, crouch, stops)."""
+        return (tuple((link.mass, link.inertia) for link in robot.links), robot.crouch, robot.stop_lower,
+                robot.stop_upper)
+
+    def _set_body(self, slot: int, robot: Robot) -> None:
+        """The slot's link masses and inertias (then the constants MuJoCo derives from them, `mj_setConst`),
+        joint stops and PD target: a member with other masses or another crouch needs no new model."""
+        model = self._models[slot]
+        for b, link in zip(self.bodies, robot.links, strict=True):
+            model.body_mass[b] = link.mass
+            model.body_inertia[b] = link.inertia
+        for j, lo, hi in zip(self._joints, robot.stop_lower, robot.stop_upper, strict=True):
+            model.jnt_range[j] = (lo, hi)
+        mujoco.mj_setConst(model, self._scratch)
+        self._crouch[slot] = robot.crouch
 
     def start(self, q: State, slot: int) -> None:
         self._begin[slot] = 0.0
@@ -396,7 +420,7 @@ class MuJoCoWireEngine(MuJoCoModel):
                 self._gains(slot, up)
         ctrl = np.empty((k, n, m.nu))
         ctrl[:, :, 0] = -tensions
-        ctrl[:, :, 1:] = self._crouch
+        ctrl[:, :, 1:] = self._crouch[slots, None, :]
         state = np.empty((k, n, self._begin.shape[1]))
         sensors = np.empty((k, n, m.nsensordata))
         begin = self._begin[slots]
@@ -409,7 +433,8 @@ class MuJoCoWireEngine(MuJoCoModel):
         theta = np.concatenate((begin[rows, None, 4:1 + nq], q[rows, :-1, 3:]), axis=1)
         rate = np.concatenate((begin[rows, None, 4 + nq:], qd[rows, :-1, 3:]), axis=1)
         wire = np.zeros((k, n, 3))
-        wire[rows] = sensors[rows, :, 1:4] - joint_torque(0.0, self.robot.kp, self.robot.kd, self._crouch, theta, rate)
+        target = self._crouch[np.asarray(slots)[rows], None, :]
+        wire[rows] = sensors[rows, :, 1:4] - joint_torque(0.0, self.robot.kp, self.robot.kd, target, theta, rate)
         return WireBlock(q, qd, sensors[:, :, 0], wire, state)
 
     def _simulate(self, slots: list[int], begin: np.ndarray, ctrl: np.ndarray, state: np.ndarray,

@@ -1,0 +1,77 @@
+"""The builder's tolerances (`robust=builder`): link masses and crouch as factors of their own, the existing
+members unchanged, and MuJoCo setting a member's masses and crouch per slot without a new model."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+from omegaconf import OmegaConf
+
+from pipeline.analyses.robust.factors import FACTORS, draws, member
+from pipeline.cli import compose_config
+from pipeline.config import PipelineConfig
+from pipeline.sim.jumper import Jumper
+from tests.conftest import jump_spec
+
+
+def builder() -> PipelineConfig:
+    return OmegaConf.to_object(compose_config("pipeline", ["robust=builder"])).robust
+
+
+def test_new_factors_leave_the_existing_members_as_they_were():
+    rc = builder()
+    old = [f for f in FACTORS if f.name not in ("masses", "crouch")]
+    ours, before = draws(rc, 64), draws(rc, 64, old)
+    assert set(ours) == {f.name for f in FACTORS} and set(before) == {f.name for f in old}
+    assert all(np.array_equal(ours[name], before[name]) for name in before)
+    default = OmegaConf.to_object(compose_config("pipeline", [])).robust
+    assert set(draws(default, 8)) == set(before)  # not varied: no block drawn at all
+
+
+def test_member_masses_and_crouch_stay_in_range_and_move_the_folding_stop():
+    rc = builder()
+    base = jump_spec("sim=mujoco", "+optimized=best")
+    robot = base.robot
+    u = draws(rc, 32)
+    for j in range(32):
+        r = member(base, u, j, rc).robot
+        scale = np.array([a.mass / b.mass for a, b in zip(r.links, robot.links, strict=True)])
+        assert (np.abs(scale - 1) <= rc.mass_rel + 1e-12).all()
+        assert all(a.inertia / b.inertia == pytest.approx(s) and a.com == b.com
+                   for a, b, s in zip(r.links, robot.links, scale, strict=True))
+        d = np.degrees(np.subtract(r.crouch, robot.crouch))
+        assert (np.abs(d) <= rc.crouch_tol + 1e-9).all()
+        # folding stops: hip and ankle upper, knee lower (the crouch rests on them); the others stay
+        assert r.stop_upper[0] == r.crouch[0] and r.stop_lower[1] == r.crouch[1] and r.stop_upper[2] == r.crouch[2]
+        assert (r.stop_lower[0], r.stop_upper[1], r.stop_lower[2]) == (
+            robot.stop_lower[0], robot.stop_upper[1], robot.stop_lower[2])
+        assert r.frame() == robot.frame()  # one engine that sets them per slot
+    spread = np.array([[a.mass for a in member(base, u, j, rc).robot.links] for j in range(32)])
+    assert np.corrcoef(spread.T)[np.triu_indices(4, 1)].max() < 0.5  # each link on its own
+
+
+def test_unit_variations_are_the_robot():
+    robot = jump_spec("sim=mujoco").robot
+    assert robot.with_link_masses([1.0] * 4) == robot and robot.with_crouch([0.0] * 3) == robot
+    heavier = robot.with_link_masses([1.1, 1.0, 1.0, 1.0])
+    assert heavier.mass == pytest.approx(robot.mass + 0.1 * robot.links[0].mass)
+    assert heavier != robot and heavier.frame() == robot.frame()
+
+
+def test_mujoco_sets_masses_and_crouch_per_slot_as_a_model_built_for_them():
+    """Members with other masses and crouch stepped side by side in one native engine give the outcome
+    rows of each member's robot compiled into a model of its own; a torque engine keys on the robot."""
+    rc = replace(builder(), dt_factors=[1])
+    base = jump_spec("sim=mujoco", "+optimized=best")
+    u = draws(rc, 4)
+    specs = [member(base, u, j, rc) for j in range(4)]
+    assert len({s.robot for s in specs}) == 4
+    jumper = Jumper(base)
+    together = jumper.run_specs(specs)
+    assert len(jumper._engines) == 1
+    alone = [Jumper(s).run_specs([s])[0] for s in specs]
+    for (a, _), (b, _) in zip(together, alone, strict=True):
+        assert a.as_row() == b.as_row()
+    assert specs[0].physics.engine_key(False) != specs[1].physics.engine_key(False)
