@@ -75,3 +75,40 @@ def test_mujoco_sets_masses_and_crouch_per_slot_as_a_model_built_for_them():
     for (a, _), (b, _) in zip(together, alone, strict=True):
         assert a.as_row() == b.as_row()
     assert specs[0].physics.engine_key(False) != specs[1].physics.engine_key(False)
+
+
+def test_scaled_ranges():
+    from pipeline.analyses.robust.margin import scaled
+
+    rc = builder()
+    assert scaled(rc, 1.0) == rc
+    half = scaled(rc, 0.5)
+    assert (half.pulley_tol, half.wire_end_tol, half.tension_rel, half.mass_rel, half.crouch_tol) == (
+        0.5, 0.5, 0.05, 0.05, 0.5)
+    assert half.friction == pytest.approx([0.6, 1.0]) and half.dt_factors == rc.dt_factors
+    assert scaled(rc, 2.0).friction == pytest.approx([0.0, 1.6])  # clipped at 0
+
+
+def test_margin_tables_from_known_members():
+    """A factor that decides every run: halving it gains what the members within its half show, eta^2 of a
+    flag that is a step function of the distance; p_low falls below p_min at the first scale it should."""
+    import pandas as pd
+
+    from pipeline.analyses.robust.margin import attribution, distance, margin_scale, margin_table
+
+    rc = builder()
+    n = 64
+    d = distance(rc, n)
+    success = d["tension"] <= 0.5  # success exactly when the tension lies within half its range
+    rows = [{"engine": "e", "scale": s, "member": j, "category": "x", "success": bool(ok if s == 1.0 else s < 1)}
+            for s in (0.5, 1.0, 2.0) for j, ok in enumerate(success)]
+    members = pd.DataFrame(rows)
+    table = margin_table(members)
+    assert table["successes"].tolist() == [n, int(success.sum()), 0]
+    scales = margin_scale(table, 0.8)
+    assert scales.iloc[0].to_dict() == {"engine": "e", "holds_up_to": 0.5, "falls_at": 1.0}
+    factors = attribution(members, rc).set_index("factor")
+    assert factors.loc["tension", "p_within_half"] == 1.0
+    assert factors.loc["tension", "gain_if_halved"] == pytest.approx(1 - success.mean())
+    assert factors.loc["tension", "eta2"] == pytest.approx(1.0)  # the quartile bins split exactly at d = 1/2
+    assert factors["eta2"].drop("tension").max() < 0.5

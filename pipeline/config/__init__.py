@@ -28,6 +28,7 @@ from pipeline.config.study import (
     CompareConfig,
     ExecutorConfig,
     ExecutorKind,
+    MarginConfig,
     ReplayConfig,
     RobustConfig,
     StabilityConfig,
@@ -39,7 +40,8 @@ CONF_DIR = str(Path(__file__).resolve().parents[2] / "conf")  # the YAML files (
 __all__ = [
     "CONF_DIR", "ENGINES", "FALL_PARTS", "PARAMETERS", "ActuatorConfig", "AnalyticConfig", "BoxConfig",
     "CalibrateConfig", "ClusterConfig", "CompareConfig", "ConfigError", "DesignConfig", "Engine", "EngineName",
-    "ExecutorConfig", "ExecutorKind", "FrameConfig", "GridConfig", "JumpConfig", "MujocoSettings", "OdeSettings",
+    "ExecutorConfig", "ExecutorKind", "FrameConfig", "GridConfig", "JumpConfig", "MarginConfig", "MujocoSettings",
+    "OdeSettings",
     "OptimizeConfig", "OptimizeStudyConfig", "OutcomeConfig", "PipelineConfig", "ProcedureConfig",
     "ProcedureStudyConfig", "ReplayConfig", "RobotConfig", "RobustConfig", "SearchParameter", "SensitivityConfig",
     "SimConfig", "StabilityConfig", "StudyConfig", "TendonConfig", "TendonModel", "UnknownConfig", "axis_length",

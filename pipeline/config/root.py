@@ -35,6 +35,7 @@ from pipeline.config.study import (
     ClusterConfig,
     CompareConfig,
     ExecutorConfig,
+    MarginConfig,
     ReplayConfig,
     RobustConfig,
     StabilityConfig,
@@ -152,6 +153,7 @@ class OptimizeStudyConfig(JumpConfig):
     executor: ExecutorConfig = field(default_factory=ExecutorConfig)
     search: dict[str, SearchParameter] = field(default_factory=dict)
     optimize: OptimizeConfig = field(default_factory=OptimizeConfig)
+    margin: MarginConfig = field(default_factory=MarginConfig)  # `python -m pipeline.margin`
 
     def validate(self, prefix: str) -> None:
         super().validate(prefix)

@@ -126,3 +126,21 @@ class RobustConfig:
                 also=[(most, self.max_runs, f"must be >= {first}={self.first_runs}")])
         require(self.refine_runs >= self.max_runs, refined, self.refine_runs, f"must be >= {most}={self.max_runs}",
                 also=[(most, self.max_runs, f"must be <= {refined}={self.refine_runs}")])
+
+
+@dataclass
+class MarginConfig:
+    """The tolerance margin of one robot (`python -m pipeline.margin`): its p in each engine as every range
+    of the robust group is scaled by each of `scales`, on the same fresh members."""
+
+    scales: list[float] = checked(None, items(between(0, 10, lo_open=True), min_length=1, increasing=True,
+                                              what="scale"), factory=lambda: [0.5, 1.0, 1.5, 2.0])
+    runs: int = checked(512, at_least(1))  # members per engine and scale (Sobol balance: a power of two)
+    seed: int = checked(1, at_least(0))  # robust.seed of the members (1: none the default search saw)
+    engines: list[EngineName] = checked(None, items(free(), min_length=1, distinct=True, what="engines",
+                                                    example=EngineName("mujoco")),
+                                        factory=lambda: [EngineName(n) for n in ("mujoco", "pybullet", "ode")])
+
+    def validate(self, prefix: str) -> None:
+        require(1.0 in [float(s) for s in self.scales], f"{prefix}scales", self.scales,
+                "must hold 1 (the failures are attributed to the factors at the group's own ranges)")

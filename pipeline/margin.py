@@ -1,0 +1,64 @@
+"""`python -m pipeline.margin [overrides]`: the tolerance margin of one robot (e.g. `+optimized=best
+robust=builder`): its p_success in each of `margin.engines` as every range of the robust group is scaled
+by each of `margin.scales`, on `margin.runs` fresh members (the same at every scale and in every engine),
+the scale at which the Wilson lower bound falls below p_min, and which factor the failures come from.
+Writes margin.md, its tables and margin.png into outputs/margin/<overrides>/."""
+
+from __future__ import annotations
+
+import sys
+from dataclasses import replace
+from pathlib import Path
+
+from hydra.core.hydra_config import HydraConfig
+from omegaconf import DictConfig, OmegaConf
+
+from pipeline import cli
+from pipeline.config import ConfigError, OptimizeStudyConfig
+from pipeline.sim.libraries import library_problem
+from pipeline.sim.spec import run_spec
+
+
+def about(cfg: OptimizeStudyConfig) -> str:
+    m = cfg.margin
+    return f"""python -m pipeline.margin key=value ...: the tolerance margin of one robot.
+The robot, design and robust group as for the search (conf/optimize.yaml, e.g. +optimized=best robust=builder);
+its p_success with a 95 % Wilson interval in each engine of margin.engines ({', '.join(map(str, m.engines))}) as
+every range of the robust group is scaled by margin.scales ({', '.join(f'{s:g}' for s in m.scales)}), on
+margin.runs={m.runs} members of seed margin.seed={m.seed} (the same members at every scale and in every engine),
+the scale at which p_low falls below robust.p_min, and the failures attributed to the factors.
+Cost: engines x scales x runs jumps (docs/robust.md, "Tolerance margin", gives measured times).
+
+Example:
+  python -m pipeline.margin +optimized=best robust=builder margin.engines=[mujoco] margin.runs=128"""
+
+
+def check_inputs(cfg: OptimizeStudyConfig) -> None:
+    for engine in cfg.margin.engines:
+        problem = library_problem(str(engine), "margin.engines")
+        if problem is not None:
+            raise ConfigError(problem)
+
+
+def _task(dcfg: DictConfig) -> None:
+    from pipeline.analyses.robust.margin import attribution, margin_runs, margin_scale, margin_table
+    from pipeline.report.margin import write_margin
+
+    cfg: OptimizeStudyConfig = OmegaConf.to_object(dcfg)
+    out = Path(HydraConfig.get().runtime.output_dir)
+    m, rc = cfg.margin, replace(cfg.robust, seed=cfg.margin.seed)
+    specs = {str(e): run_spec(cfg if str(e) == str(cfg.sim.engine) else replace(cfg, sim=cli.engine_sim(str(e))))
+             for e in m.engines}
+    members = margin_runs(specs, rc, [float(s) for s in m.scales], m.runs, cfg.executor)
+    table = margin_table(members, rc.confidence)
+    write_margin(out, replace(cfg, robust=rc), members, table, margin_scale(table, rc.p_min),
+                 attribution(members, rc, rc.confidence), "python -m pipeline.margin " + " ".join(sys.argv[1:]))
+    print(f"margin: {out / 'margin.md'}")
+
+
+def main() -> None:
+    cli.run("margin", _task, check_inputs, about=about)
+
+
+if __name__ == "__main__":
+    main()
