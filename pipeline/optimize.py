@@ -43,11 +43,15 @@ Examples:
 
 
 def check_inputs(cfg: OptimizeStudyConfig) -> None:
-    """The libraries of the engines the winner is checked in."""
-    for engine in cfg.optimize.verify:
-        problem = library_problem(str(engine), "optimize.verify")
-        if problem is not None:
-            raise ConfigError(problem)
+    """The libraries of the engines the winner is checked in and the search runs in."""
+    for key in ("verify", "engines"):
+        for engine in getattr(cfg.optimize, key):
+            problem = library_problem(str(engine), f"optimize.{key}")
+            if problem is not None:
+                raise ConfigError(problem)
+    if str(cfg.sim.engine) in map(str, cfg.optimize.engines):
+        raise ConfigError(f"optimize.engines={[str(e) for e in cfg.optimize.engines]}: must not name sim.engine="
+                          f"{cfg.sim.engine} (the search's own engine runs every rung)")
 
 
 def _task(dcfg: DictConfig) -> None:
@@ -57,7 +61,8 @@ def _task(dcfg: DictConfig) -> None:
     optuna.logging.set_verbosity(optuna.logging.WARNING)
     cfg: OptimizeStudyConfig = OmegaConf.to_object(dcfg)
     out = Path(HydraConfig.get().runtime.output_dir)
-    sims = {str(e): cli.engine_sim(str(e)) for e in cfg.optimize.verify if str(e) != str(cfg.sim.engine)}
+    named = [*cfg.optimize.verify, *cfg.optimize.engines]
+    sims = {str(e): cli.engine_sim(str(e)) for e in named if str(e) != str(cfg.sim.engine)}
     write_optimization(out, run_optimization(cfg, out, sims))
 
 

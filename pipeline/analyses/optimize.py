@@ -14,7 +14,7 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -22,6 +22,7 @@ import numpy as np
 import optuna
 import pandas as pd
 import sqlalchemy
+from scipy.stats import binom
 
 from pipeline.analyses.robust.ensemble import COUNTED, run_members, summarise
 from pipeline.analyses.robust.factors import draws, member
@@ -30,15 +31,18 @@ from pipeline.config import (
     OptimizeStudyConfig,
     RobustConfig,
     SearchParameter,
+    SimConfig,
     search_values,
     with_search,
 )
 from pipeline.execution.executor import map_chunks
+from pipeline.sim.outcome import SUCCESS
 from pipeline.sim.spec import RunSpec, run_spec
 from pipeline.stages.simulate import process_jumper
 
 CHUNK_RUNS = 64  # members per task: the runs of one trial's last rung split over the workers
 INVALID = "invalid"  # user attribute of a trial whose parameters make no valid robot (value 0)
+INCUMBENT = "incumbent"  # user attribute: a paired test called the trial better than the incumbent before it
 
 
 @dataclass
@@ -154,45 +158,115 @@ def _record(trial: optuna.Trial, row: dict[str, Any]) -> None:
         trial.set_user_attr(key, None if isinstance(value, float) and math.isnan(value) else value)
 
 
-def run_batch(cfg: OptimizeStudyConfig, study: optuna.Study, size: int) -> None:
-    """Ask `size` trials, run each rung of the ensembles of those still kept, tell their ends."""
+def run_batch(cfg: OptimizeStudyConfig, study: optuna.Study, size: int,
+              engine_sims: dict[str, SimConfig] | None = None) -> None:
+    """Ask `size` trials, run each rung of the ensembles of those still kept, tell their ends. From
+    `optimize.engine_rung` on, a trial's members run in every engine of `engine_sims` too (the same members)
+    and its value is the worst engine's p_low."""
     space = distributions(cfg.search)
     asked = [study.ask(space) for _ in range(size)]
-    alive: list[tuple[optuna.Trial, RunSpec, Runs]] = []
+    own, others = str(cfg.sim.engine), dict(engine_sims or {})
+    alive: list[Candidate] = []
     for trial in asked:
         try:
-            alive.append((trial, run_spec(trial_config(cfg, trial.params)), Runs([], [], [])))
+            alive.append(Candidate(trial, trial_specs(cfg, trial_config(cfg, trial.params), others)))
         except ConfigError as err:  # a combination no robot has (each range alone was checked)
             trial.set_user_attr(INVALID, str(err))
             study.tell(trial, 0.0)
     rc = cfg.robust
     incumbent = max((t.value for t in top_trials(study, 1)), default=0.0)
-    done = 0
-    for rung in (int(r) for r in cfg.optimize.rungs):
+    rungs = [int(r) for r in cfg.optimize.rungs]
+    every_from = cfg.optimize.engine_rung or rungs[-1]
+    for rung in rungs:
         if not alive:
             break
-        results = run_ensembles(cfg, [(spec, done, rung) for _, spec, _ in alive], rc)
+        engines = [own, *others] if rung >= every_from else [own]
+        work = [(c, e) for e in engines for c in alive]  # engine by engine: a worker keeps its engine
+        results = run_ensembles(cfg, [(c.specs[e], len(c.runs[e].categories), rung) for c, e in work], rc)
+        for (c, e), more in zip(work, results, strict=True):
+            c.runs[e].add(more)
         kept = []
-        for (trial, spec, runs), more in zip(alive, results, strict=True):
-            runs.add(more)
-            row = runs.row(rc)
-            trial.report(row["p_low"], rung)
-            _record(trial, row)
+        for c in alive:
+            row = c.worst(engines, rc)
+            c.trial.report(row["p_low"], rung)
+            _record(c.trial, row)
+            if len(engines) > 1:
+                c.trial.set_user_attr("p_low_by_engine", {e: c.runs[e].row(rc)["p_low"] for e in engines})
             # halving keeps the best of each rung; a trial whose interval lies below the best p_low so far
             # cannot win however many runs it gets (and ties at p_low 0 would keep it)
             hopeless = row["p_high"] < incumbent
-            if rung < cfg.optimize.rungs[-1] and (hopeless or trial.should_prune()):
-                study.tell(trial, state=optuna.trial.TrialState.PRUNED)
+            if rung < rungs[-1] and (hopeless or c.trial.should_prune()):
+                study.tell(c.trial, state=optuna.trial.TrialState.PRUNED)
             else:
-                kept.append((trial, spec, runs))
-        alive, done = kept, rung
-    for trial, _, runs in alive:
-        study.tell(trial, runs.row(rc)["p_low"])
+                kept.append(c)
+        alive = kept
+    for c in alive:
+        if cfg.optimize.paired:
+            _paired_verdict(study, c, [own, *others], cfg.optimize.paired_alpha)
+        study.tell(c.trial, c.worst([own, *others], rc)["p_low"])
 
 
-def search(cfg: OptimizeStudyConfig, out: Path, log: Callable[[str], None] = print) -> tuple[optuna.Study, int]:
+@dataclass
+class Candidate:
+    """A trial being run: its run in each engine and the runs so far per engine."""
+
+    trial: optuna.Trial
+    specs: dict[str, RunSpec]
+    runs: dict[str, Runs] = field(init=False)
+
+    def __post_init__(self) -> None:
+        self.runs = {e: Runs([], [], []) for e in self.specs}
+
+    def worst(self, engines: list[str], rc: RobustConfig) -> dict[str, Any]:
+        """The row of the engine of lowest p_low among `engines` (ties: the first)."""
+        rows = [self.runs[e].row(rc) for e in engines]
+        return min(rows, key=lambda r: r["p_low"])
+
+    def landed(self, engines: list[str]) -> str:
+        """Per member, '1' if it succeeded in every engine (over the members all engines ran)."""
+        n = min(len(self.runs[e].categories) for e in engines)
+        return "".join("1" if all(self.runs[e].categories[j] == SUCCESS for e in engines) else "0" for j in range(n))
+
+
+def trial_specs(cfg: OptimizeStudyConfig, trial_cfg: OptimizeStudyConfig, engine_sims: dict[str, SimConfig]
+                ) -> dict[str, RunSpec]:
+    """A trial's run in the search's engine and in each other engine (with that engine's own settings)."""
+    return {str(cfg.sim.engine): run_spec(trial_cfg),
+            **{e: run_spec(replace(trial_cfg, sim=sim)) for e, sim in engine_sims.items()}}
+
+
+def paired_p(ours: str, theirs: str) -> float:
+    """One-sided exact McNemar test on the members both ran ('1' landed): the probability of at least as
+    many members landing for us only, among the members where exactly one of the two landed, if neither
+    were better."""
+    n = min(len(ours), len(theirs))
+    only_ours = sum(a == "1" and b == "0" for a, b in zip(ours[:n], theirs[:n], strict=True))
+    only_theirs = sum(a == "0" and b == "1" for a, b in zip(ours[:n], theirs[:n], strict=True))
+    return float(binom.sf(only_ours - 1, only_ours + only_theirs, 0.5)) if only_ours else 1.0
+
+
+def incumbent_trial(study: optuna.Study) -> optuna.trial.FrozenTrial | None:
+    """The last trial a paired test called better than the one before it (None: none yet)."""
+    chain = [t for t in valid_complete(study) if t.user_attrs.get(INCUMBENT)]
+    return max(chain, key=lambda t: t.number, default=None)
+
+
+def _paired_verdict(study: optuna.Study, c: Candidate, engines: list[str], alpha: float) -> None:
+    """Whether the trial becomes the incumbent: the first complete trial does; a later one if, on the same
+    members, it lands in every engine significantly more often than the incumbent (`paired_p` < alpha)."""
+    landed = c.landed(engines)
+    c.trial.set_user_attr("landed", landed)
+    best = incumbent_trial(study)
+    p = 0.0 if best is None else paired_p(landed, best.user_attrs["landed"])
+    c.trial.set_user_attr("paired_p", p)
+    c.trial.set_user_attr(INCUMBENT, p < alpha)
+
+
+def search(cfg: OptimizeStudyConfig, out: Path, log: Callable[[str], None] = print,
+           engine_sims: dict[str, SimConfig] | None = None) -> tuple[optuna.Study, int]:
     """Run (or resume) the study until `optimize.trials` trials have finished; (the study, how many had
-    finished before this run). Ctrl-C stops it with the finished trials stored."""
+    finished before this run). `engine_sims`: the settings of each engine of `optimize.engines`. Ctrl-C
+    stops it with the finished trials stored."""
     study = open_study(cfg, out, log)
     o = cfg.optimize
     if not study.trials:
@@ -202,7 +276,7 @@ def search(cfg: OptimizeStudyConfig, out: Path, log: Callable[[str], None] = pri
         log(f"optimize: resuming {o.study_name} at {at_start} of {o.trials} trials")
     try:
         while (count := len(finished(study))) < o.trials:
-            run_batch(cfg, study, min(o.batch, o.trials - count))
+            run_batch(cfg, study, min(o.batch, o.trials - count), engine_sims)
             log(progress_line(study, at_start, begun, o.trials))
     except KeyboardInterrupt:
         raise KeyboardInterrupt(f"{len(finished(study))} finished trials are stored in "
@@ -238,8 +312,11 @@ def trial_table(study: optuna.Study) -> pd.DataFrame:
 
 
 def top_trials(study: optuna.Study, n: int) -> list[optuna.trial.FrozenTrial]:
-    """The n complete trials of highest value (ties: more successes, then the earlier trial)."""
-    return sorted(valid_complete(study), key=lambda t: (-t.value, -t.user_attrs.get("successes", 0), t.number))[:n]
+    """The n complete trials of highest value (ties: more successes, then the earlier trial); with paired
+    tests (`optimize.paired`), among the trials they called better than their incumbent."""
+    valid = valid_complete(study)
+    pool = [t for t in valid if t.user_attrs.get(INCUMBENT)] or valid
+    return sorted(pool, key=lambda t: (-t.value, -t.user_attrs.get("successes", 0), t.number))[:n]
 
 
 def importances(study: optuna.Study, cfg: OptimizeStudyConfig) -> pd.Series:

@@ -11,6 +11,7 @@ from pipeline.config.engines import EngineName
 from pipeline.config.rules import (
     MISSING,
     at_least,
+    between,
     checked,
     finite,
     free,
@@ -67,6 +68,15 @@ class OptimizeConfig:
     recordings: int = checked(6, at_least(0))  # the winner's ensemble members recorded side by side
     storage: str = checked("optimize.db", text())  # SQLite file in the run directory
     study_name: str = checked("optimize", text())
+    # Across engines: a trial that reaches rung `engine_rung` also runs its members (the same ones) in each of
+    # `engines`, and from there its value is the worst engine's p_low ([]: the search's engine alone, as the
+    # study best.yaml came from). `paired`: a trial is the incumbent only if it beats the one before on the
+    # same members in every engine (one-sided exact McNemar test at `paired_alpha`).
+    engines: list[EngineName] = checked(None, items(free(), distinct=True, what="engines",
+                                                    example=EngineName("pybullet")), factory=list)
+    engine_rung: int = checked(0, at_least(0))  # 0: the last rung
+    paired: bool = checked(False, free())
+    paired_alpha: float = checked(0.05, between(0, 1, lo_open=True, hi_open=True))
 
     def validate(self, prefix: str) -> None:
         rungs = [int(r) for r in self.rungs]
@@ -76,6 +86,8 @@ class OptimizeConfig:
             geometric = factor >= 2 and all(b == a * factor for a, b in zip(rungs, rungs[1:], strict=False))
             require(geometric, f"{prefix}rungs", self.rungs, "must grow by one integer factor >= 2 (successive "
                     "halving's reduction factor), e.g. [16, 64, 256]")
+        require(self.engine_rung == 0 or self.engine_rung in rungs, f"{prefix}engine_rung", self.engine_rung,
+                f"must be 0 (the last rung) or one of {prefix}rungs={rungs}")
 
 
 def origin_mm(robot: object, origin: str | None) -> float:

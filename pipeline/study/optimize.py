@@ -40,9 +40,10 @@ class OptimizeResults:
 
 def run_optimization(cfg: OptimizeStudyConfig, out: Path, engine_sims: dict[str, SimConfig],
                      log: Callable[[str], None] = print) -> OptimizeResults:
+    """`engine_sims`: the settings of every other engine the study names (`optimize.verify`, `optimize.engines`)."""
     o = cfg.optimize
     begun = time.perf_counter()
-    study, before = opt.search(cfg, out, log)
+    study, before = opt.search(cfg, out, log, {str(e): engine_sims[str(e)] for e in o.engines})
     seconds = time.perf_counter() - begun
     top = opt.top_trials(study, o.top)
     if not top:
@@ -57,7 +58,7 @@ def run_optimization(cfg: OptimizeStudyConfig, out: Path, engine_sims: dict[str,
     best = int(finalists.iloc[0]["trial"])
     winner = opt.trial_config(cfg, study.trials[best].params)
     engine_rows = [{"engine": str(cfg.sim.engine), **finalists.iloc[0].to_dict()}]
-    for name, sim in engine_sims.items():
+    for name, sim in ((str(e), engine_sims[str(e)]) for e in o.verify if str(e) != str(cfg.sim.engine)):
         log(f"optimize: the winner (trial {best}) in {name}, {o.final_runs} runs")
         engine_rows.append({"engine": name, "trial": best,
                             **opt.ensemble_of(cfg, replace(winner, sim=sim), o.final_runs, o.final_seed)})

@@ -1,0 +1,67 @@
+"""The search no single engine can fool (`optimize.engines`, `optimize.paired`): MuJoCo alone for the early
+rungs, every engine on the same members for the trials that reach `engine_rung`, the worst engine's p_low
+as the value, and a paired test before a trial becomes the incumbent."""
+
+from __future__ import annotations
+
+import pytest
+from scipy.stats import binomtest
+
+from pipeline.analyses import optimize as opt
+from pipeline.cli import UsageError, check
+from pipeline.config import ConfigError, OptimizeStudyConfig, register_schemas
+from pipeline.optimize import check_inputs
+
+SMALL = ["optimize.rungs=[4,8]", "optimize.batch=4", "robust=quick", "executor.n_jobs=1"]
+
+
+def composed(*overrides: str) -> OptimizeStudyConfig:
+    register_schemas()
+    return check("optimize", list(overrides), writes_run_dir=False)
+
+
+@pytest.mark.parametrize(("ours", "theirs"), [("1110", "0000"), ("1111000011", "0111100000"), ("0101", "1010"),
+                                              ("11111111", "11111111"), ("1100", "0011")])
+def test_paired_p_is_the_one_sided_exact_mcnemar_test(ours, theirs):
+    only_ours = sum(a > b for a, b in zip(ours, theirs, strict=True))
+    only_theirs = sum(a < b for a, b in zip(ours, theirs, strict=True))
+    expected = (binomtest(only_ours, only_ours + only_theirs, 0.5, alternative="greater").pvalue
+                if only_ours else 1.0)
+    assert opt.paired_p(ours, theirs) == pytest.approx(expected)
+
+
+def test_engine_settings_are_checked_in_one_line():
+    with pytest.raises(UsageError) as err:
+        check("optimize", ["optimize.rungs=[4,8]", "optimize.engine_rung=6"], writes_run_dir=False)
+    assert "optimize.engine_rung=6: must be 0 (the last rung) or one of optimize.rungs=[4, 8]" in str(err.value)
+    with pytest.raises(ConfigError) as named:
+        check_inputs(composed("optimize.engines=[mujoco]"))
+    assert str(named.value).startswith("optimize.engines=['mujoco']: must not name sim.engine=mujoco")
+
+
+@pytest.mark.slow  # about 10 s of CPU: two small studies, one of them in pybullet too
+def test_every_engine_for_the_trials_that_reach_the_engine_rung(tmp_path):
+    from pipeline.cli import engine_sim
+
+    base = composed(*SMALL, "optimize.trials=4")
+    ours = composed(*SMALL, "optimize.trials=4", "optimize.engines=[pybullet]", "optimize.paired=true")
+    sims = {"pybullet": engine_sim("pybullet")}
+    alone = opt.search(base, tmp_path / "alone", log=lambda _: None)[0]
+    study = opt.search(ours, tmp_path / "both", log=lambda _: None, engine_sims=sims)[0]
+    # the same sampler seed and the same members: the first batch's rung-4 values are MuJoCo's alone
+    first, before = ({t.number: t.intermediate_values[4] for t in s.trials if 4 in t.intermediate_values}
+                     for s in (study, alone))
+    assert first == before and len(opt.finished(alone)) == len(opt.finished(study)) == 4
+    complete = opt.valid_complete(study)
+    assert complete
+    for t in complete:
+        by_engine = t.user_attrs["p_low_by_engine"]
+        assert set(by_engine) == {"mujoco", "pybullet"} and t.value == min(by_engine.values())
+        assert len(t.user_attrs["landed"]) == 8
+    for t in study.trials:
+        if t.state.name == "PRUNED":
+            assert "p_low_by_engine" not in t.user_attrs  # pruned at rung 4: MuJoCo only
+    chain = [t for t in complete if t.user_attrs[opt.INCUMBENT]]
+    assert chain[0].user_attrs["paired_p"] == 0.0  # the first complete trial starts the chain
+    assert all(t.user_attrs["paired_p"] < ours.optimize.paired_alpha for t in chain)
+    assert {t.number for t in opt.top_trials(study, 5)} <= {t.number for t in chain}
