@@ -112,3 +112,4 @@ def test_margin_tables_from_known_members():
     assert factors.loc["tension", "gain_if_halved"] == pytest.approx(1 - success.mean())
     assert factors.loc["tension", "eta2"] == pytest.approx(1.0)  # the quartile bins split exactly at d = 1/2
     assert factors["eta2"].drop("tension").max() < 0.5
+    assert {"masses[0]", "masses[3]", "crouch[2]", "pulleys[1]"} <= set(factors.index)

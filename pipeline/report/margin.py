@@ -38,7 +38,9 @@ def write_margin(out: Path, cfg: OptimizeStudyConfig, members: pd.DataFrame, tab
         "## Which factor the failures come from (the runs at s = 1)", "",
         "`p_within_half`: p of the members that lie within half the factor's range (as if that range were "
         "halved, the others as drawn); `gain_if_halved` its gain over all members; `eta2`: the share of the "
-        "success flag's variance explained by the member's distance from nominal in that factor (quartile bins).",
+        "success flag's variance explained by the member's distance from nominal in that factor (quartile bins). "
+        "`name[i]`: one column of a factor (pulleys x_h, y_h, x_k, y_k; wire ends P0a x, y, P3a x, y; masses "
+        "trunk, thigh, shank, foot; crouch hip, knee, ankle).",
         "", markdown_table(best, ".3f"), "",
         "Files: `margin.csv`, `margin_scale.csv`, `margin_factors.csv`, `margin_members.csv`, `margin.png`.", ""])
     atomic_write(out / "margin.md", lambda tmp: Path(tmp).write_text(text))

@@ -87,10 +87,19 @@ def margin_scale(table: pd.DataFrame, p_min: float) -> pd.DataFrame:
 
 
 def distance(rc: RobustConfig, runs: int) -> dict[str, np.ndarray]:
-    """Per varied, scaled factor: each member's distance from nominal in it (0..1)."""
+    """Per varied, scaled factor, and per column of a factor of several (`name[i]`, in the order its `vary`
+    reads them: pulleys x_h, y_h, x_k, y_k; wire ends P0a x, y, P3a x, y; masses trunk, thigh, shank, foot;
+    crouch hip, knee, ankle): each member's distance from nominal in it (0..1)."""
     columns = draws(rc, runs)
-    return {f.name: np.abs(2 * columns[f.name] - 1).max(axis=1) for f in FACTORS
-            if f.name not in UNSCALED and f.columns(rc)}
+    out: dict[str, np.ndarray] = {}
+    for f in FACTORS:
+        if f.name in UNSCALED or not f.columns(rc):
+            continue
+        d = np.abs(2 * columns[f.name] - 1)
+        out[f.name] = d.max(axis=1)
+        if d.shape[1] > 1:
+            out |= {f"{f.name}[{i}]": d[:, i] for i in range(d.shape[1])}
+    return out
 
 
 def attribution(members: pd.DataFrame, rc: RobustConfig, confidence: float = 0.95) -> pd.DataFrame:
