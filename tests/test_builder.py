@@ -11,12 +11,12 @@ from omegaconf import OmegaConf
 
 from pipeline.analyses.robust.factors import FACTORS, draws, member
 from pipeline.cli import compose_config
-from pipeline.config import PipelineConfig
+from pipeline.config import RobustConfig
 from pipeline.sim.jumper import Jumper
 from tests.conftest import jump_spec
 
 
-def builder() -> PipelineConfig:
+def builder() -> RobustConfig:
     return OmegaConf.to_object(compose_config("pipeline", ["robust=builder"])).robust
 
 
@@ -113,3 +113,10 @@ def test_margin_tables_from_known_members():
     assert factors.loc["tension", "eta2"] == pytest.approx(1.0)  # the quartile bins split exactly at d = 1/2
     assert factors["eta2"].drop("tension").max() < 0.5
     assert {"masses[0]", "masses[3]", "crouch[2]", "pulleys[1]"} <= set(factors.index)
+
+
+def test_cached_ensembles_of_the_existing_groups_keep_their_keys():
+    from pipeline.analyses.robust.ensemble import simulation_part
+
+    assert not {"mass_rel", "crouch_tol"} & set(simulation_part(RobustConfig()))
+    assert {"mass_rel", "crouch_tol"} <= set(simulation_part(builder()))
