@@ -37,6 +37,7 @@ from pipeline.config.study import (
     ClusterConfig,
     CompareConfig,
     ExecutorConfig,
+    MarginConfig,
     ReplayConfig,
     RobustConfig,
     StabilityConfig,
@@ -212,6 +213,7 @@ class OptimizeStudyConfig(JumpConfig):
     executor: ExecutorConfig = field(default_factory=ExecutorConfig)
     search: dict[str, SearchParameter] = field(default_factory=dict)
     optimize: OptimizeConfig = field(default_factory=OptimizeConfig)
+    margin: MarginConfig = field(default_factory=MarginConfig)  # `python -m pipeline.margin`
 
     def validate(self, prefix: str) -> None:
         super().validate(prefix)
