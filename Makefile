@@ -47,8 +47,12 @@ reproduce: $(STAMP)
 demo: $(STAMP)
 	$(PY) -m pipeline grid=coarse
 
-smoke: $(STAMP)  # the whole study on 81 designs in MuJoCo, its robust stage small: seconds
-	$(PY) -m pipeline grid=smoke sim=mujoco robust=quick
+# The first look: the whole study on 81 designs in MuJoCo where the paper grid's successes are
+# (conf/grid/first_look.yaml), its robust stage small, fewer re-runs (the grid is one neighbourhood already)
+# and recordings: about 20 s.
+smoke: $(STAMP)
+	$(PY) -m pipeline grid=first_look sim=mujoco robust=quick stability.neighbourhood=0 replay.max_successes=3 \
+	  replay.failures_per_kind=1
 
 reproduce-mujoco: $(STAMP)  # the whole study, robust stage included, on the paper grid in MuJoCo
 	$(PY) -m pipeline grid=paper sim=mujoco

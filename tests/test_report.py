@@ -51,9 +51,14 @@ def test_report_opens_with_its_verdict_then_settings(run):
     best = robust.sort_values(["p_low", "p_success", "design_id"], ascending=[False, False, True]).iloc[0]
     robust_designs = int((robust["p_low"] > json.loads((run / "summary.json").read_text())["robust"]["p_min"]).sum())
     assert lines[4].startswith("- **No design is robust**" if robust_designs == 0 else f"- **{robust_designs} design")
-    assert (f"design {int(best['design_id'])} " in lines[4] and f"p_success {best['p_success']:.2f}, "
-            f"{int(best['successes'])}/{int(best['runs'])} runs, 95 % interval [{best['p_low']:.2f}, "
-            f"{best['p_high']:.2f}]" in lines[4])
+    if best["successes"] == 0:  # no design to call the most reliable (the smoke grid's case)
+        assert "most reliable" not in lines[4]
+        assert f"No design succeeded in any of its runs ({len(robust):,} designs, {robust['runs'].sum():,} runs)" \
+            in lines[4]
+    else:
+        assert (f"design {int(best['design_id'])} " in lines[4] and f"p_success {best['p_success']:.2f}, "
+                f"{int(best['successes'])}/{int(best['runs'])} runs, 95 % interval [{best['p_low']:.2f}, "
+                f"{best['p_high']:.2f}]" in lines[4])
     assert lines[5] == "" and lines[6].startswith("Settings: robot paper (Table 1), engine mujoco, dt 1 ms")
 
 

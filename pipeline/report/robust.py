@@ -71,9 +71,15 @@ def robust_answer(r: RobustResults, threshold: float, tolerances: str = "the tol
         return (f"**{len(robust)} design{'s' if len(robust) != 1 else ''} jump over {threshold:g} mm and land upright "
                 f"with probability above {rc.p_min:g}** (95 % Wilson interval above it) under {tolerances}; the most "
                 f"reliable is {where}.")
+    if top is None:
+        tail = " No design entered the ensemble."
+    elif top["successes"] == 0:  # p 0 everywhere: no design to call the most reliable
+        tail = (f" No design succeeded in any of its runs ({len(r.table):,} designs, "
+                f"{int(r.table['runs'].sum()):,} runs).")
+    else:
+        tail = f" The most reliable is {where}."
     return (f"**No design is robust**: none jumps over {threshold:g} mm and lands upright with a probability "
-            f"certainly above {rc.p_min:g} under {tolerances}."
-            + (f" The most reliable is {where}." if where else " No design entered the ensemble."))
+            f"certainly above {rc.p_min:g} under {tolerances}." + tail)
 
 
 def _tolerance_text(r: RobustResults, p_min: float) -> list[str]:
