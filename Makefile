@@ -95,6 +95,6 @@ sensitivity: $(STAMP)
 
 # Optuna calibration against Table 2 (MuJoCo, 5 mm grid); the same command again resumes the study.
 # Without ARGS the default study (--default-study: its re-runs on the paper grid take longest, see --help).
-# A small budget: make calibrate ARGS="grid=smoke calibrate.trials=5 calibrate.rerun_step=15"
+# A small budget (its re-runs on half its grid's step): make calibrate ARGS="grid=smoke calibrate.trials=5"
 calibrate: $(STAMP)
 	$(PY) -m pipeline.calibrate $(or $(ARGS),--default-study)

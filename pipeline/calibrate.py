@@ -29,17 +29,18 @@ def about(cfg: StudyConfig) -> str:
 
     return f"""python -m pipeline.calibrate key=value ... | {DEFAULT_STUDY}: search the paper's unknowns
 (conf/unknowns: ranges and reasons) for the setting whose sweep comes closest to the paper's Table 2 (Optuna
-TPE, seeded), then re-run the best calibrate.top trials on a finer grid (calibrate.rerun_step) and in
-calibrate.second_engine. Writes calibration.md, best.yaml and the trials into outputs/calibrate/<overrides>/,
-where calibration.db keeps the study: the same command again resumes it.
+TPE, seeded), then re-run the best calibrate.top trials on a finer grid (calibrate.rerun_step, by default half
+the search grid's step; calibrate.rerun_step=1.5 re-runs on the paper grid) and in calibrate.second_engine.
+Writes calibration.md, best.yaml and the trials into outputs/calibrate/<overrides>/, where calibration.db
+keeps the study: the same command again resumes it.
 
-{textwrap.fill(f"Cost of the default study: {plan(cfg, cfg.calibrate.second_engine)}. A small study keeps its "
-                "re-runs small with a coarse calibrate.rerun_step or calibrate.rerun=false; every study prints its "
-                f"plan when it starts. Without overrides nothing starts: {DEFAULT_STUDY} runs the default study.",
+{textwrap.fill(f"Cost of the default study: {plan(cfg, cfg.calibrate.second_engine)}. The re-runs scale with "
+                "the study's own grid, and every study prints its plan when it starts. Without overrides nothing "
+                f"starts: {DEFAULT_STUDY} runs the default study.",
                 cli.HELP_WIDTH)}
 
 Examples:
-  python -m pipeline.calibrate grid=smoke calibrate.trials=3 calibrate.rerun_step=15
+  python -m pipeline.calibrate grid=smoke calibrate.trials=3
   python -m pipeline.calibrate +calibrated=best calibrate.evaluate=true       evaluate a stored setting
   python -m pipeline.calibrate {DEFAULT_STUDY}                                  the default study (resumes)"""
 

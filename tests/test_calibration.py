@@ -248,17 +248,21 @@ def test_a_new_study_tries_the_start_setting_second(tmp_path: Path) -> None:
 
 
 def test_the_plan_says_what_the_re_runs_cost_before_the_study_starts() -> None:
-    """A small study's re-runs on the paper grid are announced with their size; a coarse rerun_step keeps
-    them small (the sweeps: the finer grid in the study's engine, both grids in the second)."""
+    """A small study's re-runs stay small by default (half its grid's step: 5^4 designs for the smoke grid's
+    3^4); the paper grid's only when asked, announced with their size; a coarse rerun_step keeps them smaller
+    still (the sweeps: the finer grid in the study's engine, both grids in the second)."""
     from pipeline.analyses.calibration import plan, rerun_sweeps
 
     small = study_config("grid=smoke", "calibrate.trials=3")
-    assert [(e, g.step) for e, g in rerun_sweeps(small, "pybullet")] == [("mujoco", 1.5), ("pybullet", 15.0),
-                                                                          ("pybullet", 1.5)]
+    assert [(e, g.step) for e, g in rerun_sweeps(small, "pybullet")] == [("mujoco", 7.5), ("pybullet", 15.0),
+                                                                          ("pybullet", 7.5)]
     text = plan(small, "pybullet")
     assert text.startswith("3 trials of 81 designs in mujoco (about ")
-    assert "then the best 3 re-run on the 1.5 mm grid and in the second engine: 583,443 designs in mujoco + " \
-           "583,686 designs in pybullet (about " in text
+    assert "then the best 3 re-run on the 7.5 mm grid, half the search grid's 15 mm, and in the second engine: " \
+           "1,875 designs in mujoco + 2,118 designs in pybullet (about " in text
+    paper = plan(study_config("grid=smoke", "calibrate.trials=3", "calibrate.rerun_step=1.5"), "pybullet")
+    assert "re-run on the 1.5 mm grid and in the second engine: 583,443 designs in mujoco + " \
+           "583,686 designs in pybullet (about " in paper
     coarse = study_config("grid=smoke", "calibrate.rerun_step=15")
     assert [(e, g.step) for e, g in rerun_sweeps(coarse, "pybullet")] == [("pybullet", 15.0)]
     assert "243 designs in pybullet" in plan(coarse, "pybullet")

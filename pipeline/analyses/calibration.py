@@ -58,8 +58,8 @@ def rerun_sweeps(cfg: StudyConfig, second_engine: object | None) -> list[tuple[s
     """The sweeps each re-run trial gets, as (engine, grid): the finer grid (`calibrate.rerun_step`) in
     its engine, both grids in the second engine; none that repeats the trial itself."""
     engine = str(cfg.sim.engine)
-    grids = [cfg.grid] + ([replace(cfg.grid, step=cfg.calibrate.rerun_step)]
-                          if cfg.calibrate.rerun_step != cfg.grid.step else [])
+    step = cfg.rerun_step()
+    grids = [cfg.grid] + ([replace(cfg.grid, step=step)] if step != cfg.grid.step else [])
     engines = [engine] + ([str(second_engine)] if second_engine is not None and str(second_engine) != engine else [])
     return [(e, g) for e in engines for g in grids if not (e == engine and g is cfg.grid)]
 
@@ -77,9 +77,12 @@ def plan(cfg: StudyConfig, second_engine: object | None) -> str:
     for e, grid in rerun_sweeps(cfg, second_engine):
         designs[e] = designs.get(e, 0) + c.top * grid.designs()
     seconds = sum(sweep_seconds(n, e, cfg.sim.dt, cfg.executor, native) for e, n in designs.items())
-    return (f"{text}; then the best {c.top} re-run on the {c.rerun_step:g} mm grid and in the second engine: "
+    step = cfg.rerun_step()
+    which = "" if c.rerun_step is not None else f", half the search grid's {cfg.grid.step:g} mm,"
+    return (f"{text}; then the best {c.top} re-run on the {step:g} mm grid{which} and in the second engine: "
             f"{' + '.join(f'{n:,} designs in {e}' for e, n in designs.items()) or 'nothing new'} "
-            f"({duration(seconds)}; calibrate.rerun_step sets that grid, calibrate.rerun=false skips it)")
+            f"({duration(seconds)}; calibrate.rerun_step sets that grid, =1.5 the paper's, "
+            "calibrate.rerun=false skips it)")
 
 
 def default_setting(cfg: StudyConfig) -> dict[str, Any]:

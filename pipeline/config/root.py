@@ -95,8 +95,12 @@ class StudyConfig(PipelineConfig):
             self._check_unknown(schema, f"{prefix}unknowns.{name}.", unknown)
         self._check_search(prefix)
         c = self.calibrate
-        if c.rerun and c.top and not c.evaluate and c.rerun_step != self.grid.step:
+        if c.rerun and c.top and not c.evaluate and c.rerun_step is not None and c.rerun_step != self.grid.step:
             self.grid.check_step(c.rerun_step, f"{prefix}calibrate.rerun_step", f"{prefix}grid.")
+
+    def rerun_step(self) -> float:
+        """The re-runs' grid step: `calibrate.rerun_step`, by default half the search grid's (always on its box)."""
+        return self.grid.step / 2 if self.calibrate.rerun_step is None else self.calibrate.rerun_step
 
     def _check_unknown(self, schema: DictConfig, at: str, u: UnknownConfig) -> None:
         """The key names one value of a sweep's config, the engine mark matches an engine's own block, and

@@ -77,7 +77,8 @@ class CalibrateConfig:
     storage: str = checked("calibration.db", file_name())  # SQLite file in the run directory
     study_name: str = checked("calibrate", text())
     top: int = checked(3, at_least(0))  # best trials re-run on `rerun_step` and in `second_engine`
-    rerun_step: float = checked(1.5, greater(0, " mm"))  # the paper grid
+    # null: half the search grid's step, so a small study's re-runs stay small; 1.5: the paper grid (asked for)
+    rerun_step: float | None = checked(None, optional(greater(0, " mm")))
     second_engine: EngineName | None = checked(EngineName("pybullet"), free())  # null: no second-engine check
     rerun: bool = checked(True, free())
     evaluate: bool = checked(False, free())  # no search: evaluate the config as composed and stop
