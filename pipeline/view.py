@@ -2,8 +2,8 @@
 
 Without an argument: the newest `overview.rrd` (by modification time) below `outputs/` and `multirun/`
 (Hydra's run and sweep directories) of the working directory, or, if there is none, of the repository.
-With a directory: the newest `overview.rrd` below it. With a file: that file (any .rrd, e.g. one jump's
-replay). No recording or no display: one line `error: ...` on stderr and exit status 2.
+With a directory: the newest `overview.rrd` below it. With a file: that file if it is a Rerun recording (any
+.rrd, e.g. one jump's replay). No recording or no display: one line `error: ...` on stderr and exit status 2.
 """
 
 from __future__ import annotations
@@ -18,6 +18,7 @@ from pathlib import Path
 from pipeline.cli.args import Parser
 
 OVERVIEW = "overview.rrd"
+RRD_MAGIC = b"RRF"  # how every Rerun recording file begins
 RUN_ROOTS = ("outputs", "multirun")  # Hydra's hydra.run.dir and hydra.sweep.dir live below these
 REPO = Path(__file__).resolve().parent.parent
 
@@ -48,6 +49,10 @@ def find_recording(arg: str | None) -> Path:
         raise ValueError(f"no {OVERVIEW} under {where} (run `make demo` or `make smoke` first)")
     target = Path(arg)
     if target.is_file():
+        with target.open("rb") as f:
+            if f.read(len(RRD_MAGIC)) != RRD_MAGIC:
+                raise ValueError(f"RECORDING={target}: not a Rerun recording (an .rrd file, e.g. a run directory's "
+                                 f"{OVERVIEW} or replay/*.rrd)")
         return target
     if target.is_dir():
         found = newest_overview(target)

@@ -42,16 +42,26 @@ def run_all(cases: list[tuple[str, list[str]]], cwd_for) -> list[subprocess.Comp
 # 3. A key the schema does not know is an error, also when Hydra's `+` or `++` would add it.
 
 UNKNOWN = [  # (config, overrides, the one line names)
-    ("jump", ["sim.dtt=3"], "sim.dtt=3: Key 'dtt' not in 'SimConfig'"),
-    ("jump", ["+sim.dtt=3"], "sim.dtt=3: Key 'dtt' not in 'SimConfig'"),
-    ("jump", ["++sim.dtt=3"], "sim.dtt=3: Key 'dtt' not in 'SimConfig'"),
-    ("jump", ["+foo=1"], "foo=1: Key 'foo' not in 'JumpConfig'"),
-    ("jump", ["+robot.thigh.masss=3"], "robot.thigh.masss=3: Key 'masss' not in 'BoxConfig'"),
-    ("jump", ["sim=mujoco", "+sim.mujoco.warmstar=true"], "sim.mujoco.warmstar=true: Key 'warmstar'"),
-    ("pipeline", ["+grid.stepp=3"], "grid.stepp=3: Key 'stepp' not in 'GridConfig'"),
-    ("pipeline", ["++cluster.n_clusterz=2"], "cluster.n_clusterz=2: Key 'n_clusterz' not in 'ClusterConfig'"),
-    ("pipeline", ["-m", "+sim.dtt=1,2"], "Key 'dtt' not in 'SimConfig'"),
-    ("pipeline", ["+compare.enginez=[ode]"], "compare.enginez=[ode]: Key 'enginez' not in 'CompareConfig'"),
+    ("jump", ["sim.dtt=3"], "sim.dtt=3: sim has no key dtt (did you mean sim.dt?)"),
+    ("jump", ["+sim.dtt=3"], "sim.dtt=3: sim has no key dtt (did you mean sim.dt?)"),
+    ("jump", ["++sim.dtt=3"], "sim.dtt=3: sim has no key dtt (did you mean sim.dt?)"),
+    ("jump", ["+foo=1"], "foo=1: the config has no key foo (its keys: robot, actuator, tendon, sim, outcome, design)"),
+    ("jump", ["+robot.thigh.masss=3"], "robot.thigh.masss=3: robot.thigh has no key masss (did you mean "
+                                       "robot.thigh.mass?)"),
+    ("jump", ["robot.thigh.heigth=120"], "robot.thigh.heigth=120: robot.thigh has no key heigth (did you mean "
+                                         "robot.thigh.height?)"),
+    ("jump", ["robot.thig.height=120"], "robot.thig.height=120: robot has no key thig (did you mean robot.thigh?)"),
+    ("jump", ["sim=mujoco", "+sim.mujoco.warmstar=true"], "sim.mujoco.warmstar=true: sim.mujoco has no key warmstar "
+                                                          "(did you mean sim.mujoco.warmstart?)"),
+    ("pipeline", ["+grid.stepp=3"], "grid.stepp=3: grid has no key stepp (did you mean grid.step?)"),
+    ("pipeline", ["++cluster.n_clusterz=2"], "cluster.n_clusterz=2: cluster has no key n_clusterz (did you mean "
+                                             "cluster.n_clusters?)"),
+    ("pipeline", ["-m", "+sim.dtt=1,2"], "sim has no key dtt (did you mean sim.dt?)"),
+    ("pipeline", ["+compare.enginez=[ode]"], "compare.enginez=[ode]: compare has no key enginez (did you mean "
+                                             "compare.engines?)"),
+    ("jump", ["robot.thigh=3"], "robot.thigh=3: robot.thigh is a section of keys (width, depth, height, mass), not one "
+                                "value: set one of them, e.g. robot.thigh.width=..."),
+    ("jump", ["~robot.thigh"], "~robot.thigh: robot.thigh cannot be deleted: the schema needs it"),
 ]
 
 
@@ -63,6 +73,7 @@ def test_unknown_keys_are_rejected_with_or_without_plus(config, args, named, tmp
         check(config, [*args, f"cache_dir={tmp_path / 'cache'}", f"hydra.run.dir={tmp_path / 'out'}"]
               if config == "pipeline" else args, writes_run_dir=config == "pipeline")
     assert named in str(err.value) and "\n" not in str(err.value)
+    assert not re.search(r"[A-Z]\w*(Config|Settings)\b", str(err.value))  # no schema class names
     assert not list(tmp_path.iterdir())
 
 
@@ -70,7 +81,7 @@ def test_every_entry_point_rejects_a_plus_key_in_one_line(tmp_path):
     cases = [("pipeline.jump", ["+sim.dtt=3"]), ("pipeline", ["+grid.stepp=3"]),
              ("pipeline.compare", ["++compare.enginez=[ode]"])]
     for result in run_all(cases, lambda k: tmp_path):
-        assert_one_line_error(result, "Key '", "' not in '")
+        assert_one_line_error(result, " has no key ", "(did you mean ")
     assert not list(tmp_path.iterdir())  # nothing started
 
 
@@ -288,7 +299,7 @@ def test_setting_files_are_read_and_checked_before_anything_runs(tmp_path, monke
                        ("a_dir", "is a directory, not a file"),
                        ("broken.yaml", "not valid YAML: expected the node content, but found '<stream end>' (line 2"),
                        ("bad.yaml", "sim.dt=-1.0: must be in (0, 0.01] s"),
-                       ("unknown.yaml", "sim.dtt: Key 'dtt' not in 'SimConfig'")):
+                       ("unknown.yaml", "sim.dtt: sim has no key dtt (did you mean sim.dt?)")):
         for key, extra in (("calibrate.start_from", []), ("calibrate.setting_file", ["calibrate.evaluate=true"])):
             typed = f"{key}={path}" if path == "missing.yaml" else f"{key}={tmp_path / path}"
             with pytest.raises(UsageError) as err:

@@ -142,3 +142,17 @@ def test_degenerate_design_is_an_outcome_not_a_crash():
     outcome, _ = simulate(jump_spec().with_design(DesignConfig(0.0, -125.0, 3.0, -220.0)))
     assert outcome.category == DEGENERATE and "joint axis" in outcome.stop_reason
     assert outcome.steps == 0 and math.isnan(outcome.height)
+
+
+def test_the_block_of_a_jump_too_low_that_tips_over_does_not_call_it_a_fall():
+    """A jump below the threshold that then touches the ground with a link is too_low, and its outcome block
+    says so instead of 'fell: yes'; a fall above the threshold still reads 'fell: yes'."""
+    from pipeline.sim.outcome import TOO_LOW, describe
+
+    low = simulate(jump_spec("sim=mujoco", "design.x_h=0", "design.y_h=-110", "design.x_k=-15",
+                             "design.y_k=-208.75"))[0]
+    assert low.category == TOO_LOW and low.fell  # the case this test is about
+    text = describe(low, 200.0, True)
+    assert "fell: yes" not in text and "a link touched the ground after a jump too low" in text
+    fallen = simulate(jump_spec("sim=mujoco", "design=cluster4"))[0]  # P4: above 200 mm, then falls in MuJoCo
+    assert fallen.category == "fell" and "fell: yes" in describe(fallen, 200.0, True)

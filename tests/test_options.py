@@ -22,13 +22,18 @@ MAINS = {"pipeline.robust": robust.main, "pipeline.replay_design": replay_design
 
 @pytest.fixture(scope="module")
 def where(tmp_path_factory) -> Path:
-    """run/ (config, outcomes, robust table), plain/ (no robust table), empty/, a_file, a directory d.csv."""
+    """run/ (config, outcomes, robust table, report.md), plain/ (no robust table), searched/ (an optimize run's
+    config), empty/, a_file, a directory d.csv."""
     root = tmp_path_factory.mktemp("options")
     for name, tables in (("run", ("outcomes", "robust")), ("plain", ("outcomes",))):
         (root / name / ".hydra").mkdir(parents=True)
         OmegaConf.save(compose_config("pipeline", ["grid=smoke"]), root / name / ".hydra" / "config.yaml")
         for table in tables:
             pd.DataFrame({"design_id": [1, 2]}).to_parquet(root / name / f"{table}.parquet")
+    (root / "run" / "report.md").write_text("# jumpwire report\n")
+    (root / "searched" / ".hydra").mkdir(parents=True)  # what python -m pipeline.optimize leaves
+    OmegaConf.save(compose_config("optimize", []), root / "searched" / ".hydra" / "config.yaml")
+    (root / "searched" / ".hydra" / "hydra.yaml").write_text("hydra:\n  job:\n    name: optimize\n")
     (root / "empty").mkdir()
     (root / "d.csv").mkdir()
     (root / "a_file").write_text("not a directory")
@@ -41,6 +46,10 @@ CASES = [  # (entry point, arguments, what the line says); {w} is the fixture's 
     ("pipeline.robust", ["{w}/a_file", "1"], "RUN_DIR={w}/a_file: is a file, not a run directory"),
     ("pipeline.robust", ["{w}/empty", "1"], "RUN_DIR={w}/empty: no .hydra/config.yaml"),
     ("pipeline.robust", ["{w}/plain", "1"], "RUN_DIR={w}/plain: no robust results"),
+    ("pipeline.robust", ["{w}/searched", "1"], "RUN_DIR={w}/searched: a search's (python -m pipeline.optimize) "
+                                               "run directory, not a sweep's (python -m pipeline): its answer is "
+                                               "optimize.md"),
+    ("pipeline.replay_design", ["{w}/searched", "1"], "RUN_DIR={w}/searched: a search's (python -m pipeline.optimize)"),
     ("pipeline.robust", ["{w}/run", "x"], "DESIGN_ID=x: must be a design_id"),
     ("pipeline.robust", ["{w}/run", "-3"], "DESIGN_ID=-3: must be a design_id"),
     ("pipeline.robust", ["{w}/run", "7"], "DESIGN_ID=7: not in {w}/run/outcomes.parquet"),
@@ -66,6 +75,7 @@ CASES = [  # (entry point, arguments, what the line says); {w} is the fixture's 
     ("pipeline.view", ["--bogus"], "unrecognized arguments: --bogus"),
     ("pipeline.view", ["{w}/missing.rrd"], "RECORDING={w}/missing.rrd: no such file or directory"),
     ("pipeline.view", ["{w}/empty"], "RECORDING={w}/empty: no overview.rrd below it"),
+    ("pipeline.view", ["{w}/run/report.md"], "RECORDING={w}/run/report.md: not a Rerun recording (an .rrd file"),
 ]
 
 
@@ -79,7 +89,8 @@ def test_a_bad_option_is_one_line_and_exit_2(where, module, args, says, capsys):
     out, err = capsys.readouterr()
     assert status == 2 and not out, (argv, out, err)
     assert err.startswith("error: ") and err.count("\n") == 1 and says.format(w=where) in err, (argv, err)
-    assert sorted(p.name for p in where.iterdir()) == ["a_file", "d.csv", "empty", "plain", "run"]  # nothing new
+    assert sorted(p.name for p in where.iterdir()) == ["a_file", "d.csv", "empty", "plain", "run",
+                                                       "searched"]  # nothing new
 
 
 def test_each_entry_point_as_a_process_prints_exactly_one_line(where):

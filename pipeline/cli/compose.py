@@ -30,6 +30,7 @@ from hydra.core.override_parser.overrides_parser import OverridesParser
 from omegaconf import DictConfig, OmegaConf
 from omegaconf.errors import OmegaConfBaseException
 
+from pipeline.cli.keys import schema_reason, section_keys, unknown_key
 from pipeline.config import CONF_DIR, ConfigError, JumpConfig, SimConfig, StudyConfig, register_schemas, validate
 from pipeline.config.rules import leaf_fields, paths, rules_of
 from pipeline.execution.executor import dask_problem
@@ -59,6 +60,7 @@ def one_line(err: BaseException) -> str:
     key = next((line.split(":", 1)[1].strip() for line in lines if line.startswith("full_key:")), "")
     cause = [line.strip() for line in str(err.__cause__ or "").splitlines() if line.strip()]
     reason = next((line for line in lines if line.startswith(("Key '", "Value '"))), cause[0] if cause else lines[0])
+    reason = schema_reason(err.__cause__ or err) or reason
     merging = "Error merging override "
     if lines[0].startswith(merging):  # names the override as typed: key and value
         key = lines[0][len(merging):]
@@ -77,11 +79,13 @@ def one_line(err: BaseException) -> str:
 
 
 def _with_value(message: str, combo: list[str]) -> str:
-    """`key: rule` -> `key=value: rule` when an override typed that key (Hydra names only the key)."""
+    """`key: rule` -> `key=value: rule` when an override typed that key or one below it (Hydra names only the
+    key)."""
     key, sep, rule = message.partition(": ")
     if sep and "=" not in key:
         for text in combo:
-            if text.split("=", 1)[0].lstrip("+~") == key and "=" in text:
+            typed = text.split("=", 1)[0].lstrip("+~")
+            if (typed == key or typed.startswith(f"{key}.")) and "=" in text:
                 return f"{text.lstrip('+~')}: {rule}"
     return message
 
@@ -169,8 +173,7 @@ def _reject_unknown(cfg: DictConfig, combo: list[str]) -> None:
         key = extra[0]
         parent = key.rpartition(".")[0]
         schema = (OmegaConf.select(cfg, parent) if parent else cfg)._metadata.object_type
-        raise UsageError(f"{_override_for(key, combo)}: Key '{key.rpartition('.')[2]}' not in "
-                         f"'{schema.__name__}'")
+        raise UsageError(f"{_override_for(key, combo)}: {unknown_key(key, section_keys(schema))}")
 
 
 def compose_config(config_name: str, overrides: list[str]) -> DictConfig:

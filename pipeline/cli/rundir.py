@@ -13,7 +13,19 @@ from pipeline.cli.compose import one_line
 from pipeline.config import ConfigError, PipelineConfig, validate
 
 CONFIG = Path(".hydra") / "config.yaml"
+HYDRA = Path(".hydra") / "hydra.yaml"
 OUTCOMES = "outcomes.parquet"
+# Other entry points' run directories (by Hydra's job name): what each is, and what reads it.
+OTHER_RUNS = {
+    "optimize": ("a search's (python -m pipeline.optimize)", "its answer is optimize.md; copy its best.yaml to "
+                 "conf/optimized/<name>.yaml and pass +optimized=<name> to python -m pipeline.jump or pipeline"),
+    "calibrate": ("a calibration's (python -m pipeline.calibrate)", "its answer is calibration.md; the same "
+                  "command resumes it"),
+    "sensitivity": ("a screening's (python -m pipeline.sensitivity)", "its answer is sensitivity.md; the same "
+                    "command resumes it"),
+    "design": ("a Section 4 procedure's (python -m pipeline.design)", "its answer is its report.md"),
+    "compare": ("an engine comparison's (python -m pipeline.compare)", "its answer is its report.md"),
+}
 
 
 class ReplayInputError(ValueError):
@@ -30,6 +42,9 @@ def load_config(run_dir: Path) -> PipelineConfig:
     path = run_dir / CONFIG
     if not path.is_file():
         raise ReplayInputError(f"{where}: no {CONFIG}: not a `python -m pipeline` run directory")
+    other = OTHER_RUNS.get(_job_name(run_dir))
+    if other is not None:
+        raise ReplayInputError(f"{where}: {other[0]} run directory, not a sweep's (python -m pipeline): {other[1]}")
     try:
         cfg = OmegaConf.to_object(OmegaConf.merge(OmegaConf.structured(PipelineConfig), OmegaConf.load(path)))
     except (OmegaConfBaseException, ValueError, yaml.YAMLError) as err:
@@ -39,6 +54,15 @@ def load_config(run_dir: Path) -> PipelineConfig:
     except ConfigError as err:
         raise ReplayInputError(f"{where}: {CONFIG}: {err}") from err
     return cfg
+
+
+def _job_name(run_dir: Path) -> str | None:
+    """The entry point that wrote `run_dir` (Hydra's job name; None if hydra.yaml is missing or unreadable)."""
+    try:
+        saved = yaml.safe_load((run_dir / HYDRA).read_text())
+        return str(saved["hydra"]["job"]["name"])
+    except (OSError, yaml.YAMLError, KeyError, TypeError):
+        return None
 
 
 def load_row(run_dir: Path, design_id: int) -> pd.Series:

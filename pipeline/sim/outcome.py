@@ -120,7 +120,7 @@ def describe(outcome: Outcome, threshold: float, energy_consistent: bool) -> str
         f"jump height     {o.height:.1f} mm = min(max heel, max toe); threshold {threshold:.0f} mm: "
         f"{'above' if o.height > threshold else 'not above'}",
         f"landing         {'touched down at ' + t(o.t_touchdown) if o.touched_down else 'no touch-down'}; "
-        f"landed upright: {_landing(o)}; fell: {'yes' if o.fell else 'no'}",
+        f"landed upright: {_landing(o)}; {_fell(o)}",
         f"wire travel     {o.wire_travel:.2f} mm shortening up to lift-off",
         f"energy budget   wire work T x shortening {o.wire_work * 1e3:.1f} mJ; gained by lift-off: "
         f"mechanical {o.energy_gain * 1e3:.1f} mJ + PD springs {o.spring_energy * 1e3:.1f} mJ",
@@ -135,6 +135,13 @@ def _landing(o: Outcome) -> str:
     if o.stop_reason == "touchdown_below_threshold":
         return "not observed (stopped at touch-down: too low whatever happens next)"
     return "yes" if o.landed_upright else "no"
+
+
+def _fell(o: Outcome) -> str:
+    """The fall as the category counts it: a jump too low that tips over afterwards is too_low, not a fall."""
+    if o.fell and o.category == TOO_LOW:
+        return "a link touched the ground after a jump too low (too_low: a fall counts only above the threshold)"
+    return f"fell: {'yes' if o.fell else 'no'}"
 
 
 def _percent(part: float, whole: float) -> str:
