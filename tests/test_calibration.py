@@ -164,6 +164,8 @@ def test_calibrate_stores_trials_resumes_after_kill_and_best_reproduces(tmp_path
     assert _complete(db) == 4
     summary = json.loads((tmp_path / "run" / "calibration.json").read_text())
     assert summary["trials"] == 4
+    report = (tmp_path / "run" / "calibration.md").read_text().splitlines()
+    assert report[2].startswith("**Verdict: does a setting reproduce Table 2 on this grid? ")
     best_yaml = tmp_path / "run" / "best.yaml"
     assert best_yaml.read_text().startswith("# @package _global_")
     check = _calibrate(tmp_path / "eval", tmp_path / "fresh_cache", "calibrate.evaluate=true",
@@ -186,6 +188,19 @@ def test_sensitivity_writes_ranked_effects(tmp_path: Path) -> None:
                                     "mean_height", "fall_share"}
     assert (tmp_path / "effects.png").stat().st_size > 0
     assert "## Ranking" in (tmp_path / "sensitivity.md").read_text()
+    assert (tmp_path / "sensitivity.md").read_text().splitlines()[2].startswith("**Verdict: ")
+
+
+def test_the_screening_opens_with_its_verdict() -> None:
+    """The three unknowns of lowest mean rank, those without any effect, and a word when no sweep succeeded."""
+    from pipeline.analyses.sensitivity import METRICS, verdict
+
+    rank = pd.DataFrame({"unknown": ["frame_dy", "dt", "flip", "friction", "fall_links"],
+                         **{m: [9.0, 5.0, 3.0, 1.0, 0.0] for m in METRICS}, "mean_rank": [1.0, 2.0, 3.0, 4.0, 5.0]})
+    text = verdict(rank, pd.DataFrame({"successes": [0, 0]}))
+    assert text.startswith("**Verdict: frame_dy (1.0), dt (2.0), flip (3.0) decide the result most**")
+    assert "No effect at all on any output: fall_links." in text and "No sweep has a success" in text
+    assert "No sweep has a success" not in verdict(rank, pd.DataFrame({"successes": [0, 3]}))
 
 
 def test_region_counts_successes_on_the_box_bounds() -> None:

@@ -83,13 +83,20 @@ def cluster():
 
 @needs_dask
 def test_local_pool_serial_and_dask_agree(capsys):
+    """The same results everywhere; in a session (what every entry point opens) two maps on dask share one
+    private LocalCluster, started and announced once, and closed when the session ends."""
+    from pipeline.execution import executor
+
     chunks = make_chunks(6)
     reference = [work(c) for c in chunks]
     dask_cfg = ExecutorConfig(kind=ExecutorKind.dask, n_workers=2, threads_per_worker=1)  # private LocalCluster
-    for cfg in (LOCAL2, LOCAL1, dask_cfg):
-        results, seen = run(work, chunks, cfg)
-        assert_same(results, reference)
-        assert sorted(seen) == list(range(len(chunks))), cfg
+    with executor.session():
+        for cfg in (LOCAL2, LOCAL1, dask_cfg, dask_cfg):
+            results, seen = run(work, chunks, cfg)
+            assert_same(results, reference)
+            assert sorted(seen) == list(range(len(chunks))), cfg
+        (client,) = executor._session.clients.values()
+    assert client.status == "closed" and executor._session is None
     assert capsys.readouterr().err.count("dask dashboard: ") == 1
 
 

@@ -201,3 +201,24 @@ def test_tolerance_curves_stay_apart_even_when_all_zero():
     mixed = robust_plots.tolerance_figure(tolerance_table([[3, 5, 4, 2, 1], [0] * 5]), 0.8)
     texts = [t.get_text() for t in mixed.axes[0].get_legend().get_texts()]
     assert [("no success" in t) for t in texts if t.startswith("best")] == [False, True]
+
+
+def test_locus_distance_medians_stand_out_from_their_boxes(monkeypatch, tmp_path):
+    """Each box's median line is a colour of its own against the box (the default orange vanished in the orange
+    box of the failures as high)."""
+    from matplotlib.colors import to_rgb
+
+    from pipeline.outputs.figures import loci
+
+    drawn = []
+    monkeypatch.setattr(loci, "save", lambda fig, path: drawn.append(fig) or path)
+    analysed = pd.DataFrame({"group": ["success", "as_high", "failure"] * 4, "locus_distance": np.arange(12.0)})
+    loci.locus_distance_figure(tmp_path / "d.png", analysed, 200.0)
+    (ax,) = drawn[0].axes
+    assert len(ax.patches) == 3
+    for box in ax.patches:
+        xs = box.get_path().vertices[:, 0]  # patch_artist boxes are paths in data coordinates
+        # the median spans its box, no whisker or cap does
+        (median,) = [ln for ln in ax.lines if np.allclose(sorted(ln.get_xdata()), [xs.min(), xs.max()])]
+        face, line = (tuple(255 * v for v in to_rgb(c)) for c in (box.get_facecolor(), median.get_color()))
+        assert delta_e(face, line) > DISTINCT

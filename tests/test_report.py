@@ -92,3 +92,4 @@ def test_only_the_designs_without_a_success_are_folded():
     assert [c[0] for c in cells if len(c) == 4] == ["10", "11", "12"]  # the radii, every design
     assert [(c[0], c[2]) for c in cells if len(c) == 8] == [("10", f"{rho:.2f}") for rho in (0, 0.25, 0.5, 1, 2)]
     assert "Designs 11 (best_2), 12 (best_3): no success in any run at any rho" in text
+    assert "Each row is 32 runs, [p_low, p_high] its 95% Wilson interval" in text  # small samples say so

@@ -336,8 +336,16 @@ def write_report(path: Path, cfg: StudyConfig, trials, best, default, reruns: li
     rerun_rows = pd.DataFrame([{k: r[k] for k in ("trial", "engine", "step", "designs", "objective", "successes",
                                                   "expected", "count_ratio", "means_term", "sizes_term", "seconds")}
                                for r in reruns]) if reruns else pd.DataFrame()
+    matched = sum(bool(a[f"paper{k}_within_1p5sd"]) for k in paper.CLUSTER_MEANS)
+    answer = "yes" if matched == len(paper.CLUSTER_MEANS) else "in part" if matched else "no"
     lines = [
         "# Calibration: the unknowns' setting closest to the paper", "",
+        f"**Verdict: does a setting reproduce Table 2 on this grid? {answer.capitalize()}**: the best (trial "
+        f"{b.number}) puts {matched} of the paper's {len(paper.CLUSTER_MEANS)} cluster means within 1.5 SD of a "
+        f"cluster of ours, with {int(a['successes'])} successes against the paper's {a['expected']:.1f} scaled to "
+        f"this grid; objective {b.value:.3f}"
+        + (f" against the default setting's {default.value:.3f}" if default is not None else "")
+        + " (0 = the paper exactly).", "",
         f"Optuna TPE (seed {c.seed}), {len(trials)} complete trials, engine {cfg.sim.engine}, grid step "
         f"{cfg.grid.step} mm ({int(trials[0].user_attrs['expected'] * 194481 / 658 + 0.5):,} designs) over the "
         f"paper's box; wall time of this run {wall:.0f} s. Objective = {c.w_count} x count + {c.w_means} x means "

@@ -143,11 +143,27 @@ def run_sensitivity(cfg: StudyConfig, out: Path, log=print) -> pd.DataFrame:
     return table
 
 
+def verdict(rank: pd.DataFrame, results: pd.DataFrame) -> str:
+    """The screening's answer in one paragraph: the unknowns that move the outputs most, those that move none."""
+    def named(rows: pd.DataFrame) -> str:
+        return ", ".join(f"{r.unknown} ({r.mean_rank:.1f})" for r in rows.itertuples(index=False))
+
+    still = rank.loc[rank[list(METRICS)].fillna(0).eq(0).all(axis=1), "unknown"].tolist()
+    most = min(3, len(rank))
+    text = (f"**Verdict: {named(rank.head(most))} decide the result most** (mean rank of mu* over the "
+            f"{len(METRICS)} outputs; {len(rank)} unknowns screened).")
+    text += (f" No effect at all on any output: {', '.join(still)}." if still else "")
+    if results["successes"].max() == 0:
+        text += " No sweep has a success: the ranking rests on heights and falls, not on the success count or region."
+    return text
+
+
 def write_report(path: Path, cfg: StudyConfig, results: pd.DataFrame, table: pd.DataFrame, rank: pd.DataFrame,
                  wall: float) -> None:
     unknowns = active_unknowns(cfg)
     lines = [
         "# Which unknowns decide the result: Morris screening", "",
+        verdict(rank, results), "",
         f"Engine {cfg.sim.engine}, grid step {cfg.grid.step} mm over the box x_h {list(cfg.grid.x_h)}, y_h "
         f"{list(cfg.grid.y_h)}, x_k {list(cfg.grid.x_k)}, y_k {list(cfg.grid.y_k)} "
         f"({int(results['successes'].count())} sweeps of {len(unknowns)} unknowns, r = "

@@ -34,6 +34,7 @@ from pipeline.cli.keys import schema_reason, section_keys, unknown_key
 from pipeline.config import CONF_DIR, ConfigError, JumpConfig, SimConfig, StudyConfig, register_schemas, validate
 from pipeline.config.rules import leaf_fields, paths, rules_of
 from pipeline.execution.executor import dask_problem
+from pipeline.execution.executor import session as executor_session
 from pipeline.sim.spec import RunSpec, run_spec
 
 MAX_CHECKED_COMBINATIONS = 256
@@ -361,7 +362,8 @@ def run(config_name: str, task: Callable[[DictConfig], object],
         cfg = check(config_name, args, extra_check, writes_run_dir)
         register_schemas()
         sys.argv[1:] = args
-        hydra.main(config_path=CONF_DIR, config_name=config_name, version_base="1.3")(task)()
+        with executor_session():  # one Dask cluster for the whole command
+            hydra.main(config_path=CONF_DIR, config_name=config_name, version_base="1.3")(task)()
     except UsageError as err:
         print(f"error: {err}", file=sys.stderr)
         sys.exit(2)

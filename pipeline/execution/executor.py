@@ -16,6 +16,7 @@ from __future__ import annotations
 import asyncio
 import contextlib
 import importlib.util
+import logging
 import os
 import signal
 import sys
@@ -250,17 +251,59 @@ def _closing(stream: Generator[tuple[int, R], None, None]) -> Iterator[Iterator[
             stream.close()
 
 
+class _Session:
+    """The Dask clients a command keeps open, by where they run (`session`)."""
+
+    def __init__(self) -> None:
+        self.stack = contextlib.ExitStack()
+        self.clients: dict[tuple[str | None, int, int], Any] = {}
+
+
+_session: _Session | None = None
+
+
+@contextlib.contextmanager
+def session() -> Iterator[None]:
+    """Keep every Dask client (and its LocalCluster) open until the block ends: the stages of one command
+    share one cluster, started and announced once; outside a session each `map_chunks` has its own."""
+    global _session
+    if _session is not None:  # nested: the outer session keeps them
+        yield
+        return
+    _session = _Session()
+    try:
+        with _session.stack:
+            yield
+    finally:
+        _session = None
+
+
 @contextlib.contextmanager
 def _dask_client(cfg: ExecutorConfig) -> Iterator[Any]:
+    """The session's client for `cfg` (`session`), else one of its own, closed on any exit."""
+    if _session is None:
+        with _open_client(cfg) as client:
+            yield client
+        return
+    where = (cfg.address, cfg.n_workers, cfg.threads_per_worker)
+    if where not in _session.clients:
+        _session.clients[where] = _session.stack.enter_context(_open_client(cfg))
+    yield _session.clients[where]
+
+
+@contextlib.contextmanager
+def _open_client(cfg: ExecutorConfig) -> Iterator[Any]:
     """A Client on `cfg.address`, or on a private LocalCluster; closed on any exit, Ctrl-C included.
 
     Closing our Client releases its futures, so an interrupted sweep stops occupying a shared cluster.
+    distributed's own log says only warnings (its INFO lines would bury the progress bars).
     """
     try:
         import dask
         from dask.distributed import Client, LocalCluster
     except ImportError as e:
         raise ImportError("executor.kind=dask needs dask.distributed: pip install .[dask]") from e
+    logging.getLogger("distributed").setLevel(logging.WARNING)
     with contextlib.ExitStack() as stack:
         if cfg.address:
             client = stack.enter_context(Client(cfg.address))

@@ -102,7 +102,10 @@ def _tolerance_text(r: RobustResults, p_min: float) -> list[str]:
                       f"{tol[never]['p_high'].max():.2f})."]
     if (~never).any():
         lines += ["", markdown_table(tol.loc[~never, ["design_id", "label", "rho", "runs", "successes", "p_success",
-                                                      "p_low", "p_high"]])]
+                                                      "p_low", "p_high"]]), "",
+                  f"Each row is {int(tol['runs'].max())} runs, [p_low, p_high] its {rc.confidence:.0%} Wilson "
+                  "interval: a p that rises or falls with rho by less than the intervals' overlap is sampling noise, "
+                  "not an effect of the pulleys."]
     return lines
 
 

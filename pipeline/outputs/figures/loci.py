@@ -73,7 +73,9 @@ def locus_distance_figure(path: Path, analysed: pd.DataFrame, threshold_mm: floa
         d = d[np.isfinite(d)]
         data.append(d.to_numpy() if len(d) else np.array([np.nan]))
         names.append(f"{name}\n(n = {len(d)})")
-    parts = ax.boxplot(data, tick_labels=names, patch_artist=True, showfliers=False)
+    # black medians: matplotlib's default median colour is the orange of the middle box
+    parts = ax.boxplot(data, tick_labels=names, patch_artist=True, showfliers=False,
+                       medianprops={"color": "black", "linewidth": 2})
     for patch, (_, _, colour) in zip(parts["boxes"], groups, strict=True):
         patch.set_facecolor(colour)
     ax.set(ylabel="distance to the designs of vertical toe force at the design's own K [mm]",

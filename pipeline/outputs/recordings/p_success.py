@@ -29,6 +29,8 @@ def write_robust_overview(path: Path, table: pd.DataFrame, paper_means: dict) ->
     pos = table[["x_h", "y_h", "x_k"]].to_numpy(dtype=float)
     colours = _colour(table["p_success"].to_numpy(dtype=float))
     radius = np.where(table["p_low"].to_numpy(dtype=float) > 0, 5.0, 2.5)
+    means = "; ".join(f"P{k} {mean[3]:g}" for k, mean in sorted(paper_means.items()))
+    legend = f"\n\nP1-P4: the paper's cluster means at their (x_h, y_h, x_k); their y_k [mm]: {means}" if means else ""
 
     def fill(rec: rr.RecordingStream) -> None:
         for i, y in enumerate(y_values):
@@ -38,12 +40,12 @@ def write_robust_overview(path: Path, table: pd.DataFrame, paper_means: dict) ->
                                                      radii=rr.Radius.ui_points(radius[here].tolist()),
                                                      labels=[f"p {p:.2f}" for p in table["p_success"][here]]))
             rec.log("info/y_k", rr.TextDocument(f"**y_k = {y:g} mm**: {int(here.sum())} designs in the ensemble; "
-                                                f"best p_success {table['p_success'][here].max():.2f}",
+                                                f"best p_success {table['p_success'][here].max():.2f}" + legend,
                                                 media_type=rr.MediaType.MARKDOWN))
         for k, mean in sorted(paper_means.items()):
             rec.log(f"paper/cluster_{k}", rr.Points3D([tuple(float(v) for v in mean[:3])],
                                                      radii=rr.Radius.ui_points([8.0]), colors=[(0, 160, 255)],
-                                                     labels=[f"paper cluster {k} (y_k {mean[3]:g} mm)"],
+                                                     labels=[f"P{k}"],
                                                      show_labels=True), static=True)
 
     blueprint = rrb.Blueprint(rrb.Horizontal(
