@@ -62,6 +62,7 @@ UNKNOWN = [  # (config, overrides, the one line names)
     ("jump", ["robot.thigh=3"], "robot.thigh=3: robot.thigh is a section of keys (width, depth, height, mass), not one "
                                 "value: set one of them, e.g. robot.thigh.width=..."),
     ("jump", ["~robot.thigh"], "~robot.thigh: robot.thigh cannot be deleted: the schema needs it"),
+    ("pipeline", ["grid.x_h=3"], "grid.x_h=3: grid.x_h is a list: write it in brackets, e.g. grid.x_h=[...]"),
 ]
 
 

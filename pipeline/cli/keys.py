@@ -55,6 +55,8 @@ def schema_reason(cause: BaseException | None) -> str | None:
         keys = section_keys(section)
         example = f": set one of them, e.g. {key}.{keys[0]}=..." if keys else ""
         return f"{key} is a section of keys ({_listed(keys)}), not one value{example}"
+    if "is not a ListConfig, list or tuple" in text:
+        return f"{key} is a list: write it in brackets, e.g. {key}=[...]"
     if "does not support deletion" in text:
         return f"{key} cannot be deleted: the schema needs it (set its value instead)"
     return None
