@@ -195,3 +195,23 @@ def test_spread_chunk_balances_and_stays_in_bounds():
     size = spread_chunk(3139, 2, 1000)
     assert -(-3139 // size) == 16  # 8 chunks per worker
     assert spread_chunk(10**6, 2, 1000) == 1000  # never above the configured chunk size
+
+
+@needs_dask
+def test_search_ensembles_local_and_dask_agree(cluster):
+    """A search's ensemble runs (`pipeline.optimize`'s map) give the same categories, heights and margins, bit
+    for bit, on the local pool and on dask."""
+    from dataclasses import replace
+
+    from omegaconf import OmegaConf
+
+    from pipeline.analyses.optimize import CHUNK_RUNS, run_ensembles
+    from pipeline.cli import compose_config
+
+    cfg = OmegaConf.to_object(compose_config("optimize", []))
+    work = [(run_spec(cfg), 0, CHUNK_RUNS + 2)]  # two chunks
+    local = run_ensembles(replace(cfg, executor=LOCAL2), work, cfg.robust)
+    dask = run_ensembles(replace(cfg, executor=ExecutorConfig(kind=ExecutorKind.dask,
+                                                              address=cluster.scheduler_address)), work, cfg.robust)
+    for (c1, h1, m1), (c2, h2, m2) in zip(local, dask, strict=True):
+        assert c1 == c2 and h1.tobytes() == h2.tobytes() and m1.tobytes() == m2.tobytes()
