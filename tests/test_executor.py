@@ -83,13 +83,20 @@ def cluster():
 
 @needs_dask
 def test_local_pool_serial_and_dask_agree(capsys):
+    """The same results everywhere; in a session (what every entry point opens) two maps on dask share one
+    private LocalCluster, started and announced once, and closed when the session ends."""
+    from pipeline.execution import executor
+
     chunks = make_chunks(6)
     reference = [work(c) for c in chunks]
     dask_cfg = ExecutorConfig(kind=ExecutorKind.dask, n_workers=2, threads_per_worker=1)  # private LocalCluster
-    for cfg in (LOCAL2, LOCAL1, dask_cfg):
-        results, seen = run(work, chunks, cfg)
-        assert_same(results, reference)
-        assert sorted(seen) == list(range(len(chunks))), cfg
+    with executor.session():
+        for cfg in (LOCAL2, LOCAL1, dask_cfg, dask_cfg):
+            results, seen = run(work, chunks, cfg)
+            assert_same(results, reference)
+            assert sorted(seen) == list(range(len(chunks))), cfg
+        (client,) = executor._session.clients.values()
+    assert client.status == "closed" and executor._session is None
     assert capsys.readouterr().err.count("dask dashboard: ") == 1
 
 
@@ -188,3 +195,23 @@ def test_spread_chunk_balances_and_stays_in_bounds():
     size = spread_chunk(3139, 2, 1000)
     assert -(-3139 // size) == 16  # 8 chunks per worker
     assert spread_chunk(10**6, 2, 1000) == 1000  # never above the configured chunk size
+
+
+@needs_dask
+def test_search_ensembles_local_and_dask_agree(cluster):
+    """A search's ensemble runs (`pipeline.optimize`'s map) give the same categories, heights and margins, bit
+    for bit, on the local pool and on dask."""
+    from dataclasses import replace
+
+    from omegaconf import OmegaConf
+
+    from pipeline.analyses.optimize import CHUNK_RUNS, run_ensembles
+    from pipeline.cli import compose_config
+
+    cfg = OmegaConf.to_object(compose_config("optimize", []))
+    work = [(run_spec(cfg), 0, CHUNK_RUNS + 2)]  # two chunks
+    local = run_ensembles(replace(cfg, executor=LOCAL2), work, cfg.robust)
+    dask = run_ensembles(replace(cfg, executor=ExecutorConfig(kind=ExecutorKind.dask,
+                                                              address=cluster.scheduler_address)), work, cfg.robust)
+    for (c1, h1, m1), (c2, h2, m2) in zip(local, dask, strict=True):
+        assert c1 == c2 and h1.tobytes() == h2.tobytes() and m1.tobytes() == m2.tobytes()

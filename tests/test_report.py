@@ -51,9 +51,14 @@ def test_report_opens_with_its_verdict_then_settings(run):
     best = robust.sort_values(["p_low", "p_success", "design_id"], ascending=[False, False, True]).iloc[0]
     robust_designs = int((robust["p_low"] > json.loads((run / "summary.json").read_text())["robust"]["p_min"]).sum())
     assert lines[4].startswith("- **No design is robust**" if robust_designs == 0 else f"- **{robust_designs} design")
-    assert (f"design {int(best['design_id'])} " in lines[4] and f"p_success {best['p_success']:.2f}, "
-            f"{int(best['successes'])}/{int(best['runs'])} runs, 95 % interval [{best['p_low']:.2f}, "
-            f"{best['p_high']:.2f}]" in lines[4])
+    if best["successes"] == 0:  # no design to call the most reliable (the smoke grid's case)
+        assert "most reliable" not in lines[4]
+        assert f"No design succeeded in any of its runs ({len(robust):,} designs, {robust['runs'].sum():,} runs)" \
+            in lines[4]
+    else:
+        assert (f"design {int(best['design_id'])} " in lines[4] and f"p_success {best['p_success']:.2f}, "
+                f"{int(best['successes'])}/{int(best['runs'])} runs, 95 % interval [{best['p_low']:.2f}, "
+                f"{best['p_high']:.2f}]" in lines[4])
     assert lines[5] == "" and lines[6].startswith("Settings: robot paper (Table 1), engine mujoco, dt 1 ms")
 
 
@@ -87,3 +92,4 @@ def test_only_the_designs_without_a_success_are_folded():
     assert [c[0] for c in cells if len(c) == 4] == ["10", "11", "12"]  # the radii, every design
     assert [(c[0], c[2]) for c in cells if len(c) == 8] == [("10", f"{rho:.2f}") for rho in (0, 0.25, 0.5, 1, 2)]
     assert "Designs 11 (best_2), 12 (best_3): no success in any run at any rho" in text
+    assert "Each row is 32 runs, [p_low, p_high] its 95% Wilson interval" in text  # small samples say so
