@@ -45,7 +45,7 @@ def test_a_point_of_the_space_is_written_where_its_rows_say():
 
 @pytest.mark.parametrize(("args", "named"), [
     (["search.foot_behind_ankle.high=70"], "search.foot_behind_ankle.high=70: gives robot.foot_behind_ankle=70"),
-    (["search.x_h.high=80"], "search.x_h.high=80: gives design="),
+    (["search.x_h.high=80"], "search.x_h.high=80: gives design.x_h=80.0: puts P1a 80 mm across the thigh"),
     (["search.tension.key=actuator.tensio"], "search.tension.key=actuator.tensio: names no key"),
     (["search.tension.low=30"], "search.tension.low=30"),
     (["optimize.rungs=[16,50]"], "optimize.rungs=[16,50]: must grow by one integer factor"),
