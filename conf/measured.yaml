@@ -8,3 +8,11 @@ winner_seed0:
     mujoco: {successes: 232, runs: 256}
     pybullet: {successes: 233, runs: 256}
     ode: {successes: 239, runs: 256}
+    drake: {successes: 84, runs: 256}   # held out from the search (docs/engines.md)
+winner_seed0_builder:
+  source: "python -m pipeline.margin +optimized=best robust=builder margin.runs=512, seed 1, the builder's tolerances at s = 1 (docs/robust.md)"
+  overrides: ["+optimized=best", "robust=builder"]
+  engines:
+    mujoco: {successes: 293, runs: 512}
+    pybullet: {successes: 265, runs: 512}
+    ode: {successes: 279, runs: 512}

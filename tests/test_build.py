@@ -125,7 +125,7 @@ def test_pdf_has_a_page_per_sheet_on_a4_and_its_ruler_measures_50_mm(kit):
 def test_sheet_quotes_the_measured_p_of_best_yaml_and_the_supply_pressure(kit, winner):
     text = " ".join(pypdf.PdfReader(kit / "sheet.pdf").pages[0].extract_text().split())
     comment = (ROOT / "conf" / "optimized" / "best.yaml").read_text()
-    for engine, label in (("MuJoCo", "mujoco"), ("pybullet", "pybullet"), ("ODE", "ode")):
+    for engine, label in (("MuJoCo", "mujoco"), ("pybullet", "pybullet"), ("ODE", "ode"), ("Drake", "drake")):
         p, low, high = re.search(rf"([\d.]+) \[([\d.]+), ([\d.]+)\] in {engine}", comment).groups()
         assert f"{label}: " in text and f"p_success {p} [{low}, {high}]" in text, (engine, text)
     assert "robust=default" in text and "pulley seats +-0.5 mm" in text

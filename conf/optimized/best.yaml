@@ -1,6 +1,9 @@
 # @package _global_
 # The winner of the default study (python -m pipeline.optimize, seed 0; docs/optimize.md): 256 fresh runs each,
-# p_success 0.91 [0.86, 0.94] in MuJoCo, 0.91 [0.87, 0.94] in pybullet, 0.93 [0.90, 0.96] in ODE.
+# p_success 0.91 [0.86, 0.94] in MuJoCo, 0.91 [0.87, 0.94] in pybullet, 0.93 [0.90, 0.96] in ODE; in Drake, held out
+# from the search, 0.33 [0.27, 0.39] in Drake (docs/engines.md). Under robust=builder (a workshop's tolerances, 512
+# runs each, docs/robust.md): 0.57 in MuJoCo, 0.52 in pybullet, 0.55 in ODE. Its wire travels 45.6 mm to lift-off,
+# beyond the CDUJ6-30's 30 mm stroke (docs/build.md).
 # Use: python -m pipeline.jump +optimized=best (any engine), python -m pipeline +optimized=best.
 robot:
   name: optimize-seed0
