@@ -1,16 +1,22 @@
 """Ctrl-C is one line (what is stored, the command that resumes) and exit status 130, not a traceback;
-the workers go with it, and the same command resumes from the stored chunks."""
+the workers go with it, and the same command resumes from the stored chunks; a search killed with -9 asks
+its interrupted trials again."""
 
 from __future__ import annotations
 
+import contextlib
 import os
 import re
 import shlex
 import signal
+import sqlite3
 import subprocess
 import sys
 import time
 from pathlib import Path
+
+import optuna
+import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 # 2401 designs in 49 chunks of 49: long enough to interrupt, each chunk well under a second.
@@ -165,3 +171,41 @@ def test_ctrl_c_in_a_search_keeps_its_trials_and_the_same_command_resumes(tmp_pa
     assert again.returncode == 0, again.stderr[-2000:]
     assert f"resuming optimize at {kept} of {kept + 4} trials" in again.stdout
     assert (tmp_path / "run" / "optimize.md").exists()
+
+
+def test_kill_9_inside_the_first_batch_of_a_search_still_evaluates_the_configured_robot(tmp_path):
+    args = ["optimize.trials=4", "optimize.rungs=[4,8]", "optimize.batch=4", "robust=quick", "optimize.top=1",
+            "optimize.final_runs=4", "optimize.verify=[]", "robust.tolerance_runs=2", "optimize.recordings=0",
+            "executor.n_jobs=1", "hydra.run.dir=run"]
+    db = tmp_path / "run" / "optimize.db"
+
+    def first_batch_running() -> bool:
+        if not db.exists():
+            return False
+        with contextlib.closing(sqlite3.connect(db, timeout=5)) as con:
+            try:
+                return con.execute("SELECT count(*) FROM trials WHERE state = 'RUNNING'").fetchone()[0] == 4
+            except sqlite3.OperationalError:  # the tables are not made yet
+                return False
+
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    proc = subprocess.Popen([sys.executable, "-m", "pipeline.optimize", *args], cwd=tmp_path, env=env,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+    try:
+        deadline = time.monotonic() + 90
+        while not first_batch_running():
+            assert proc.poll() is None and time.monotonic() < deadline, "never reached its first batch"
+            time.sleep(0.05)
+    finally:
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait()
+    again = subprocess.run([sys.executable, "-m", "pipeline.optimize", *args], capture_output=True, text=True,
+                           cwd=tmp_path, timeout=300, env=env)
+    assert again.returncode == 0, again.stderr[-2000:]
+    assert ("optimize: 4 trial(s) of an interrupted run (0, 1, 2, 3) marked FAIL; asked again with their own "
+            "parameters as trials 4, 5, 6, 7") in again.stdout
+    study = optuna.load_study(study_name="optimize", storage=f"sqlite:///{db}")
+    first, retried = study.trials[0], study.trials[4]
+    assert first.state == optuna.trial.TrialState.FAIL and retried.params == first.params
+    assert retried.state in (optuna.trial.TrialState.COMPLETE, optuna.trial.TrialState.PRUNED)
+    assert retried.params["y_h"] == pytest.approx(30.0)  # the configured robot (tests/test_optimize.py)

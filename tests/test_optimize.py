@@ -106,3 +106,23 @@ def test_the_winner_is_a_config_the_jump_takes(tmp_path):
                           capture_output=True, text=True, timeout=300, cwd=ROOT)
     assert jump.returncode == 0, jump.stderr[-2000:]
     assert "robot optimize-seed0" in jump.stdout  # the shipped winner of the default study
+
+
+def test_a_kill_inside_the_first_batch_asks_its_trials_again_with_their_own_parameters(tmp_path):
+    """What kill -9 leaves in the storage: the first batch asked and RUNNING, trial 0 the configured robot."""
+    cfg = composed(*SMALL, "optimize.trials=4")
+    killed = opt.open_study(cfg, tmp_path, log=lambda _: None)
+    killed.enqueue_trial(opt.start_values(cfg))
+    asked = [killed.ask(opt.distributions(cfg.search)) for _ in range(cfg.optimize.batch)]
+    lines: list[str] = []
+    study, before = opt.search(cfg, tmp_path, log=lines.append)
+    assert before == 0
+    trials = study.trials
+    assert [t.state for t in trials[:4]] == [optuna.trial.TrialState.FAIL] * 4
+    again = trials[4:8]
+    assert [t.params for t in again] == [t.params for t in asked]  # the same points, in the same order
+    assert again[0].params == pytest.approx(opt.start_values(cfg))  # the configured robot is evaluated
+    assert all(t.state in (optuna.trial.TrialState.COMPLETE, optuna.trial.TrialState.PRUNED) for t in again)
+    assert len(opt.finished(study)) == 4 and len(trials) == 8  # nothing else was asked
+    assert lines[0] == ("optimize: 4 trial(s) of an interrupted run (0, 1, 2, 3) marked FAIL; "
+                        "asked again with their own parameters as trials 4, 5, 6, 7")

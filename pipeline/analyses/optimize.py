@@ -6,7 +6,7 @@ and continues while successive halving keeps it (Optuna's pruner: the best 1/fac
 rung) and its interval reaches above the best p_low so far. Trials are asked `optimize.batch` at a time,
 their members run side by side on the executor's workers: the same seed and storage give the same study.
 The study is an SQLite file: the same command resumes it (trials a killed run left RUNNING are marked
-FAIL and asked again).
+FAIL and asked again at their own parameters).
 """
 
 from __future__ import annotations
@@ -134,10 +134,13 @@ def open_study(cfg: OptimizeStudyConfig, out: Path, log: Callable[[str], None] =
         sampler=optuna.samplers.TPESampler(seed=int(o.seed)),
         pruner=optuna.pruners.SuccessiveHalvingPruner(min_resource=rungs[0], reduction_factor=factor))
     stale = [t for t in study.get_trials(deepcopy=False) if t.state == optuna.trial.TrialState.RUNNING]
-    for t in stale:
+    for t in stale:  # each asked again at its own point (trial 0 is the configured robot, the search's start)
+        study.enqueue_trial(t.params)  # first: a kill in between leaves it RUNNING, asked again next time
         study._storage.set_trial_state_values(t._trial_id, optuna.trial.TrialState.FAIL)
     if stale:
-        log(f"optimize: {len(stale)} trial(s) of an interrupted run marked FAIL; they are asked again")
+        again = study.get_trials(deepcopy=False)[-len(stale):]
+        log(f"optimize: {len(stale)} trial(s) of an interrupted run ({', '.join(str(t.number) for t in stale)}) "
+            f"marked FAIL; asked again with their own parameters as trials {', '.join(str(t.number) for t in again)}")
     return study
 
 
