@@ -126,3 +126,16 @@ def test_a_kill_inside_the_first_batch_asks_its_trials_again_with_their_own_para
     assert len(opt.finished(study)) == 4 and len(trials) == 8  # nothing else was asked
     assert lines[0] == ("optimize: 4 trial(s) of an interrupted run (0, 1, 2, 3) marked FAIL; "
                         "asked again with their own parameters as trials 4, 5, 6, 7")
+
+
+def test_importances_of_a_study_whose_trials_all_scored_alike_are_empty(tmp_path):
+    """fANOVA has no variance to split when every trial's first rung gave the same p_low (e.g. no success)."""
+    cfg = composed(*SMALL)
+    study = optuna.create_study(direction="maximize")
+    dists = opt.distributions(cfg.search)
+    for seed in range(3):
+        params = optuna.samplers.RandomSampler(seed=seed).sample_independent
+        point = {name: params(study, None, name, d) for name, d in dists.items()}
+        study.add_trial(optuna.trial.create_trial(params=point, distributions=dists, value=0.0,
+                                                  intermediate_values={4: 0.0}))
+    assert opt.importances(study, cfg).empty
