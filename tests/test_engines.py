@@ -184,12 +184,12 @@ def _contacts(engine, name, tolerance):
 
 
 @pytest.mark.parametrize(("lift", "tol", "foot"), [(0.0, 0.0005, True), (0.0004, 0.0005, True),
-                                                   (0.0006, 0.0005, False), (0.003, 0.005, True)])
-def test_contacts_foot_and_tolerance(engine, name, lift, tol, foot, request):
-    if name == "pybullet" and tol > 0.00065:
-        request.applymarker(pytest.mark.xfail(raises=AssertionError, strict=True, reason=(
-            "Bullet lists contact points only within ~0.65 mm of the ground (measured): a larger tolerance "
-            "is not honoured")))
+                                                   (0.0006, 0.0005, False), (0.0008, 0.001, True),
+                                                   (0.0011, 0.001, False), (0.003, 0.005, True),
+                                                   (0.0055, 0.005, False)])
+def test_contacts_foot_and_tolerance(engine, name, lift, tol, foot):
+    """The crouched foot `lift` above the ground, counted as on it within `tol` (beyond the ~0.65 mm within
+    which Bullet's manifolds hold points too)."""
     q0 = engine.robot.crouch_pose()
     engine.reset((q0[0], q0[1] + lift, *q0[2:]))
     c = _contacts(engine, name, tol)

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import contextlib
 import ctypes
+import math
 import os
 import tempfile
 
@@ -43,6 +44,22 @@ with _quiet():
 
 SLIDERS = 3  # slider x, slider z, pitch: pybullet joints 0..2; hip, knee, ankle are 3..5
 TRUNK, THIGH, SHANK, FOOT = 2, 3, 4, 5
+BREAKING_FACTOR = 0.02  # Bullet's gContactBreakingThreshold: a manifold holds points within this x a shape's size
+
+
+def listed_within(robot: Robot) -> float:
+    """How near the ground [m] Bullet's contact manifolds list every link's points: BREAKING_FACTOR times a
+    link's angular motion disc (the half diagonal of its boxes' bounds plus the bounds' centre's distance
+    from its centre of mass), the smallest over the links. Without the 1 mm margin Bullet adds to a link of
+    several boxes: a lower bound."""
+    discs = []
+    for link in robot.links:
+        corners = [(cx + sign_x * sx / 2 - link.com[0], cy + sign_y * sy / 2 - link.com[1])
+                   for (cx, cy), sx, sy in link.boxes for sign_x in (-1, 1) for sign_y in (-1, 1)]
+        (x0, y0), (x1, y1) = map(min, zip(*corners, strict=True)), map(max, zip(*corners, strict=True))
+        half = math.hypot((x1 - x0) / 2, link.depth / 2, (y1 - y0) / 2)
+        discs.append(half + math.hypot((x0 + x1) / 2, (y0 + y1) / 2))
+    return BREAKING_FACTOR * min(discs)
 
 
 def _inertial(mass: float, inertia: float, xyz: tuple[float, float, float]) -> str:
@@ -107,6 +124,8 @@ class PyBulletEngine:
         self._urdf = robot_urdf(sim.robot, sim.slider_mass)
         # pybullet link index of robot link k is TRUNK + k; the contacts that are a fall (Robot.fall)
         self._fall = frozenset(TRUNK + k for k, fall in enumerate(sim.robot.fall) if fall)
+        # a tolerance beyond what the manifolds hold is measured with getClosestPoints (a query of its own)
+        self._listed = listed_within(sim.robot)
         self._build()
 
     def _build(self) -> None:
@@ -181,20 +200,25 @@ class PyBulletEngine:
     def advance(self, torques: tuple[float, float, float], tolerance: float) -> tuple:
         """`step`, `read` and `contacts` in one call, as the jump loop uses them every step:
         (q, qd, foot contact, body contact, depth)."""
-        c, robot = self.client, self.body
+        c, robot, ground = self.client, self.body, self.ground
+        # beyond the manifolds: the points at the step's start, where the step finds its manifold's points
+        near = pb.getClosestPoints(robot, ground, tolerance, physicsClientId=c) if tolerance > self._listed else None
         pb.setJointMotorControlArray(robot, self._driven, pb.TORQUE_CONTROL, forces=torques, physicsClientId=c)
         pb.stepSimulation(physicsClientId=c)
         s0, s1, s2, s3, s4, s5 = pb.getJointStates(robot, self.joints, physicsClientId=c)
         q = (s0[0], s1[0], s2[0], s3[0], s4[0], s5[0])
         qd = (s0[1], s1[1], s2[1], s3[1], s4[1], s5[1])
-        points = pb.getContactPoints(robot, self.ground, physicsClientId=c)
+        points = pb.getContactPoints(robot, ground, physicsClientId=c) if near is None else near
         if not points:  # in flight: the common case, keep it cheap
             return q, qd, False, False, 0.0
         found = self._classify(points, tolerance)
         return q, qd, found.foot, found.body, found.depth
 
     def contacts(self, tolerance: float) -> Contacts:
-        points = pb.getContactPoints(self.body, self.ground, physicsClientId=self.client)
+        if tolerance > self._listed:  # the points now (the manifolds' are those the last step found)
+            points = pb.getClosestPoints(self.body, self.ground, tolerance, physicsClientId=self.client)
+        else:
+            points = pb.getContactPoints(self.body, self.ground, physicsClientId=self.client)
         return self._classify(points, tolerance) if points else NO_CONTACT
 
     def _classify(self, points: tuple, tolerance: float) -> Contacts:
