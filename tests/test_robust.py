@@ -169,6 +169,40 @@ def test_screened_equals_full(smoke):
     assert int(fast["runs"].sum()) < int(full["runs"].sum())
 
 
+NEAR_BEST = [(0, 0, 0, 0), (0, 0, -1, 0), (-1, 0, 0, 0), (-1, 1, -1, 0), (-1, -1, -1, -1), (1, 1, -1, 1),
+             (1, 1, 0, 1), (0, 1, 1, 1), (1, 1, 1, 1), (-1, 1, 1, 1)]  # 4 mm steps in (x_h, y_h, x_k, y_k)
+
+
+def _decision(row: pd.Series, p_min: float) -> str:
+    return "robust" if row["p_low"] > p_min else "not robust" if row["p_high"] < p_min else "undecided"
+
+
+def test_screened_decides_every_design_as_the_full_ensemble_does_where_designs_are_robust():
+    """Around conf/optimized/best.yaml's design (MuJoCo), where designs are robust, with nominal successes
+    jumping 214-275 mm (beyond the screening band, which the paper's robot set): each design's decision
+    (robust, not robust, undecided) with 32 runs each equals the screened, sequential one's, and every design
+    the screening skips is one the full ensemble finds not robust."""
+    cfg = pipeline_config("sim=mujoco", "+optimized=best")
+    spec, d, step = run_spec(cfg).sweep_key(), cfg.design, 4.0
+    designs = pd.DataFrame([{"design_id": i, "x_h": d.x_h + a * step, "y_h": d.y_h + b * step,
+                             "x_k": d.x_k + c * step, "y_k": d.y_k + e * step}
+                            for i, (a, b, c, e) in enumerate(NEAR_BEST)])
+    nominal = pd.DataFrame([o.as_row() for o, _ in Jumper(spec).run_many(
+        [design_of(r) for _, r in designs.iterrows()])])
+    rc = replace(cfg.robust, max_runs=32, first_runs=16, round_runs=16)
+    full = ens.robust_chunk(replace(rc, screen=False, sequential=False), spec, designs).set_index("design_id")
+    enter = ens.entering(pd.concat([designs, nominal], axis=1), cfg.outcome.height_threshold, rc)
+    fast = ens.robust_chunk(rc, spec, designs[enter].reset_index(drop=True)).set_index("design_id")
+    decided = {i: _decision(row, rc.p_min) for i, row in full.iterrows()}
+    assert set(decided.values()) == {"robust", "not robust", "undecided"}  # the comparison compares something
+    assert {i: _decision(row, rc.p_min) for i, row in fast.iterrows()} == {i: decided[i] for i in fast.index}
+    skipped = set(full.index) - set(fast.index)
+    assert skipped and all(decided[i] == "not robust" for i in skipped)
+    assert (nominal.loc[list(skipped), "category"] != SUCCESS).all()  # a nominal success always enters
+    assert (nominal.loc[nominal["category"] == SUCCESS, "height"] > cfg.outcome.height_threshold
+            + rc.screen_above).any()
+
+
 def test_tolerance_radius_rule():
     curve = pd.DataFrame({"rho": [0.25, 0.5, 1.0, 2.0], "p_low": [0.9, 0.85, 0.7, 0.9],
                           "p_success": [1.0, 0.95, 0.85, 0.95]})

@@ -67,15 +67,17 @@ def straddles(k: np.ndarray, n: np.ndarray, rc: RobustConfig) -> np.ndarray:
 
 
 def entering(outcomes: pd.DataFrame, threshold: float, rc: RobustConfig) -> pd.Series:
-    """The screening rule: a design enters the ensemble unless its nominal run never lifted off, is
-    degenerate, crashed, or jumped lower than threshold - screen_below or higher than threshold +
-    screen_above (a band wider than the nominal heights of every design with a successful run: docs/robust.md;
-    tests/test_robust.py checks screened == full on the smoke grid)."""
+    """The screening rule: a design enters the ensemble if its nominal run succeeded, or unless it never
+    lifted off, is degenerate, crashed, or jumped lower than threshold - screen_below or higher than threshold +
+    screen_above (a band wider than the nominal heights of the paper's robot's designs with a successful run:
+    docs/robust.md; tests/test_robust.py checks screened == full on the smoke grid and near the optimized robot,
+    whose nominal successes jump higher)."""
     if not rc.screen:
         return pd.Series(True, index=outcomes.index)
     height = outcomes["height"]
-    return (~outcomes["category"].isin(SKIP) & (height >= threshold - rc.screen_below)
-            & (height <= threshold + rc.screen_above))
+    return (outcomes["category"] == SUCCESS) | (~outcomes["category"].isin(SKIP)
+                                                & (height >= threshold - rc.screen_below)
+                                                & (height <= threshold + rc.screen_above))
 
 
 def run_members(jumper: Jumper, specs: list[RunSpec]) -> tuple[list[str], np.ndarray, np.ndarray]:
