@@ -50,6 +50,8 @@ def test_a_point_of_the_space_is_written_where_its_rows_say():
     (["search.tension.low=30"], "search.tension.low=30"),
     (["optimize.rungs=[16,50]"], "optimize.rungs=[16,50]: must grow by one integer factor"),
     (["robot.kp_flight=null"], "search.kp_flight.key=robot.kp_flight: holds None"),
+    (["optimize.final_seed=0"], "optimize.final_seed=0: must differ from robust.seed=0"),
+    (["robust.seed=1"], "optimize.final_seed=1: must differ from robust.seed=1"),
 ])
 def test_a_range_that_cannot_work_is_one_line_naming_its_key(args, named):
     with pytest.raises(UsageError) as err:

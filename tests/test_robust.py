@@ -42,6 +42,14 @@ def test_wilson_matches_scipy(k, n):
     assert low == pytest.approx(ci.low, abs=1e-12) and high == pytest.approx(ci.high, abs=1e-12)
 
 
+@pytest.mark.parametrize("confidence", [0.5, 0.8, 0.9, 0.99, 0.999])
+@pytest.mark.parametrize("k,n", [(0, 16), (5, 16), (16, 16), (31, 32), (1, 1)])
+def test_wilson_matches_scipy_at_other_confidence_levels(k, n, confidence):
+    low, high = ens.wilson(k, n, confidence)
+    ci = binomtest(k, n).proportion_ci(confidence_level=confidence, method="wilson")
+    assert low == pytest.approx(ci.low, abs=1e-12) and high == pytest.approx(ci.high, abs=1e-12)
+
+
 def test_forced_success_and_failure_give_p_one_and_zero():
     """A design forced to succeed (or fail) every run: p 1 (0) with the Wilson bounds of n/n (0/n)."""
     rc = RobustConfig(sequential=False, max_runs=16)

@@ -156,6 +156,8 @@ class OptimizeStudyConfig(JumpConfig):
     def validate(self, prefix: str) -> None:
         super().validate(prefix)
         require(bool(self.search), f"{prefix}search", {}, "names no parameter to search")
+        require(self.optimize.final_seed != self.robust.seed, f"{prefix}optimize.final_seed", self.optimize.final_seed,
+                f"must differ from robust.seed={self.robust.seed}: the re-runs' members would be the search's own")
         for name, p in self.search.items():
             for what, key in (("key", p.key), *(("moves", k) for k in p.moves), *(("scales", k) for k in p.scales)):
                 at = f"{prefix}search.{name}.{what}"
