@@ -7,14 +7,17 @@ from __future__ import annotations
 
 import subprocess
 import sys
+from collections.abc import Iterator
 from dataclasses import replace
 from pathlib import Path
 
+import numpy as np
 import optuna
 import pandas as pd
 import pytest
 
 from pipeline.analyses import optimize as opt
+from pipeline.analyses.robust.ensemble import wilson
 from pipeline.cli import UsageError, check, merge_setting
 from pipeline.config import OptimizeStudyConfig, register_schemas, search_values, with_search
 
@@ -68,6 +71,14 @@ def test_the_same_seed_gives_the_same_study_and_every_rung_rule_holds(tmp_path):
     complete = tables[0][(tables[0]["state"] == "complete") & tables[0]["runs"].notna()]
     pruned = tables[0][tables[0]["state"] == "pruned"]
     assert (complete["runs"] == 8).all() and (pruned["runs"] == 4).all() and len(pruned)
+    for t in opt.finished(studies[0]):  # each trial's value: the Wilson lower bound of its own counts
+        if opt.INVALID in t.user_attrs:
+            continue
+        low = wilson(t.user_attrs["successes"], t.user_attrs["runs"], cfg.robust.confidence)[0]
+        assert t.value == t.intermediate_values[t.user_attrs["runs"]] == low  # a pruned one's: its last rung's
+    start = studies[0].trials[0]  # its counts are those of its own ensemble, measured again
+    again = opt.ensemble_of(cfg, opt.trial_config(cfg, start.params), start.user_attrs["runs"], cfg.robust.seed)
+    assert again["successes"] == start.user_attrs["successes"] and again["p_low"] == start.value
     other = opt.trial_table(opt.search(replace(cfg, optimize=replace(cfg.optimize, seed=1)), tmp_path / "c",
                                        log=lambda _: None)[0])
     assert not other[["x_h", "tension"]].equals(tables[0][["x_h", "tension"]])
@@ -141,3 +152,31 @@ def test_importances_of_a_study_whose_trials_all_scored_alike_are_empty(tmp_path
         study.add_trial(optuna.trial.create_trial(params=point, distributions=dists, value=0.0,
                                                   intermediate_values={4: 0.0}))
     assert opt.importances(study, cfg).empty
+
+
+def test_a_trial_whose_interval_lies_below_the_best_p_low_is_stopped_and_one_reaching_above_it_is_not(monkeypatch):
+    """Two trials successive halving keeps at the first rung (one alone, then the better of two), after a trial
+    of 8/8: 0/4 (p_high 0.49, below the best p_low 0.68) is stopped; 3/4 (p_low 0.30, p_high 0.95) runs on."""
+    cfg = composed("optimize.rungs=[4,8]", "optimize.batch=2", "robust=quick")
+    study = optuna.create_study(direction="maximize", pruner=optuna.pruners.SuccessiveHalvingPruner(
+        min_resource=4, reduction_factor=2))
+    start = opt.start_values(cfg)
+    best = wilson(8, 8)[0]
+    study.add_trial(optuna.trial.create_trial(params=start, distributions=opt.distributions(cfg.search), value=best,
+                                              user_attrs={"runs": 8, "successes": 8}))
+    for _ in range(2):
+        study.enqueue_trial(start)
+    outcomes = {0: ["too_low"] * 8, 1: ["success"] * 3 + ["fell"] + ["success"] * 4}  # per trial of the batch
+
+    def synthetic(_cfg, work, _rc) -> list[tuple[list[str], np.ndarray, np.ndarray]]:
+        order: Iterator[int] = iter(range(2)) if len(work) == 2 else iter([1])
+        return [(outcomes[i][a:b], np.full(b - a, 150.0), np.full(b - a, np.nan))
+                for i, (_, a, b) in zip(order, work, strict=True)]
+
+    monkeypatch.setattr(opt, "run_ensembles", synthetic)
+    opt.run_batch(cfg, study, 2)
+    hopeless, kept = study.trials[1:]
+    assert hopeless.state == optuna.trial.TrialState.PRUNED and hopeless.intermediate_values == {4: 0.0}
+    assert wilson(0, 4)[1] < best < wilson(3, 4)[1] and wilson(3, 4)[0] < best
+    assert kept.state == optuna.trial.TrialState.COMPLETE and kept.value == wilson(7, 8)[0]
+    assert kept.intermediate_values == {4: wilson(3, 4)[0], 8: wilson(7, 8)[0]}
