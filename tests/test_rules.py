@@ -1,0 +1,234 @@
+"""The outcome rules (pipeline/sim/rules.py, categories of pipeline/sim/outcome.py) on synthetic step logs:
+one test per rule, per tie between two rules at one state, and per boundary (a height exactly at the
+threshold, a lift-off after the timeout, the settle window, the blow-up limits). No engine runs."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from pipeline.sim.outcome import FELL, NO_LIFTOFF, SUCCESS, TOO_LOW, UNFINISHED, UNSTABLE
+from pipeline.sim.rules import Rules, StepLog
+from tests.conftest import jump_spec
+
+HIGH, LOW = 0.25, 0.15  # [m] heel and toe heights of a jump above and below the 200 mm threshold
+
+
+@pytest.fixture(scope="module")
+def rules() -> Rules:
+    return Rules(jump_spec())  # 1 ms, 2 s at most, threshold 200 mm, timeout 0.5 s, settle 0.1 s
+
+
+def log_of(rules: Rules, n: int, *, liftoff: int | None = None, foot: tuple[int, int] | None = None,
+           touchdown: int | None = None, height: float = HIGH, calm: bool = True) -> StepLog:
+    """A log of n steps standing in the crouch: the foot on the ground up to `liftoff` (or over the states
+    `foot` = [a, b)) and again from `touchdown` on; heel and toe reach `height` in the air; every state's
+    kinetic energy below the settle energy if `calm`."""
+    log = StepLog(rules.max_steps)
+    log.start(tuple(rules.robot.crouch_pose()), (0.0,) * 6)
+    log.n = n
+    rows = slice(0, n + 1)
+    log.q[rows] = rules.robot.crouch_pose()
+    states = np.arange(n + 1)
+    if foot is not None:
+        down = (states >= foot[0]) & (states < foot[1])
+    else:
+        down = states < (n + 1 if liftoff is None else liftoff)
+    if touchdown is not None:
+        down |= states >= touchdown
+    log.foot[rows] = down
+    log.liftoff = liftoff
+    air = (~down).astype(float)
+    log.derived.heel[rows] = log.derived.toe[rows] = height * air
+    log.derived.kinetic[rows] = (0.1 if calm else 10.0) * rules.settle_energy
+    return log
+
+
+def decided(rules: Rules, log: StepLog) -> tuple[str | None, int | None, str | None]:
+    """(stop reason, stop state, category); a stop implies `may_stop` (the loops look only then)."""
+    stop = rules.stop(log)
+    if stop is None:
+        return None, None, None
+    assert rules.may_stop(log, 0)
+    outcome = rules.outcome(log, stop, lambda theta: 0.0, math.inf, 10.0)
+    return stop.reason, stop.k, outcome.category
+
+
+def test_a_run_still_standing_before_the_timeout_goes_on(rules):
+    log = log_of(rules, rules.timeout_steps - 1)
+    assert rules.stop(log) is None and not rules.may_stop(log, 0)
+
+
+def test_no_lift_off_by_the_timeout(rules):
+    assert decided(rules, log_of(rules, rules.timeout_steps)) == ("no_liftoff_timeout", rules.timeout_steps,
+                                                                   NO_LIFTOFF)
+
+
+def test_a_lift_off_after_the_timeout_is_no_lift_off(rules):
+    """The foot leaves the ground one step after the timeout: stopped at the timeout, no lift-off."""
+    late = rules.timeout_steps + 1
+    log = log_of(rules, late + 10, liftoff=late)
+    assert decided(rules, log) == ("no_liftoff_timeout", rules.timeout_steps, NO_LIFTOFF)
+    assert rules.stop(log).liftoff is None
+
+
+def test_a_lift_off_at_the_timeout_counts(rules):
+    at = rules.timeout_steps
+    log = log_of(rules, at + 100, liftoff=at, touchdown=at + 100, height=LOW)
+    assert decided(rules, log) == ("touchdown_below_threshold", at + 100, TOO_LOW)
+    assert rules.stop(log).liftoff == at
+
+
+def test_touch_down_below_the_threshold(rules):
+    assert decided(rules, log_of(rules, 300, liftoff=50, touchdown=300, height=LOW)) == (
+        "touchdown_below_threshold", 300, TOO_LOW)
+
+
+@pytest.mark.parametrize(("above", "reason", "category"), [
+    (0.0, "touchdown_below_threshold", TOO_LOW),  # exactly at the threshold: not above it
+    (1e-12, "landed_settled", SUCCESS),
+])
+def test_a_height_exactly_at_the_threshold_is_not_above_it(rules, above, reason, category):
+    log = log_of(rules, 500, liftoff=50, touchdown=300, height=rules.threshold + above)
+    assert decided(rules, log)[::2] == (reason, category)
+
+
+def test_the_height_is_the_lower_of_heel_and_toe(rules):
+    log = log_of(rules, 500, liftoff=50, touchdown=300)
+    log.derived.toe[100] = LOW  # the toe's highest point below the threshold, the heel's above
+    log.derived.toe[1:301] = np.minimum(log.derived.toe[1:301], LOW)
+    assert decided(rules, log)[::2] == ("touchdown_below_threshold", TOO_LOW)
+
+
+def test_landed_and_settled_after_the_settle_window(rules):
+    """Calm from the touch-down on: settled at the window's last state, touch-down + settle_steps - 1."""
+    log = log_of(rules, 1000, liftoff=50, touchdown=300)
+    assert decided(rules, log) == ("landed_settled", 300 + rules.settle_steps - 1, SUCCESS)
+
+
+def test_the_settle_window_restarts_after_a_state_that_is_not_calm(rules):
+    m = rules.settle_steps
+    log = log_of(rules, 1000, liftoff=50, touchdown=300)
+    log.derived.kinetic[300 + m - 1] = rules.settle_energy  # not below it: the window's last state breaks it
+    assert decided(rules, log) == ("landed_settled", 300 + m - 1 + m, SUCCESS)
+
+
+def test_one_state_short_of_the_settle_window_is_not_settled(rules):
+    log = log_of(rules, 300 + rules.settle_steps - 2, liftoff=50, touchdown=300)
+    assert rules.stop(log) is None
+
+
+def test_a_bounce_breaks_the_window_as_the_foot_leaves(rules):
+    m = rules.settle_steps
+    log = log_of(rules, 1000, liftoff=50, touchdown=300)
+    log.foot[310] = False  # a bounce off the ground
+    assert decided(rules, log) == ("landed_settled", 311 + m - 1, SUCCESS)
+
+
+def test_still_in_the_air_at_max_time_is_unfinished(rules):
+    n = rules.max_steps
+    assert decided(rules, log_of(rules, n, liftoff=50)) == ("max_time", n, UNFINISHED)
+
+
+def test_a_fall_before_lift_off_is_no_lift_off(rules):
+    log = log_of(rules, 40)
+    log.body[40] = True
+    assert decided(rules, log) == ("fell", 40, NO_LIFTOFF)
+
+
+def test_a_fall_after_a_high_jump_is_a_fall(rules):
+    log = log_of(rules, 400, liftoff=50, touchdown=300)
+    log.body[305] = True  # before it settles
+    assert decided(rules, log) == ("fell", 305, FELL)
+
+
+def test_a_fall_after_a_low_jump_is_too_low(rules):
+    """Without early stopping the too-low touch-down does not end the run; the fall that follows does, and
+    the category stays too_low (a run's category and its stop reason are decided apart)."""
+    log = log_of(rules, 400, liftoff=50, touchdown=300, height=LOW)
+    log.body[350] = True
+    lazy = Rules(jump_spec("sim.early_stop=false"))
+    assert decided(lazy, log) == ("fell", 350, TOO_LOW)
+
+
+def test_unstable_state_ends_the_run_and_does_not_count(rules):
+    """A blow-up at state 200 in the air: its height (absurd) is not the jump's."""
+    log = log_of(rules, 250, liftoff=50)
+    log.derived.unstable[200] = True
+    log.derived.heel[200] = log.derived.toe[200] = 50.0
+    stop = rules.stop(log)
+    outcome = rules.outcome(log, stop, lambda theta: 0.0, math.inf, 10.0)
+    assert (stop.reason, stop.k, outcome.category) == ("unstable", 200, UNSTABLE)
+    assert outcome.height == pytest.approx(HIGH * 1e3)
+
+
+def test_a_degenerate_wire_in_motion_is_unstable(rules):
+    log = log_of(rules, 30)
+    log.broken = True
+    assert decided(rules, log) == ("degenerate_wire_in_motion", 30, UNSTABLE)
+
+
+@pytest.mark.parametrize(("first", "second"), [("unstable", "fell"), ("unstable", "touchdown"),
+                                               ("fell", "touchdown")])
+def test_at_one_state_the_earlier_rule_wins(rules, first, second):
+    """Two rules at state 300 (the touch-down after a low jump): unstable before fell before touch-down."""
+    log = log_of(rules, 300, liftoff=50, touchdown=300, height=LOW)
+    if "unstable" in (first, second):
+        log.derived.unstable[300] = True
+    if "fell" in (first, second):
+        log.body[300] = True
+    assert (rules.stop(log).reason, rules.stop(log).k) == (first, 300)
+
+
+def test_a_fall_at_the_settling_state_wins(rules):
+    k = 300 + rules.settle_steps - 1
+    log = log_of(rules, k, liftoff=50, touchdown=300)
+    log.body[k] = True
+    assert decided(rules, log) == ("fell", k, FELL)
+
+
+def test_a_degenerate_wire_at_max_time_wins_over_max_time(rules):
+    n = rules.max_steps
+    log = log_of(rules, n, liftoff=50)
+    log.broken = True
+    assert decided(rules, log) == ("degenerate_wire_in_motion", n, UNSTABLE)
+
+
+def test_unstable_at_max_time_wins_over_max_time(rules):
+    n = rules.max_steps
+    log = log_of(rules, n, liftoff=50)
+    log.derived.unstable[n] = True
+    assert decided(rules, log)[::2] == ("unstable", UNSTABLE)
+
+
+def test_the_timeout_wins_over_a_later_fall_and_an_earlier_fall_over_the_timeout(rules):
+    at = rules.timeout_steps
+    log = log_of(rules, at + 5)
+    log.body[at + 5] = True
+    assert decided(rules, log)[:2] == ("no_liftoff_timeout", at)
+    log.body[at] = True  # a fall at the timeout's own state: the fall (the earlier rule)
+    assert decided(rules, log) == ("fell", at, NO_LIFTOFF)
+
+
+def test_without_early_stopping_only_a_blow_up_a_fall_or_max_time_end_a_run(rules):
+    lazy = Rules(jump_spec("sim.early_stop=false"))
+    n = lazy.max_steps
+    assert decided(lazy, log_of(lazy, n)) == ("max_time", n, NO_LIFTOFF)
+    assert decided(lazy, log_of(lazy, n, liftoff=50, touchdown=300)) == ("max_time", n, SUCCESS)
+    assert decided(lazy, log_of(lazy, n, liftoff=50, touchdown=300, height=LOW)) == ("max_time", n, TOO_LOW)
+
+
+def test_the_blow_up_limits(rules):
+    """Unstable: a non-finite value, a speed above unstable_speed (a rate above it over the foot's length) or a
+    penetration deeper than unstable_penetration; exactly at a limit is not."""
+    q = np.tile(np.asarray(rules.robot.crouch_pose(), dtype=float), (6, 1))
+    qd, depth = np.zeros((6, 6)), np.zeros(6)
+    qd[1, 0] = rules.max_speed
+    qd[2, 0] = np.nextafter(rules.max_speed, math.inf)
+    qd[3, 4] = np.nextafter(rules.max_rate, math.inf)
+    depth[4] = rules.max_depth
+    depth[5] = np.nextafter(rules.max_depth, math.inf)
+    q[0, 2] = math.nan
+    assert rules.derive(q, qd, depth).unstable.tolist() == [True, False, True, True, False, True]
