@@ -94,16 +94,17 @@ def typed(value: object) -> str:
 def cases() -> list[tuple[str, str, str, str]]:
     """(config, key, kind, override): one value of the wrong type per leaf ("type"), one breaking each rule
     that has a counterexample ("rule"; a rule with none admits every value of the field's type: free text,
-    flags, choices the type already restricts)."""
+    flags, choices the type already restricts) and, for a range with two ends, one below its lower end."""
     out = []
     for key, f, owner in leaves():
         hint = typing.get_type_hints(owner)[f.name]
         out.append((file_of(config_of(key)), key, "type", f"{key}={wrong_type(hint)}"))
-        out.extend((file_of(config_of(key)), key, "rule", f"{key}={typed(r.counterexample)}") for r in rules_of(f)
-                   if r.counterexample is not NO_COUNTEREXAMPLE)
+        out.extend((file_of(config_of(key)), key, "rule", f"{key}={typed(bad)}") for r in rules_of(f)
+                   for bad in (r.counterexample, r.below) if bad is not NO_COUNTEREXAMPLE)
     return out
 
 
+LEAVES = leaves()
 CASES = cases()
 
 
@@ -132,6 +133,45 @@ def test_every_leaf_key_carries_rules_and_every_rule_can_be_broken():
     unbreakable = [key for key, f, _ in leaves() for r in rules_of(f)
                    if r.counterexample is NO_COUNTEREXAMPLE and (r.condition or r.says)]
     assert not unbreakable, f"rules without a counterexample: {unbreakable}"
+
+
+def ranged() -> list[tuple[str, str, float, bool]]:
+    """(config, key, end, kept) of every end of every ranged key (a list's ends are its elements')."""
+    return [(file_of(config_of(key)), key, end, kept) for key, f, _ in LEAVES for r in rules_of(f)
+            for end, kept in r.ends]
+
+
+def test_every_range_keeps_its_closed_ends_and_refuses_its_open_ones_and_beyond():
+    """Each end of each range as its condition words it (">= 0", "in (0, 1]"): kept or refused, and the
+    nearest numbers on either side of it kept inside and refused outside."""
+    ends = ranged()
+    assert len(ends) > 100
+    for _, key, end, kept in ends:
+        rule = next(r for r in rules_of(field_of(key)) if (end, kept) in r.ends)
+        lower = (end, kept) == rule.ends[0]
+        inside, outside = (math.nextafter(end, math.inf if lower else -math.inf),
+                           math.nextafter(end, -math.inf if lower else math.inf))
+        assert (rule.ok(end), rule.ok(inside), rule.ok(outside)) == (kept, True, False), (key, end, rule.condition)
+
+
+# closed ends that a rule between keys refuses with the rest of the default config
+BETWEEN_KEYS = {"robot.lever": "0 mm: the default wire end P3a lies 15 mm off the foot, beyond it",
+                "grid.max_designs": "1: below the paper grid's 194,481 designs",
+                "optimize.final_seed": "0: robust.seed is 0 too, the re-runs would be the search's members"}
+
+
+@pytest.mark.parametrize("config", sorted({c for c, *_ in ranged()}))
+def test_the_closed_ends_pass_the_real_check(config, tmp_path):
+    """Every closed end of the entry point's ranged keys at once (its bounds themselves, not a value near
+    them) passes the command line's check."""
+    overrides = [f"{key}={typed(end)}" for c, key, end, kept in ranged()
+                 if c == config and kept and key not in BETWEEN_KEYS]
+    assert overrides
+    check(config, [*base(config, tmp_path), *overrides], writes_run_dir=config != "jump")
+
+
+def field_of(key: str) -> dataclasses.Field:
+    return next(f for k, f, _ in LEAVES if k == key)
 
 
 def group(key: str) -> str:

@@ -48,13 +48,16 @@ def shown(value: object) -> str:
 class Rule:
     """`ok(value)` must hold; `condition` says what the value must be ("> 0 mm", "in [0, 1]");
     `counterexample` is a value of the field's type that breaks it (the schema's generated test types
-    it), or NO_COUNTEREXAMPLE."""
+    it), or NO_COUNTEREXAMPLE; a range's `ends` are (value, kept) at each end it has, and `below` breaks
+    it below its lower end where `counterexample` breaks it above the upper one."""
 
     condition: str
     ok: Callable[[Any], bool]
     counterexample: Any = NO_COUNTEREXAMPLE
     says: str = ""  # the whole rule in words, where "must be <condition>" does not fit
     path: str = ""  # "file" (read) or "dir" (written): the entry points check it on disk before any work
+    ends: tuple[tuple[float, bool], ...] = ()
+    below: Any = NO_COUNTEREXAMPLE
 
     @property
     def text(self) -> str:
@@ -70,11 +73,11 @@ def finite() -> Rule:
 
 
 def greater(bound: float, unit: str = "") -> Rule:
-    return Rule(f"> {bound:g}{unit}", lambda v: _finite(v) and v > bound, bound)
+    return Rule(f"> {bound:g}{unit}", lambda v: _finite(v) and v > bound, bound, ends=((bound, False),))
 
 
 def at_least(bound: float, unit: str = "") -> Rule:
-    return Rule(f">= {bound:g}{unit}", lambda v: _finite(v) and v >= bound, bound - 1)
+    return Rule(f">= {bound:g}{unit}", lambda v: _finite(v) and v >= bound, bound - 1, ends=((bound, True),))
 
 
 def between(lo: float, hi: float, unit: str = "", lo_open: bool = False, hi_open: bool = False) -> Rule:
@@ -84,11 +87,13 @@ def between(lo: float, hi: float, unit: str = "", lo_open: bool = False, hi_open
     def ok(v: Any) -> bool:
         return _finite(v) and (v > lo if lo_open else v >= lo) and (v < hi if hi_open else v <= hi)
 
-    return Rule(condition, ok, hi + abs(hi - lo) + 1)
+    return Rule(condition, ok, hi + abs(hi - lo) + 1, ends=((lo, not lo_open), (hi, not hi_open)),
+                below=lo - abs(hi - lo) - 1)
 
 
 def even(bound: int) -> Rule:
-    return Rule(f"an even number >= {bound}", lambda v: _finite(v) and v >= bound and v % 2 == 0, bound + 1)
+    return Rule(f"an even number >= {bound}", lambda v: _finite(v) and v >= bound and v % 2 == 0, bound + 1,
+                below=bound - 2)
 
 
 def not_zero() -> Rule:
@@ -122,7 +127,7 @@ def free() -> Rule:
 def optional(rule: Rule) -> Rule:
     """`rule`, or null."""
     return Rule(f"{rule.condition} or null", lambda v: v is None or rule.ok(v), rule.counterexample,
-                f"{rule.says} (or null)" if rule.says else "", rule.path)
+                f"{rule.says} (or null)" if rule.says else "", rule.path, rule.ends, rule.below)
 
 
 def items(rule: Rule, length: int | None = None, min_length: int = 0, distinct: bool = False,
@@ -159,7 +164,8 @@ def items(rule: Rule, length: int | None = None, min_length: int = 0, distinct: 
         bad = [example, example]
     else:
         bad = NO_COUNTEREXAMPLE
-    return Rule("", ok, bad, ", ".join(parts))
+    below = NO_COUNTEREXAMPLE if rule.below is NO_COUNTEREXAMPLE else [rule.below] * (length or max(min_length, 1))
+    return Rule("", ok, bad, ", ".join(parts), below=below)
 
 
 def interval(rule: Rule | None = None) -> Rule:
