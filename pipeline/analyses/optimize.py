@@ -254,7 +254,7 @@ def importances(study: optuna.Study, cfg: OptimizeStudyConfig) -> pd.Series:
         if first in t.intermediate_values:
             view.add_trial(optuna.trial.create_trial(params=t.params, distributions=dists,
                                                      value=t.intermediate_values[first]))
-    if len({t.value for t in view.trials}) < 2:  # nothing to explain (fANOVA fails on zero variance)
+    if len({t.value for t in view.trials}) < 2:  # fANOVA needs some variance to share out
         return pd.Series(dtype=float)
     evaluator = optuna.importance.FanovaImportanceEvaluator(seed=int(cfg.optimize.seed))
     return pd.Series(optuna.importance.get_param_importances(view, evaluator=evaluator))
