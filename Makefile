@@ -94,3 +94,9 @@ sensitivity: $(STAMP)
 # A small budget: make calibrate ARGS="grid=smoke calibrate.trials=5 calibrate.rerun_step=15"
 calibrate: $(STAMP)
 	$(PY) -m pipeline.calibrate $(or $(ARGS),--default-study)
+
+# Mutation testing (mutmut, config in pyproject.toml): the modules that decide an answer against their fast
+# tests, niced; ARGS picks mutants, e.g. make mutate ARGS='"pipeline.sim.rules*"'. Results: mutmut results.
+.PHONY: mutate
+mutate: $(STAMP)
+	nice -n 10 $(VENV)/bin/mutmut run --max-children 1 $(ARGS)
