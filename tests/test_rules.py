@@ -9,16 +9,35 @@ import math
 import numpy as np
 import pytest
 
+from pipeline.model.robot import MM
 from pipeline.sim.outcome import FELL, NO_LIFTOFF, SUCCESS, TOO_LOW, UNFINISHED, UNSTABLE
-from pipeline.sim.rules import Rules, StepLog
+from pipeline.sim.rules import Rules, StepLog, Stop, landing_margin
+from pipeline.sim.spec import RunSpec
 from tests.conftest import jump_spec
 
 HIGH, LOW = 0.25, 0.15  # [m] heel and toe heights of a jump above and below the 200 mm threshold
 
 
 @pytest.fixture(scope="module")
-def rules() -> Rules:
-    return Rules(jump_spec())  # 1 ms, 2 s at most, threshold 200 mm, timeout 0.5 s, settle 0.1 s
+def spec() -> RunSpec:
+    return jump_spec()  # 1 ms, 2 s at most, threshold 200 mm, timeout 0.5 s, settle 0.1 s
+
+
+@pytest.fixture
+def rules(spec) -> Rules:
+    return Rules(spec)  # built per test: each test is one that builds it (mutation testing maps tests so)
+
+
+def test_the_limits_in_steps_energies_and_rates(rules):
+    """conf/outcome/paper.yaml and conf/sim at 1 ms, as the rules count them."""
+    robot = rules.robot
+    assert (rules.timeout_steps, rules.settle_steps, rules.max_steps) == (500, 100, 2000)
+    assert rules.settle_energy == pytest.approx(0.5 * robot.mass * 0.02**2, rel=1e-15)
+    assert (rules.tolerance, rules.threshold, rules.max_depth, rules.max_speed) == pytest.approx(
+        (0.5e-3, 0.2, 10e-3, 50.0), rel=1e-15)
+    assert rules.max_rate == pytest.approx(50.0 / robot.lengths[3], rel=1e-15)
+    assert rules._speed_limits.tolist() == [50.0, 50.0, *[rules.max_rate] * 4]
+    assert rules.early_stop and rules.timeout == 0.5
 
 
 def log_of(rules: Rules, n: int, *, liftoff: int | None = None, foot: tuple[int, int] | None = None,
@@ -115,8 +134,28 @@ def test_the_settle_window_restarts_after_a_state_that_is_not_calm(rules):
     assert decided(rules, log) == ("landed_settled", 300 + m - 1 + m, SUCCESS)
 
 
-def test_one_state_short_of_the_settle_window_is_not_settled(rules):
-    log = log_of(rules, 300 + rules.settle_steps - 2, liftoff=50, touchdown=300)
+def test_one_state_short_of_the_settle_window_is_not_settled_and_its_last_state_is(rules):
+    end = 300 + rules.settle_steps - 1
+    log = log_of(rules, end, liftoff=50, touchdown=300)
+    log.n = end - 1
+    assert rules.stop(log) is None
+    log.n = end
+    assert decided(rules, log) == ("landed_settled", end, SUCCESS)
+
+
+def test_calm_states_never_m_in_a_row_do_not_settle(rules):
+    m = rules.settle_steps
+    log = log_of(rules, 300 + 3 * m, liftoff=50, touchdown=300)
+    log.foot[300 + m // 2:300 + 3 * m:m // 2] = False  # a bounce every half window
+    assert rules.stop(log) is None
+
+
+def test_states_beyond_the_log_are_never_read(rules):
+    """A reused log holds a previous run's states beyond n: calm, on the ground, fallen, blown up."""
+    n = 300 + rules.settle_steps - 2
+    log = log_of(rules, rules.max_steps - 1, liftoff=50, touchdown=300)
+    log.body[n + 1:], log.derived.unstable[n + 1:] = True, True
+    log.n = n
     assert rules.stop(log) is None
 
 
@@ -154,14 +193,52 @@ def test_a_fall_after_a_low_jump_is_too_low(rules):
 
 
 def test_unstable_state_ends_the_run_and_does_not_count(rules):
-    """A blow-up at state 200 in the air: its height (absurd) is not the jump's."""
+    """A blow-up at state 200 in the air: its height (absurd) is not the jump's, the state before it is."""
     log = log_of(rules, 250, liftoff=50)
     log.derived.unstable[200] = True
     log.derived.heel[200] = log.derived.toe[200] = 50.0
+    log.derived.heel[199] = log.derived.toe[199] = 0.3
     stop = rules.stop(log)
     outcome = rules.outcome(log, stop, lambda theta: 0.0, math.inf, 10.0)
     assert (stop.reason, stop.k, outcome.category) == ("unstable", 200, UNSTABLE)
-    assert outcome.height == pytest.approx(HIGH * 1e3)
+    assert outcome.height == pytest.approx(300.0)
+
+
+def test_the_stop_state_itself_counts_for_the_height(rules):
+    n = rules.max_steps
+    log = log_of(rules, n, liftoff=50)
+    log.derived.heel[n] = log.derived.toe[n] = 0.3
+    assert rules.outcome(log, rules.stop(log), lambda theta: 0.0, math.inf, 10.0).height == pytest.approx(300.0)
+
+
+def test_may_stop_for_several_runs_says_which(rules):
+    """Three runs side by side (the native loop's rows): only the fallen, the touched-down and the blown-up."""
+    m = 5
+    foot, body, unstable = np.zeros((4, m), bool), np.zeros((4, m), bool), np.zeros((4, m), bool)
+    body[0, 2], foot[1, 3], unstable[2, 4] = True, True, True
+    first, n = np.full(4, 100), np.full(4, 104)
+    liftoff = np.array([-1, 101, 101, 101])
+    assert rules.may_stop_rows(foot, body, unstable, first, liftoff, n).tolist() == [True, True, True, False]
+
+
+def test_the_landing_margin_is_the_least_clearance_of_the_fall_links_from_touch_down_to_the_stop(rules):
+    """The crouch raised by 1 mm over states 300..310, lowest at 305: the margin is the fall links' clearance
+    there; NaN without touch-down or fall; a blown-up last state is left out."""
+    robot = rules.robot
+    log = log_of(rules, 400, liftoff=50, touchdown=300)
+    lift = np.full(401, 0.05)
+    lift[300:311] = 0.001 * (1 + np.abs(np.arange(300, 311) - 305))
+    log.q[:401, 1] += lift
+    fall = robot.clearances(robot.place(log.q[:401]))[1]
+    stop = Stop(310, "landed_settled", False, False, 50, 300)
+    assert landing_margin(robot, log, stop) == pytest.approx(fall[305] / MM, rel=1e-12)
+    assert fall[305] == fall[300:311].min() < fall[299]
+    assert math.isnan(landing_margin(robot, log, Stop(310, "max_time", False, False, 50, None)))
+    fallen = Stop(305, "fell", False, True, 50, None)  # a fall before any touch-down: at the fall
+    assert landing_margin(robot, log, fallen) == pytest.approx(fall[305] / MM, rel=1e-12)
+    blown = Stop(305, "unstable", True, False, 50, 300)  # the blown-up state 305 is left out
+    assert landing_margin(robot, log, blown) == pytest.approx(fall[300:305].min() / MM, rel=1e-12)
+    assert math.isnan(landing_margin(robot, log, Stop(300, "unstable", True, False, 50, 300)))
 
 
 def test_a_degenerate_wire_in_motion_is_unstable(rules):
@@ -232,3 +309,7 @@ def test_the_blow_up_limits(rules):
     depth[5] = np.nextafter(rules.max_depth, math.inf)
     q[0, 2] = math.nan
     assert rules.derive(q, qd, depth).unstable.tolist() == [True, False, True, True, False, True]
+    block = rules.derive(q.reshape(2, 3, 6), qd.reshape(2, 3, 6), depth.reshape(2, 3))  # k runs x m states
+    assert block.unstable.tolist() == [[True, False, True], [True, False, True]]
+    flat = rules.derive(q[1:], qd[1:], depth[1:])
+    assert np.array_equal(block.heel[:, 1:].ravel(), flat.heel[[0, 1, 3, 4]]) and block.heel.shape == (2, 3)
