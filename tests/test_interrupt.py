@@ -173,6 +173,7 @@ def test_ctrl_c_in_a_search_keeps_its_trials_and_the_same_command_resumes(tmp_pa
     assert (tmp_path / "run" / "optimize.md").exists()
 
 
+@pytest.mark.slow  # two processes, 15 s; tests/test_optimize.py checks the storage such a kill leaves in seconds
 def test_kill_9_inside_the_first_batch_of_a_search_still_evaluates_the_configured_robot(tmp_path):
     args = ["optimize.trials=4", "optimize.rungs=[4,8]", "optimize.batch=4", "robust=quick", "optimize.top=1",
             "optimize.final_runs=4", "optimize.verify=[]", "robust.tolerance_runs=2", "optimize.recordings=0",
