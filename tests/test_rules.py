@@ -313,3 +313,46 @@ def test_the_blow_up_limits(rules):
     assert block.unstable.tolist() == [[True, False, True], [True, False, True]]
     flat = rules.derive(q[1:], qd[1:], depth[1:])
     assert np.array_equal(block.heel[:, 1:].ravel(), flat.heel[[0, 1, 3, 4]]) and block.heel.shape == (2, 3)
+
+
+def test_every_field_of_the_outcome_row(rules):
+    """A jump with lift-off at state 50 (joints 0.1, 0.2, 0.3 rad past the crouch), heel 260 mm and toe 240 mm
+    high, CoM 300 mm, touch-down at 300 and settled: each field from the log, the wire and the tension."""
+    robot, m = rules.robot, rules.settle_steps
+    log = log_of(rules, 1000, liftoff=50, touchdown=300)
+    log.derived.heel[1:300] *= 0.26 / HIGH
+    log.derived.toe[1:300] *= 0.24 / HIGH
+    log.derived.com[1:1001] = 0.3
+    log.q[50, 3:] = np.asarray(robot.crouch) + [0.1, 0.2, 0.3]
+    log.derived.kinetic[50], log.derived.potential[50] = 0.4, 0.7
+    log.work[50] = 0.9
+    stop = rules.stop(log)
+    length = {tuple(robot.crouch): 0.2, tuple(log.q[50, 3:]): 0.17}  # the wire shortens 30 mm by lift-off
+    o = rules.outcome(log, stop, lambda theta: length[tuple(theta)], 0.02, 10.0)
+    e0 = sum(robot.mechanical_energy(tuple(log.q[0]), tuple(log.qd[0]), rules.gravity))
+    spring = 0.5 * robot.kp * (0.1**2 + 0.2**2 + 0.3**2)
+    assert (o.category, o.stop_reason, o.lifted_off, o.touched_down, o.fell, o.landed_upright) == (
+        SUCCESS, "landed_settled", True, True, False, True)
+    assert (o.t_liftoff, o.t_touchdown, o.t_end, o.steps) == pytest.approx((0.05, 0.3, (299 + m) * 1e-3, 299 + m))
+    assert (o.max_heel, o.max_toe, o.height, o.max_com) == pytest.approx((260.0, 240.0, 240.0, 300.0))
+    assert (o.wire_travel, o.wire_work, o.tendon_work) == pytest.approx((30.0, 10.0 * 0.02, 0.9))  # stroke 20 mm
+    assert (o.energy_gain, o.spring_energy) == pytest.approx((0.4 + 0.7 - e0, spring))
+    assert o.energy_excess == pytest.approx(0.4 + 0.7 - e0 + spring - 0.2)
+
+
+def test_a_wire_degenerate_at_the_start_gives_the_crouch_s_energy_and_no_height(rules):
+    log = log_of(rules, 0)
+    log.broken = True
+    stop = rules.stop(log)
+    o = rules.outcome(log, stop, lambda theta: 0.2, math.inf, 10.0)
+    assert (stop.reason, stop.k, o.category, o.steps) == ("degenerate_wire_in_motion", 0, UNSTABLE, 0)
+    assert o.height == o.max_heel == o.max_com == -math.inf and math.isnan(o.t_liftoff)
+    assert o.energy_gain == pytest.approx(0.0, abs=1e-12) and o.wire_travel == 0.0  # the crouch's own energy
+
+
+def test_may_stop_looks_at_the_first_new_state_and_not_beyond_the_log(rules):
+    log = log_of(rules, 100)
+    log.body[101:] = True  # a previous run's states
+    assert not rules.may_stop(log, 99)
+    log.body[100] = True
+    assert rules.may_stop(log, 99)
