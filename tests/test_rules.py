@@ -326,6 +326,7 @@ def test_every_field_of_the_outcome_row(rules):
     log.q[50, 3:] = np.asarray(robot.crouch) + [0.1, 0.2, 0.3]
     log.derived.kinetic[50], log.derived.potential[50] = 0.4, 0.7
     log.work[50] = 0.9
+    log.qd[1, 3] = 5.0  # moving after the first step: the start's energy is the crouch's at rest
     stop = rules.stop(log)
     length = {tuple(robot.crouch): 0.2, tuple(log.q[50, 3:]): 0.17}  # the wire shortens 30 mm by lift-off
     o = rules.outcome(log, stop, lambda theta: length[tuple(theta)], 0.02, 10.0)
@@ -343,6 +344,7 @@ def test_every_field_of_the_outcome_row(rules):
 def test_a_wire_degenerate_at_the_start_gives_the_crouch_s_energy_and_no_height(rules):
     log = log_of(rules, 0)
     log.broken = True
+    log.qd[1, 3] = 5.0  # a state the run never reached
     stop = rules.stop(log)
     o = rules.outcome(log, stop, lambda theta: 0.2, math.inf, 10.0)
     assert (stop.reason, stop.k, o.category, o.steps) == ("degenerate_wire_in_motion", 0, UNSTABLE, 0)
@@ -356,3 +358,46 @@ def test_may_stop_looks_at_the_first_new_state_and_not_beyond_the_log(rules):
     assert not rules.may_stop(log, 99)
     log.body[100] = True
     assert rules.may_stop(log, 99)
+
+
+def test_a_fall_at_the_touch_down_state_is_no_touch_down_and_a_low_touch_down_is_one(rules):
+    log = log_of(rules, 300, liftoff=50, touchdown=300)
+    log.body[300] = True
+    o = rules.outcome(log, rules.stop(log), lambda theta: 0.0, math.inf, 10.0)
+    assert (o.category, o.touched_down, o.landed_upright) == (FELL, False, False) and math.isnan(o.t_touchdown)
+    low = log_of(rules, 300, liftoff=50, touchdown=300, height=LOW)
+    o = rules.outcome(low, rules.stop(low), lambda theta: 0.0, math.inf, 10.0)
+    assert (o.category, o.touched_down, o.landed_upright, o.t_touchdown) == (TOO_LOW, True, False, 0.3)
+    air = log_of(rules, rules.max_steps, liftoff=50)
+    o = rules.outcome(air, rules.stop(air), lambda theta: 0.0, math.inf, 10.0)
+    assert (o.category, o.touched_down, o.landed_upright, o.fell) == (UNFINISHED, False, False, False)
+
+
+def test_the_timeout_wins_over_a_wire_degenerate_at_its_state(rules):
+    log = log_of(rules, rules.timeout_steps)
+    log.broken = True
+    assert decided(rules, log)[:2] == ("no_liftoff_timeout", rules.timeout_steps)
+
+
+def test_heights_after_the_touch_down_do_not_lift_a_low_jump_and_a_stale_touch_down_is_none(rules):
+    log = log_of(rules, 300, liftoff=50, touchdown=300, height=LOW)
+    log.derived.heel[301:305] = log.derived.toe[301:305] = HIGH  # beyond the stop (a previous run's states)
+    assert decided(rules, log) == ("touchdown_below_threshold", 300, TOO_LOW)
+    air = log_of(rules, 200, liftoff=50)
+    air.foot[201] = True  # a previous run's state on the ground, beyond n
+    assert rules.stop(air) is None
+
+
+def test_a_fall_at_the_first_step_keeps_that_state_s_height_and_energy(rules):
+    log = log_of(rules, 1)
+    log.body[1] = True
+    log.derived.heel[1], log.derived.toe[1] = 0.002, 0.001
+    log.derived.kinetic[1], log.derived.potential[1] = 0.3, 0.2
+    log.qd[1, 3] = 5.0  # the energy before the first step is the crouch's at rest (qd of state 0)
+    o = rules.outcome(log, rules.stop(log), lambda theta: 0.0, math.inf, 10.0)
+    e0 = sum(rules.robot.mechanical_energy(tuple(log.q[0]), (0.0,) * 6, rules.gravity))
+    assert (o.category, o.height, o.energy_gain) == (NO_LIFTOFF, pytest.approx(1.0), pytest.approx(0.5 - e0))
+
+
+def test_a_settle_time_shorter_than_two_steps_is_one_step():
+    assert Rules(jump_spec("outcome.settle_time=0.001")).settle_steps == 1
