@@ -365,6 +365,9 @@ def test_a_fall_at_the_touch_down_state_is_no_touch_down_and_a_low_touch_down_is
     log.body[300] = True
     o = rules.outcome(log, rules.stop(log), lambda theta: 0.0, math.inf, 10.0)
     assert (o.category, o.touched_down, o.landed_upright) == (FELL, False, False) and math.isnan(o.t_touchdown)
+    log.body[300], log.derived.unstable[300] = False, True  # blown up at the touch-down state: none either
+    o = rules.outcome(log, rules.stop(log), lambda theta: 0.0, math.inf, 10.0)
+    assert (o.category, o.touched_down) == (UNSTABLE, False)
     low = log_of(rules, 300, liftoff=50, touchdown=300, height=LOW)
     o = rules.outcome(low, rules.stop(low), lambda theta: 0.0, math.inf, 10.0)
     assert (o.category, o.touched_down, o.landed_upright, o.t_touchdown) == (TOO_LOW, True, False, 0.3)
@@ -383,7 +386,7 @@ def test_heights_after_the_touch_down_do_not_lift_a_low_jump_and_a_stale_touch_d
     log = log_of(rules, 300, liftoff=50, touchdown=300, height=LOW)
     log.derived.heel[301:305] = log.derived.toe[301:305] = HIGH  # beyond the stop (a previous run's states)
     assert decided(rules, log) == ("touchdown_below_threshold", 300, TOO_LOW)
-    air = log_of(rules, 200, liftoff=50)
+    air = log_of(rules, 200, liftoff=50, height=LOW)
     air.foot[201] = True  # a previous run's state on the ground, beyond n
     assert rules.stop(air) is None
 
