@@ -42,6 +42,14 @@ def test_wilson_matches_scipy(k, n):
     assert low == pytest.approx(ci.low, abs=1e-12) and high == pytest.approx(ci.high, abs=1e-12)
 
 
+@pytest.mark.parametrize("confidence", [0.5, 0.8, 0.9, 0.99, 0.999])
+@pytest.mark.parametrize("k,n", [(0, 16), (5, 16), (16, 16), (31, 32), (1, 1)])
+def test_wilson_matches_scipy_at_other_confidence_levels(k, n, confidence):
+    low, high = ens.wilson(k, n, confidence)
+    ci = binomtest(k, n).proportion_ci(confidence_level=confidence, method="wilson")
+    assert low == pytest.approx(ci.low, abs=1e-12) and high == pytest.approx(ci.high, abs=1e-12)
+
+
 def test_forced_success_and_failure_give_p_one_and_zero():
     """A design forced to succeed (or fail) every run: p 1 (0) with the Wilson bounds of n/n (0/n)."""
     rc = RobustConfig(sequential=False, max_runs=16)
@@ -167,6 +175,40 @@ def test_screened_equals_full(smoke):
     assert (skipped["successes"] == 0).all()
     assert set(robust_set(full, rc.p_min)["design_id"]) == set(robust_set(fast, rc.p_min)["design_id"])
     assert int(fast["runs"].sum()) < int(full["runs"].sum())
+
+
+NEAR_BEST = [(0, 0, 0, 0), (0, 0, -1, 0), (-1, 0, 0, 0), (-1, 1, -1, 0), (-1, -1, -1, -1), (1, 1, -1, 1),
+             (1, 1, 0, 1), (0, 1, 1, 1), (1, 1, 1, 1), (-1, 1, 1, 1)]  # 4 mm steps in (x_h, y_h, x_k, y_k)
+
+
+def _decision(row: pd.Series, p_min: float) -> str:
+    return "robust" if row["p_low"] > p_min else "not robust" if row["p_high"] < p_min else "undecided"
+
+
+def test_screened_decides_every_design_as_the_full_ensemble_does_where_designs_are_robust():
+    """Around conf/optimized/best.yaml's design (MuJoCo), where designs are robust, with nominal successes
+    jumping 214-275 mm (beyond the screening band, which the paper's robot set): each design's decision
+    (robust, not robust, undecided) with 32 runs each equals the screened, sequential one's, and every design
+    the screening skips is one the full ensemble finds not robust."""
+    cfg = pipeline_config("sim=mujoco", "+optimized=best")
+    spec, d, step = run_spec(cfg).sweep_key(), cfg.design, 4.0
+    designs = pd.DataFrame([{"design_id": i, "x_h": d.x_h + a * step, "y_h": d.y_h + b * step,
+                             "x_k": d.x_k + c * step, "y_k": d.y_k + e * step}
+                            for i, (a, b, c, e) in enumerate(NEAR_BEST)])
+    nominal = pd.DataFrame([o.as_row() for o, _ in Jumper(spec).run_many(
+        [design_of(r) for _, r in designs.iterrows()])])
+    rc = replace(cfg.robust, max_runs=32, first_runs=16, round_runs=16)
+    full = ens.robust_chunk(replace(rc, screen=False, sequential=False), spec, designs).set_index("design_id")
+    enter = ens.entering(pd.concat([designs, nominal], axis=1), cfg.outcome.height_threshold, rc)
+    fast = ens.robust_chunk(rc, spec, designs[enter].reset_index(drop=True)).set_index("design_id")
+    decided = {i: _decision(row, rc.p_min) for i, row in full.iterrows()}
+    assert set(decided.values()) == {"robust", "not robust", "undecided"}  # the comparison compares something
+    assert {i: _decision(row, rc.p_min) for i, row in fast.iterrows()} == {i: decided[i] for i in fast.index}
+    skipped = set(full.index) - set(fast.index)
+    assert skipped and all(decided[i] == "not robust" for i in skipped)
+    assert (nominal.loc[list(skipped), "category"] != SUCCESS).all()  # a nominal success always enters
+    assert (nominal.loc[nominal["category"] == SUCCESS, "height"] > cfg.outcome.height_threshold
+            + rc.screen_above).any()
 
 
 def test_tolerance_radius_rule():

@@ -224,6 +224,8 @@ class OptimizeStudyConfig(JumpConfig):
         require(not ENGINES[str(self.sim.engine)].held_out, f"{prefix}sim.engine", self.sim.engine,
                 "is held out: no search runs in it (optimize.verify checks the winner there)")
         require(bool(self.search), f"{prefix}search", {}, "names no parameter to search")
+        require(self.optimize.final_seed != self.robust.seed, f"{prefix}optimize.final_seed", self.optimize.final_seed,
+                f"must differ from robust.seed={self.robust.seed}: the re-runs' members would be the search's own")
         for name, p in self.search.items():
             for what, key in (("key", p.key), *(("moves", k) for k in p.moves), *(("scales", k) for k in p.scales)):
                 at = f"{prefix}search.{name}.{what}"
