@@ -81,6 +81,7 @@ bench: $(STAMP)
 	PYTHONPATH=. $(PY) benchmarks/drake_cost.py 100
 	PYTHONPATH=. $(PY) benchmarks/drake_settings.py
 	PYTHONPATH=. $(PY) benchmarks/drake_judge.py means
+	PYTHONPATH=. $(PY) benchmarks/search_engines_cost.py 8 pybullet robust=builder
 
 view: $(STAMP)
 	$(PY) -m pipeline.view

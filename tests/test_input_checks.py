@@ -45,7 +45,8 @@ UNKNOWN = [  # (config, overrides, the one line names)
     ("jump", ["sim.dtt=3"], "sim.dtt=3: sim has no key dtt (did you mean sim.dt?)"),
     ("jump", ["+sim.dtt=3"], "sim.dtt=3: sim has no key dtt (did you mean sim.dt?)"),
     ("jump", ["++sim.dtt=3"], "sim.dtt=3: sim has no key dtt (did you mean sim.dt?)"),
-    ("jump", ["+foo=1"], "foo=1: the config has no key foo (its keys: robot, actuator, tendon, sim, outcome, design)"),
+    ("jump", ["+foo=1"], "foo=1: the config has no key foo (its keys: robot, actuator, tendon, sim, outcome, design, "
+                        "jump)"),
     ("jump", ["+robot.thigh.masss=3"], "robot.thigh.masss=3: robot.thigh has no key masss (did you mean "
                                        "robot.thigh.mass?)"),
     ("jump", ["robot.thigh.heigth=120"], "robot.thigh.heigth=120: robot.thigh has no key heigth (did you mean "

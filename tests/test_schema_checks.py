@@ -167,13 +167,12 @@ BETWEEN_KEYS = {"robot.lever": "0 mm: the default wire end P3a lies 15 mm off th
                 "optimize.final_seed": "0: robust.seed is 0 too, the re-runs would be the search's members"}
 
 
-@pytest.mark.parametrize("config", sorted({c for c, *_ in ranged()}))
+@pytest.mark.parametrize("config", sorted({c for c, key, _, kept in ranged() if kept and key not in BETWEEN_KEYS}))
 def test_the_closed_ends_pass_the_real_check(config, tmp_path):
     """Every closed end of the entry point's ranged keys at once (its bounds themselves, not a value near
-    them) passes the command line's check."""
+    them) passes the command line's check (an entry point whose own keys have only open ends has no case)."""
     overrides = [f"{key}={typed(end)}" for c, key, end, kept in ranged()
                  if c == config and kept and key not in BETWEEN_KEYS]
-    assert overrides
     check(config, [*base(config, tmp_path), *overrides], writes_run_dir=config != "jump")
 
 
