@@ -28,13 +28,33 @@ def run_jump(*args: str) -> subprocess.CompletedProcess:
     return subprocess.run([sys.executable, "-m", "pipeline.jump", *args], capture_output=True, text=True)
 
 
-@pytest.mark.parametrize(("override", "named"), BAD)
-def test_bad_value_exits_2_with_one_line(override, named):
-    result = run_jump(*override.split())
+def jump_in_process(monkeypatch, capsys, *args: str) -> subprocess.CompletedProcess:
+    """`pipeline.jump.main()` as the process runs it (same argv, same exit), without a new interpreter."""
+    from pipeline import jump
+
+    monkeypatch.setattr(sys, "argv", ["pipeline.jump", *args])
+    with pytest.raises(SystemExit) as done:
+        jump.main()
+    out, err = capsys.readouterr()
+    return subprocess.CompletedProcess(sys.argv, done.value.code, out, err)
+
+
+def assert_bad_value_line(result: subprocess.CompletedProcess, named: str) -> None:
     assert result.returncode == 2, result.stderr
     lines = result.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("error: ") and named in lines[0], result.stderr
     assert "Traceback" not in result.stderr
+
+
+@pytest.mark.parametrize(("override", "named"), BAD)
+def test_bad_value_exits_2_with_one_line(override, named, monkeypatch, capsys):
+    assert_bad_value_line(jump_in_process(monkeypatch, capsys, *override.split()), named)
+
+
+def test_bad_value_as_a_process_exits_2_with_one_line():
+    """The real process (its exit status, nothing else on stderr) for one case; the rest run in-process."""
+    override, named = BAD[0]
+    assert_bad_value_line(run_jump(*override.split()), named)
 
 
 def test_wire_through_a_joint_is_bad_input_for_a_single_jump():
