@@ -24,11 +24,12 @@ REPO = Path(__file__).resolve().parent.parent
 
 @pytest.fixture(scope="module")
 def sweep(tmp_path_factory) -> tuple[Path, pd.DataFrame]:
-    """`python -m pipeline grid=smoke` (81 designs, ~10 s) into a fresh run directory and cache."""
+    """`python -m pipeline grid=smoke` (81 designs, ~10 s) into a fresh run directory and cache; the robust and
+    stability stages are off: a replay reproduces the nominal sweep's table, which they do not change."""
     tmp = tmp_path_factory.mktemp("sweep")
     # at mu 0.5 the smoke grid holds a success (at the default 0.8 none), which the tests replay
     cmd = [sys.executable, "-m", "pipeline", "grid=smoke", "sim.friction=0.5", f"cache_dir={tmp}/cache",
-           f"hydra.run.dir={tmp}/run", "replay.enabled=false"]
+           f"hydra.run.dir={tmp}/run", "replay.enabled=false", "robust=off", "stability.factors=[]"]
     done = subprocess.run(cmd, cwd=tmp, capture_output=True, text=True, timeout=300)
     assert done.returncode == 0, done.stderr[-3000:]
     run = tmp / "run"
