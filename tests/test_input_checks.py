@@ -173,7 +173,7 @@ def test_one_jump_in_each_engine_beside_impostor_folders(impostors):
 
 def test_ode_sweep_in_workers_beside_an_ode_folder(impostors):
     """The run directory itself is `ode/...`; two chunks of 8 designs run in two loky workers."""
-    result = entry("pipeline", *FAST, "grid.step=30", "sim=ode", "chunk_size=8", "executor.n_jobs=2",
+    result = entry("pipeline", *FAST, "grid.step=30", "sim=ode", "chunk_size=8", "executor.n_jobs=2", "robust=off",
                    "cache_dir=cache", "hydra.run.dir=ode/run", cwd=impostors)
     assert result.returncode == 0, result.stderr[-3000:]
     outcomes = pd.read_parquet(impostors / "ode" / "run" / "outcomes.parquet")
@@ -358,8 +358,8 @@ def test_paths_hydra_reads_only_quoted_are_quoted():
 def test_a_run_directory_with_letters_outside_ascii_works_end_to_end(tmp_path):
     where = tmp_path / "ünï cödé"
     run, cache = where / "rün (1)", where / "cäche#1"
-    done = entry("pipeline", "grid=smoke", "sim=mujoco", "robust=off", "stability.factors=[]", "replay.enabled=false",
-                 f"hydra.run.dir={run}", f"cache_dir={cache}", cwd=tmp_path, timeout=300)
+    done = entry("pipeline", "grid=smoke", "grid.step=30", "sim=mujoco", "robust=off", "stability.factors=[]",
+                 "replay.enabled=false", f"hydra.run.dir={run}", f"cache_dir={cache}", cwd=tmp_path, timeout=300)
     assert done.returncode == 0, done.stderr[-3000:]
     assert (run / "report.md").is_file() and any(cache.iterdir())
     umask = os.umask(0o022)
