@@ -96,18 +96,20 @@ def test_every_run_says_which_robot():
     assert "robot.thigh 30, 20, 100, 25 (paper 30, 20, 113.75, 25)" in line and "robot.kp_flight 0.4" in line
 
 
-@pytest.mark.parametrize("example", [["robot=scaled", "actuator=strong"], ["robot=long_foot"], ["robot=long_thigh"]],
+# each grid: its own pulley regions' corners and centres or corners only (scaled: 45 mm wide, the others 30 mm)
+@pytest.mark.parametrize("example", [["robot=scaled", "actuator=strong", "grid.step=22.5"],
+                                     ["robot=long_foot", "grid.step=30"], ["robot=long_thigh", "grid.step=30"]],
                          ids=["scaled", "long_foot", "long_thigh"])
 def test_the_example_robots_run_end_to_end(example, tmp_path):
     run = tmp_path / "run"
-    result = subprocess.run([sys.executable, "-m", "pipeline", *example, "grid=smoke", "sim=mujoco", "robust=quick",
+    result = subprocess.run([sys.executable, "-m", "pipeline", "grid=smoke", *example, "sim=mujoco", "robust=quick",
                              f"cache_dir={tmp_path / 'cache'}", f"hydra.run.dir={run}"],
                             capture_output=True, text=True, timeout=600)
     assert result.returncode == 0, result.stderr[-3000:]
     outcomes = pd.read_parquet(run / "outcomes.parquet")
     name = example[0].split("=")[1]
-    cfg = OmegaConf.to_object(compose_config("pipeline", [*example, "grid=smoke"]))
-    designs = len(make_grid(cfg.grid))  # its own pulley regions at 15 mm
+    cfg = OmegaConf.to_object(compose_config("pipeline", ["grid=smoke", *example]))
+    designs = len(make_grid(cfg.grid))  # its own pulley regions
     assert len(outcomes) == designs and outcomes["category"].notna().all()
     report = (run / "report.md").read_text()
     assert f"robot {name} (" in report
