@@ -87,7 +87,8 @@ def test_smoke_dag_end_to_end_then_reuse_then_cluster_change(tmp_path):
     assert "were not run in other engines" in (tmp_path / "run3" / "report.md").read_text()
     assert status["simulate"] == status["stability dt/2"] == status["grid"] == "reused"
 
-    _, lines = run(tmp_path, "run4", "replay.enabled=false", "sim.dt=0.002")
+    # the stages after simulate recompute too; robust and stability are off to keep that cheap
+    _, lines = run(tmp_path, "run4", "replay.enabled=false", "sim.dt=0.002", "robust=off", "stability.factors=[]")
     assert stage_status(lines)["simulate"] == "computed"
 
 
