@@ -108,21 +108,43 @@ BAD_INPUT = [
 ]
 
 
-def test_bad_input_exits_2_with_one_line(tmp_path):
-    def attempt(case: int) -> tuple[list[str], str, subprocess.CompletedProcess]:
-        args, named = BAD_INPUT[case]
-        where = tmp_path / str(case)  # should the check miss, nothing runs in the checkout or its cache
-        where.mkdir()
-        return args, named, cli(*args, f"cache_dir={where / 'cache'}", f"hydra.run.dir={where / 'out'}",
-                                f"hydra.sweep.dir={where / 'out'}", cwd=where)
+def bad_input_args(case: int, where: Path) -> list[str]:
+    """The case's command line; should the check miss, nothing runs in the checkout or its cache."""
+    where.mkdir()
+    return [*BAD_INPUT[case][0], f"cache_dir={where / 'cache'}", f"hydra.run.dir={where / 'out'}",
+            f"hydra.sweep.dir={where / 'out'}"]
 
-    with concurrent.futures.ThreadPoolExecutor(4) as pool:
-        results = list(pool.map(attempt, range(len(BAD_INPUT))))
-    for args, named, result in results:
-        lines = result.stderr.strip().splitlines()
-        assert result.returncode == 2, (args, result.stderr[-2000:])
-        assert len(lines) == 1 and lines[0].startswith("error: ") and named in lines[0], (args, result.stderr)
-        assert "Traceback" not in result.stderr and not result.stdout, args
+
+def assert_bad_input_line(case: int, result: subprocess.CompletedProcess) -> None:
+    args, named = BAD_INPUT[case]
+    lines = result.stderr.strip().splitlines()
+    assert result.returncode == 2, (args, result.stderr[-2000:])
+    assert len(lines) == 1 and lines[0].startswith("error: ") and named in lines[0], (args, result.stderr)
+    assert "Traceback" not in result.stderr and not result.stdout, args
+
+
+def test_bad_input_exits_2_with_one_line(tmp_path, monkeypatch, capsys):
+    """`pipeline.__main__.main()` in-process, with the argv and working directory the process would have."""
+    from pipeline import __main__ as entry
+
+    for case in range(len(BAD_INPUT)):
+        where = tmp_path / str(case)
+        monkeypatch.setattr(sys, "argv", ["pipeline", *bad_input_args(case, where)])
+        monkeypatch.chdir(where)
+        with pytest.raises(SystemExit) as done:
+            entry.main()
+        out, err = capsys.readouterr()
+        assert_bad_input_line(case, subprocess.CompletedProcess(sys.argv, done.value.code, out, err))
+    assert not list(tmp_path.glob("*/out")) and not list(tmp_path.glob("*/cache"))  # nothing started
+
+
+def test_bad_input_as_a_process_exits_2_with_one_line(tmp_path):
+    """The real process (exit status, nothing else on stderr) for a single run and a multirun."""
+    cases = [0, next(k for k, (args, _) in enumerate(BAD_INPUT) if args[0] == "-m")]
+    with concurrent.futures.ThreadPoolExecutor(2) as pool:
+        results = list(pool.map(lambda k: cli(*bad_input_args(k, tmp_path / str(k)), cwd=tmp_path / str(k)), cases))
+    for case, result in zip(cases, results, strict=True):
+        assert_bad_input_line(case, result)
     assert not list(tmp_path.glob("*/out")) and not list(tmp_path.glob("*/cache"))  # nothing started
 
 
