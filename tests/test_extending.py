@@ -76,7 +76,7 @@ from pipeline.sim.spec import run_spec
 from pipeline.stages.simulate import simulate_chunk
 rows = {}
 for engine in ("pybullet", "toy"):
-    cfg = OmegaConf.to_object(compose_config("pipeline", ["grid=smoke", f"sim={engine}"]))
+    cfg = OmegaConf.to_object(compose_config("pipeline", ["grid=smoke", "grid.step=30", f"sim={engine}"]))
     table = simulate_chunk(run_spec(cfg).sweep_key(), make_grid(cfg.grid))
     rows[engine] = table.drop(columns="design_id").to_json()
 print(json.dumps({"names": [str(e) for e in EngineName], "same": rows["pybullet"] == rows["toy"],
