@@ -168,9 +168,9 @@ def test_jump_rows_local_and_dask_agree(cluster):
     rng = random.Random(7)
     axis = [i * 1.5 for i in range(21)]
     designs = [DesignConfig(rng.choice(axis), -125 + rng.choice(axis), -15 + rng.choice(axis),
-                            -238.75 + rng.choice(axis)) for _ in range(9)]
+                            -238.75 + rng.choice(axis)) for _ in range(6)]
     designs[0] = DesignConfig(25.7, -102.5, -5.6, -217.85)  # Table 2, cluster 1
-    chunks = [designs[i:i + 3] for i in range(0, len(designs), 3)]
+    chunks = [designs[i:i + 3] for i in range(0, len(designs), 3)]  # two chunks: both local workers busy
     fn = functools.partial(jump_rows, jump_config())
     serial = json.dumps(map_chunks(fn, chunks, LOCAL1))
     assert json.dumps(map_chunks(fn, chunks, LOCAL2)) == serial
