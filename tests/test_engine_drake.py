@@ -51,14 +51,6 @@ def test_drake_is_imported_only_when_asked_for():
     assert out.strip().splitlines()[-1] == "False"
 
 
-@pytest.mark.parametrize("override", ["sim.drake.solver=pgs", "sim.drake.contact=soft", "sim.drake.stiffness=0",
-                                      "sim.drake.relaxation_time=-1", "sim.drake.dissipation=-1"])
-def test_bad_drake_settings_are_rejected(override):
-    """Before any work: the config's validation names the key (the engine never sees the value)."""
-    with pytest.raises(ConfigError, match=re.escape(override.split("=")[0] + "=")):
-        validate(jump_config("sim=drake", override))
-
-
 def test_restitution_is_rejected():
     with pytest.raises(ConfigError, match="sim.restitution"):
         validate(jump_config("sim=drake", "sim.restitution=0.5"))

@@ -5,16 +5,14 @@ ODE's Python bindings are required (CI installs Debian's python3-pyode): not ski
 from __future__ import annotations
 
 import math
-import re
 import sys
 
 import pytest
 
-from pipeline.config import ConfigError, validate
 from pipeline.sim.engine import EngineUnavailable, torque_engine
 from pipeline.sim.engine.ode_engine import MISSING_ODE, OdeEngine
 from pipeline.sim.jumper import Jumper
-from tests.conftest import jump_config, jump_spec
+from tests.conftest import jump_spec
 from tests.test_engines import engine_fixture
 from tests.test_jump import CLUSTERS
 
@@ -33,14 +31,6 @@ def test_missing_ode_says_how_to_install(engine, monkeypatch):
     with pytest.raises(EngineUnavailable) as err:
         torque_engine(engine.sim)
     assert str(err.value) == MISSING_ODE and "apt-get install python3-pyode" in MISSING_ODE
-
-
-@pytest.mark.parametrize("override", ["sim.ode.erp=0", "sim.ode.contact_erp=1.5", "sim.ode.cfm=-1e-9",
-                                      "sim.ode.max_contacts=0", "sim.ode.stop_margin=0.1"])
-def test_bad_ode_settings_are_rejected(override):
-    """Before any work: the config's validation names the key (the engine never sees the value)."""
-    with pytest.raises(ConfigError, match=re.escape(override.split("=")[0] + "=")):
-        validate(jump_config("sim=ode", override))
 
 
 def test_stays_in_the_plane():

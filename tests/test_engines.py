@@ -8,6 +8,7 @@ from __future__ import annotations
 import json
 import math
 import random
+import re
 import subprocess
 import sys
 
@@ -15,7 +16,7 @@ import numpy as np
 import pytest
 
 from pipeline.config import ENGINES as REGISTRY
-from pipeline.config import DesignConfig
+from pipeline.config import ConfigError, DesignConfig, validate
 from pipeline.sim.engine import torque_engine
 from pipeline.sim.engine.pybullet_engine import pb
 from pipeline.sim.jumper import Jumper, simulate
@@ -296,3 +297,16 @@ def test_no_engine_prints_a_banner(tmp_path):
         capture_output=True, text=True, timeout=300)
     assert result.returncode == 0, result.stderr[-2000:]
     assert "build time" not in result.stdout + result.stderr
+
+
+BAD_SETTINGS = [("ode", o) for o in ("sim.ode.erp=0", "sim.ode.contact_erp=1.5", "sim.ode.cfm=-1e-9",
+                                     "sim.ode.max_contacts=0", "sim.ode.stop_margin=0.1")] + [
+    ("drake", o) for o in ("sim.drake.solver=pgs", "sim.drake.contact=soft", "sim.drake.stiffness=0",
+                           "sim.drake.relaxation_time=-1", "sim.drake.dissipation=-1")]
+
+
+@pytest.mark.parametrize(("engine", "override"), BAD_SETTINGS, ids=[o for _, o in BAD_SETTINGS])
+def test_bad_engine_settings_are_rejected(engine, override):
+    """Before any work: the config's validation names the key (the engine never sees the value)."""
+    with pytest.raises(ConfigError, match=re.escape(override.split("=")[0] + "=")):
+        validate(jump_config(f"sim={engine}", override))
