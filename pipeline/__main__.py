@@ -12,6 +12,7 @@ from pipeline import cli
 from pipeline.config import PipelineConfig
 from pipeline.execution.cost import duration, sweep_seconds
 from pipeline.sim.checks import check_sweep_inputs
+from pipeline.sim.engine_specs import engine_specs
 
 
 def about(cfg: PipelineConfig) -> str:
@@ -37,7 +38,7 @@ def _task(dcfg: DictConfig) -> None:
     from pipeline.study.dag import run_study
 
     cfg: PipelineConfig = OmegaConf.to_object(dcfg)
-    results = run_study(cfg, cli.engine_specs(cfg, cfg.compare.engines))
+    results = run_study(cfg, engine_specs(cfg, cfg.compare.engines))
     write_study(Path(HydraConfig.get().runtime.output_dir), results)
 
 

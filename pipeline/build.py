@@ -20,6 +20,7 @@ from pipeline.config import CONF_DIR, BuildConfig, ConfigError, Measured, Measur
 from pipeline.config.rules import check_tree
 from pipeline.kit import Reliability, Specs, kit_problem, write_kit
 from pipeline.sim.checks import check_jump_inputs
+from pipeline.sim.engine_specs import engine_sim
 from pipeline.sim.libraries import library_problem
 from pipeline.sim.spec import run_spec
 
@@ -93,7 +94,7 @@ def check_inputs(cfg: BuildConfig) -> None:
 
 def specs_of(cfg: BuildConfig) -> Specs:
     """The nominal jump's run and the model files' (each engine with its own settings at cfg's timestep)."""
-    engine = {e: run_spec(dataclasses.replace(cfg, sim=dataclasses.replace(cli.engine_sim(e), dt=cfg.sim.dt)))
+    engine = {e: run_spec(dataclasses.replace(cfg, sim=dataclasses.replace(engine_sim(e), dt=cfg.sim.dt)))
               for e in MODEL_ENGINES}
     return Specs(run_spec(cfg), engine["mujoco"], engine["pybullet"])
 

@@ -19,6 +19,7 @@ from omegaconf import DictConfig, OmegaConf
 from pipeline import cli
 from pipeline.config import ConfigError, StudyConfig
 from pipeline.sim.checks import check_sweep_inputs
+from pipeline.sim.engine_specs import engine_sim
 from pipeline.sim.libraries import library_problem
 
 DEFAULT_STUDY = "--default-study"
@@ -65,7 +66,7 @@ def _task(dcfg: DictConfig) -> None:
     if c.evaluate and c.setting_file:
         cfg = cli.merge_setting(cfg, c.setting_file, "calibrate.setting_file")
     start_from = cli.merge_setting(cfg, c.start_from, "calibrate.start_from") if c.start_from else None
-    second = cli.engine_sim(str(c.second_engine)) if c.second_engine is not None else None
+    second = engine_sim(str(c.second_engine)) if c.second_engine is not None else None
     run_calibration(cfg, Path(HydraConfig.get().runtime.output_dir), second, start_from)
 
 

@@ -20,6 +20,7 @@ from pipeline.analyses.compare import run_compare
 from pipeline.config import ConfigError, PipelineConfig
 from pipeline.config.rules import require
 from pipeline.execution.cost import duration, sweep_seconds
+from pipeline.sim.engine_specs import engine_specs
 from pipeline.sim.libraries import library_problem
 
 
@@ -54,7 +55,7 @@ def check_inputs(cfg: PipelineConfig) -> None:
 
 def _task(dcfg: DictConfig) -> None:
     cfg: PipelineConfig = OmegaConf.to_object(dcfg)
-    run_compare(cfg, cli.engine_specs(cfg, cfg.compare.engines), Path(HydraConfig.get().runtime.output_dir))
+    run_compare(cfg, engine_specs(cfg, cfg.compare.engines), Path(HydraConfig.get().runtime.output_dir))
 
 
 def main() -> None:

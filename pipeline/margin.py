@@ -15,6 +15,7 @@ from omegaconf import DictConfig, OmegaConf
 
 from pipeline import cli
 from pipeline.config import ConfigError, OptimizeStudyConfig
+from pipeline.sim.engine_specs import engine_sim
 from pipeline.sim.libraries import library_problem
 from pipeline.sim.spec import run_spec
 
@@ -47,7 +48,7 @@ def _task(dcfg: DictConfig) -> None:
     cfg: OptimizeStudyConfig = OmegaConf.to_object(dcfg)
     out = Path(HydraConfig.get().runtime.output_dir)
     m, rc = cfg.margin, replace(cfg.robust, seed=cfg.margin.seed)
-    specs = {str(e): run_spec(cfg if str(e) == str(cfg.sim.engine) else replace(cfg, sim=cli.engine_sim(str(e))))
+    specs = {str(e): run_spec(cfg if str(e) == str(cfg.sim.engine) else replace(cfg, sim=engine_sim(str(e))))
              for e in m.engines}
     members = margin_runs(specs, rc, [float(s) for s in m.scales], m.runs, cfg.executor)
     table = margin_table(members, rc.confidence)

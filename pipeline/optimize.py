@@ -16,6 +16,7 @@ from omegaconf import DictConfig, OmegaConf
 from pipeline import cli
 from pipeline.config import ConfigError, OptimizeStudyConfig
 from pipeline.execution.cost import duration, optimize_seconds
+from pipeline.sim.engine_specs import engine_sim
 from pipeline.sim.libraries import library_problem
 
 DEFAULT_STUDY = "--default-study"
@@ -62,7 +63,7 @@ def _task(dcfg: DictConfig) -> None:
     cfg: OptimizeStudyConfig = OmegaConf.to_object(dcfg)
     out = Path(HydraConfig.get().runtime.output_dir)
     named = [*cfg.optimize.verify, *cfg.optimize.engines]
-    sims = {str(e): cli.engine_sim(str(e)) for e in named if str(e) != str(cfg.sim.engine)}
+    sims = {str(e): engine_sim(str(e)) for e in named if str(e) != str(cfg.sim.engine)}
     write_optimization(out, run_optimization(cfg, out, sims))
 
 

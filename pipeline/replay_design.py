@@ -13,7 +13,7 @@ import sys
 from pathlib import Path
 
 from pipeline.cli.args import Parser, design_id, out_file, run_dir
-from pipeline.cli.compose import unusable_dir
+from pipeline.cli.checks import unusable_dir
 from pipeline.cli.rundir import ReplayInputError, load_config, load_row, recording_line
 from pipeline.model.design import design_of
 from pipeline.sim.outcome import Outcome

@@ -17,7 +17,7 @@ from omegaconf import OmegaConf
 
 from pipeline.analyses.robust.ensemble import tolerance_curve, tolerance_radius
 from pipeline.cli.args import Parser, config_value, design_id, numbers, out_file, run_dir
-from pipeline.cli.compose import unusable_dir
+from pipeline.cli.checks import unusable_dir
 from pipeline.cli.rundir import CONFIG, ReplayInputError, load_config, load_row
 from pipeline.config import RobustConfig
 from pipeline.model.design import design_of

@@ -5,9 +5,10 @@ from __future__ import annotations
 import pytest
 from omegaconf import OmegaConf
 
-from pipeline.cli import compose_config, engine_specs
+from pipeline.cli import compose_config
 from pipeline.config import JumpConfig, PipelineConfig
 from pipeline.model.robot import Robot, build_robot
+from pipeline.sim.engine_specs import engine_specs
 from pipeline.sim.spec import RunSpec, run_spec
 
 

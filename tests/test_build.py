@@ -21,7 +21,7 @@ from omegaconf import OmegaConf
 
 from pipeline.build import about, check_inputs, load_measured, measured_for, specs_of
 from pipeline.cli import UsageError, check, compose_config
-from pipeline.cli.compose import help_text
+from pipeline.cli.entry import help_text
 from pipeline.config import BuildConfig
 from pipeline.kit import kit_problem, write_kit
 from pipeline.model.tendon import Wire

@@ -6,7 +6,8 @@ import pandas as pd
 from omegaconf import OmegaConf
 
 from pipeline.analyses.compare import pair_metrics, run_compare
-from pipeline.cli import compose_config, engine_sim, engine_specs
+from pipeline.cli import compose_config
+from pipeline.sim.engine_specs import engine_sim, engine_specs
 
 
 def test_identical_tables_agree_completely_and_shifted_heights_show():

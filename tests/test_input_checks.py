@@ -348,7 +348,7 @@ def test_an_unreachable_scheduler_is_one_line_within_seconds(tmp_path):
 # 12. Paths Hydra's grammar reads only quoted (letters outside ASCII, signs) simply work.
 
 def test_paths_hydra_reads_only_quoted_are_quoted():
-    from pipeline.cli.compose import quoted
+    from pipeline.cli.overrides import quoted
 
     assert quoted(["hydra.run.dir=/tmp/rün", "cache_dir=/tmp/c#1 (x)", "design.x_h=ü", "sim.dt=0.001,0.002",
                    "-m", "grid=smoke", "calibrate.start_from=it's.yaml"]) == [

@@ -149,17 +149,18 @@ def test_bad_input_as_a_process_exits_2_with_one_line(tmp_path):
 
 
 def test_multirun_check_covers_every_swept_value_beyond_the_cap(monkeypatch):
-    from pipeline.cli import compose as cli_module
+    from pipeline import cli
+    from pipeline.cli import overrides as cli_module
 
     monkeypatch.setattr(cli_module, "MAX_CHECKED_COMBINATIONS", 6)  # 3 x 3 x 2 = 18 combinations: too many
     sweep = ["sim.dt=0.001,0.002,0.003", "sim.friction=0.5,0.6,0.7", "tendon=wire,eq1"]
-    combos = cli_module._combinations(sweep)
+    combos = cli_module.combinations(sweep)
     assert len(combos) == 1 + 2 + 2 + 1
     for k, override in enumerate(sweep):  # every swept value is composed at least once
         key, values = override.split("=")
         assert {c[k] for c in combos} == {f"{key}={v}" for v in values.split(",")}
-    with pytest.raises(cli_module.UsageError, match=r"sim.friction=-1: must be >= 0"):
-        cli_module.check("pipeline", ["-m", sweep[0], "sim.friction=0.5,0.6,-1", sweep[2]])
+    with pytest.raises(cli.UsageError, match=r"sim.friction=-1: must be >= 0"):
+        cli.check("pipeline", ["-m", sweep[0], "sim.friction=0.5,0.6,-1", sweep[2]])
 
 
 # 2. Degenerate designs of the grid are outcomes, not errors.

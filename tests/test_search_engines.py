@@ -41,7 +41,7 @@ def test_engine_settings_are_checked_in_one_line():
 
 @pytest.mark.slow  # about 10 s of CPU: two small studies, one of them in pybullet too
 def test_every_engine_for_the_trials_that_reach_the_engine_rung(tmp_path):
-    from pipeline.cli import engine_sim
+    from pipeline.sim.engine_specs import engine_sim
 
     base = composed(*SMALL, "optimize.trials=4")
     ours = composed(*SMALL, "optimize.trials=4", "optimize.engines=[pybullet]", "optimize.paired=true")

@@ -10,7 +10,7 @@ import dataclasses
 from collections.abc import Callable
 from pathlib import Path
 
-from pipeline.cli.compose import unusable_dir
+from pipeline.cli.checks import unusable_dir
 from pipeline.config.rules import rules_of
 
 TYPED = "="  # an option type's message starts with it: argparse then prefixes only the option's name

@@ -11,7 +11,7 @@ import yaml
 from omegaconf import OmegaConf
 from omegaconf.errors import OmegaConfBaseException
 
-from pipeline.cli.compose import one_line
+from pipeline.cli.messages import one_line
 from pipeline.config import ConfigError, PipelineConfig, validate
 
 CONFIG = Path(".hydra") / "config.yaml"
