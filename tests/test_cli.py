@@ -82,7 +82,8 @@ def test_a_low_jump_that_falls_reads_as_one_story():
 
 
 def test_the_energy_line_knows_eq1_is_not_energy_consistent():
-    from pipeline.sim.outcome import TOO_LOW, Outcome, describe
+    from pipeline.sim.describe import describe
+    from pipeline.sim.outcome import TOO_LOW, Outcome
 
     outcome = Outcome(TOO_LOW, "touchdown_below_threshold", True, 0.12, 29.0, 7.0, 7.0, 136.0, True, 0.195, False,
                       False, 0.195, 195, -4.2, -0.042, 0.042, 0.0325, 0.0032, 0.0776)

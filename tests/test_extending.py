@@ -1,12 +1,14 @@
 """The extension points of docs/extending.md, each as the walk-through says: every registered engine is
 complete; a new engine is one module, one registry row and one YAML; a new robust factor leaves the
-existing members unchanged and reaches the report and the recordings."""
+existing members unchanged and reaches the report and the recordings; a new outcome rule is one member and
+one row of the rules' table, and ends the runs it fires in and no other."""
 
 from __future__ import annotations
 
 import dataclasses
 import importlib
 import json
+import math
 import os
 import shutil
 import subprocess
@@ -20,7 +22,10 @@ import yaml
 from pipeline.analyses.robust import factors as robust_factors
 from pipeline.config import CONF_DIR, ENGINES, RobustConfig, validate
 from pipeline.execution.cache import code_version
+from pipeline.sim.jumper import simulate
 from pipeline.sim.libraries import library_problem
+from pipeline.sim.outcome import CATEGORIES, FELL, Outcome
+from pipeline.sim.rules import RULES, StopReason, rule_of
 from tests.conftest import jump_config, jump_spec
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -134,3 +139,75 @@ def test_a_new_factor_leaves_the_existing_members_unchanged():
     assert "tension drift +-1 %" in robust_factors.describe(rc, extended)
     shown = robust_factors.shown(after, nominal, extended)
     assert "drift_N" in shown and {"dx_h", "tension_N", "friction", "dp0a", "dt_ms"} <= set(shown)
+
+
+def test_every_stop_reason_is_one_row_of_the_rules_table():
+    """docs/extending.md, "Add an outcome rule": a member of StopReason without its row (or a row twice) would
+    end runs no rule describes; each row's category is one the outcome tables know."""
+    assert sorted(rule.reason for rule in RULES) == sorted(StopReason)
+    assert all(rule.category in CATEGORIES and rule.words for rule in RULES)
+    assert all(rule_of(str(reason)) is rule_of(reason) is not None for reason in StopReason)
+    assert rule_of("pulley P1a lies on its joint axis") is None  # a run not simulated keeps its own reason
+
+
+TIPPED_MEMBER = '    TIPPED = "tipped"\n'
+TIPPED_TEST = '''def _tipped(rules: Rules, log: StepLog, touchdown: int | None) -> int | None:
+    """The first state from lift-off on with the trunk turned more than 90 degrees from the crouch."""
+    if log.liftoff is None:
+        return None
+    first = _first(np.abs(log.q[log.liftoff:log.n + 1, 2] - log.q[0, 2]) > math.pi / 2)
+    return None if first is None else log.liftoff + first
+
+
+'''
+TIPPED_ROW = ('    Rule(StopReason.TIPPED, FELL, "the trunk turned past 90 degrees in flight",\n'
+              '         lambda rules, b: b.liftoff >= 0, _tipped, end="tipped"),\n')
+TUMBLES = ["design.x_h=0", "design.y_h=-102.5", "design.x_k=15", "design.y_k=-208.75"]  # a fall, tipped on the way
+RULE_PROBE = """
+import json, sys
+import numpy as np
+from omegaconf import OmegaConf
+from pipeline.cli import compose_config
+from pipeline.outputs.events import end_label
+from pipeline.sim.describe import describe
+from pipeline.sim.jumper import simulate
+from pipeline.sim.spec import run_spec
+out = []
+for engine, design in json.loads(sys.argv[1]):
+    outcome, traj = simulate(run_spec(OmegaConf.to_object(compose_config("jump", [f"sim={engine}", *design]))), True)
+    q = np.array([*traj.q, traj.q_end])
+    out.append({"row": outcome.as_row(), "turn": np.abs(q[-2:, 2] - q[0, 2]).tolist(), "end": end_label(outcome),
+                "text": describe(outcome, 200.0, True)})
+print(json.dumps(out))
+"""
+
+
+def test_an_outcome_rule_is_one_member_and_one_row(tmp_path):
+    """docs/extending.md, "Add an outcome rule", done on a copy of the package (removing the rule is deleting
+    the copy): `tipped` ends a tumbling jump at its first state past 90 degrees, in the Python loop (pybullet)
+    and MuJoCo's native one alike, as a fall with its own words; a jump that never tips is unchanged."""
+    for part in ("pipeline", "conf"):
+        shutil.copytree(ROOT / part, tmp_path / part, ignore=shutil.ignore_patterns("__pycache__"))
+    rules = tmp_path / "pipeline" / "sim" / "rules.py"
+    text = rules.read_text()
+    anchors = ('    FELL = "fell"\n', "RULES: tuple[Rule, ...] = (\n", "    Rule(StopReason.TOUCHDOWN_BELOW_THRESHOLD,")
+    assert all(text.count(anchor) == 1 for anchor in anchors)
+    text = text.replace(anchors[0], anchors[0] + TIPPED_MEMBER).replace(anchors[1], TIPPED_TEST + anchors[1])
+    rules.write_text(text.replace(anchors[2], TIPPED_ROW + anchors[2]))
+    runs = [(engine, design) for engine in ("pybullet", "mujoco") for design in (TUMBLES, [])]
+    probe = subprocess.run([sys.executable, "-c", RULE_PROBE, json.dumps(runs)], capture_output=True, text=True,
+                           cwd=tmp_path, env={**os.environ, "PYTHONPATH": str(tmp_path)}, timeout=300)
+    assert probe.returncode == 0, probe.stderr
+    results = json.loads(probe.stdout.strip().splitlines()[-1])
+    for (engine, design), got in zip(runs, results, strict=True):
+        before = simulate(jump_spec(f"sim={engine}", *design))[0]  # this package: no such rule
+        row = got["row"]
+        if not design:  # the default jump never turns that far: bit for bit the same outcome
+            assert before.differences(row) == {} and before.stop_reason == "touchdown_below_threshold", engine
+            continue
+        assert before.stop_reason == "fell" and row["stop_reason"] == "tipped" and row["steps"] < before.steps, engine
+        assert got["turn"][0] <= math.pi / 2 < got["turn"][1], engine  # its first state past the limit
+        assert (row["category"], row["fell"], row["landed_upright"], got["end"]) == (FELL, True, False, "tipped")
+        assert "the trunk turned past 90 degrees in flight (tipped)" in got["text"]
+        changed = set(Outcome(**row).differences(before.as_row()))
+        assert changed <= {"stop_reason", "t_end", "steps", "max_heel", "max_toe", "height", "max_com"}, changed

@@ -147,7 +147,8 @@ def test_degenerate_design_is_an_outcome_not_a_crash():
 def test_the_block_of_a_jump_too_low_that_tips_over_does_not_call_it_a_fall():
     """A jump below the threshold that then touches the ground with a link is too_low, and its outcome block
     says so instead of 'fell: yes'; a fall above the threshold still reads 'fell: yes'."""
-    from pipeline.sim.outcome import TOO_LOW, describe
+    from pipeline.sim.describe import describe
+    from pipeline.sim.outcome import TOO_LOW
 
     low = simulate(jump_spec("sim=mujoco", "design.x_h=0", "design.y_h=-110", "design.x_k=-15",
                              "design.y_k=-208.75"))[0]

@@ -42,8 +42,9 @@ from pipeline.outputs.recordings.overview import (
     SUCCESS_RADIUS,
     write_overview_recording,
 )
+from pipeline.sim.describe import describe
 from pipeline.sim.jumper import settings_line, simulate
-from pipeline.sim.outcome import FELL, NO_LIFTOFF, SUCCESS, TOO_LOW, Outcome, describe
+from pipeline.sim.outcome import FELL, NO_LIFTOFF, SUCCESS, TOO_LOW, Outcome
 from pipeline.sim.spec import run_spec
 from tests.conftest import jump_config
 from tests.test_plots import delta_e

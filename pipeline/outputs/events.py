@@ -9,6 +9,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from pipeline.sim.outcome import Outcome
+from pipeline.sim.rules import rule_of
 
 CROUCH, LIFTOFF, APEX, TOUCHDOWN, END = "crouch", "lift-off", "apex", "touch-down", "end"
 
@@ -26,9 +27,9 @@ def _row(t: np.ndarray, at: float) -> int:
 
 
 def end_label(outcome: Outcome) -> str:
-    if outcome.fell:
-        return "fallen"
-    return "settled" if outcome.stop_reason == "landed_settled" else f"end ({outcome.stop_reason})"
+    """The last state by the rule that ended the run ("fallen", "settled"), else by its stop reason."""
+    rule = rule_of(outcome.stop_reason)
+    return rule.end if rule is not None and rule.end else f"end ({outcome.stop_reason})"
 
 
 def jump_events(t: np.ndarray, com_z: np.ndarray, outcome: Outcome) -> list[Event]:

@@ -78,8 +78,7 @@ def _same(a: object, b: object) -> bool:
     return both_nan or bool(a == b)
 
 
-# What each category means and why a run ended, in words: a run's category and the rule that ended it are
-# decided apart (a jump too low that then falls over is too_low, stopped by the fall).
+# What each category means, in words (`pipeline.sim.describe`); why a run ended is its rule's (pipeline.sim.rules).
 MEANINGS = {
     DEGENERATE: "not simulated: the wire has no well-defined torque",
     UNSTABLE: "the simulation blew up (NaN, an absurd speed or a deep penetration)",
@@ -90,59 +89,3 @@ MEANINGS = {
     SUCCESS: "lifted off above the threshold and landed on its foot without falling",
     ENGINE_CRASH: "not simulated: the design crashed its worker process twice",
 }
-STOP_REASONS = {
-    "unstable": "the simulation blew up",
-    "fell": "a link other than the foot touched the ground",
-    "touchdown_below_threshold": "the foot touched down below the threshold",
-    "landed_settled": "it landed and came to rest",
-    "no_liftoff_timeout": "no lift-off within outcome.liftoff_timeout",
-    "degenerate_wire_in_motion": "the wire passed through a joint axis",
-    "max_time": "sim.max_time was reached",
-}
-
-
-def describe(outcome: Outcome, threshold: float, energy_consistent: bool) -> str:
-    """The readable block `python -m pipeline.jump` prints; `energy_consistent`: the run's torque model is
-    the wire's (tendon=wire), so energy beyond the wire's work can only be numerical error."""
-    o = outcome
-
-    def t(value: float) -> str:
-        return "-" if math.isnan(value) else f"{value * 1e3:.1f} ms"
-
-    excess = ("> 0 is numerical error" if energy_consistent else
-              "the torque model is Eq. (1), not energy-consistent: an excess is the model's, not numerical error")
-    lines = [
-        f"outcome         {o.category}: {MEANINGS.get(o.category, o.category)}",
-        f"run ended       at {t(o.t_end)} after {o.steps} steps: {STOP_REASONS.get(o.stop_reason, o.stop_reason)} "
-        f"({o.stop_reason})",
-        f"lift-off        {'yes at ' + t(o.t_liftoff) if o.lifted_off else 'no'}",
-        f"max heel / toe  {o.max_heel:.1f} mm / {o.max_toe:.1f} mm   (max CoM {o.max_com:.1f} mm)",
-        f"jump height     {o.height:.1f} mm = min(max heel, max toe); threshold {threshold:.0f} mm: "
-        f"{'above' if o.height > threshold else 'not above'}",
-        f"landing         {'touched down at ' + t(o.t_touchdown) if o.touched_down else 'no touch-down'}; "
-        f"landed upright: {_landing(o)}; {_fell(o)}",
-        f"wire travel     {o.wire_travel:.2f} mm shortening up to lift-off",
-        f"energy budget   wire work T x shortening {o.wire_work * 1e3:.1f} mJ; gained by lift-off: "
-        f"mechanical {o.energy_gain * 1e3:.1f} mJ + PD springs {o.spring_energy * 1e3:.1f} mJ",
-        f"                excess over the wire's work {o.energy_excess * 1e3:+.2f} mJ "
-        f"({_percent(o.energy_excess, o.wire_work)} of it; {excess}); "
-        f"work of the applied torques {o.tendon_work * 1e3:.1f} mJ",
-    ]
-    return "\n".join(lines)
-
-
-def _landing(o: Outcome) -> str:
-    if o.stop_reason == "touchdown_below_threshold":
-        return "not observed (stopped at touch-down: too low whatever happens next)"
-    return "yes" if o.landed_upright else "no"
-
-
-def _fell(o: Outcome) -> str:
-    """The fall as the category counts it: a jump too low that tips over afterwards is too_low, not a fall."""
-    if o.fell and o.category == TOO_LOW:
-        return "a link touched the ground after a jump too low (too_low: a fall counts only above the threshold)"
-    return f"fell: {'yes' if o.fell else 'no'}"
-
-
-def _percent(part: float, whole: float) -> str:
-    return f"{100 * part / whole:+.1f} %" if whole and not math.isnan(whole) else "n/a"

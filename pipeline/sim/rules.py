@@ -2,9 +2,11 @@
 
 The loops only record states and contacts into a `StepLog`; the rules look at whole blocks, which gives
 exactly the outcome of checking after every step (the run is cut at the first state where a rule fires).
-Per state, the first rule that fires ends the run: unstable (non-finite, absurd speed or penetration), fell
+Each rule is one row of `RULES`: its stop reason, its category, its words and its tests. Per state, the
+first rule of the table that fires ends the run: unstable (non-finite, absurd speed or penetration), fell
 (a link of `outcome.fall_links` in contact), touch-down with the height not above the threshold, landed and
-settled, no lift-off by `liftoff_timeout`; without early stopping only the first two end a run early.
+settled, no lift-off by `liftoff_timeout`, the wire degenerate, max_time; without early stopping only the
+blow-up, the fall, the wire and max_time end a run.
 """
 
 from __future__ import annotations
@@ -13,12 +15,13 @@ import functools
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
+from enum import StrEnum
 from typing import NamedTuple
 
 import numpy as np
 
 from pipeline.model.robot import MM, Placement, Robot
-from pipeline.sim.outcome import FELL, NO_LIFTOFF, SUCCESS, TOO_LOW, UNFINISHED, UNSTABLE, Outcome
+from pipeline.sim.outcome import CATEGORIES, FELL, NO_LIFTOFF, SUCCESS, TOO_LOW, UNFINISHED, UNSTABLE, Outcome
 from pipeline.sim.spec import RunSpec
 
 
@@ -102,14 +105,27 @@ class StepLogs:
             self.logs[i].n = done
 
 
+class StopReason(StrEnum):
+    """Why a run ended: one member per row of `RULES`. A str enum, so a member equals its string and the
+    outcome tables, caches and reference tables hold the same strings as ever."""
+
+    UNSTABLE = "unstable"
+    FELL = "fell"
+    TOUCHDOWN_BELOW_THRESHOLD = "touchdown_below_threshold"
+    LANDED_SETTLED = "landed_settled"
+    NO_LIFTOFF_TIMEOUT = "no_liftoff_timeout"
+    DEGENERATE_WIRE_IN_MOTION = "degenerate_wire_in_motion"
+    MAX_TIME = "max_time"
+
+
 @dataclass(frozen=True)
 class Stop:
     """Where a run ends: state index, the reason, and the events seen up to it."""
 
     k: int
-    reason: str
-    unstable: bool
-    fell: bool
+    reason: StopReason
+    unstable: bool  # the rule that ended it has the category UNSTABLE
+    fell: bool  # ... the category FELL
     liftoff: int | None  # state index of lift-off, if it happened before the stop
     touchdown: int | None  # state index of the first touch-down after lift-off
 
@@ -120,6 +136,7 @@ class Rules:
     def __init__(self, spec: RunSpec):
         robot, dt, limits = spec.robot, spec.dt, spec.limits
         self.robot, self.gravity, self.dt = robot, spec.physics.gravity, dt
+        self.limits = limits  # as given, for a rule's own (SI units); the rules' own below, in steps and joules
         self.early_stop = limits.early_stop
         self.tolerance = limits.contact_distance
         self.threshold = limits.height_threshold
@@ -154,54 +171,42 @@ class Rules:
     def may_stop(self, log: StepLog, since: int) -> bool:
         """Cheap test whether a rule can fire at a state in since+1..n; False means none can."""
         a, b = since + 1, log.n + 1
-        return log.broken or bool(self.may_stop_rows(
+        return bool(self.may_stop_rows(
             log.foot[None, a:b], log.body[None, a:b], log.derived.unstable[None, a:b], np.array([a]),
-            np.array([-1 if log.liftoff is None else log.liftoff]), np.array([log.n]))[0])
+            np.array([-1 if log.liftoff is None else log.liftoff]), np.array([log.n]), log.broken)[0])
 
     def may_stop_rows(self, foot: np.ndarray, body: np.ndarray, unstable: np.ndarray, first: np.ndarray,
-                      liftoff: np.ndarray, n: np.ndarray) -> np.ndarray:
+                      liftoff: np.ndarray, n: np.ndarray, broken: np.ndarray | bool = False) -> np.ndarray:
         """`may_stop` for k runs at once: row i of the (k x m) arrays holds states first[i]..n[i] of run i,
-        liftoff[i] is its lift-off state (-1: none yet)."""
-        lo = liftoff[:, None]
-        touch = foot & (lo >= 0) & (first[:, None] + np.arange(foot.shape[1]) > lo)
-        timeout = self.early_stop & ((liftoff < 0) | (liftoff > self.timeout_steps)) & (n >= self.timeout_steps)
-        return (n >= self.max_steps) | body.any(axis=1) | touch.any(axis=1) | timeout | unstable.any(axis=1)
+        liftoff[i] is its lift-off state (-1: none yet), broken[i] its wire degenerate at n[i]. The cheap
+        tests of the table's rules, or-ed: those per state first, then reduced over the states once (a
+        reduction over a short axis costs more than the tests); a test shared by several rules runs once."""
+        block = Block(foot, body, unstable, first, liftoff, n, broken)
+        states, runs = None, False
+        for test in _CHEAP_TESTS:
+            flags = test(self, block)
+            if getattr(flags, "ndim", 0) == 2:
+                states = flags if states is None else states | flags
+            else:
+                runs = runs | flags
+        return runs | (np.zeros(len(first), dtype=bool) if states is None else states.any(axis=1))
 
     def stop(self, log: StepLog) -> Stop | None:
         """The first state in 1..n at which a rule ends the run, or None if the run goes on."""
         n, lo = log.n, log.liftoff
-        # candidates (state, precedence, reason); at equal states the earlier rule wins
-        found: list[tuple[int, int, str]] = []
-        first = _first(log.derived.unstable[1:n + 1])
-        if first is not None:
-            found.append((first + 1, 0, "unstable"))
-        first = _first(log.body[1:n + 1])
-        if first is not None:
-            found.append((first + 1, 1, "fell"))
         touchdown = None
         if lo is not None:
             first = _first(log.foot[lo + 1:n + 1])
             touchdown = None if first is None else lo + 1 + first
-        if touchdown is not None and self.early_stop:
-            rows = slice(1, touchdown + 1)
-            if min(log.derived.heel[rows].max(), log.derived.toe[rows].max()) <= self.threshold:
-                found.append((touchdown, 2, "touchdown_below_threshold"))
-            else:
-                settled = self._settled(log, touchdown, n)
-                if settled is not None:
-                    found.append((settled, 3, "landed_settled"))
-        if self.early_stop and (lo is None or lo > self.timeout_steps) and n >= self.timeout_steps:
-            found.append((self.timeout_steps, 4, "no_liftoff_timeout"))
-        if log.broken:
-            found.append((n, 5, "degenerate_wire_in_motion"))
-        if n >= self.max_steps:
-            found.append((n, 6, "max_time"))
-        if not found:
+        k, rule = -1, None  # at equal states the earlier rule of the table wins: only an earlier state replaces it
+        for candidate in RULES:
+            at = candidate.fires(self, log, touchdown)
+            if at is not None and (rule is None or at < k):
+                k, rule = at, candidate
+        if rule is None:
             return None
-        k, _, reason = min(found)
-        # a state that is unstable or fell is not looked at further: no lift-off or touch-down there
-        cut = k if reason in ("unstable", "fell") else k + 1
-        return Stop(k, reason, reason in ("unstable", "degenerate_wire_in_motion"), reason == "fell",
+        cut = k + 1 if rule.events_at_stop else k
+        return Stop(k, rule.reason, rule.category == UNSTABLE, rule.category == FELL,
                     lo if lo is not None and lo < cut else None,
                     touchdown if touchdown is not None and touchdown < cut else None)
 
@@ -226,7 +231,8 @@ class Rules:
                 tension: float) -> Outcome:
         """The outcome row of a run cut at `stop`; `wire_length(theta)` gives the wire length [m]."""
         robot, k, lo = self.robot, stop.k, stop.liftoff
-        last = k - 1 if stop.reason == "unstable" else k  # a blown-up state does not count
+        ended = _BY_REASON[stop.reason]
+        last = k if ended.heights_at_stop else k - 1
         derived = log.derived
         if last >= 1:
             heel, toe, com = (float(h[1:last + 1].max()) for h in (derived.heel, derived.toe, derived.com))
@@ -246,21 +252,9 @@ class Rules:
         height = min(heel, toe)
         t_lo = lo * self.dt if lifted else math.nan
         touched = stop.touchdown is not None
-        if stop.unstable:
-            category = UNSTABLE
-        elif not lifted or t_lo > self.timeout:
-            category = NO_LIFTOFF
-        elif height <= self.threshold:
-            category = TOO_LOW
-        elif stop.fell:
-            category = FELL
-        elif not touched:
-            category = UNFINISHED
-        else:
-            category = SUCCESS
         return Outcome(
-            category=category,
-            stop_reason=stop.reason,
+            category=self._category(ended, Verdict(stop, lifted, t_lo, height, touched)),
+            stop_reason=str(stop.reason),  # a plain str in the tables
             lifted_off=lifted,
             t_liftoff=t_lo,
             max_heel=float(heel) / MM,
@@ -270,7 +264,7 @@ class Rules:
             touched_down=touched,
             t_touchdown=stop.touchdown * self.dt if touched else math.nan,
             fell=stop.fell,
-            landed_upright=touched and not stop.fell and stop.reason != "touchdown_below_threshold",
+            landed_upright=touched and not stop.fell and not ended.landing_unseen,
             t_end=k * self.dt,
             steps=k,
             wire_travel=travel / MM,
@@ -280,6 +274,15 @@ class Rules:
             spring_energy=spring,
             energy_excess=gain + spring - wire_work,
         )
+
+
+    def _category(self, ended: Rule, verdict: Verdict) -> str:
+        """The first category, in the order of CATEGORIES, one of whose rules holds for the run (`ended`: the
+        rule that ended it)."""
+        for rule in _BY_CATEGORY:
+            if (rule is ended) if rule.holds is None else rule.holds(self, verdict):
+                return rule.category
+        raise LookupError(f"no rule's category holds for a run stopped by {ended.reason}")
 
 
 def landing_margin(robot: Robot, log: StepLog, stop: Stop) -> float:
@@ -292,7 +295,7 @@ def landing_margin(robot: Robot, log: StepLog, stop: Stop) -> float:
     start = stop.touchdown if stop.touchdown is not None else (stop.k if stop.fell else None)
     if start is None:
         return math.nan
-    last = stop.k - 1 if stop.reason == "unstable" else stop.k
+    last = stop.k if _BY_REASON[stop.reason].heights_at_stop else stop.k - 1
     if last < start:
         return math.nan
     body = robot.clearances(robot.place(log.q[start:last + 1]))[1]
@@ -301,5 +304,125 @@ def landing_margin(robot: Robot, log: StepLog, stop: Stop) -> float:
 
 def _first(flags: np.ndarray) -> int | None:
     """Index of the first True, or None."""
-    i = int(np.argmax(flags)) if len(flags) else 0
+    i = int(flags.argmax()) if len(flags) else 0  # the method: np.argmax costs several times more on short arrays
     return i if len(flags) and flags[i] else None
+
+
+# ----- the rules, one row each -------------------------------------------------------------------------------
+class Block(NamedTuple):
+    """What a rule's cheap test reads of one block of k runs (`Rules.may_stop_rows`)."""
+
+    foot: np.ndarray  # (k x m) the foot in contact at states first..n
+    body: np.ndarray  # (k x m) a fall link in contact
+    unstable: np.ndarray  # (k x m) blown up
+    first: np.ndarray  # (k,) the block's first state
+    liftoff: np.ndarray  # (k,) lift-off state, -1: none yet
+    n: np.ndarray  # (k,) the block's last state
+    broken: np.ndarray | bool  # (k,) the wire degenerate at state n
+
+
+class Verdict(NamedTuple):
+    """What a rule's category test reads of a finished run (`Rules.outcome`)."""
+
+    stop: Stop
+    lifted: bool
+    t_liftoff: float  # [s] NaN without lift-off
+    height: float  # [m] min(max heel, max toe) up to the stop
+    touched: bool  # touched down after lift-off
+
+
+@dataclass(frozen=True, slots=True)
+class Rule:
+    """One outcome rule. Its row's place in `RULES` is its precedence: at one state the earlier row ends the
+    run. The category is decided apart from the stop, in the order of CATEGORIES: the first category one of
+    whose rules `holds` (a jump too low that then falls is too_low, stopped by the fall)."""
+
+    reason: StopReason
+    category: str  # a category of pipeline.sim.outcome
+    words: str  # why the run ended, as `python -m pipeline.jump` says it
+    # Cheap test, vectorised over a block of k runs: per state (k x m) or per run (k,), False where the rule
+    # cannot fire in the block. Called per block for every run in flight, so numpy over whole arrays only; it
+    # may say True where `fires` finds nothing.
+    may: Callable[[Rules, Block], np.ndarray | bool]
+    # The first state in 1..n at which the rule ends the run, or None: reads only states 1..n (the loops ask
+    # after any block), given the first touch-down after lift-off (None: none yet).
+    fires: Callable[[Rules, StepLog, int | None], int | None]
+    # Whether the run is of this category; None: when this rule ended the run.
+    holds: Callable[[Rules, Verdict], bool] | None = None
+    heights_at_stop: bool = True  # the state it stops at counts for the heights (False: a blown-up state)
+    events_at_stop: bool = True  # a lift-off or touch-down at that state counts (False: it blew up or fell)
+    landing_unseen: str = ""  # why the landing is not observed when it ends the run ("": it is)
+    end: str = ""  # what a picture calls the last state ("": "end (<reason>)")
+
+
+def _first_state(flags: np.ndarray, n: int) -> int | None:
+    """The first state in 1..n whose flag is True, or None."""
+    first = _first(flags[1:n + 1])
+    return None if first is None else first + 1
+
+
+def _may_touch_down(rules: Rules, b: Block) -> np.ndarray:
+    lo = b.liftoff[:, None]
+    return b.foot & (lo >= 0) & (b.first[:, None] + np.arange(b.foot.shape[1]) > lo)
+
+
+def _low_touchdown(rules: Rules, log: StepLog, touchdown: int | None) -> int | None:
+    if touchdown is None or not rules.early_stop:
+        return None
+    rows = slice(1, touchdown + 1)
+    return touchdown if min(log.derived.heel[rows].max(), log.derived.toe[rows].max()) <= rules.threshold else None
+
+
+def _landed_settled(rules: Rules, log: StepLog, touchdown: int | None) -> int | None:
+    # a touch-down not above the threshold is the row before's, at the touch-down: never later than settling
+    return None if touchdown is None or not rules.early_stop else rules._settled(log, touchdown, log.n)
+
+
+def _may_time_out(rules: Rules, b: Block) -> np.ndarray | bool:
+    if not rules.early_stop:
+        return False
+    return ((b.liftoff < 0) | (b.liftoff > rules.timeout_steps)) & (b.n >= rules.timeout_steps)
+
+
+def _timed_out(rules: Rules, log: StepLog, touchdown: int | None) -> int | None:
+    lo, at = log.liftoff, rules.timeout_steps
+    return at if rules.early_stop and (lo is None or lo > at) and log.n >= at else None
+
+
+RULES: tuple[Rule, ...] = (
+    Rule(StopReason.UNSTABLE, UNSTABLE, "the simulation blew up",
+         lambda rules, b: b.unstable,
+         lambda rules, log, touchdown: _first_state(log.derived.unstable, log.n),
+         heights_at_stop=False, events_at_stop=False),
+    Rule(StopReason.FELL, FELL, "a link other than the foot touched the ground",
+         lambda rules, b: b.body,
+         lambda rules, log, touchdown: _first_state(log.body, log.n),
+         events_at_stop=False, end="fallen"),
+    Rule(StopReason.TOUCHDOWN_BELOW_THRESHOLD, TOO_LOW, "the foot touched down below the threshold",
+         _may_touch_down, _low_touchdown,
+         lambda rules, v: v.height <= rules.threshold,
+         landing_unseen="stopped at touch-down: too low whatever happens next"),
+    Rule(StopReason.LANDED_SETTLED, SUCCESS, "it landed and came to rest",
+         _may_touch_down, _landed_settled,
+         lambda rules, v: True,  # the category of a run none of the others holds for
+         end="settled"),
+    Rule(StopReason.NO_LIFTOFF_TIMEOUT, NO_LIFTOFF, "no lift-off within outcome.liftoff_timeout",
+         _may_time_out, _timed_out,
+         lambda rules, v: not v.lifted or v.t_liftoff > rules.timeout),
+    Rule(StopReason.DEGENERATE_WIRE_IN_MOTION, UNSTABLE, "the wire passed through a joint axis",
+         lambda rules, b: b.broken,
+         lambda rules, log, touchdown: log.n if log.broken else None),
+    Rule(StopReason.MAX_TIME, UNFINISHED, "sim.max_time was reached",
+         lambda rules, b: b.n >= rules.max_steps,
+         lambda rules, log, touchdown: log.n if log.n >= rules.max_steps else None,
+         lambda rules, v: not v.touched),
+)
+_BY_REASON: dict[str, Rule] = {rule.reason: rule for rule in RULES}
+_BY_CATEGORY = sorted(RULES, key=lambda rule: CATEGORIES.index(rule.category))  # stable: table order within one
+_CHEAP_TESTS = tuple(dict.fromkeys(rule.may for rule in RULES))  # a test shared by rules runs once per block
+
+
+def rule_of(reason: str) -> Rule | None:
+    """The rule whose stop reason is `reason` (a plain string too, as the tables hold it), or None (a run not
+    simulated has a reason of its own)."""
+    return _BY_REASON.get(reason)

@@ -22,8 +22,9 @@ from pipeline.model.tendon import DegenerateGeometry, Wire
 from pipeline.outputs.events import APEX, CROUCH, LIFTOFF, jump_events
 from pipeline.outputs.palette import LINK_COLORS, SLACK, TAUT
 from pipeline.outputs.recordings.stream import scalars, series_style, write_recording
+from pipeline.sim.describe import describe
 from pipeline.sim.jumper import Trajectory, settings_line
-from pipeline.sim.outcome import Outcome, describe
+from pipeline.sim.outcome import Outcome
 from pipeline.sim.spec import RunSpec
 
 GEOMETRY_PERIOD = 2e-3  # [s] simulated time between logged 3D frames (OUR CHOICE: display only)
