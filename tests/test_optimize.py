@@ -22,7 +22,10 @@ from pipeline.cli import UsageError, check, merge_setting
 from pipeline.config import OptimizeStudyConfig, register_schemas, search_values, with_search
 
 ROOT = Path(__file__).resolve().parents[1]
-SMALL = ["optimize.rungs=[4,8]", "optimize.batch=4", "robust=quick", "executor.n_jobs=1"]
+# The study best.yaml came from (Table 1's robot, MuJoCo alone), small: the default study's start and other
+# engines are tested on their own
+SMALL = ["optimize.rungs=[4,8]", "optimize.batch=4", "robust=quick", "executor.n_jobs=1", "optimize.engines=[]",
+         "optimize.paired=false", "optimize.study_name=optimize", "~optimized"]
 
 
 def composed(*overrides: str) -> OptimizeStudyConfig:
@@ -31,7 +34,7 @@ def composed(*overrides: str) -> OptimizeStudyConfig:
 
 
 def test_a_point_of_the_space_is_written_where_its_rows_say():
-    cfg = composed()
+    cfg = composed(*SMALL)
     point = {"y_h": 12.0, "crouch_hip": 101.0, "foot_length": 75.0, "p0a_x": -20.0, "tension": 15.0}
     moved = with_search(cfg, cfg.search, point)
     (_, hip), _, _ = cfg.robot.joints_mm()
@@ -58,7 +61,7 @@ def test_a_point_of_the_space_is_written_where_its_rows_say():
 ])
 def test_a_range_that_cannot_work_is_one_line_naming_its_key(args, named):
     with pytest.raises(UsageError) as err:
-        check("optimize", args, writes_run_dir=False)
+        check("optimize", [*SMALL, *args], writes_run_dir=False)  # on Table 1's robot
     assert named in str(err.value) and "\n" not in str(err.value)
 
 

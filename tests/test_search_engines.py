@@ -12,7 +12,10 @@ from pipeline.cli import UsageError, check
 from pipeline.config import ConfigError, OptimizeStudyConfig, register_schemas
 from pipeline.optimize import check_inputs
 
-SMALL = ["optimize.rungs=[4,8]", "optimize.batch=4", "robust=quick", "executor.n_jobs=1"]
+# The study best.yaml came from (Table 1's robot, MuJoCo alone), small: the default study's start and other
+# engines are tested on their own
+SMALL = ["optimize.rungs=[4,8]", "optimize.batch=4", "robust=quick", "executor.n_jobs=1", "optimize.engines=[]",
+         "optimize.paired=false", "optimize.study_name=optimize", "~optimized"]
 
 
 def composed(*overrides: str) -> OptimizeStudyConfig:
@@ -65,3 +68,14 @@ def test_every_engine_for_the_trials_that_reach_the_engine_rung(tmp_path):
     assert chain[0].user_attrs["paired_p"] == 0.0  # the first complete trial starts the chain
     assert all(t.user_attrs["paired_p"] < ours.optimize.paired_alpha for t in chain)
     assert {t.number for t in opt.top_trials(study, 5)} <= {t.number for t in chain}
+
+
+def test_the_default_study_searches_a_builder_s_tolerances_in_every_engine_of_the_search():
+    cfg = composed()
+    assert [str(e) for e in cfg.optimize.engines] == ["pybullet", "ode"] and cfg.optimize.paired
+    assert (cfg.robust.pulley_tol, cfg.robust.tension_rel, cfg.robust.mass_rel, cfg.robust.crouch_tol) == \
+        (1.0, 0.10, 0.10, 1.0)
+    assert cfg.robot.name == "optimize-seed0" and cfg.actuator.tension != 10.0  # it starts at best.yaml's robot
+    mujoco_only = composed("robust=default", "optimize.engines=[]", "optimize.paired=false", "~optimized")
+    assert mujoco_only.robust.pulley_tol == 0.5 and not mujoco_only.optimize.engines  # the study of best.yaml
+    assert (mujoco_only.robot.name, mujoco_only.actuator.tension) == ("paper", 10.0)
