@@ -57,7 +57,7 @@ smoke: $(STAMP)
 reproduce-mujoco: $(STAMP)  # the whole study, robust stage included, on the paper grid in MuJoCo
 	$(PY) -m pipeline grid=paper sim=mujoco
 
-optimize: $(STAMP) system-deps  # search for a robot that lands (MuJoCo; the winner checked in pybullet and ODE)
+optimize: $(STAMP) system-deps  # search for a robot a builder can make: its tolerances, judged in MuJoCo, pybullet and ODE
 	$(PY) -m pipeline.optimize $(or $(ARGS),--default-study)
 
 build: $(STAMP)  # the build kit of the shipped winner (conf/optimized/best.yaml): sheet, plates, URDF, MJCF

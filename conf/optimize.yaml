@@ -1,11 +1,11 @@
 # The search for a robot that lands (docs/optimize.md): python -m pipeline.optimize [overrides].
-# The study starts at the configured robot and design, searches `search` and scores each trial by the
-# Wilson lower bound of its ensemble under the robust group's factors: a builder's tolerances, judged in
-# every engine of the study (the worst engine's bound) for the trials that reach the last rung.
-# It starts at conf/optimized/best.yaml, the winner of the MuJoCo-only study at the robust group's own ranges,
-# which came from (Table 1's robot and the paper grid's most reliable design as its start):
+# The study searches `search` from the configured robot and design and scores each trial by the Wilson
+# lower bound of its ensemble under the robust group's factors: a builder's tolerances, judged in every
+# engine of the study (the worst engine's bound) for the trials that reach the last rung. It starts at
+# conf/optimized/best.yaml, the winner of the MuJoCo-only study at the robust group's own ranges, which came
+# from Table 1's robot and the paper grid's most reliable design:
 #   python -m pipeline.optimize robust=default optimize.engines=[] optimize.paired=false \
-#       optimize.study_name=optimize '~optimized'
+#       optimize.study_name=optimize optimize.trials=1500 '~optimized'
 defaults:
   - optimize_schema
   - robot: paper
@@ -21,6 +21,7 @@ defaults:
   - optimized: best        # the start: the winner at the robust group's own ranges (robust=default)
 
 optimize:                  # OUR CHOICE: a search in one engine finds that engine's robot (docs/optimize.md)
+  trials: 1000             # OUR CHOICE: what fits within an hour on two cores (docs/optimize.md, "Cost")
   engines: [pybullet, ode] # every trial that survives MuJoCo's rungs is judged in these too
   paired: true             # a new incumbent must beat the old one on the same members in every engine
   study_name: builder      # its winners are named <start robot>-builder-seed<seed>

@@ -24,18 +24,21 @@ DEFAULT_STUDY = "--default-study"
 
 def about(cfg: OptimizeStudyConfig) -> str:
     o = cfg.optimize
-    cost = duration(optimize_seconds(o.trials, cfg.executor))
+    cost = duration(optimize_seconds(o.trials, cfg.executor, bool(o.engines)))
+    engines = f"{cfg.sim.engine}, then {' and '.join(map(str, o.engines))} from rung {o.engine_rung or o.rungs[-1]}" \
+        if o.engines else str(cfg.sim.engine)
     return f"""python -m pipeline.optimize key=value ... | {DEFAULT_STUDY}: search for a robot that lands reliably.
 Each trial is a robot and its design from conf/search (pulleys, wire ends, crouch, foot, tension, landing
 PD: ranges and reasons), scored by the Wilson lower bound of p_success over its ensemble (the robust group's
-factors), its runs growing over optimize.rungs for the trials worth it. The best optimize.top trials run
+factors; by default a builder's tolerances, robust=builder, and from the last rung the worst engine's bound),
+its runs growing over optimize.rungs for the trials worth it. The best optimize.top trials run
 again on optimize.final_runs fresh members; the winner also in optimize.verify. Writes optimize.md,
 best.yaml (for +optimized=<name>), tables and a recording into outputs/optimize/<overrides>/, where
 optimize.db keeps the study: the same command again resumes it.
 
-{textwrap.fill(f"Cost of the default study ({o.trials} trials, {cfg.sim.engine}): {cost} on this machine, then "
-               "a minute or two for the re-runs and the other engines. Without overrides nothing starts: "
-               f"{DEFAULT_STUDY} runs the default study.", cli.HELP_WIDTH)}
+{textwrap.fill(f"Cost of the default study (from conf/optimized/best.yaml, {o.trials} trials, {engines}): {cost} on "
+               "this machine, then a few minutes for the re-runs and the checks in optimize.verify. Without "
+               f"overrides nothing starts: {DEFAULT_STUDY} runs the default study.", cli.HELP_WIDTH)}
 
 Examples:
   python -m pipeline.optimize optimize.trials=100                    a short study (a few minutes)

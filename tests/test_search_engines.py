@@ -76,6 +76,7 @@ def test_the_default_study_searches_a_builder_s_tolerances_in_every_engine_of_th
     assert (cfg.robust.pulley_tol, cfg.robust.tension_rel, cfg.robust.mass_rel, cfg.robust.crouch_tol) == \
         (1.0, 0.10, 0.10, 1.0)
     assert cfg.robot.name == "optimize-seed0" and cfg.actuator.tension != 10.0  # it starts at best.yaml's robot
-    mujoco_only = composed("robust=default", "optimize.engines=[]", "optimize.paired=false", "~optimized")
+    mujoco_only = composed("robust=default", "optimize.engines=[]", "optimize.paired=false", "~optimized",
+                           "optimize.trials=1500")
     assert mujoco_only.robust.pulley_tol == 0.5 and not mujoco_only.optimize.engines  # the study of best.yaml
     assert (mujoco_only.robot.name, mujoco_only.actuator.tension) == ("paper", 10.0)

@@ -17,15 +17,17 @@ def sweep_seconds(designs: int, engine: object, dt: float, executor: ExecutorCon
     return designs * ms * 1e-3 * (1e-3 / dt) / worker_count(executor)
 
 
-# CPU seconds per trial of the default search (`python -m pipeline.optimize`, MuJoCo: docs/optimize.md); the
-# pace grows as the search finds robots worth more runs
-OPTIMIZE_TRIAL_CPU_S = 0.6
+# CPU seconds per trial (docs/optimize.md, "Cost"): the search in MuJoCo alone at the robust group's own ranges,
+# and one whose trials that reach `optimize.engine_rung` run in the other engines too (the default study,
+# under a builder's tolerances). Both paces grow as the search finds robots worth more runs.
+OPTIMIZE_TRIAL_CPU_S = {"one engine": 0.6, "every engine": 4.4}
 
 
-def optimize_seconds(trials: int, executor: ExecutorConfig) -> float:
+def optimize_seconds(trials: int, executor: ExecutorConfig, across_engines: bool) -> float:
     """Wall seconds of a search of `trials` trials shared by the executor's workers (the re-runs after it
-    take a minute or two more)."""
-    return trials * OPTIMIZE_TRIAL_CPU_S / worker_count(executor)
+    take a few minutes more)."""
+    per_trial = OPTIMIZE_TRIAL_CPU_S["every engine" if across_engines else "one engine"]
+    return trials * per_trial / worker_count(executor)
 
 
 def duration(seconds: float) -> str:
