@@ -16,9 +16,9 @@ from dataclasses import replace
 
 from omegaconf import OmegaConf
 
-from pipeline.analyses import optimize as opt
 from pipeline.cli import compose_config, engine_sim, engine_specs
-from pipeline.stages.engines import paper_means_in_engines
+from pipeline.runs.engines import paper_means_in_engines
+from pipeline.studies.optimize import search as opt
 
 ENGINES = ("pybullet", "mujoco", "ode", "drake")
 

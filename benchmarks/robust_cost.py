@@ -25,11 +25,11 @@ import pandas as pd
 from omegaconf import OmegaConf
 
 from benchmarks.helpers import counted_steps
-from pipeline.analyses.robust.ensemble import entering, robust_chunk
 from pipeline.cli import compose_config
 from pipeline.config import RobustConfig
+from pipeline.ensembles.ensemble import entering, robust_chunk
 from pipeline.model.design import PARAMETERS
-from pipeline.stages.simulate import simulate_chunk
+from pipeline.runs.simulate import simulate_chunk
 from tests.conftest import jump_config, jump_spec
 from tests.test_jump import grid_sample
 

@@ -24,16 +24,16 @@ import pandas as pd
 from omegaconf import OmegaConf
 from scipy.stats import fisher_exact
 
-from pipeline.analyses.robust.ensemble import entering
-from pipeline.analyses.robust.select import best_designs, robust_set
-from pipeline.analyses.robust.stages import refine, simulate_ensembles
 from pipeline.cli import compose_config
 from pipeline.config import PipelineConfig
+from pipeline.ensembles.ensemble import entering
+from pipeline.ensembles.ranking import best_designs, robust_set
 from pipeline.execution.runner import Runner
 from pipeline.model.design import DESIGN_COLUMNS, make_grid
+from pipeline.runs.cluster import cluster, table2
+from pipeline.runs.simulate import simulate
 from pipeline.sim.spec import run_spec
-from pipeline.stages.cluster import cluster, table2
-from pipeline.stages.simulate import simulate
+from pipeline.studies.sweep.robust.stages import refine, simulate_ensembles
 
 
 def setup(overrides: list[str]) -> tuple[PipelineConfig, Runner, pd.DataFrame]:

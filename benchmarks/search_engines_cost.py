@@ -16,9 +16,9 @@ from pathlib import Path
 
 import optuna
 
-from pipeline.analyses import optimize as opt
 from pipeline.cli import check, engine_sim
 from pipeline.config import register_schemas
+from pipeline.studies.optimize import search as opt
 
 
 def measure(overrides: list[str], engines: list[str], out: Path) -> dict:

@@ -22,8 +22,8 @@ from omegaconf import OmegaConf
 from pipeline.cli import compose_config
 from pipeline.execution.runner import Runner
 from pipeline.model.design import make_grid
+from pipeline.runs.simulate import simulate
 from pipeline.sim.spec import run_spec
-from pipeline.stages.simulate import simulate
 
 
 def rate(cfg, designs) -> float:

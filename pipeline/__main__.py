@@ -34,8 +34,8 @@ Examples:
 
 
 def _task(dcfg: DictConfig) -> None:
-    from pipeline.report.write import write_study  # imported here: bad input is reported before these imports
-    from pipeline.study.dag import run_study
+    from pipeline.studies.sweep.dag import run_study
+    from pipeline.studies.sweep.write import write_study  # imported here: bad input is reported before these imports
 
     cfg: PipelineConfig = OmegaConf.to_object(dcfg)
     results = run_study(cfg, engine_specs(cfg, cfg.compare.engines))

@@ -15,9 +15,9 @@ from omegaconf import DictConfig, OmegaConf
 from omegaconf.errors import OmegaConfBaseException
 
 from pipeline import cli
-from pipeline.analyses.robust.ensemble import wilson
 from pipeline.config import CONF_DIR, BuildConfig, ConfigError, Measured, MeasuredFile
 from pipeline.config.rules import check_tree
+from pipeline.ensembles.ensemble import wilson
 from pipeline.kit import Reliability, Specs, kit_problem, write_kit
 from pipeline.sim.checks import check_jump_inputs
 from pipeline.sim.engine_specs import engine_sim

@@ -26,7 +26,7 @@ DEFAULT_STUDY = "--default-study"
 
 
 def about(cfg: StudyConfig) -> str:
-    from pipeline.analyses.calibration import plan
+    from pipeline.studies.calibrate.study import plan
 
     return f"""python -m pipeline.calibrate key=value ... | {DEFAULT_STUDY}: search the paper's unknowns
 (conf/unknowns: ranges and reasons) for the setting whose sweep comes closest to the paper's Table 2 (Optuna
@@ -59,7 +59,7 @@ def check_inputs(cfg: StudyConfig) -> None:
 
 
 def _task(dcfg: DictConfig) -> None:
-    from pipeline.analyses.calibration import run_calibration
+    from pipeline.studies.calibrate.study import run_calibration
 
     cfg: StudyConfig = OmegaConf.to_object(dcfg)
     c = cfg.calibrate

@@ -16,12 +16,12 @@ from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, OmegaConf
 
 from pipeline import cli
-from pipeline.analyses.compare import run_compare
 from pipeline.config import ConfigError, PipelineConfig
 from pipeline.config.rules import require
 from pipeline.execution.cost import duration, sweep_seconds
 from pipeline.sim.engine_specs import engine_specs
 from pipeline.sim.libraries import library_problem
+from pipeline.studies.compare.study import run_compare
 
 
 def about(cfg: PipelineConfig) -> str:

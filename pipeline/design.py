@@ -6,15 +6,19 @@ robust ensembles, beside the best designs of the grid's study; writes procedure.
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, OmegaConf
 
 from pipeline import cli
-from pipeline.config import ProcedureStudyConfig
+from pipeline.config import PipelineConfig, ProcedureStudyConfig
 from pipeline.execution.cost import duration, sweep_seconds
 from pipeline.model.design import make_grid
 from pipeline.sim.checks import check_sweep_inputs
+
+if TYPE_CHECKING:
+    from pipeline.studies.design.study import GridStudy
 
 
 def about(cfg: ProcedureStudyConfig) -> str:
@@ -35,11 +39,20 @@ Examples:
   python -m pipeline.design robot=scaled actuator=strong      your own robot"""
 
 
-def _task(dcfg: DictConfig) -> None:
-    from pipeline.report.design import write_procedure
-    from pipeline.study.procedure import run_procedure
+def _grid(cfg: PipelineConfig) -> GridStudy:
+    """The grid's own study at one crouch: the sweep, as much of it as the procedure sets beside its candidates."""
+    from pipeline.studies.design.study import GridStudy
+    from pipeline.studies.sweep.dag import run_study
 
-    write_procedure(Path(HydraConfig.get().runtime.output_dir), run_procedure(OmegaConf.to_object(dcfg)))
+    r = run_study(cfg, {})
+    return GridStudy(len(r.designs), r.solutions, r.robust.table if r.robust is not None else None)
+
+
+def _task(dcfg: DictConfig) -> None:
+    from pipeline.studies.design.report import write_procedure
+    from pipeline.studies.design.study import run_procedure
+
+    write_procedure(Path(HydraConfig.get().runtime.output_dir), run_procedure(OmegaConf.to_object(dcfg), _grid))
 
 
 def main() -> None:

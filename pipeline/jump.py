@@ -11,11 +11,11 @@ from omegaconf import DictConfig, OmegaConf
 from pipeline import cli
 from pipeline.cli.rundir import recording_line
 from pipeline.config import OneJumpConfig, TendonModel
+from pipeline.outputs.recordings.jump import record_design
 from pipeline.sim.checks import check_jump_inputs
 from pipeline.sim.jumper import settings_line, simulate
 from pipeline.sim.outcome import describe
 from pipeline.sim.spec import run_spec
-from pipeline.stages.recordings import record_design
 
 RECORDING = "jump.rrd"  # in the run directory of `jump.record=true`
 

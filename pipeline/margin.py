@@ -42,8 +42,8 @@ def check_inputs(cfg: OptimizeStudyConfig) -> None:
 
 
 def _task(dcfg: DictConfig) -> None:
-    from pipeline.analyses.robust.margin import attribution, margin_runs, margin_scale, margin_table
-    from pipeline.report.margin import write_margin
+    from pipeline.studies.margin.report import write_margin
+    from pipeline.studies.margin.study import attribution, margin_runs, margin_scale, margin_table
 
     cfg: OptimizeStudyConfig = OmegaConf.to_object(dcfg)
     out = Path(HydraConfig.get().runtime.output_dir)

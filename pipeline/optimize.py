@@ -56,8 +56,8 @@ def check_inputs(cfg: OptimizeStudyConfig) -> None:
 
 
 def _task(dcfg: DictConfig) -> None:
-    from pipeline.report.optimize import write_optimization
-    from pipeline.study.optimize import run_optimization
+    from pipeline.studies.optimize.report import write_optimization
+    from pipeline.studies.optimize.study import run_optimization
 
     optuna.logging.set_verbosity(optuna.logging.WARNING)
     cfg: OptimizeStudyConfig = OmegaConf.to_object(dcfg)

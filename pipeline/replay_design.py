@@ -16,9 +16,9 @@ from pipeline.cli.args import Parser, design_id, out_file, run_dir
 from pipeline.cli.checks import unusable_dir
 from pipeline.cli.rundir import ReplayInputError, load_config, load_row, recording_line
 from pipeline.model.design import design_of
+from pipeline.outputs.recordings.jump import record_design
 from pipeline.sim.outcome import Outcome
 from pipeline.sim.spec import run_spec
-from pipeline.stages.recordings import record_design
 
 ABOUT = """Re-simulate one design of a finished sweep with its trajectory, check the outcome against the sweep's
 outcome table (it must be equal in every field: simulations are deterministic) and write its Rerun recording.

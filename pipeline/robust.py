@@ -15,11 +15,11 @@ from dataclasses import replace
 
 from omegaconf import OmegaConf
 
-from pipeline.analyses.robust.ensemble import tolerance_curve, tolerance_radius
 from pipeline.cli.args import Parser, config_value, design_id, numbers, out_file, run_dir
 from pipeline.cli.checks import unusable_dir
 from pipeline.cli.rundir import CONFIG, ReplayInputError, load_config, load_row
 from pipeline.config import RobustConfig
+from pipeline.ensembles.ensemble import tolerance_curve, tolerance_radius
 from pipeline.model.design import design_of
 from pipeline.sim.jumper import Jumper
 from pipeline.sim.spec import run_spec

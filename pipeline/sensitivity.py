@@ -25,7 +25,7 @@ DEFAULT_STUDY = "--default-study"
 
 
 def about(cfg: StudyConfig) -> str:
-    from pipeline.analyses.unknowns import active_unknowns
+    from pipeline.unknowns import active_unknowns
 
     k, r, designs = len(active_unknowns(cfg)), cfg.sensitivity.trajectories, cfg.grid.designs()
     seconds = sweep_seconds(r * (k + 1) * designs, cfg.sim.engine, cfg.sim.dt, cfg.executor,
@@ -46,7 +46,7 @@ Examples:
 
 
 def _task(dcfg: DictConfig) -> None:
-    from pipeline.analyses.sensitivity import run_sensitivity
+    from pipeline.studies.sensitivity.study import run_sensitivity
 
     run_sensitivity(OmegaConf.to_object(dcfg), Path(HydraConfig.get().runtime.output_dir))
 

@@ -23,8 +23,8 @@ def jump_spec(*overrides: str) -> RunSpec:
 
 def study(cfg: PipelineConfig, out, log=print) -> dict:
     """What `python -m pipeline` does with a composed config: run the study, write it into `out`."""
-    from pipeline.report.write import write_study
-    from pipeline.study.dag import run_study
+    from pipeline.studies.sweep.dag import run_study
+    from pipeline.studies.sweep.write import write_study
 
     return write_study(out, run_study(cfg, engine_specs(cfg, cfg.compare.engines), log), log)
 

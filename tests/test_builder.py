@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 from omegaconf import OmegaConf
 
-from pipeline.analyses.robust.factors import FACTORS, draws, member
 from pipeline.cli import compose_config
 from pipeline.config import RobustConfig
+from pipeline.ensembles.factors import FACTORS, draws, member
 from pipeline.sim.jumper import Jumper
 from tests.conftest import jump_spec
 
@@ -78,7 +78,7 @@ def test_mujoco_sets_masses_and_crouch_per_slot_as_a_model_built_for_them():
 
 
 def test_scaled_ranges():
-    from pipeline.analyses.robust.margin import scaled
+    from pipeline.studies.margin.study import scaled
 
     rc = builder()
     assert scaled(rc, 1.0) == rc
@@ -94,7 +94,7 @@ def test_margin_tables_from_known_members():
     flag that is a step function of the distance; p_low falls below p_min at the first scale it should."""
     import pandas as pd
 
-    from pipeline.analyses.robust.margin import attribution, distance, margin_scale, margin_table
+    from pipeline.studies.margin.study import attribution, distance, margin_scale, margin_table
 
     rc = builder()
     n = 64
@@ -116,7 +116,7 @@ def test_margin_tables_from_known_members():
 
 
 def test_cached_ensembles_of_the_existing_groups_keep_their_keys():
-    from pipeline.analyses.robust.ensemble import simulation_part
+    from pipeline.ensembles.ensemble import simulation_part
 
     assert not {"mass_rel", "crouch_tol"} & set(simulation_part(RobustConfig()))
     assert {"mass_rel", "crouch_tol"} <= set(simulation_part(builder()))

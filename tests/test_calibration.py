@@ -34,7 +34,7 @@ def study_config(*overrides: str) -> StudyConfig:
 
 
 def test_every_unknown_has_a_range_and_a_reason_and_applies() -> None:
-    from pipeline.analyses.unknowns import apply, from_unit
+    from pipeline.unknowns import apply, from_unit
 
     cfg = study_config()
     assert len(cfg.unknowns) >= 13
@@ -55,8 +55,8 @@ def test_every_unknown_has_a_range_and_a_reason_and_applies() -> None:
 
 def test_defaults_are_unchanged_by_the_unknowns() -> None:
     """The study configs compose the sweep's defaults: nothing the pipeline computes moves."""
-    from pipeline.analyses.calibration import default_setting
-    from pipeline.analyses.unknowns import apply
+    from pipeline.studies.calibrate.study import default_setting
+    from pipeline.unknowns import apply
 
     cfg = study_config("sim=pybullet")
     base = OmegaConf.to_object(compose_config("pipeline", []))
@@ -68,7 +68,7 @@ def test_defaults_are_unchanged_by_the_unknowns() -> None:
 
 
 def test_frame_maps_designs_and_equals_a_shifted_box() -> None:
-    from pipeline.analyses.unknowns import grid_equivalent, to_ours
+    from pipeline.unknowns import grid_equivalent, to_ours
 
     cfg = study_config("grid=smoke")
     designs = make_grid(cfg.grid)
@@ -91,7 +91,7 @@ def _fake_sweep(n_designs: int, means: dict, sizes: dict, sds: dict) -> SimpleNa
 
 
 def test_objective_is_zero_for_the_paper_and_matches_one_to_one() -> None:
-    from pipeline.analyses.unknowns import objective
+    from pipeline.unknowns import objective
 
     cfg = study_config()
     exact = _fake_sweep(194481, paper.CLUSTER_MEANS, {**paper.CLUSTER_SIZES, 5: 1}, paper.CLUSTER_SDS)
@@ -114,7 +114,7 @@ def test_objective_is_zero_for_the_paper_and_matches_one_to_one() -> None:
 def test_elementary_effects_equal_salib() -> None:
     from SALib.analyze import morris
 
-    from pipeline.analyses.sensitivity import elementary_effects, problem, samples
+    from pipeline.studies.sensitivity.study import elementary_effects, problem, samples
 
     cfg = study_config()
     x = samples(cfg)
@@ -193,7 +193,7 @@ def test_sensitivity_writes_ranked_effects(tmp_path: Path) -> None:
 
 def test_the_screening_opens_with_its_verdict() -> None:
     """The three unknowns of lowest mean rank, those without any effect, and a word when no sweep succeeded."""
-    from pipeline.analyses.sensitivity import METRICS, verdict
+    from pipeline.studies.sensitivity.study import METRICS, verdict
 
     rank = pd.DataFrame({"unknown": ["frame_dy", "dt", "flip", "friction", "fall_links"],
                          **{m: [9.0, 5.0, 3.0, 1.0, 0.0] for m in METRICS}, "mean_rank": [1.0, 2.0, 3.0, 4.0, 5.0]})
@@ -204,8 +204,8 @@ def test_the_screening_opens_with_its_verdict() -> None:
 
 
 def test_region_counts_successes_on_the_box_bounds() -> None:
-    from pipeline.analyses.unknowns import region
     from pipeline.config import GridConfig
+    from pipeline.unknowns import region
 
     grid = GridConfig(x_h=[0, 30], y_h=[-125, -95], x_k=[-15, 15], y_k=[-238.75, -208.75], step=15)
     s = pd.DataFrame({"x_h": [0.0, 30.0], "y_h": [-95.0, -95.0], "x_k": [0.0, 15.0], "y_k": [-223.75, -223.75]})
@@ -215,7 +215,7 @@ def test_region_counts_successes_on_the_box_bounds() -> None:
 
 
 def test_calibration_searches_the_named_unknowns_only() -> None:
-    from pipeline.analyses.calibration import default_setting, searched
+    from pipeline.studies.calibrate.study import default_setting, searched
 
     cfg = study_config("calibrate.search=[friction,tendon]")
     assert list(searched(cfg)) == ["friction", "tendon"]
@@ -229,8 +229,8 @@ def test_calibration_searches_the_named_unknowns_only() -> None:
 def test_a_list_choice_goes_through_optuna_as_its_label(tmp_path: Path) -> None:
     """outcome.fall_links' choices are lists, which Optuna cannot store: the study sees 'a+b' labels,
     `apply` and the written best.yaml the lists; an unknown label is refused."""
-    from pipeline.analyses.calibration import default_setting
-    from pipeline.analyses.unknowns import apply, choice_label, setting_yaml
+    from pipeline.studies.calibrate.study import default_setting
+    from pipeline.unknowns import apply, choice_label, setting_yaml
 
     cfg = study_config("calibrate.search=[fall_links,foot_side]")
     u = cfg.unknowns["fall_links"]
@@ -250,8 +250,8 @@ def test_a_list_choice_goes_through_optuna_as_its_label(tmp_path: Path) -> None:
 def test_a_new_study_tries_the_start_setting_second(tmp_path: Path) -> None:
     """calibrate.start_from: the default first, then the stored best (its searched keys; the rest at their
     defaults), so a study over more unknowns starts where an earlier one ended."""
-    from pipeline.analyses.calibration import open_study
     from pipeline.cli import merge_setting
+    from pipeline.studies.calibrate.study import open_study
 
     cfg = study_config("calibrate.search=[frame_dy,foot_side,fall_links]",
                        f"calibrate.start_from={ROOT / 'conf' / 'calibrated' / 'best.yaml'}")
@@ -266,7 +266,7 @@ def test_the_plan_says_what_the_re_runs_cost_before_the_study_starts() -> None:
     """A small study's re-runs stay small by default (half its grid's step: 5^4 designs for the smoke grid's
     3^4); the paper grid's only when asked, announced with their size; a coarse rerun_step keeps them smaller
     still (the sweeps: the finer grid in the study's engine, both grids in the second)."""
-    from pipeline.analyses.calibration import plan, rerun_sweeps
+    from pipeline.studies.calibrate.study import plan, rerun_sweeps
 
     small = study_config("grid=smoke", "calibrate.trials=3")
     assert [(e, g.step) for e, g in rerun_sweeps(small, "pybullet")] == [("mujoco", 7.5), ("pybullet", 15.0),

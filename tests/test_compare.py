@@ -5,9 +5,9 @@ from __future__ import annotations
 import pandas as pd
 from omegaconf import OmegaConf
 
-from pipeline.analyses.compare import pair_metrics, run_compare
 from pipeline.cli import compose_config
 from pipeline.sim.engine_specs import engine_sim, engine_specs
+from pipeline.studies.compare.study import pair_metrics, run_compare
 
 
 def test_identical_tables_agree_completely_and_shifted_heights_show():

@@ -14,7 +14,7 @@ import pytest
 from pipeline.model import statics
 from pipeline.model.design import PARAMETERS
 from pipeline.model.robot import MM
-from pipeline.stages.analytic import analyse, locus_test
+from pipeline.studies.sweep.analytic import analyse, locus_test
 from tests.conftest import jump_spec
 
 

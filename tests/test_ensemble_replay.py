@@ -12,9 +12,8 @@ import pandas as pd
 import pytest
 from rerun.chunk import RrdReader
 
-from pipeline.analyses.robust.select import pick_members
-from pipeline.analyses.robust.stages import record_members
 from pipeline.config import RobustConfig
+from pipeline.ensembles.members import pick_members, record_members
 from pipeline.model.design import PARAMETERS
 from pipeline.model.robot import LINKS
 from pipeline.outputs.palette import CATEGORY_COLOR_NAMES, CATEGORY_COLORS, shades

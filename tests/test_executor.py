@@ -22,7 +22,7 @@ from pipeline.config import DesignConfig, ExecutorConfig, ExecutorKind, JumpConf
 from pipeline.execution.executor import map_chunks, worker_count
 from pipeline.sim.jumper import Jumper
 from pipeline.sim.spec import run_spec
-from pipeline.study.dag import STABILITY_CHUNK, spread_chunk
+from pipeline.studies.sweep.dag import STABILITY_CHUNK, spread_chunk
 from tests.conftest import jump_config
 
 try:
@@ -205,8 +205,8 @@ def test_search_ensembles_local_and_dask_agree(cluster):
 
     from omegaconf import OmegaConf
 
-    from pipeline.analyses.optimize import CHUNK_RUNS, run_ensembles
     from pipeline.cli import compose_config
+    from pipeline.studies.optimize.search import CHUNK_RUNS, run_ensembles
 
     cfg = OmegaConf.to_object(compose_config("optimize", []))
     work = [(run_spec(cfg), 0, CHUNK_RUNS + 2)]  # two chunks

@@ -17,8 +17,8 @@ import numpy as np
 import pytest
 import yaml
 
-from pipeline.analyses.robust import factors as robust_factors
 from pipeline.config import CONF_DIR, ENGINES, RobustConfig, validate
+from pipeline.ensembles import factors as robust_factors
 from pipeline.execution.cache import code_version
 from pipeline.sim.libraries import library_problem
 from tests.conftest import jump_config, jump_spec
@@ -51,7 +51,7 @@ def test_every_registered_engine_is_complete(name):
     validate(cfg)
     spec = jump_spec(f"sim={name}")
     assert str(spec.physics.engine) == name and spec.native == (entry.native_wire and str(cfg.tendon.model) == "wire")
-    versions = {code_version("pipeline.stages.simulate", other) for other in ENGINES}
+    versions = {code_version("pipeline.runs.simulate", other) for other in ENGINES}
     assert len(versions) == len(ENGINES)  # each engine's code and library are in its own cache keys
 
 
@@ -73,14 +73,14 @@ from pipeline.config import EngineName
 from pipeline.execution.cache import code_version
 from pipeline.model.design import make_grid
 from pipeline.sim.spec import run_spec
-from pipeline.stages.simulate import simulate_chunk
+from pipeline.runs.simulate import simulate_chunk
 rows = {}
 for engine in ("pybullet", "toy"):
     cfg = OmegaConf.to_object(compose_config("pipeline", ["grid=smoke", "grid.step=30", f"sim={engine}"]))
     table = simulate_chunk(run_spec(cfg).sweep_key(), make_grid(cfg.grid))
     rows[engine] = table.drop(columns="design_id").to_json()
 print(json.dumps({"names": [str(e) for e in EngineName], "same": rows["pybullet"] == rows["toy"],
-                  "keys": len({code_version("pipeline.stages.simulate", e) for e in ("pybullet", "toy")})}))
+                  "keys": len({code_version("pipeline.runs.simulate", e) for e in ("pybullet", "toy")})}))
 """
 
 

@@ -9,14 +9,14 @@ from pathlib import Path
 import pandas as pd
 from omegaconf import OmegaConf
 
-from pipeline.analyses.robust import ensemble as ens
 from pipeline.cli import compose_config
 from pipeline.config import PipelineConfig
+from pipeline.ensembles import ensemble as ens
 from pipeline.model.design import PARAMETERS, design_of, make_grid
+from pipeline.runs.cluster import cluster
+from pipeline.runs.filter import successes
 from pipeline.sim.jumper import Jumper
 from pipeline.sim.spec import run_spec
-from pipeline.stages.cluster import cluster
-from pipeline.stages.filter import successes
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -16,7 +16,7 @@ from pipeline.config import DesignConfig
 from pipeline.sim.jumper import simulate
 from pipeline.sim.outcome import SUCCESS
 from pipeline.sim.spec import run_spec
-from pipeline.stages.recordings import render
+from pipeline.studies.sweep.replays import render
 from pipeline.view import viewer
 from tests.test_replay import PICKED_AT, SUCCESS_DESIGN
 
@@ -32,7 +32,7 @@ def record(tmp: Path, *overrides: str) -> tuple[Path, str]:
 
 
 def sweep_replay(tmp: Path, *overrides: str) -> Path:
-    """The sweep's replay stage (`stages.recordings.render`) on DESIGN, as a smoke-grid sweep runs it."""
+    """The sweep's replay stage (`pipeline.studies.sweep.replays.render`) on DESIGN, as a smoke-grid sweep runs it."""
     spec = run_spec(OmegaConf.to_object(compose_config("pipeline", ["grid=smoke", *overrides])))
     outcome, _ = simulate(spec.with_design(DESIGN))
     rows = pd.DataFrame([{"design_id": 7, **DESIGN.__dict__, **outcome.as_row()}])

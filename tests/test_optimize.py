@@ -16,10 +16,10 @@ import optuna
 import pandas as pd
 import pytest
 
-from pipeline.analyses import optimize as opt
-from pipeline.analyses.robust.ensemble import wilson
 from pipeline.cli import UsageError, check, merge_setting
 from pipeline.config import OptimizeStudyConfig, register_schemas, search_values, with_search
+from pipeline.ensembles.ensemble import wilson
+from pipeline.studies.optimize import search as opt
 
 ROOT = Path(__file__).resolve().parents[1]
 SMALL = ["optimize.rungs=[4,8]", "optimize.batch=4", "robust=quick", "executor.n_jobs=1"]

@@ -12,9 +12,9 @@ from omegaconf import OmegaConf
 from PIL import Image
 
 from pipeline.cli import compose_config
-from pipeline.outputs.figures import robust as robust_plots
-from pipeline.outputs.figures import study as plots
 from pipeline.outputs.palette import CATEGORY_COLORS, CLUSTER_COLORS, PAPER_MEAN, cluster_color
+from pipeline.studies.sweep import figures as plots
+from pipeline.studies.sweep.robust import figures as robust_plots
 
 PARAMETERS = ("x_h", "y_h", "x_k", "y_k")
 DISTINCT = 30  # CIE76 colour difference that reads as another colour (2.3 is just noticeable)
@@ -208,12 +208,12 @@ def test_locus_distance_medians_stand_out_from_their_boxes(monkeypatch, tmp_path
     box of the failures as high)."""
     from matplotlib.colors import to_rgb
 
-    from pipeline.outputs.figures import loci
+    from pipeline.studies.sweep import figures
 
     drawn = []
-    monkeypatch.setattr(loci, "save", lambda fig, path: drawn.append(fig) or path)
+    monkeypatch.setattr(figures, "save", lambda fig, path: drawn.append(fig) or path)
     analysed = pd.DataFrame({"group": ["success", "as_high", "failure"] * 4, "locus_distance": np.arange(12.0)})
-    loci.locus_distance_figure(tmp_path / "d.png", analysed, 200.0)
+    figures.locus_distance_figure(tmp_path / "d.png", analysed, 200.0)
     (ax,) = drawn[0].axes
     assert len(ax.patches) == 3
     for box in ax.patches:

@@ -18,8 +18,8 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
+from pipeline.runs.simulate import simulate, simulate_chunk
 from pipeline.sim.outcome import ENGINE_CRASH
-from pipeline.stages.simulate import simulate, simulate_chunk
 
 SMOKE = ["grid=smoke", "chunk_size=20", "executor.n_jobs=2", "replay.enabled=false", "stability.factors=[]",
          "robust=off"]  # these tests count the nominal stages' cache entries
@@ -200,15 +200,15 @@ def test_code_version_follows_transitive_sources(tmp_path, monkeypatch, fresh_ve
     assert cache.code_version("pipeline.fake_stage") != before
 
     # The real simulate stage depends on pipeline.sim.outcome (through pipeline.jump); clustering does not.
-    simulate, clustering = cache.code_version("pipeline.stages.simulate", "pybullet"), \
-        cache.code_version("pipeline.stages.cluster")
-    assert cache.code_version("pipeline.stages.simulate", "mujoco") != simulate
+    simulate, clustering = cache.code_version("pipeline.runs.simulate", "pybullet"), \
+        cache.code_version("pipeline.runs.cluster")
+    assert cache.code_version("pipeline.runs.simulate", "mujoco") != simulate
     edited = tmp_path / "outcome.py"
     edited.write_text(real("pipeline.sim.outcome").read_text() + "\n# an edit\n")
     files["pipeline.sim.outcome"] = edited
     cache.code_version.cache_clear()
-    assert cache.code_version("pipeline.stages.simulate", "pybullet") != simulate
-    assert cache.code_version("pipeline.stages.cluster") == clustering
+    assert cache.code_version("pipeline.runs.simulate", "pybullet") != simulate
+    assert cache.code_version("pipeline.runs.cluster") == clustering
 
 
 def test_runner_keys_follow_code_version(clean, tmp_path, monkeypatch, fresh_versions):
@@ -318,8 +318,8 @@ def test_corrupted_cache_entries_are_recomputed(clean, tmp_path):
 def test_crashing_worker_costs_a_retry_and_a_crashing_design_is_an_outcome(clean, tmp_path, monkeypatch):
     import numpy as np
 
+    from pipeline.runs import simulate as simulate_stage
     from pipeline.sim.outcome import Outcome
-    from pipeline.stages import simulate as simulate_stage
 
     monkeypatch.setattr(simulate_stage, "simulate_chunk", crashing_chunk)
     lines = run_study(tmp_path / "cache", tmp_path / "out")

@@ -35,16 +35,16 @@ from pipeline.outputs.recordings.jump import (
     kinematics,
     write_jump_recording,
 )
-from pipeline.outputs.recordings.overview import (
+from pipeline.sim.jumper import settings_line, simulate
+from pipeline.sim.outcome import FELL, NO_LIFTOFF, SUCCESS, TOO_LOW, Outcome, describe
+from pipeline.sim.spec import run_spec
+from pipeline.studies.sweep.overview import (
     LABEL_CLEARANCE,
     NO_SUCCESS,
     OTHER_RADIUS,
     SUCCESS_RADIUS,
     write_overview_recording,
 )
-from pipeline.sim.jumper import settings_line, simulate
-from pipeline.sim.outcome import FELL, NO_LIFTOFF, SUCCESS, TOO_LOW, Outcome, describe
-from pipeline.sim.spec import run_spec
 from tests.conftest import jump_config
 from tests.test_plots import delta_e
 

@@ -10,11 +10,11 @@ import pandas as pd
 import pytest
 from omegaconf import OmegaConf
 
-from pipeline.analyses.robust.results import RobustResults
 from pipeline.cli import compose_config
 from pipeline.config import RobustConfig
 from pipeline.model import paper
-from pipeline.report.robust import _tolerance_text
+from pipeline.studies.sweep.robust.report import _tolerance_text
+from pipeline.studies.sweep.robust.results import RobustResults
 from tests.conftest import study
 from tests.test_plots import tolerance_table
 

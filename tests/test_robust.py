@@ -12,16 +12,17 @@ import pytest
 from omegaconf import OmegaConf
 from scipy.stats import binomtest
 
-from pipeline.analyses.robust import ensemble as ens
-from pipeline.analyses.robust.factors import draws, dt_level, member
-from pipeline.analyses.robust.select import distances_to_paper, robust_set
 from pipeline.cli import compose_config
 from pipeline.config import DesignConfig, PipelineConfig, RobustConfig
+from pipeline.ensembles import ensemble as ens
+from pipeline.ensembles.factors import draws, dt_level, member
+from pipeline.ensembles.ranking import robust_set
 from pipeline.model.design import PARAMETERS, design_of, make_grid
 from pipeline.model.paper import CLUSTER_MEANS, CLUSTER_SDS
 from pipeline.sim.jumper import Jumper
 from pipeline.sim.outcome import SUCCESS
 from pipeline.sim.spec import run_spec
+from pipeline.studies.sweep.robust.select import distances_to_paper
 from tests.conftest import jump_config, jump_spec, study
 
 
@@ -269,7 +270,7 @@ def test_one_dt_level_reproduces_the_fixed_dt_study(tmp_path, fixture, extra):
 
 
 def test_robust_is_declared_stages_of_the_study_and_off_skips_them():
-    from pipeline.study.dag import stages
+    from pipeline.studies.sweep.dag import stages
 
     on = {s.name: s for s in stages(pipeline_config())}
     assert on["robust"].chunked and on["robust refine"].chunked and "robust recordings" in on
@@ -279,7 +280,7 @@ def test_robust_is_declared_stages_of_the_study_and_off_skips_them():
 def test_later_refine_rounds_take_the_designs_that_rise_once_the_best_are_refined():
     """Winner's curse: design 1 led on 10 runs and falls back once refined; round 2 then refines design 2,
     which now leads, and a round after that has nothing left to refine among the best."""
-    from pipeline.analyses.robust import stages as study_robust
+    from pipeline.studies.sweep.robust import stages as study_robust
 
     cfg = pipeline_config("robust.refine=1", "robust.refine_rounds=3")
     assert [s.name for s in study_robust.stages(cfg) if s.name.startswith("robust refine")] == [
@@ -299,7 +300,7 @@ def test_later_refine_rounds_take_the_designs_that_rise_once_the_best_are_refine
 
 
 def test_the_stage_cost_counts_every_refine_round_and_nothing_else():
-    from pipeline.analyses.robust.select import stage_time
+    from pipeline.studies.sweep.robust.select import stage_time
 
     timings = {"simulate": 9.0, "robust designs": 4.0, "robust": 2.0, "robust refine": 1.0, "robust refine 2": 0.5,
                "robust tolerance": 7.0}

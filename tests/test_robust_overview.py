@@ -5,7 +5,7 @@ from __future__ import annotations
 import pandas as pd
 from rerun.chunk import RrdReader
 
-from pipeline.outputs.recordings.p_success import write_robust_overview
+from pipeline.studies.sweep.robust.p_success import write_robust_overview
 from tests.test_replay import statics
 
 

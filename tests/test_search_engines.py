@@ -7,10 +7,10 @@ from __future__ import annotations
 import pytest
 from scipy.stats import binomtest
 
-from pipeline.analyses import optimize as opt
 from pipeline.cli import UsageError, check
 from pipeline.config import ConfigError, OptimizeStudyConfig, register_schemas
 from pipeline.optimize import check_inputs
+from pipeline.studies.optimize import search as opt
 
 SMALL = ["optimize.rungs=[4,8]", "optimize.batch=4", "robust=quick", "executor.n_jobs=1"]
 

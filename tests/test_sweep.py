@@ -20,7 +20,7 @@ from sklearn.cluster import AgglomerativeClustering
 
 from pipeline.cli import compose_config
 from pipeline.model.design import PARAMETERS, make_grid
-from pipeline.stages.cluster import cluster, table2
+from pipeline.runs.cluster import cluster, table2
 from tests.conftest import study
 
 # At mu 0.5 the smoke grid holds one success (at the default 0.8 none), so every stage has work to do.
@@ -156,8 +156,8 @@ def test_smoke_grid_same_table_and_cache_keys_on_local_and_dask(tmp_path):
     """executor=local and a 2-worker dask LocalCluster on loopback: same outcome table, bit for bit, and the
     same cache entries (keys do not depend on the executor)."""
     from pipeline.execution.runner import Runner
+    from pipeline.runs.simulate import simulate
     from pipeline.sim.spec import run_spec
-    from pipeline.stages.simulate import simulate
 
     tables, keys = {}, {}
     for kind in ("local", "dask"):
@@ -171,7 +171,7 @@ def test_smoke_grid_same_table_and_cache_keys_on_local_and_dask(tmp_path):
 
 
 def test_stability_neighbours_are_the_grid_cells_around_each_success():
-    from pipeline.stages.stability import neighbours
+    from pipeline.studies.sweep.stability import neighbours
 
     grid = OmegaConf.to_object(compose_config("pipeline", ["grid=smoke"])).grid
     designs = make_grid(grid)

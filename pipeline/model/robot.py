@@ -125,7 +125,7 @@ class Robot:
     def mass(self) -> float:
         return self._mass
 
-    # ----- the variations of a built robot an ensemble draws (pipeline/analyses/robust/factors.py) ------
+    # ----- the variations of a built robot an ensemble draws (pipeline/ensembles/factors.py) ---------
     def with_link_masses(self, scales: Sequence[float]) -> Robot:
         """The robot with each link's mass scaled, its inertia by the same factor and its centre of mass
         kept (the material differs, not the shape)."""

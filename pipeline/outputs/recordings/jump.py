@@ -22,7 +22,7 @@ from pipeline.model.tendon import DegenerateGeometry, Wire
 from pipeline.outputs.events import APEX, CROUCH, LIFTOFF, jump_events
 from pipeline.outputs.palette import LINK_COLORS, SLACK, TAUT
 from pipeline.outputs.recordings.stream import scalars, series_style, write_recording
-from pipeline.sim.jumper import Trajectory, settings_line
+from pipeline.sim.jumper import Trajectory, settings_line, simulate
 from pipeline.sim.outcome import Outcome, describe
 from pipeline.sim.spec import RunSpec
 
@@ -404,3 +404,11 @@ def write_jump_recording(path: Path, spec: RunSpec, traj: Trajectory, outcome: O
     return write_recording(path, jump_recording_id(design, settings), name, blueprint, fill)
 
 
+def record_design(spec: RunSpec, design: DesignConfig, path: Path) -> tuple[Path, Outcome]:
+    """Simulate one design with its trajectory and write its recording to `path`; ValueError if the design
+    is not simulated (degenerate geometry)."""
+    run = spec.with_design(design)
+    outcome, traj = simulate(run, record=True)
+    if traj is None:
+        raise ValueError(f"{outcome.category} ({outcome.stop_reason}), not simulated: nothing to replay")
+    return write_jump_recording(path, run, traj, outcome, design), outcome

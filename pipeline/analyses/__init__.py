@@ -1,1 +1,0 @@
-"""Analyses beyond the nominal study: robust designs, the paper's unknowns, engines compared."""

@@ -1,1 +1,0 @@
-"""Robust designs: each design's probability of success under workshop tolerances and the numerics."""

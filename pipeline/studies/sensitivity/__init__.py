@@ -1,0 +1,1 @@
+"""Morris screening of the paper's unknowns: which of them move the sweep's result."""

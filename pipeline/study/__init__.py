@@ -1,1 +1,0 @@
-"""The study: cached stages, the DAG, and its outputs (tables, report, plots, recordings)."""
