@@ -12,7 +12,6 @@ from pipeline import cli
 from pipeline.config import PipelineConfig
 from pipeline.execution.cost import duration, sweep_seconds
 from pipeline.sim.checks import check_sweep_inputs
-from pipeline.sim.engine_specs import engine_specs
 
 
 def about(cfg: PipelineConfig) -> str:
@@ -34,12 +33,10 @@ Examples:
 
 
 def _task(dcfg: DictConfig) -> None:
-    from pipeline.studies.sweep.dag import run_study
-    from pipeline.studies.sweep.write import write_study  # imported here: bad input is reported before these imports
+    from pipeline.studies import sweep  # imported here: bad input is reported before this import
 
     cfg: PipelineConfig = OmegaConf.to_object(dcfg)
-    results = run_study(cfg, engine_specs(cfg, cfg.compare.engines))
-    write_study(Path(HydraConfig.get().runtime.output_dir), results)
+    sweep.write(Path(HydraConfig.get().runtime.output_dir), sweep.run(cfg))
 
 
 def main() -> None:

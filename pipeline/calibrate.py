@@ -26,7 +26,7 @@ DEFAULT_STUDY = "--default-study"
 
 
 def about(cfg: StudyConfig) -> str:
-    from pipeline.studies.calibrate.study import plan
+    from pipeline.studies.calibrate.search import plan
 
     return f"""python -m pipeline.calibrate key=value ... | {DEFAULT_STUDY}: search the paper's unknowns
 (conf/unknowns: ranges and reasons) for the setting whose sweep comes closest to the paper's Table 2 (Optuna
@@ -59,7 +59,7 @@ def check_inputs(cfg: StudyConfig) -> None:
 
 
 def _task(dcfg: DictConfig) -> None:
-    from pipeline.studies.calibrate.study import run_calibration
+    from pipeline.studies import calibrate
 
     cfg: StudyConfig = OmegaConf.to_object(dcfg)
     c = cfg.calibrate
@@ -67,7 +67,8 @@ def _task(dcfg: DictConfig) -> None:
         cfg = cli.merge_setting(cfg, c.setting_file, "calibrate.setting_file")
     start_from = cli.merge_setting(cfg, c.start_from, "calibrate.start_from") if c.start_from else None
     second = engine_sim(str(c.second_engine)) if c.second_engine is not None else None
-    run_calibration(cfg, Path(HydraConfig.get().runtime.output_dir), second, start_from)
+    out = Path(HydraConfig.get().runtime.output_dir)
+    calibrate.write(out, calibrate.run(cfg, out, second, start_from))
 
 
 def main() -> None:

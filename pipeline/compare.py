@@ -19,9 +19,7 @@ from pipeline import cli
 from pipeline.config import ConfigError, PipelineConfig
 from pipeline.config.rules import require
 from pipeline.execution.cost import duration, sweep_seconds
-from pipeline.sim.engine_specs import engine_specs
 from pipeline.sim.libraries import library_problem
-from pipeline.studies.compare.study import run_compare
 
 
 def about(cfg: PipelineConfig) -> str:
@@ -54,8 +52,9 @@ def check_inputs(cfg: PipelineConfig) -> None:
 
 
 def _task(dcfg: DictConfig) -> None:
-    cfg: PipelineConfig = OmegaConf.to_object(dcfg)
-    run_compare(cfg, engine_specs(cfg, cfg.compare.engines), Path(HydraConfig.get().runtime.output_dir))
+    from pipeline.studies import compare
+
+    compare.write(Path(HydraConfig.get().runtime.output_dir), compare.run(OmegaConf.to_object(dcfg)))
 
 
 def main() -> None:

@@ -18,7 +18,7 @@ from pipeline.model.design import make_grid
 from pipeline.sim.checks import check_sweep_inputs
 
 if TYPE_CHECKING:
-    from pipeline.studies.design.study import GridStudy
+    from pipeline.studies.design import GridStudy
 
 
 def about(cfg: ProcedureStudyConfig) -> str:
@@ -41,18 +41,17 @@ Examples:
 
 def _grid(cfg: PipelineConfig) -> GridStudy:
     """The grid's own study at one crouch: the sweep, as much of it as the procedure sets beside its candidates."""
-    from pipeline.studies.design.study import GridStudy
-    from pipeline.studies.sweep.dag import run_study
+    from pipeline.studies import sweep
+    from pipeline.studies.design import GridStudy
 
-    r = run_study(cfg, {})
+    r = sweep.run(cfg, {})
     return GridStudy(len(r.designs), r.solutions, r.robust.table if r.robust is not None else None)
 
 
 def _task(dcfg: DictConfig) -> None:
-    from pipeline.studies.design.report import write_procedure
-    from pipeline.studies.design.study import run_procedure
+    from pipeline.studies import design
 
-    write_procedure(Path(HydraConfig.get().runtime.output_dir), run_procedure(OmegaConf.to_object(dcfg), _grid))
+    design.write(Path(HydraConfig.get().runtime.output_dir), design.run(OmegaConf.to_object(dcfg), _grid))
 
 
 def main() -> None:

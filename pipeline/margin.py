@@ -7,7 +7,6 @@ Writes margin.md, its tables and margin.png into outputs/margin/<overrides>/."""
 from __future__ import annotations
 
 import sys
-from dataclasses import replace
 from pathlib import Path
 
 from hydra.core.hydra_config import HydraConfig
@@ -15,9 +14,7 @@ from omegaconf import DictConfig, OmegaConf
 
 from pipeline import cli
 from pipeline.config import ConfigError, OptimizeStudyConfig
-from pipeline.sim.engine_specs import engine_sim
 from pipeline.sim.libraries import library_problem
-from pipeline.sim.spec import run_spec
 
 
 def about(cfg: OptimizeStudyConfig) -> str:
@@ -42,18 +39,10 @@ def check_inputs(cfg: OptimizeStudyConfig) -> None:
 
 
 def _task(dcfg: DictConfig) -> None:
-    from pipeline.studies.margin.report import write_margin
-    from pipeline.studies.margin.study import attribution, margin_runs, margin_scale, margin_table
+    from pipeline.studies import margin
 
-    cfg: OptimizeStudyConfig = OmegaConf.to_object(dcfg)
     out = Path(HydraConfig.get().runtime.output_dir)
-    m, rc = cfg.margin, replace(cfg.robust, seed=cfg.margin.seed)
-    specs = {str(e): run_spec(cfg if str(e) == str(cfg.sim.engine) else replace(cfg, sim=engine_sim(str(e))))
-             for e in m.engines}
-    members = margin_runs(specs, rc, [float(s) for s in m.scales], m.runs, cfg.executor)
-    table = margin_table(members, rc.confidence)
-    write_margin(out, replace(cfg, robust=rc), members, table, margin_scale(table, rc.p_min),
-                 attribution(members, rc, rc.confidence), "python -m pipeline.margin " + " ".join(sys.argv[1:]))
+    margin.write(out, margin.run(OmegaConf.to_object(dcfg), "python -m pipeline.margin " + " ".join(sys.argv[1:])))
     print(f"margin: {out / 'margin.md'}")
 
 

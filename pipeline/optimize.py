@@ -16,7 +16,6 @@ from omegaconf import DictConfig, OmegaConf
 from pipeline import cli
 from pipeline.config import ConfigError, OptimizeStudyConfig
 from pipeline.execution.cost import duration, optimize_seconds
-from pipeline.sim.engine_specs import engine_sim
 from pipeline.sim.libraries import library_problem
 
 DEFAULT_STUDY = "--default-study"
@@ -56,15 +55,11 @@ def check_inputs(cfg: OptimizeStudyConfig) -> None:
 
 
 def _task(dcfg: DictConfig) -> None:
-    from pipeline.studies.optimize.report import write_optimization
-    from pipeline.studies.optimize.study import run_optimization
+    from pipeline.studies import optimize
 
     optuna.logging.set_verbosity(optuna.logging.WARNING)
-    cfg: OptimizeStudyConfig = OmegaConf.to_object(dcfg)
     out = Path(HydraConfig.get().runtime.output_dir)
-    named = [*cfg.optimize.verify, *cfg.optimize.engines]
-    sims = {str(e): engine_sim(str(e)) for e in named if str(e) != str(cfg.sim.engine)}
-    write_optimization(out, run_optimization(cfg, out, sims))
+    optimize.write(out, optimize.run(OmegaConf.to_object(dcfg), out))
 
 
 def main() -> None:

@@ -19,10 +19,8 @@ from pipeline.cli.args import Parser, config_value, design_id, numbers, out_file
 from pipeline.cli.checks import unusable_dir
 from pipeline.cli.rundir import CONFIG, ReplayInputError, load_config, load_row
 from pipeline.config import RobustConfig
-from pipeline.ensembles.ensemble import tolerance_curve, tolerance_radius
 from pipeline.model.design import design_of
-from pipeline.sim.jumper import Jumper
-from pipeline.sim.spec import run_spec
+from pipeline.studies import tolerance
 
 ROBUST_TABLE = "robust.parquet"
 ABOUT = """The tolerance radius of one design of a finished sweep: the design's robust ensemble (pulley, tension,
@@ -73,21 +71,17 @@ def main(argv: list[str] | None = None) -> int:
     saved = OmegaConf.load(args.run_dir / CONFIG)
     if "dt_factors" not in saved.get("robust", {}):
         rc = replace(rc, dt_factors=[1])  # saved before the timestep was a factor: its runs were all at sim.dt
-    design = design_of(row)
-    jumper = Jumper(run_spec(cfg))
-    try:
-        curve = tolerance_curve(jumper, design, rc)
-    finally:
-        jumper.close()
+    if args.p_min is not None:
+        rc = replace(rc, p_min=args.p_min)
+    r = tolerance.run(replace(cfg, robust=rc), args.design_id, design_of(row))
+    design = r.design
     print(f"design {args.design_id}: x_h {design.x_h:g}, y_h {design.y_h:g}, x_k {design.x_k:g}, "
           f"y_k {design.y_k:g} mm; engine {cfg.sim.engine}, dt {cfg.sim.dt:g} s / {list(rc.dt_factors)}, "
           f"seed {rc.seed}")
-    print(curve.to_string(index=False, float_format=lambda v: f"{v:.3f}"))
-    p_min = rc.p_min if args.p_min is None else args.p_min
-    certified, estimated = tolerance_radius(curve, p_min)
-    print(f"tolerance radius (p above {p_min:g}): certified {certified:g} mm, estimated {estimated:g} mm "
+    print(r.curve.to_string(index=False, float_format=lambda v: f"{v:.3f}"))
+    print(f"tolerance radius (p above {rc.p_min:g}): certified {r.certified:g} mm, estimated {r.estimated:g} mm "
           "(nan: not even at the smallest rho tried)")
-    curve.assign(design_id=args.design_id).to_csv(out, index=False)
+    tolerance.write(out, r)
     print(f"curve written to {out}")
     return 0
 

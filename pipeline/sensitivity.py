@@ -46,9 +46,9 @@ Examples:
 
 
 def _task(dcfg: DictConfig) -> None:
-    from pipeline.studies.sensitivity.study import run_sensitivity
+    from pipeline.studies import sensitivity
 
-    run_sensitivity(OmegaConf.to_object(dcfg), Path(HydraConfig.get().runtime.output_dir))
+    sensitivity.write(Path(HydraConfig.get().runtime.output_dir), sensitivity.run(OmegaConf.to_object(dcfg)))
 
 
 def main() -> None:

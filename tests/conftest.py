@@ -8,7 +8,6 @@ from omegaconf import OmegaConf
 from pipeline.cli import compose_config
 from pipeline.config import JumpConfig, PipelineConfig
 from pipeline.model.robot import Robot, build_robot
-from pipeline.sim.engine_specs import engine_specs
 from pipeline.sim.spec import RunSpec, run_spec
 
 
@@ -23,10 +22,9 @@ def jump_spec(*overrides: str) -> RunSpec:
 
 def study(cfg: PipelineConfig, out, log=print) -> dict:
     """What `python -m pipeline` does with a composed config: run the study, write it into `out`."""
-    from pipeline.studies.sweep.dag import run_study
-    from pipeline.studies.sweep.write import write_study
+    from pipeline.studies import sweep
 
-    return write_study(out, run_study(cfg, engine_specs(cfg, cfg.compare.engines), log), log)
+    return sweep.write(out, sweep.run(cfg, log=log), log)
 
 
 @pytest.fixture(scope="session")

@@ -55,7 +55,7 @@ def test_every_unknown_has_a_range_and_a_reason_and_applies() -> None:
 
 def test_defaults_are_unchanged_by_the_unknowns() -> None:
     """The study configs compose the sweep's defaults: nothing the pipeline computes moves."""
-    from pipeline.studies.calibrate.study import default_setting
+    from pipeline.studies.calibrate.search import default_setting
     from pipeline.unknowns import apply
 
     cfg = study_config("sim=pybullet")
@@ -193,7 +193,8 @@ def test_sensitivity_writes_ranked_effects(tmp_path: Path) -> None:
 
 def test_the_screening_opens_with_its_verdict() -> None:
     """The three unknowns of lowest mean rank, those without any effect, and a word when no sweep succeeded."""
-    from pipeline.studies.sensitivity.study import METRICS, verdict
+    from pipeline.studies.sensitivity.report import verdict
+    from pipeline.unknowns import METRICS
 
     rank = pd.DataFrame({"unknown": ["frame_dy", "dt", "flip", "friction", "fall_links"],
                          **{m: [9.0, 5.0, 3.0, 1.0, 0.0] for m in METRICS}, "mean_rank": [1.0, 2.0, 3.0, 4.0, 5.0]})
@@ -215,7 +216,7 @@ def test_region_counts_successes_on_the_box_bounds() -> None:
 
 
 def test_calibration_searches_the_named_unknowns_only() -> None:
-    from pipeline.studies.calibrate.study import default_setting, searched
+    from pipeline.studies.calibrate.search import default_setting, searched
 
     cfg = study_config("calibrate.search=[friction,tendon]")
     assert list(searched(cfg)) == ["friction", "tendon"]
@@ -229,7 +230,7 @@ def test_calibration_searches_the_named_unknowns_only() -> None:
 def test_a_list_choice_goes_through_optuna_as_its_label(tmp_path: Path) -> None:
     """outcome.fall_links' choices are lists, which Optuna cannot store: the study sees 'a+b' labels,
     `apply` and the written best.yaml the lists; an unknown label is refused."""
-    from pipeline.studies.calibrate.study import default_setting
+    from pipeline.studies.calibrate.search import default_setting
     from pipeline.unknowns import apply, choice_label, setting_yaml
 
     cfg = study_config("calibrate.search=[fall_links,foot_side]")
@@ -251,7 +252,7 @@ def test_a_new_study_tries_the_start_setting_second(tmp_path: Path) -> None:
     """calibrate.start_from: the default first, then the stored best (its searched keys; the rest at their
     defaults), so a study over more unknowns starts where an earlier one ended."""
     from pipeline.cli import merge_setting
-    from pipeline.studies.calibrate.study import open_study
+    from pipeline.studies.calibrate.search import open_study
 
     cfg = study_config("calibrate.search=[frame_dy,foot_side,fall_links]",
                        f"calibrate.start_from={ROOT / 'conf' / 'calibrated' / 'best.yaml'}")
@@ -266,7 +267,7 @@ def test_the_plan_says_what_the_re_runs_cost_before_the_study_starts() -> None:
     """A small study's re-runs stay small by default (half its grid's step: 5^4 designs for the smoke grid's
     3^4); the paper grid's only when asked, announced with their size; a coarse rerun_step keeps them smaller
     still (the sweeps: the finer grid in the study's engine, both grids in the second)."""
-    from pipeline.studies.calibrate.study import plan, rerun_sweeps
+    from pipeline.studies.calibrate.search import plan, rerun_sweeps
 
     small = study_config("grid=smoke", "calibrate.trials=3")
     assert [(e, g.step) for e, g in rerun_sweeps(small, "pybullet")] == [("mujoco", 7.5), ("pybullet", 15.0),

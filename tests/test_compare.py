@@ -7,7 +7,8 @@ from omegaconf import OmegaConf
 
 from pipeline.cli import compose_config
 from pipeline.sim.engine_specs import engine_sim, engine_specs
-from pipeline.studies.compare.study import pair_metrics, run_compare
+from pipeline.studies import compare
+from pipeline.studies.compare.study import pair_metrics
 
 
 def test_identical_tables_agree_completely_and_shifted_heights_show():
@@ -36,7 +37,9 @@ def test_smoke_grid_in_two_engines(tmp_path):
     cfg = OmegaConf.to_object(compose_config("pipeline", [
         "grid=smoke", f"cache_dir={tmp_path / 'cache'}", "executor.n_jobs=1",
         "compare.engines=[pybullet,mujoco]", "compare.dts=[0.001]"]))
-    pairs = run_compare(cfg, engine_specs(cfg, cfg.compare.engines), tmp_path / "run", log=lambda _: None)
+    result = compare.run(cfg, log=lambda _: None)
+    compare.write(tmp_path / "run", result, log=lambda _: None)
+    pairs = result.pairs
     assert len(pairs) == 1 and pairs["designs"].iloc[0] == 81 - 17  # degenerate designs left out
     assert 0.5 < pairs["outcome_agrees"].iloc[0] <= 1.0
     text = (tmp_path / "run" / "engines.md").read_text()

@@ -1,7 +1,7 @@
 """The same designs in every engine and timestep, and what survives a change of engine.
 
-Each engine runs with its own settings (`conf/sim/<engine>.yaml`, composed by the entry point; only dt is
-set from `compare.dts`), through the same cached, chunked simulate stage as the sweep. `run_compare` writes
+Each engine runs with its own settings (`conf/sim/<engine>.yaml`; only dt is set from `compare.dts`), through
+the same cached, chunked simulate stage as the sweep. `run_compare` computes, `report.write_compare` writes
 `engines.md`, `engines.csv`, `engines_paper_means.csv` and the disagreement plots into a run directory.
 """
 
@@ -9,23 +9,21 @@ from __future__ import annotations
 
 import itertools
 import time
-from pathlib import Path
+from dataclasses import dataclass
 
 import numpy as np
 import pandas as pd
 
-from pipeline.atomic import atomic_write
 from pipeline.config import PipelineConfig
 from pipeline.execution.runner import Runner
-from pipeline.execution.versions import run_versions, versions_line
+from pipeline.execution.versions import run_versions
 from pipeline.model.design import make_grid
-from pipeline.outputs.markdown import markdown_table
 from pipeline.runs.engines import paper_means_in_engines
 from pipeline.runs.filter import jaccard
 from pipeline.runs.simulate import simulate
+from pipeline.sim.engine_specs import engine_specs as specs_in
 from pipeline.sim.outcome import DEGENERATE, SUCCESS
 from pipeline.sim.spec import RunSpec
-from pipeline.studies.compare.figures import disagreement_plot
 
 
 def pair_metrics(a: pd.DataFrame, b: pd.DataFrame, threshold: float) -> dict:
@@ -46,20 +44,34 @@ def pair_metrics(a: pd.DataFrame, b: pd.DataFrame, threshold: float) -> dict:
     }
 
 
+@dataclass(frozen=True)
+class CompareResults:
+    """The grid in every engine and timestep, and how far the runs agree."""
+
+    cfg: PipelineConfig
+    designs: int  # designs in the grid
+    tables: dict[tuple[str, float], pd.DataFrame]  # the outcome table per (engine, dt)
+    paper_means: pd.DataFrame  # the paper's cluster means in every engine at every dt
+    pairs: pd.DataFrame  # `pair_metrics` of every two engines at one dt
+    pairs_all: pd.DataFrame  # those, then every two timesteps of one engine
+    counts: pd.DataFrame  # outcome counts per (engine, dt)
+    conclusions: list[tuple[str, bool, bool]]  # (conclusion, holds in every run, holds in one at least)
+    elapsed_s: float
+    versions: dict[str, str]
 
 
-def run_compare(cfg: PipelineConfig, engine_specs: dict[str, RunSpec], out: Path, log=print) -> pd.DataFrame:
-    """The grid in every engine of `engine_specs` (each with its own settings) at every `compare.dts`;
-    writes engines.md, engines.csv, engines_paper_means.csv and the disagreement figures into `out`."""
+def run_compare(cfg: PipelineConfig, engine_specs: dict[str, RunSpec] | None = None, log=print) -> CompareResults:
+    """The grid in every engine of `engine_specs` (default: each of `compare.engines` with its own settings) at
+    every `compare.dts`."""
     start = time.perf_counter()
-    out.mkdir(parents=True, exist_ok=True)
+    specs = specs_in(cfg, cfg.compare.engines) if engine_specs is None else engine_specs
     runner = Runner(cfg.cache_dir, cfg.executor, cfg.chunk_size, log)
     designs = make_grid(cfg.grid)
     threshold = cfg.outcome.height_threshold
     tables = {}
-    for (engine, spec), dt in itertools.product(engine_specs.items(), cfg.compare.dts):
+    for (engine, spec), dt in itertools.product(specs.items(), cfg.compare.dts):
         tables[(engine, dt)] = simulate(runner, f"{engine} dt={dt * 1e3:g} ms", spec.with_dt(dt), designs)
-    means_table = pd.concat([paper_means_in_engines({e: s.with_dt(dt) for e, s in engine_specs.items()})
+    means_table = pd.concat([paper_means_in_engines({e: s.with_dt(dt) for e, s in specs.items()})
                              for dt in cfg.compare.dts], ignore_index=True)
     rows = []
     for dt in cfg.compare.dts:
@@ -72,12 +84,6 @@ def run_compare(cfg: PipelineConfig, engine_specs: dict[str, RunSpec], out: Path
             rows.append({"dt_ms": f"{d1 * 1e3:g} vs {d2 * 1e3:g}", "engine_a": str(engine), "engine_b": str(engine),
                          **pair_metrics(tables[(str(engine), d1)], tables[(str(engine), d2)], threshold)})
     pairs_all = pd.DataFrame(rows)
-    atomic_write(out / "engines.csv", lambda tmp: pairs_all.to_csv(tmp, index=False))
-    atomic_write(out / "engines_paper_means.csv", lambda tmp: means_table.to_csv(tmp, index=False))
-    reference = str(cfg.compare.engines[0])
-    for dt in cfg.compare.dts:
-        disagreement_plot(out / f"disagreement_dt{dt * 1e3:g}ms.png", tables, reference, dt)
-
     counts = pd.DataFrame([{"engine": e, "dt_ms": f"{d * 1e3:g}", **t["category"].value_counts().to_dict()}
                            for (e, d), t in tables.items()]).fillna(0)
     all_fail = means_table.groupby(["engine", "dt_ms"])["category"].apply(lambda c: (c != SUCCESS).all())
@@ -91,34 +97,5 @@ def run_compare(cfg: PipelineConfig, engine_specs: dict[str, RunSpec], out: Path
         ("the success sets agree across engines (Jaccard >= 0.5)",
          bool((same_dt["jaccard_success"] >= 0.5).all()), bool((same_dt["jaccard_success"] >= 0.5).any())),
     ]
-    verdicts = "\n".join(f"| {c} | {'yes' if every else 'no'} | {'yes' if some else 'no'} |"
-                         for c, every, some in conclusions)
-    text = f"""# Engines compared
-
-Grid: {len(designs):,} designs (step {cfg.grid.step:g} mm); engines {", ".join(map(str, cfg.compare.engines))};
-timesteps {", ".join(f"{d * 1e3:g} ms" for d in cfg.compare.dts)}. Wall time {time.perf_counter() - start:.0f} s.
-Software: {versions_line(run_versions())}.
-
-## Outcome counts
-
-{markdown_table(counts, ".0f")}
-
-## Pairs of engines (same dt) and of timesteps (same engine)
-
-{markdown_table(pairs_all, ".3f")}
-
-## The paper's Table 2 cluster means in every engine
-
-{markdown_table(means_table, ".1f")}
-
-## Which conclusions hold in every engine
-
-| conclusion | in every engine (pair) and dt | in at least one |
-|---|---|---|
-{verdicts}
-
-Where the outcomes disagree (reference engine {reference}):
-""" + "\n".join(f"\n![dt {d * 1e3:g} ms](disagreement_dt{d * 1e3:g}ms.png)" for d in cfg.compare.dts) + "\n"
-    atomic_write(out / "engines.md", lambda tmp: tmp.write_text(text))
-    log(f"[compare] {out / 'engines.md'}")
-    return pairs
+    return CompareResults(cfg, len(designs), tables, means_table, pairs, pairs_all, counts, conclusions,
+                          time.perf_counter() - start, run_versions())

@@ -24,6 +24,15 @@ K_RANGE = (0.005, 1.0, 0.005)  # the K scanned: K = -Fy/T > 0, the toe pushing t
 
 
 @dataclass(frozen=True)
+class GridStudy:
+    """What the procedure sets beside its candidates of the grid's own study at one crouch."""
+
+    designs: int  # designs in the grid
+    solutions: pd.DataFrame  # its nominal successes
+    robust: pd.DataFrame | None  # its robust stages' ensemble table (None with `robust=off`)
+
+
+@dataclass(frozen=True)
 class Variant:
     """One crouch of the procedure: its label, the config that rests the robot in it, its centre of mass
     ahead of the paper's toe [mm]."""
@@ -122,7 +131,20 @@ def evaluate(spec: RunSpec, designs: pd.DataFrame, rc: RobustConfig | None) -> p
     return table
 
 
-def procedure(cfg: PipelineConfig, pc: ProcedureConfig, variant: Variant) -> dict:
+@dataclass(frozen=True)
+class Crouch:
+    """The procedure at one crouch: its K, which part of the designs fits the region, the region, the
+    candidates with their outcomes and, set by the study, the grid's own study to compare with."""
+
+    variant: Variant
+    ks: list[float]
+    fits: str  # "both", "shank", "none" (`fitting_ks`) or "given" (`procedure.k`)
+    boxes: tuple[statics.Box, statics.Box]  # where P1a and P2a may go [m]
+    candidates: pd.DataFrame
+    grid: GridStudy | None = None
+
+
+def procedure(cfg: PipelineConfig, pc: ProcedureConfig, variant: Variant) -> Crouch:
     """The procedure at one crouch: its K, which part of the designs fits the region, the candidates and
     their outcomes."""
     spec = run_spec(variant.cfg).sweep_key()
@@ -133,4 +155,4 @@ def procedure(cfg: PipelineConfig, pc: ProcedureConfig, variant: Variant) -> dic
         ks, part = fitting_ks(spec, boxes, pc.auto_ks, pc.samples)
     found = candidates(spec, ks, boxes, pc.candidates, pc.samples)
     table = evaluate(spec, found, cfg.robust if cfg.robust.enabled else None)
-    return {"variant": variant, "ks": ks, "fits": part, "boxes": boxes, "candidates": table}
+    return Crouch(variant, ks, part, boxes, table)

@@ -16,7 +16,7 @@ from pipeline.outputs.markdown import markdown_table
 from pipeline.sim.jumper import settings_line
 from pipeline.sim.spec import run_spec
 from pipeline.studies.design.figures import loci_figure
-from pipeline.studies.design.procedure import K_RANGE
+from pipeline.studies.design.procedure import K_RANGE, Crouch
 from pipeline.studies.design.study import ProcedureResults
 
 FITS = {"both": "whole designs fit the region", "shank": "only P2a fits: P1a never lands in the region",
@@ -31,14 +31,14 @@ def _box_mm(box: statics.Box) -> tuple[tuple[float, float], tuple[float, float]]
     return tuple(tuple(v / MM for v in axis) for axis in box)
 
 
-def _verdict(entry: dict) -> str:
-    v, table, grid = entry["variant"], entry["candidates"], entry["grid"]
+def _verdict(entry: Crouch) -> str:
+    v, table, grid = entry.variant, entry.candidates, entry.grid
     if not len(table):
-        found = (f"no design with a vertical toe force fits where pulleys may go ({FITS[entry['fits']]}; K "
+        found = (f"no design with a vertical toe force fits where pulleys may go ({FITS[entry.fits]}; K "
                  f"scanned {K_RANGE[0]:g} to {K_RANGE[1]:g})")
     elif "p_success" in table:
         top = table.sort_values(["p_low", "p_success"], ascending=False).iloc[0]
-        found = (f"{len(table)} candidates for K {', '.join(f'{k:g}' for k in entry['ks'])}; the best lands in "
+        found = (f"{len(table)} candidates for K {', '.join(f'{k:g}' for k in entry.ks)}; the best lands in "
                  f"{top['p_success']:.0%} of its runs ({top['p_low']:.2f}-{top['p_high']:.2f}), nominally "
                  f"{top['category']} at {top['height']:.0f} mm")
     else:
@@ -65,11 +65,11 @@ def write_procedure(out: Path, r: ProcedureResults, log=print) -> Path:
              "and as a robust ensemble (`robust`), beside the best designs of the grid's own study.", ""]
     rows, tables = [], []
     for e in r.crouches:
-        v, table, grid = e["variant"], e["candidates"], e["grid"]
+        v, table, grid = e.variant, e.candidates, e.grid
         spec = run_spec(v.cfg)
         lines += [f"## {v.label}", "", f"theta = {', '.join(f'{a:g}' for a in v.cfg.robot.crouch_deg)} deg, centre of "
                   f"mass {v.com_ahead_mm:+.1f} mm ahead of the paper's toe. K: "
-                  f"{', '.join(f'{k:g}' for k in e['ks']) or 'none'} ({FITS[e['fits']]}).", "",
+                  f"{', '.join(f'{k:g}' for k in e.ks) or 'none'} ({FITS[e.fits]}).", "",
                   markdown_table(table.round(3)) if len(table) else "_(no candidates)_", ""]
         points = [table.assign(kind="candidate")[list(PARAMETERS) + ["kind"]]] if len(table) else []
         if grid is not None:
@@ -80,10 +80,10 @@ def write_procedure(out: Path, r: ProcedureResults, log=print) -> Path:
             points.append(best.assign(kind="grid's best")[list(PARAMETERS) + ["kind"]])
         tables.append(table.assign(crouch=v.label))
         loci = {k: statics.locus(spec.robot, spec.tendon, k, spec.p0a, spec.p3a, samples=cfg.procedure.samples) / MM
-                for k in e["ks"]}
+                for k in e.ks}
         pulleys = tuple(tuple(tuple(pulley_box(p, _root_=v.cfg)) for p in axes) for axes in (("x_h", "y_h"),
                                                                                              ("x_k", "y_k")))
-        rows.append({"label": v.label, "loci": loci, "region": tuple(_box_mm(b) for b in e["boxes"]),
+        rows.append({"label": v.label, "loci": loci, "region": tuple(_box_mm(b) for b in e.boxes),
                      "pulleys": pulleys, "points": pd.concat(points, ignore_index=True) if points else pd.DataFrame()})
     lines += ["![loci](procedure_loci.png)", ""]
     loci_figure(out / "procedure_loci.png", rows, "Designs with a vertical toe force for K (dots), candidates and "

@@ -4,22 +4,10 @@ comparison, the grid's own study (given by the caller: the sweep is another stud
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
-
-import pandas as pd
+from dataclasses import dataclass, replace
 
 from pipeline.config import PipelineConfig, ProcedureStudyConfig
-from pipeline.studies.design.procedure import procedure, variants
-
-
-@dataclass(frozen=True)
-class GridStudy:
-    """What the procedure sets beside its candidates of the grid's own study at one crouch."""
-
-    designs: int  # designs in the grid
-    solutions: pd.DataFrame  # its nominal successes
-    robust: pd.DataFrame | None  # its robust stages' ensemble table (None with `robust=off`)
-
+from pipeline.studies.design.procedure import Crouch, GridStudy, procedure, variants
 
 GridRun = Callable[[PipelineConfig], GridStudy]  # the grid's study of a crouch's config (cached like any sweep)
 
@@ -27,7 +15,7 @@ GridRun = Callable[[PipelineConfig], GridStudy]  # the grid's study of a crouch'
 @dataclass(frozen=True)
 class ProcedureResults:
     cfg: ProcedureStudyConfig
-    crouches: list[dict]  # one `procedure` result per crouch, with "grid": its GridStudy (or None)
+    crouches: list[Crouch]  # one per crouch tried, each with its grid's study (with `procedure.compare_grid`)
 
 
 def run_procedure(cfg: ProcedureStudyConfig, grid: GridRun, log=print) -> ProcedureResults:
@@ -36,6 +24,6 @@ def run_procedure(cfg: ProcedureStudyConfig, grid: GridRun, log=print) -> Proced
         log(f"[design] {variant.label}: theta {list(variant.cfg.robot.crouch_deg)} deg, centre of mass "
             f"{variant.com_ahead_mm:+.1f} mm ahead of the toe")
         result = procedure(cfg, cfg.procedure, variant)
-        log(f"[design] K {result['ks']} ({result['fits']} fit the region): {len(result['candidates'])} candidates")
-        found.append({**result, "grid": grid(variant.cfg) if cfg.procedure.compare_grid else None})
+        log(f"[design] K {result.ks} ({result.fits} fit the region): {len(result.candidates)} candidates")
+        found.append(replace(result, grid=grid(variant.cfg)) if cfg.procedure.compare_grid else result)
     return ProcedureResults(cfg, found)

@@ -4,17 +4,15 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import pandas as pd
-
 from pipeline.atomic import atomic_write, write_table
-from pipeline.config import OptimizeStudyConfig
 from pipeline.ensembles.factors import describe
 from pipeline.outputs.markdown import markdown_table
 from pipeline.studies.margin.figures import margin_plot
+from pipeline.studies.margin.study import MarginResults
 
 
-def write_margin(out: Path, cfg: OptimizeStudyConfig, members: pd.DataFrame, table: pd.DataFrame,
-                 scales: pd.DataFrame, factors: pd.DataFrame, command: str) -> None:
+def write_margin(out: Path, r: MarginResults) -> None:
+    cfg, members, table, scales, factors = r.cfg, r.members, r.table, r.scales, r.factors
     rc, m = cfg.robust, cfg.margin
     write_table(out, "margin_members", members)
     write_table(out, "margin", table)
@@ -27,7 +25,7 @@ def write_margin(out: Path, cfg: OptimizeStudyConfig, members: pd.DataFrame, tab
     best = factors.sort_values(["engine", "gain_if_halved"], ascending=[True, False])
     text = "\n".join([
         f"# Tolerance margin of `{cfg.robot.name}`", "",
-        f"`{command}`", "",
+        f"`{r.command}`", "",
         f"Every range of the robust group ({describe(rc)}) scaled by s (the timestep levels stay), "
         f"{m.runs} members of seed {m.seed} per engine and scale, the same members at every s and in every engine.",
         "", "## p_success [95 % Wilson interval] (successes/runs)", "", markdown_table(wide), "",

@@ -14,18 +14,19 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Sequence
-from dataclasses import replace
+from dataclasses import dataclass, replace
 
 import numpy as np
 import pandas as pd
 
-from pipeline.config import ExecutorConfig, RobustConfig
+from pipeline.config import ExecutorConfig, OptimizeStudyConfig, RobustConfig
 from pipeline.ensembles.ensemble import run_members, wilson
 from pipeline.ensembles.factors import FACTORS, draws, member
 from pipeline.execution.executor import map_chunks
 from pipeline.runs.simulate import process_jumper
+from pipeline.sim.engine_specs import engine_sim
 from pipeline.sim.outcome import SUCCESS
-from pipeline.sim.spec import RunSpec
+from pipeline.sim.spec import RunSpec, run_spec
 
 CHUNK_RUNS = 64  # members per worker task
 UNSCALED = ("timestep",)  # factors whose range s leaves alone
@@ -124,3 +125,26 @@ def attribution(members: pd.DataFrame, rc: RobustConfig, confidence: float = 0.9
                          "p_high_within_half": float(high), "p_all": y.mean(),
                          "gain_if_halved": (k / m - y.mean()) if m else math.nan, "eta2": eta2})
     return pd.DataFrame(rows)
+
+
+@dataclass(frozen=True)
+class MarginResults:
+    """What the margin's report reads: the members run, p per (engine, scale), where p_low falls, the factors."""
+
+    cfg: OptimizeStudyConfig  # its robust group seeded by `margin.seed`: the members run
+    members: pd.DataFrame  # one row per (engine, scale, member)
+    table: pd.DataFrame  # `margin_table`
+    scales: pd.DataFrame  # `margin_scale`
+    factors: pd.DataFrame  # `attribution`
+    command: str  # the command line that ran it, quoted by the report
+
+
+def run_margin(cfg: OptimizeStudyConfig, command: str, log: Callable[[str], None] = print) -> MarginResults:
+    """The robot's members in each of `margin.engines` (each with its own settings) at every scale."""
+    m, rc = cfg.margin, replace(cfg.robust, seed=cfg.margin.seed)
+    specs = {str(e): run_spec(cfg if str(e) == str(cfg.sim.engine) else replace(cfg, sim=engine_sim(str(e))))
+             for e in m.engines}
+    members = margin_runs(specs, rc, [float(s) for s in m.scales], m.runs, cfg.executor, log)
+    table = margin_table(members, rc.confidence)
+    return MarginResults(replace(cfg, robust=rc), members, table, margin_scale(table, rc.p_min),
+                         attribution(members, rc, rc.confidence), command)

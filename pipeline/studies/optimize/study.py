@@ -12,10 +12,11 @@ from pathlib import Path
 import optuna
 import pandas as pd
 
-from pipeline.config import OptimizeStudyConfig, SimConfig
+from pipeline.config import OptimizeStudyConfig
 from pipeline.ensembles.ensemble import tolerance_curve, tolerance_radius
 from pipeline.ensembles.members import record_members
 from pipeline.model.design import PARAMETERS
+from pipeline.sim.engine_specs import engine_sim
 from pipeline.sim.jumper import Jumper
 from pipeline.sim.spec import run_spec
 from pipeline.studies.optimize import search as opt
@@ -38,10 +39,11 @@ class OptimizeResults:
     trials_run: int  # trials this run finished (the rest came from a resumed study)
 
 
-def run_optimization(cfg: OptimizeStudyConfig, out: Path, engine_sims: dict[str, SimConfig],
-                     log: Callable[[str], None] = print) -> OptimizeResults:
-    """`engine_sims`: the settings of every other engine the study names (`optimize.verify`, `optimize.engines`)."""
+def run_optimization(cfg: OptimizeStudyConfig, out: Path, log: Callable[[str], None] = print) -> OptimizeResults:
+    """The search (its study kept in `out`, where the same command resumes it) and everything its report reads;
+    every other engine the study names (`optimize.verify`, `optimize.engines`) runs with its own settings."""
     o = cfg.optimize
+    engine_sims = {str(e): engine_sim(str(e)) for e in (*o.verify, *o.engines) if str(e) != str(cfg.sim.engine)}
     begun = time.perf_counter()
     study, before = opt.search(cfg, out, log, {str(e): engine_sims[str(e)] for e in o.engines})
     seconds = time.perf_counter() - begun

@@ -1,6 +1,6 @@
 """The whole study as declared stages: grid -> simulate -> filter -> cluster -> analytic -> stability ->
 recordings -> engines -> robust (none with `robust=off`), run or reused by the generic runner, gathered
-into one `StudyResults` (`write.write_study` writes it out)."""
+into one `SweepResults` (`write.write_study` writes it out)."""
 
 from __future__ import annotations
 
@@ -20,9 +20,10 @@ from pipeline.runs import cluster
 from pipeline.runs.engines import paper_means_in_engines
 from pipeline.runs.filter import successes
 from pipeline.runs.simulate import simulation
+from pipeline.sim.engine_specs import engine_specs
 from pipeline.sim.spec import RunSpec, run_spec
 from pipeline.studies.sweep import analytic, replays, stability
-from pipeline.studies.sweep.results import StudyResults
+from pipeline.studies.sweep.results import SweepResults
 from pipeline.studies.sweep.robust import stages as robust
 from pipeline.studies.sweep.robust.select import headline
 
@@ -77,18 +78,20 @@ def stages(cfg: PipelineConfig) -> list[Stage]:
     ]
 
 
-def run_study(cfg: PipelineConfig, engine_specs: dict[str, RunSpec], log=print) -> StudyResults:
-    """Run (or reuse) every stage; `engine_specs`: the paper's means are run in each of these engines."""
+def run_study(cfg: PipelineConfig, engines: dict[str, RunSpec] | None = None, log=print) -> SweepResults:
+    """Run (or reuse) every stage; `engines`: the runs the paper's means are run in (None: each engine of
+    `compare.engines` with its own settings; {}: none)."""
     start = time.perf_counter()
+    engines = engine_specs(cfg, cfg.compare.engines) if engines is None else engines
     runner = Runner(cfg.cache_dir, cfg.executor, cfg.chunk_size, log)
     spec = run_spec(cfg).sweep_key()
     values = runner.run(stages(cfg), {
         "spec": spec, "grid_cfg": cfg.grid, "cluster_cfg": cfg.cluster, "analytic_cfg": cfg.analytic,
         "stability_cfg": cfg.stability, "replay_cfg": cfg.replay, "threshold": cfg.outcome.height_threshold,
-        "factors": list(cfg.stability.factors), "engine_specs": engine_specs, "robust_cfg": cfg.robust,
+        "factors": list(cfg.stability.factors), "engine_specs": engines, "robust_cfg": cfg.robust,
         "workers": worker_count(runner.executor)})
     replays, files = values["replay"]
-    results = StudyResults(
+    results = SweepResults(
         cfg=cfg, spec=spec, designs=values["grid"], outcomes=values["simulate"], solutions=values["filter"],
         labels=values["cluster"], table2=values["table2"], analysed=values["analytic"], loci=values["loci"],
         stability=values["stability"], replays=replays, replay_files=files, engines=values["engines"],

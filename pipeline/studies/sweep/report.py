@@ -18,7 +18,7 @@ from pipeline.sim.jumper import settings_line
 from pipeline.sim.outcome import SUCCESS
 from pipeline.sim.spec import run_spec
 from pipeline.studies.sweep.analytic import locus_test
-from pipeline.studies.sweep.results import StudyResults
+from pipeline.studies.sweep.results import SweepResults
 from pipeline.studies.sweep.robust.report import robust_answer, robust_section
 
 
@@ -166,7 +166,7 @@ def _replay_text(replays: pd.DataFrame) -> str:
             f"each cluster mean):\n\n{films or '_(no clusters)_'}")
 
 
-def _paper_means_verdict(across: pd.DataFrame, r: StudyResults) -> str:
+def _paper_means_verdict(across: pd.DataFrame, r: SweepResults) -> str:
     """Whether the paper's Table 2 means succeed: in each engine run (its own settings at this dt) and, with
     the robust stage, under its ensemble."""
     ran = across[~across["category"].str.startswith("unavailable")] if len(across) else across
@@ -189,7 +189,7 @@ def _paper_means_verdict(across: pd.DataFrame, r: StudyResults) -> str:
     return text
 
 
-def verdict(r: StudyResults) -> str:
+def verdict(r: SweepResults) -> str:
     """The report's opening: what this run found, in its own numbers, before any setting."""
     cfg, found = r.cfg, len(r.solutions)
     robust = ("Robustness was not assessed (`robust=off`)." if r.robust is None else
@@ -201,7 +201,7 @@ def verdict(r: StudyResults) -> str:
                       f"- {_paper_means_verdict(r.engines, r)}", f"- {robust}"])
 
 
-def write_report(out: Path, r: StudyResults) -> None:
+def write_report(out: Path, r: SweepResults) -> None:
     """Write report.md from a finished study's results (the plots are already in `out`)."""
     cfg, solutions, stats, analysed, outcomes = r.cfg, r.solutions, r.table2, r.analysed, r.outcomes
     sim = outcomes[outcomes["category"] != "degenerate_geometry"]

@@ -1,4 +1,4 @@
-"""What a finished study computed: one object for the report, the plots and the tables."""
+"""What a finished sweep computed: one object for the report, the plots and the tables."""
 
 from __future__ import annotations
 
@@ -12,7 +12,7 @@ from pipeline.studies.sweep.robust.results import RobustResults
 
 
 @dataclass(frozen=True)
-class StudyResults:
+class SweepResults:
     """Everything the study computed, as the report, plots and tables read it."""
 
     cfg: PipelineConfig

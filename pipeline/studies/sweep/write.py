@@ -1,5 +1,5 @@
 """A finished study written into its run directory: tables, figures, recordings, report.md and summary.json,
-all from one `StudyResults`."""
+all from one `SweepResults`."""
 
 from __future__ import annotations
 
@@ -15,11 +15,11 @@ from pipeline.studies.sweep import figures
 from pipeline.studies.sweep.analytic import locus_test
 from pipeline.studies.sweep.overview import write_overview_recording
 from pipeline.studies.sweep.report import write_report
-from pipeline.studies.sweep.results import StudyResults
+from pipeline.studies.sweep.results import SweepResults
 from pipeline.studies.sweep.robust.report import robust_summary, write_robust_files
 
 
-def write_study(out: Path, r: StudyResults, log=print) -> dict:
+def write_study(out: Path, r: SweepResults, log=print) -> dict:
     """Every file of a finished study in `out`; returns summary.json's content."""
     cfg, start = r.cfg, time.perf_counter()
     means = r.spec.robot.paper_means()  # Table 2's means on this robot's links
@@ -58,7 +58,7 @@ def write_study(out: Path, r: StudyResults, log=print) -> dict:
     return summary
 
 
-def summarise(r: StudyResults, wall_time: float) -> dict:
+def summarise(r: SweepResults, wall_time: float) -> dict:
     """summary.json: the headline numbers of a run."""
     return {
         "designs": len(r.designs),
