@@ -134,3 +134,130 @@ def test_a_new_factor_leaves_the_existing_members_unchanged():
     assert "tension drift +-1 %" in robust_factors.describe(rc, extended)
     shown = robust_factors.shown(after, nominal, extended)
     assert "drift_N" in shown and {"dx_h", "tension_N", "friction", "dp0a", "dt_ms"} <= set(shown)
+
+
+SMALL_SEARCH = ["optimize.trials=4", "optimize.rungs=[4,8]", "optimize.batch=4", "robust=quick", "optimize.top=1",
+                "optimize.final_runs=8", "optimize.verify=[]", "robust.tolerance_runs=2", "optimize.recordings=0",
+                "executor.n_jobs=1"]
+
+
+def _p_low_by_trial(path: Path, r) -> Path:
+    from matplotlib.figure import Figure
+
+    from pipeline.outputs.figures.canvas import save
+
+    fig = Figure(figsize=(6, 3))
+    fig.subplots().plot(r.trials["trial"], r.trials["p_low"], ".")
+    return save(fig, path)
+
+
+def test_a_figure_is_one_declared_output_the_writer_draws_and_the_report_cites(tmp_path, monkeypatch):
+    """docs/extending.md, "Add a figure": one row of the search's OUTPUTS; a real search's writer draws it,
+    optimize.md cites it in the row's section and lists it under Files; every row names fields its results have."""
+    from pipeline.cli import check
+    from pipeline.config import register_schemas
+    from pipeline.outputs.declared import Output
+    from pipeline.studies import optimize
+    from pipeline.studies.optimize import outputs
+
+    register_schemas()
+    cfg = check("optimize", SMALL_SEARCH, writes_run_dir=False)
+    figure = Output("p_low_by_trial.png", ("trials",), _p_low_by_trial, outputs.WHAT_MATTERS)
+    monkeypatch.setattr(outputs, "OUTPUTS", (*outputs.OUTPUTS, figure))
+    optimize.write(tmp_path, optimize.run(cfg, tmp_path, log=lambda _: None))
+    assert (tmp_path / "p_low_by_trial.png").stat().st_size > 0
+    text = (tmp_path / "optimize.md").read_text()
+    cited = text.split(f"## {outputs.WHAT_MATTERS}")[1].split("\n## ")[0]
+    assert "`p_low_by_trial.png`" in cited and "`optimize.png`" in cited
+    assert "`p_low_by_trial.png`" in text.split(f"## {outputs.FILES}")[1]
+    results = {f.name for f in dataclasses.fields(optimize.OptimizeResults)}
+    assert all(set(o.fields) <= results for o in outputs.OUTPUTS)
+
+
+STUDY_RESULTS = '''"""The paper's cluster means in this config's engine: the walk-through's toy study."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import pandas as pd
+
+from pipeline.atomic import atomic_write
+from pipeline.config import PipelineConfig
+from pipeline.outputs.markdown import markdown_table
+from pipeline.runs.engines import paper_means_in_engines
+from pipeline.sim.spec import run_spec
+
+
+@dataclass(frozen=True)
+class MeansResults:
+    cfg: PipelineConfig
+    table: pd.DataFrame
+
+
+def run(cfg: PipelineConfig) -> MeansResults:
+    return MeansResults(cfg, paper_means_in_engines({str(cfg.sim.engine): run_spec(cfg).sweep_key()}))
+
+
+def write(out: Path, r: MeansResults) -> None:
+    atomic_write(out / "means.md", lambda tmp: tmp.write_text("# The paper's means\\n\\n" + markdown_table(r.table)))
+'''
+STUDY_INIT = '''"""The paper's means in one engine (`run`), written as means.md (`write`)."""
+
+from pipeline.studies.means.study import MeansResults, run, write
+
+__all__ = ["MeansResults", "run", "write"]
+'''
+STUDY_ENTRY = '''"""`python -m pipeline.means [overrides]`: the paper's cluster means in one engine."""
+
+from pathlib import Path
+
+from hydra.core.hydra_config import HydraConfig
+from omegaconf import DictConfig, OmegaConf
+
+from pipeline import cli
+
+
+def _task(dcfg: DictConfig) -> None:
+    from pipeline.studies import means
+
+    means.write(Path(HydraConfig.get().runtime.output_dir), means.run(OmegaConf.to_object(dcfg)))
+
+
+if __name__ == "__main__":
+    cli.run("pipeline", _task)
+'''
+
+
+def _lint(root: Path) -> subprocess.CompletedProcess:
+    return subprocess.run([str(Path(sys.executable).parent / "lint-imports")], capture_output=True, text=True,
+                          cwd=root, env={**os.environ, "PYTHONPATH": str(root)}, timeout=300)
+
+
+def test_a_study_is_one_package_with_run_and_write_and_one_entry_point(tmp_path):
+    """docs/extending.md, "Add a study", done on a copy of the package: the package, its entry point and their
+    names in the layer contracts; the entry point runs it, and a study that imports another breaks the layers."""
+    for part in ("pipeline", "conf"):
+        shutil.copytree(ROOT / part, tmp_path / part, ignore=shutil.ignore_patterns("__pycache__"))
+    shutil.copy(ROOT / "pyproject.toml", tmp_path / "pyproject.toml")
+    study = tmp_path / "pipeline" / "studies" / "means"
+    study.mkdir()
+    (study / "__init__.py").write_text(STUDY_INIT)
+    (study / "study.py").write_text(STUDY_RESULTS)
+    (tmp_path / "pipeline" / "means.py").write_text(STUDY_ENTRY)
+    project = (tmp_path / "pyproject.toml").read_text()
+    for anchor, name in (('"__main__ | jump', '"__main__ | means | jump'),
+                         ('layers = ["sweep | ', 'layers = ["means | sweep | ')):
+        assert anchor in project
+        project = project.replace(anchor, name, 1)
+    (tmp_path / "pyproject.toml").write_text(project)
+    lint = _lint(tmp_path)
+    assert lint.returncode == 0, lint.stdout
+    done = subprocess.run([sys.executable, "-m", "pipeline.means", "sim=mujoco", "hydra.run.dir=run"],
+                          cwd=tmp_path, capture_output=True, text=True, timeout=300,
+                          env={**os.environ, "PYTHONPATH": str(tmp_path)})
+    assert done.returncode == 0, done.stderr
+    assert "paper cluster" in (tmp_path / "run" / "means.md").read_text()
+    (study / "study.py").write_text(STUDY_RESULTS + "\nfrom pipeline.studies.sweep import SweepResults  # noqa\n")
+    assert _lint(tmp_path).returncode != 0  # a study that imports another: the studies are not independent

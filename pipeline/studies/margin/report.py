@@ -4,21 +4,19 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from pipeline.atomic import atomic_write, write_table
+from pipeline.atomic import atomic_write
 from pipeline.ensembles.factors import describe
+from pipeline.outputs.declared import in_section, write_outputs
 from pipeline.outputs.markdown import markdown_table
-from pipeline.studies.margin.figures import margin_plot
+from pipeline.studies.margin import outputs
 from pipeline.studies.margin.study import MarginResults
 
 
 def write_margin(out: Path, r: MarginResults) -> None:
-    cfg, members, table, scales, factors = r.cfg, r.members, r.table, r.scales, r.factors
+    cfg, table, scales, factors = r.cfg, r.table, r.scales, r.factors
     rc, m = cfg.robust, cfg.margin
-    write_table(out, "margin_members", members)
-    write_table(out, "margin", table)
-    write_table(out, "margin_scale", scales)
-    write_table(out, "margin_factors", factors)
-    margin_plot(out / "margin.png", table, rc.p_min, f"{cfg.robot.name}: p_success as every range is scaled")
+    out.mkdir(parents=True, exist_ok=True)
+    written = write_outputs(out, outputs.OUTPUTS, r)
     wide = table.assign(p=[f"{p:.3f} [{lo:.3f}, {hi:.3f}] ({k}/{n})" for p, lo, hi, k, n in
                            zip(table["p_success"], table["p_low"], table["p_high"], table["successes"], table["runs"],
                                strict=True)]).pivot(index="scale", columns="engine", values="p").reset_index()
@@ -40,5 +38,5 @@ def write_margin(out: Path, r: MarginResults) -> None:
         "`name[i]`: one column of a factor (pulleys x_h, y_h, x_k, y_k; wire ends P0a x, y, P3a x, y; masses "
         "trunk, thigh, shank, foot; crouch hip, knee, ankle).",
         "", markdown_table(best, ".3f"), "",
-        "Files: `margin.csv`, `margin_scale.csv`, `margin_factors.csv`, `margin_members.csv`, `margin.png`.", ""])
+        f"{outputs.FILES}: {', '.join(o.cited() for o in in_section(written, outputs.FILES))}.", ""])
     atomic_write(out / "margin.md", lambda tmp: Path(tmp).write_text(text))

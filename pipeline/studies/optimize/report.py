@@ -9,15 +9,16 @@ from pathlib import Path
 import pandas as pd
 from omegaconf import OmegaConf
 
-from pipeline.atomic import atomic_write, write_table
+from pipeline.atomic import atomic_write
 from pipeline.config import CONF_DIR, ActuatorConfig, OptimizeStudyConfig, RobotConfig, search_values
 from pipeline.config.search import OptimizeConfig, get_key
 from pipeline.ensembles.ensemble import COUNTED
 from pipeline.ensembles.factors import describe
+from pipeline.outputs.declared import in_section, write_outputs
 from pipeline.outputs.markdown import markdown_table
 from pipeline.sim.jumper import settings_line
 from pipeline.sim.spec import run_spec
-from pipeline.studies.optimize.figures import optimize_figure
+from pipeline.studies.optimize import outputs
 from pipeline.studies.optimize.search import INVALID
 from pipeline.studies.optimize.search import finished as opt_finished
 from pipeline.studies.optimize.study import OptimizeResults
@@ -148,13 +149,8 @@ def _failures(engines: pd.DataFrame) -> pd.DataFrame:
 def write_optimization(out: Path, r: OptimizeResults) -> None:
     cfg, o = r.cfg, r.cfg.optimize
     trials = r.trials
-    write_table(out, "trials", trials)
-    write_table(out, "finalists", r.finalists)
-    write_table(out, "engines", r.engines)
-    write_table(out, "tolerance", r.tolerance)
-    write_table(out, "importances", r.importances.rename("importance").rename_axis("parameter").reset_index())
-    if len(r.members):
-        write_table(out, "members", r.members)
+    out.mkdir(parents=True, exist_ok=True)
+    written = write_outputs(out, outputs.OUTPUTS, r)
     for name, data in r.recordings.items():
         atomic_write(out / name, lambda tmp, data=data: tmp.write_bytes(data))
     winner_trial = int(r.finalists.iloc[0]["trial"])
@@ -165,7 +161,6 @@ def write_optimization(out: Path, r: OptimizeResults) -> None:
     named = f"{o.study_name}-seed{o.seed}"
     best = setting_yaml(r.winner, header, named if cfg.robot.name == "paper" else f"{cfg.robot.name}-{named}")
     atomic_write(out / "best.yaml", lambda tmp: tmp.write_text(best))
-    optimize_figure(out / "optimize.png", trials, r.importances, [int(x) for x in o.rungs], cfg.robust.p_min)
 
     invalid = int(trials[INVALID].notna().sum()) if INVALID in trials else 0
     states = trials["state"].value_counts()
@@ -209,23 +204,23 @@ def write_optimization(out: Path, r: OptimizeResults) -> None:
         markdown_table(r.finalists[["trial", "search_p_low", "search_runs", "runs", "successes", "p_success",
                                     "p_low", "p_high"]]),
         "",
-        "## What matters",
+        f"## {outputs.WHAT_MATTERS}",
         "",
         f"fANOVA importance of each parameter for p_low at {o.rungs[0]} runs, over every valid trial "
-        "(`importances.csv`, `optimize.png`):",
+        f"({', '.join(f.cited() for f in in_section(written, outputs.WHAT_MATTERS))}):",
         "",
-        markdown_table(r.importances.rename("importance").rename_axis("parameter").reset_index(), ".3f")
+        markdown_table(outputs.importances_table(r), ".3f")
         if len(r.importances) else "_None: fewer than two valid trials, or every trial has the same p_low._",
         "",
         "## Tolerance",
         "",
         markdown_table(r.tolerance),
         "",
-        "## Files",
+        f"## {outputs.FILES}",
         "",
         "`best.yaml` (the winner: copy it to `conf/optimized/<name>.yaml`, then `python -m pipeline.jump "
-        "+optimized=<name>` or `python -m pipeline +optimized=<name>`), `trials.csv`, `finalists.csv`, "
-        "`engines.csv`, `tolerance.csv`, `importances.csv`, `optimize.png`"
+        "+optimized=<name>` or `python -m pipeline +optimized=<name>`), "
+        + ", ".join(f.cited() for f in written)
         + "".join(f", `{name}`" for name in r.recordings) + f", the study `{o.storage}`.",
     ]
     atomic_write(out / "optimize.md", lambda tmp: tmp.write_text("\n".join(lines) + "\n"))

@@ -1,0 +1,57 @@
+"""A study's figures and tables declared once: each file's name, what draws it from which fields of the
+study's results, and the report section that shows it. The writer writes the declared files and the report
+names them through the same declarations, so a file name is never repeated by hand."""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+
+from pipeline.atomic import write_table
+
+
+def _always(_: Any) -> bool:
+    return True
+
+
+@dataclass(frozen=True)
+class Output:
+    """One file of a study's run directory."""
+
+    name: str  # its file name
+    fields: tuple[str, ...]  # the results fields it is drawn from
+    draw: Callable[[Path, Any], object]  # writes the file at a path from the study's results
+    section: str  # the report section that shows or cites it
+    written: Callable[[Any], bool] = _always  # whether these results have it (e.g. a table only if not empty)
+
+    def cited(self) -> str:
+        return f"`{self.name}`"
+
+    def image(self) -> str:
+        return f"![{Path(self.name).stem}]({self.name})"
+
+
+def table(stem: str, field: str, section: str, view: Callable[[Any], pd.DataFrame] | None = None,
+          written: Callable[[Any], bool] = _always) -> Output:
+    """A results field written as `stem`.csv and `stem`.parquet (`view`: the table to write, if not the field
+    itself)."""
+    def draw(path: Path, results: Any) -> None:
+        write_table(path.parent, stem, view(results) if view is not None else getattr(results, field))
+
+    return Output(f"{stem}.csv", (field,), draw, section, written)
+
+
+def write_outputs(out: Path, outputs: Iterable[Output], results: Any) -> list[Output]:
+    """Every declared file these results have, in `out`; returns those written, in declared order."""
+    written = [o for o in outputs if o.written(results)]
+    for o in written:
+        o.draw(out / o.name, results)
+    return written
+
+
+def in_section(outputs: Iterable[Output], section: str) -> list[Output]:
+    return [o for o in outputs if o.section == section]
