@@ -7,10 +7,10 @@ from __future__ import annotations
 import pytest
 from scipy.stats import binomtest
 
-from pipeline.analyses import optimize as opt
 from pipeline.cli import UsageError, check
 from pipeline.config import ConfigError, OptimizeStudyConfig, register_schemas
 from pipeline.optimize import check_inputs
+from pipeline.studies.optimize import search as opt
 
 # The study best.yaml came from (Table 1's robot, MuJoCo alone), small: the default study's start and other
 # engines are tested on their own
