@@ -10,7 +10,7 @@ winner_seed0:
     ode: {successes: 239, runs: 256}
     drake: {successes: 84, runs: 256}   # held out from the search (docs/engines.md)
 winner_seed0_builder:
-  source: "python -m pipeline.margin +optimized=best robust=builder margin.runs=512, seed 1, the builder's tolerances at s = 1 (docs/robust.md)"
+  source: "python -m pipeline.margin optimized=best robust=builder margin.runs=512, seed 1, the builder's tolerances at s = 1 (docs/robust.md)"
   overrides: ["+optimized=best", "robust=builder"]
   engines:
     mujoco: {successes: 293, runs: 512}

@@ -1,7 +1,8 @@
-"""`python -m pipeline.margin [overrides]`: the tolerance margin of one robot (e.g. `+optimized=best
-robust=builder`): its p_success in each of `margin.engines` as every range of the robust group is scaled
-by each of `margin.scales`, on `margin.runs` fresh members (the same at every scale and in every engine),
-the scale at which the Wilson lower bound falls below p_min, and which factor the failures come from.
+"""`python -m pipeline.margin [overrides]`: the tolerance margin of one robot (by default the search's
+start, `optimized=best`, under `robust=builder`): its p_success in each of `margin.engines` as every range
+of the robust group is scaled by each of `margin.scales`, on `margin.runs` fresh members (the same at every
+scale and in every engine), the scale at which the Wilson lower bound falls below p_min, and which factor the
+failures come from.
 Writes margin.md, its tables and margin.png into outputs/margin/<overrides>/."""
 
 from __future__ import annotations
@@ -20,7 +21,7 @@ from pipeline.sim.libraries import library_problem
 def about(cfg: OptimizeStudyConfig) -> str:
     m = cfg.margin
     return f"""python -m pipeline.margin key=value ...: the tolerance margin of one robot.
-The robot, design and robust group as for the search (conf/optimize.yaml, e.g. +optimized=best robust=builder);
+The robot, design and robust group as for the search (conf/optimize.yaml: optimized=best, robust=builder);
 its p_success with a 95 % Wilson interval in each engine of margin.engines ({', '.join(map(str, m.engines))}) as
 every range of the robust group is scaled by margin.scales ({', '.join(f'{s:g}' for s in m.scales)}), on
 margin.runs={m.runs} members of seed margin.seed={m.seed} (the same members at every scale and in every engine),
@@ -28,7 +29,7 @@ the scale at which p_low falls below robust.p_min, and the failures attributed t
 Cost: engines x scales x runs jumps (docs/robust.md, "Tolerance margin", gives measured times).
 
 Example:
-  python -m pipeline.margin +optimized=best robust=builder margin.engines=[mujoco] margin.runs=128"""
+  python -m pipeline.margin optimized=best robust=builder margin.engines=[mujoco] margin.runs=128"""
 
 
 def check_inputs(cfg: OptimizeStudyConfig) -> None:

@@ -80,3 +80,12 @@ def test_the_default_study_searches_a_builder_s_tolerances_in_every_engine_of_th
                            "optimize.trials=1500")
     assert mujoco_only.robust.pulley_tol == 0.5 and not mujoco_only.optimize.engines  # the study of best.yaml
     assert (mujoco_only.robot.name, mujoco_only.actuator.tension) == ("paper", 10.0)
+
+
+@pytest.mark.parametrize("entry", ["optimize", "margin"])
+def test_a_start_chosen_twice_says_to_choose_it_without_the_plus(entry):
+    with pytest.raises(UsageError) as err:
+        check(entry, ["+optimized=best"], writes_run_dir=False)
+    assert str(err.value) == ("optimized=best: this config's defaults already choose optimized: choose another "
+                              "without the +, optimized=<name>")
+    assert check(entry, ["optimized=best"], writes_run_dir=False).robot.name == "optimize-seed0"

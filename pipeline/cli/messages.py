@@ -51,6 +51,10 @@ def one_line(err: BaseException) -> str:
     unknown_group = re.match(r"Could not override '([\w.]+)'", lines[0])
     if unknown_group and not key:
         key = unknown_group.group(1)
+    twice = re.match(r"([\w/]+) appears more than once in the final defaults list", lines[0])
+    if twice:  # `+group=x` on a config whose defaults already choose that group
+        key, group = twice.group(1).replace("/", "."), twice.group(1)
+        reason = f"this config's defaults already choose {group}: choose another without the +, {group}=<name>"
     return f"{key}: {reason}" if key else reason
 
 
