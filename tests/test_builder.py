@@ -115,6 +115,24 @@ def test_margin_tables_from_known_members():
     assert {"masses[0]", "masses[3]", "crouch[2]", "pulleys[1]"} <= set(factors.index)
 
 
+def test_the_margin_figure_draws_a_scale_where_every_run_landed():
+    """All successes give p = 1 and an upper bound that can miss it by a rounding error: no bar, no crash."""
+    import pandas as pd
+
+    from pipeline.studies.margin.figures import margin_figure
+    from pipeline.studies.margin.study import margin_table
+
+    members = pd.DataFrame([{"engine": "e", "scale": s, "member": j, "category": "x", "success": s < 1 or j % 2 == 0}
+                            for s in (0.5, 1.0) for j in range(64)])
+    table = margin_table(members)
+    table.loc[table["successes"] == table["runs"], "p_high"] = 1.0 - 1e-16
+    bars = margin_figure(table, 0.8, "t").axes[0].containers[0]  # one engine: one errorbar container
+    segments = bars.lines[2][0].get_segments()  # per scale, the bar from (x, low) to (x, high)
+    p = sorted(table["p_success"], reverse=True)  # scales 0.5 and 1 in order: p 1, then 0.5
+    assert [(seg[0][1] <= pi <= seg[1][1]) for seg, pi in zip(segments, p, strict=True)] == [True, True]
+    assert segments[0][1][1] == 1.0  # the all-success scale: no bar above p
+
+
 def test_cached_ensembles_of_the_existing_groups_keep_their_keys():
     from pipeline.ensembles.ensemble import simulation_part
 

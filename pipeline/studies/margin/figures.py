@@ -22,7 +22,10 @@ def margin_figure(table: pd.DataFrame, p_min: float, title: str) -> Figure:
         part = part.sort_values("scale")
         x = part["scale"].to_numpy(dtype=float) + (i - (len(engines) - 1) / 2) * DODGE
         p = part["p_success"].to_numpy(dtype=float)
-        ax.errorbar(x, p, yerr=[p - part["p_low"].to_numpy(dtype=float), part["p_high"].to_numpy(dtype=float) - p],
+        # at 0 or all successes the computed bound can miss p by a rounding error, which must not draw a bar
+        below = np.clip(p - part["p_low"].to_numpy(dtype=float), 0.0, None)
+        above = np.clip(part["p_high"].to_numpy(dtype=float) - p, 0.0, None)
+        ax.errorbar(x, p, yerr=[below, above],
                     marker="o", ms=4, capsize=3, lw=1.2, label=f"{engine} ({int(part['runs'].iloc[0])} runs each)")
     ax.axhline(p_min, color="k", ls="--", lw=1, label=f"p_min {p_min:g}")
     ax.set_xticks(np.sort(table["scale"].unique()))

@@ -165,15 +165,17 @@ def write_optimization(out: Path, r: OptimizeResults) -> None:
     invalid = int(trials[INVALID].notna().sum()) if INVALID in trials else 0
     states = trials["state"].value_counts()
     runs = int(trials["runs"].fillna(0).sum()) if "runs" in trials else 0
-    per_trial = r.search_seconds / r.trials_run if r.trials_run else float("nan")
+    this_run = (f"this run finished {r.trials_run} in {r.search_seconds:.0f} s, "
+                f"{r.search_seconds / r.trials_run:.2f} s per trial" if r.trials_run
+                else "this run resumed it with no trial left to run")
     certified, estimated = r.radius
     lines = [
         "# A robot that lands: the search",
         "",
         _answer(r.engines),
         "",
-        f"- Search: {len(trials)} trials of study '{o.study_name}' (seed {o.seed}; this run finished "
-        f"{r.trials_run} in {r.search_seconds:.0f} s, {per_trial:.2f} s per trial), {int(states.get('complete', 0))} "
+        f"- Search: {len(trials)} trials of study '{o.study_name}' (seed {o.seed}; {this_run}), "
+        f"{int(states.get('complete', 0))} "
         f"ran every rung ({', '.join(map(str, o.rungs))} runs), {int(states.get('pruned', 0))} pruned, {invalid} "
         f"invalid (no robot); {runs:,} runs in all.",
         f"- Each trial: {describe(cfg.robust)}; its value the {cfg.robust.confidence:.0%} Wilson lower bound.",
