@@ -21,7 +21,7 @@ defaults:
   - optimized: best        # the start: the winner at the robust group's own ranges (robust=default)
 
 optimize:                  # OUR CHOICE: a search in one engine finds that engine's robot (docs/optimize.md)
-  trials: 1000             # OUR CHOICE: what fits within an hour on two cores (docs/optimize.md, "Cost")
+  trials: 700              # OUR CHOICE: what fits within an hour on two cores (docs/optimize.md, "Cost")
   engines: [pybullet, ode] # every trial that survives MuJoCo's rungs is judged in these too
   paired: true             # a new incumbent must beat the old one on the same members in every engine
   study_name: builder      # its winners are named <start robot>-builder-seed<seed>

@@ -154,9 +154,13 @@ def test_ctrl_c_while_the_workers_start_prints_no_worker_traceback(tmp_path):
     assert sorted(err.splitlines()) == ["interrupted", "worker importing", "worker importing"], err
 
 
+# the MuJoCo-only study from Table 1's robot (conf/optimize.yaml's header): the default study's engines cost more
+ONE_ENGINE = ["optimize.engines=[]", "optimize.paired=false", "optimize.study_name=optimize", "~optimized"]
+
+
 def test_ctrl_c_in_a_search_keeps_its_trials_and_the_same_command_resumes(tmp_path):
     small = ["optimize.rungs=[4,8]", "optimize.batch=4", "robust=quick", "optimize.top=1", "optimize.final_runs=8",
-             "optimize.verify=[]", "robust.tolerance_runs=2", "optimize.recordings=0", "hydra.run.dir=run"]
+             "optimize.verify=[]", "robust.tolerance_runs=2", "optimize.recordings=0", "hydra.run.dir=run", *ONE_ENGINE]
     args = ["optimize.trials=400", *small]
     code, out, err, _ = interrupt("pipeline.optimize", args, tmp_path,
                                   lambda _, cwd: "trials," in (cwd / "stdout.txt").read_text())
@@ -177,7 +181,7 @@ def test_ctrl_c_in_a_search_keeps_its_trials_and_the_same_command_resumes(tmp_pa
 def test_kill_9_inside_the_first_batch_of_a_search_still_evaluates_the_configured_robot(tmp_path):
     args = ["optimize.trials=4", "optimize.rungs=[4,8]", "optimize.batch=4", "robust=quick", "optimize.top=1",
             "optimize.final_runs=4", "optimize.verify=[]", "robust.tolerance_runs=2", "optimize.recordings=0",
-            "executor.n_jobs=1", "hydra.run.dir=run"]
+            "executor.n_jobs=1", "hydra.run.dir=run", *ONE_ENGINE]
     db = tmp_path / "run" / "optimize.db"
 
     def first_batch_running() -> bool:

@@ -114,7 +114,7 @@ def test_the_winner_file_alone_gives_the_robot_and_the_study_s_numbers(tmp_path)
     assert result.returncode == 0, result.stderr[-3000:]
     report = (run / "optimize.md").read_text()
     assert "## The winner in each engine" in report and "| pybullet |" in report
-    assert "- What limited it: budget 8 trials, 1% of the default study's 1,000" in report
+    assert "- What limited it: budget 8 trials, 1% of the default study's 700" in report
     start = composed(*SMALL, "robot=long_thigh")
     winner = merge_setting(composed(*SMALL), run / "best.yaml", "best.yaml")  # onto Table 1's robot
     assert winner.robot.name == "long_thigh-optimize-seed0"

@@ -1,7 +1,10 @@
 # @package _global_
 # A robot a builder can make (docs/optimize.md, "The builder's study"): the winner of the default study
 # (python -m pipeline.optimize --default-study, seed 0, trial 804), searched under robust=builder across
-# MuJoCo, pybullet and ODE from conf/optimized/best.yaml.
+# MuJoCo, pybullet and ODE from conf/optimized/best.yaml. Under robust=builder, 512 fresh runs each: 489 in
+# MuJoCo (0.955 [0.933, 0.970]), 479 in pybullet (0.936 [0.911, 0.954]), 500 in ODE (0.977 [0.959, 0.987]);
+# in Drake, held out from the search, 440 (0.859 [0.827, 0.887]). Its wire travels 47.3 mm to lift-off, beyond
+# the CDUJ6-30's 30 mm stroke: build it with a longer stroke (docs/optimize.md).
 # Use: python -m pipeline.jump +optimized=builder (any engine), python -m pipeline.margin optimized=builder.
 robot:
   name: builder-seed0
