@@ -56,7 +56,7 @@ class OptimizeConfig:
     """Optuna TPE over `search`; a trial's value is its ensemble's Wilson lower bound (the robust group's
     factors), the runs growing over `rungs` for the trials successive halving keeps."""
 
-    trials: int = checked(1000, at_least(1))  # trials to reach (a resumed study runs only the missing ones)
+    trials: int = checked(700, at_least(1))  # trials to reach (a resumed study runs only the missing ones)
     seed: int = checked(0, at_least(0))  # the sampler's seed: the same seed, the same study
     batch: int = checked(16, at_least(1))  # trials asked together and run side by side on the workers
     rungs: list[int] = checked(None, items(at_least(1), min_length=1), factory=lambda: [16, 64, 256])
