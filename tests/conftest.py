@@ -35,3 +35,8 @@ def cfg() -> JumpConfig:
 @pytest.fixture(scope="session")
 def robot(cfg: JumpConfig) -> Robot:
     return build_robot(cfg.robot)
+
+
+# The study best.yaml came from: MuJoCo alone, Table 1's robot as its start (conf/optimize.yaml's header). Tests of
+# the search run it small; the default study's start and other engines are tested on their own.
+ONE_ENGINE_STUDY = ["optimize.engines=[]", "optimize.paired=false", "optimize.study_name=optimize", "~optimized"]

@@ -26,7 +26,7 @@ from pipeline.sim.jumper import simulate
 from pipeline.sim.libraries import library_problem
 from pipeline.sim.outcome import CATEGORIES, FELL, Outcome
 from pipeline.sim.rules import RULES, StopReason, rule_of
-from tests.conftest import jump_config, jump_spec
+from tests.conftest import ONE_ENGINE_STUDY, jump_config, jump_spec
 
 ROOT = Path(__file__).resolve().parents[1]
 TORQUE_METHODS = ("reset", "read", "set_friction", "step", "contacts", "advance", "close")
@@ -215,7 +215,7 @@ def test_an_outcome_rule_is_one_member_and_one_row(tmp_path):
 
 SMALL_SEARCH = ["optimize.trials=4", "optimize.rungs=[4,8]", "optimize.batch=4", "robust=quick", "optimize.top=1",
                 "optimize.final_runs=8", "optimize.verify=[]", "robust.tolerance_runs=2", "optimize.recordings=0",
-                "executor.n_jobs=1", "optimize.engines=[]", "optimize.paired=false", "~optimized"]
+                "executor.n_jobs=1", *ONE_ENGINE_STUDY]
 
 
 def _p_low_by_trial(path: Path, r) -> Path:

@@ -18,6 +18,8 @@ from pathlib import Path
 import optuna
 import pytest
 
+from tests.conftest import ONE_ENGINE_STUDY
+
 ROOT = Path(__file__).resolve().parents[1]
 # 2401 designs in 49 chunks of 49: long enough to interrupt, each chunk well under a second.
 SWEEP = ["grid=smoke", "grid.step=5", "chunk_size=49", "executor.n_jobs=2", "replay.enabled=false",
@@ -154,13 +156,10 @@ def test_ctrl_c_while_the_workers_start_prints_no_worker_traceback(tmp_path):
     assert sorted(err.splitlines()) == ["interrupted", "worker importing", "worker importing"], err
 
 
-# the MuJoCo-only study from Table 1's robot (conf/optimize.yaml's header): the default study's engines cost more
-ONE_ENGINE = ["optimize.engines=[]", "optimize.paired=false", "optimize.study_name=optimize", "~optimized"]
-
-
 def test_ctrl_c_in_a_search_keeps_its_trials_and_the_same_command_resumes(tmp_path):
     small = ["optimize.rungs=[4,8]", "optimize.batch=4", "robust=quick", "optimize.top=1", "optimize.final_runs=8",
-             "optimize.verify=[]", "robust.tolerance_runs=2", "optimize.recordings=0", "hydra.run.dir=run", *ONE_ENGINE]
+             "optimize.verify=[]", "robust.tolerance_runs=2", "optimize.recordings=0", "hydra.run.dir=run",
+             *ONE_ENGINE_STUDY]
     args = ["optimize.trials=400", *small]
     code, out, err, _ = interrupt("pipeline.optimize", args, tmp_path,
                                   lambda _, cwd: "trials," in (cwd / "stdout.txt").read_text())
@@ -181,7 +180,7 @@ def test_ctrl_c_in_a_search_keeps_its_trials_and_the_same_command_resumes(tmp_pa
 def test_kill_9_inside_the_first_batch_of_a_search_still_evaluates_the_configured_robot(tmp_path):
     args = ["optimize.trials=4", "optimize.rungs=[4,8]", "optimize.batch=4", "robust=quick", "optimize.top=1",
             "optimize.final_runs=4", "optimize.verify=[]", "robust.tolerance_runs=2", "optimize.recordings=0",
-            "executor.n_jobs=1", "hydra.run.dir=run", *ONE_ENGINE]
+            "executor.n_jobs=1", "hydra.run.dir=run", *ONE_ENGINE_STUDY]
     db = tmp_path / "run" / "optimize.db"
 
     def first_batch_running() -> bool:

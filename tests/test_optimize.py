@@ -20,12 +20,10 @@ from pipeline.cli import UsageError, check, merge_setting
 from pipeline.config import OptimizeStudyConfig, register_schemas, search_values, with_search
 from pipeline.ensembles.ensemble import wilson
 from pipeline.studies.optimize import search as opt
+from tests.conftest import ONE_ENGINE_STUDY
 
 ROOT = Path(__file__).resolve().parents[1]
-# The study best.yaml came from (Table 1's robot, MuJoCo alone), small: the default study's start and other
-# engines are tested on their own
-SMALL = ["optimize.rungs=[4,8]", "optimize.batch=4", "robust=quick", "executor.n_jobs=1", "optimize.engines=[]",
-         "optimize.paired=false", "optimize.study_name=optimize", "~optimized"]
+SMALL = ["optimize.rungs=[4,8]", "optimize.batch=4", "robust=quick", "executor.n_jobs=1", *ONE_ENGINE_STUDY]
 
 
 def composed(*overrides: str) -> OptimizeStudyConfig:

@@ -11,11 +11,9 @@ from pipeline.cli import UsageError, check
 from pipeline.config import ConfigError, OptimizeStudyConfig, register_schemas
 from pipeline.optimize import check_inputs
 from pipeline.studies.optimize import search as opt
+from tests.conftest import ONE_ENGINE_STUDY
 
-# The study best.yaml came from (Table 1's robot, MuJoCo alone), small: the default study's start and other
-# engines are tested on their own
-SMALL = ["optimize.rungs=[4,8]", "optimize.batch=4", "robust=quick", "executor.n_jobs=1", "optimize.engines=[]",
-         "optimize.paired=false", "optimize.study_name=optimize", "~optimized"]
+SMALL = ["optimize.rungs=[4,8]", "optimize.batch=4", "robust=quick", "executor.n_jobs=1", *ONE_ENGINE_STUDY]
 
 
 def composed(*overrides: str) -> OptimizeStudyConfig:
