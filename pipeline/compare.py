@@ -3,8 +3,8 @@ the same designs in every engine and timestep, and what survives a change of eng
 
 Each engine runs with its own `conf/sim/<engine>.yaml` (only dt is set from `compare.dts`), through the
 same cached, chunked simulate stage as the sweep, so re-runs cost nothing and `python -m pipeline
-sim=<engine>` reuses these results. Writes `engines.md`, `engines.csv`, `engines_paper_means.csv` and
-`disagreement.png` into the run directory.
+sim=<engine>` reuses these results. Writes `engines.md`, its tables and one disagreement figure per
+timestep into the run directory (`pipeline.studies.compare.outputs`).
 """
 
 from __future__ import annotations
@@ -27,7 +27,7 @@ def about(cfg: PipelineConfig) -> str:
     seconds = sum(sweep_seconds(designs, e, dt, cfg.executor) for e in c.engines for dt in c.dts)
     return f"""python -m pipeline.compare [key=value ...]: the same grid in every engine of compare.engines at every
 timestep of compare.dts, each engine with its own conf/sim/<engine>.yaml, and how far their outcomes agree:
-engines.md, engines.csv, engines_paper_means.csv and disagreement.png in the run directory.
+engines.md, engines.csv, engines_paper_means.csv and disagreement_dt<dt>ms.png in the run directory.
 
 {textwrap.fill(f"Cost: the default ({len(c.engines)} engines x {len(c.dts)} timesteps of the {cfg.grid.step:g} mm "
                 f"grid, {designs:,} designs each) takes {duration(seconds)} on this machine's workers; `make engines` "

@@ -44,3 +44,6 @@ def test_smoke_grid_in_two_engines(tmp_path):
     assert 0.5 < pairs["outcome_agrees"].iloc[0] <= 1.0
     text = (tmp_path / "run" / "engines.md").read_text()
     assert "Which conclusions hold in every engine" in text and (tmp_path / "run" / "disagreement_dt1ms.png").exists()
+    # the report names exactly the files the writer wrote, through the same declarations
+    assert "![disagreement_dt1ms](disagreement_dt1ms.png)" in text and "Table: `engines.csv`." in text
+    assert {"engines.csv", "engines.parquet", "engines_paper_means.csv"} <= {f.name for f in (tmp_path / "run").iterdir()}

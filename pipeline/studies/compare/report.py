@@ -1,5 +1,4 @@
-"""The engines compared, written out: engines.md, engines.csv, engines_paper_means.csv and the disagreement
-figures."""
+"""The engines compared, written out: engines.md and its declared tables and figures (`outputs`)."""
 
 from __future__ import annotations
 
@@ -7,8 +6,9 @@ from pathlib import Path
 
 from pipeline.atomic import atomic_write
 from pipeline.execution.versions import versions_line
+from pipeline.outputs.declared import in_section, write_outputs
 from pipeline.outputs.markdown import markdown_table
-from pipeline.studies.compare.figures import disagreement_plot
+from pipeline.studies.compare.outputs import DISAGREE, MEANS, PAIRS, outputs
 from pipeline.studies.compare.study import CompareResults
 
 
@@ -16,11 +16,11 @@ def write_compare(out: Path, r: CompareResults, log=print) -> Path:
     """Every file of the comparison in `out`; returns engines.md's path."""
     cfg = r.cfg
     out.mkdir(parents=True, exist_ok=True)
-    atomic_write(out / "engines.csv", lambda tmp: r.pairs_all.to_csv(tmp, index=False))
-    atomic_write(out / "engines_paper_means.csv", lambda tmp: r.paper_means.to_csv(tmp, index=False))
-    reference = str(cfg.compare.engines[0])
-    for dt in cfg.compare.dts:
-        disagreement_plot(out / f"disagreement_dt{dt * 1e3:g}ms.png", r.tables, reference, dt)
+    written = write_outputs(out, outputs(r), r)
+
+    def cited(section: str) -> str:
+        return ", ".join(o.cited() for o in in_section(written, section))
+
     verdicts = "\n".join(f"| {c} | {'yes' if every else 'no'} | {'yes' if some else 'no'} |"
                          for c, every, some in r.conclusions)
     text = f"""# Engines compared
@@ -37,9 +37,13 @@ Software: {versions_line(r.versions)}.
 
 {markdown_table(r.pairs_all, ".3f")}
 
+Table: {cited(PAIRS)}.
+
 ## The paper's Table 2 cluster means in every engine
 
 {markdown_table(r.paper_means, ".1f")}
+
+Table: {cited(MEANS)}.
 
 ## Which conclusions hold in every engine
 
@@ -47,8 +51,8 @@ Software: {versions_line(r.versions)}.
 |---|---|---|
 {verdicts}
 
-Where the outcomes disagree (reference engine {reference}):
-""" + "\n".join(f"\n![dt {d * 1e3:g} ms](disagreement_dt{d * 1e3:g}ms.png)" for d in cfg.compare.dts) + "\n"
+Where the outcomes disagree (reference engine {cfg.compare.engines[0]}):
+""" + "\n".join(f"\n{o.image()}" for o in in_section(written, DISAGREE)) + "\n"
     path = atomic_write(out / "engines.md", lambda tmp: tmp.write_text(text))
     log(f"[compare] {out / 'engines.md'}")
     return path

@@ -2,7 +2,7 @@
 
 Each engine runs with its own settings (`conf/sim/<engine>.yaml`; only dt is set from `compare.dts`), through
 the same cached, chunked simulate stage as the sweep. `run_compare` computes, `report.write_compare` writes
-`engines.md`, `engines.csv`, `engines_paper_means.csv` and the disagreement plots into a run directory.
+`engines.md` and its declared tables and figures (`outputs`) into a run directory.
 """
 
 from __future__ import annotations
