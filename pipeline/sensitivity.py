@@ -4,8 +4,8 @@ result.
 Morris elementary effects (SALib) of every unknown in `conf/unknowns/plausible.yaml` on the success count,
 the success region's centroid, the mean jump height and the share of falls, one cached sweep of `grid`
 (default `grid=screen`, 625 designs, MuJoCo) per sample point. Writes sensitivity.md, sensitivity.csv,
-sensitivity_runs.csv and effects.png into the run directory (`outputs/sensitivity/<overrides>`). Without
-overrides nothing starts (`--help`).
+sensitivity_runs.csv, effects.png and sensitivity.json into the run directory
+(`outputs/sensitivity/<overrides>`). Without overrides nothing starts (`--help`).
 """
 
 from __future__ import annotations

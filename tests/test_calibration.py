@@ -189,6 +189,10 @@ def test_sensitivity_writes_ranked_effects(tmp_path: Path) -> None:
     assert (tmp_path / "effects.png").stat().st_size > 0
     assert "## Ranking" in (tmp_path / "sensitivity.md").read_text()
     assert (tmp_path / "sensitivity.md").read_text().splitlines()[2].startswith("**Verdict: ")
+    text = (tmp_path / "sensitivity.md").read_text()  # every declared file is written and cited by its name
+    assert "![effects](effects.png)" in text and "`sensitivity_runs.csv`, `sensitivity.json`" in text
+    sweeps = pd.read_csv(tmp_path / "sensitivity_runs.csv")
+    assert json.loads((tmp_path / "sensitivity.json").read_text())["sweeps"] == len(sweeps)
 
 
 def test_the_screening_opens_with_its_verdict() -> None:

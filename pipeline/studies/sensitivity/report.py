@@ -1,58 +1,27 @@
-"""The screening written out: sensitivity.md (the verdict, the ranking, the ranges, the effects, the sweeps),
-its tables and the effects figure."""
+"""The screening written out: sensitivity.md (the verdict, the ranking, the ranges, the effects, the sweeps)
+and its declared files (`outputs`)."""
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import pandas as pd
-from matplotlib.figure import Figure
 
 from pipeline.atomic import atomic_write
-from pipeline.config import StudyConfig
-from pipeline.outputs.figures.canvas import save
+from pipeline.outputs.declared import Output, in_section, write_outputs
 from pipeline.outputs.markdown import markdown_table
+from pipeline.studies.sensitivity.outputs import EFFECTS, OUTPUTS, SWEEPS, summary
 from pipeline.studies.sensitivity.study import SensitivityResults
 from pipeline.unknowns import METRICS, active_unknowns
 
 
 def write_sensitivity(out: Path, r: SensitivityResults, log=print) -> dict:
-    """sensitivity.md, .csv, .json, sensitivity_runs.csv and effects.png in `out`; returns the json's content."""
+    """sensitivity.md and its declared files in `out`; returns sensitivity.json's content."""
     out.mkdir(parents=True, exist_ok=True)
-    atomic_write(out / "sensitivity_runs.csv", lambda tmp: r.runs.to_csv(tmp, index=False))
-    atomic_write(out / "sensitivity.csv", lambda tmp: r.table.to_csv(tmp, index=False))
-    plot_effects(out / "effects.png", r.table)
-    write_report(out / "sensitivity.md", r.cfg, r.runs, r.table, r.rank, r.wall_time_s)
-    summary = {"sweeps": len(r.runs), "unknowns": list(active_unknowns(r.cfg)),
-               "designs_per_sweep": r.designs_per_sweep, "wall_time_s": r.wall_time_s,
-               "ranking": r.rank["unknown"].tolist()}
-    atomic_write(out / "sensitivity.json", lambda tmp: tmp.write_text(json.dumps(summary, indent=2)))
+    written = write_outputs(out, OUTPUTS, r)
+    write_report(out / "sensitivity.md", r, written)
     log(f"[sensitivity] {out / 'sensitivity.md'} ({r.wall_time_s:.1f} s)")
-    return summary
-
-
-def plot_effects(path: Path, table: pd.DataFrame) -> Path:
-    """mu* against sigma per output (Morris's plane), and a bar chart of mu* per unknown."""
-    outputs = list(METRICS)
-    fig = Figure(figsize=(18, 8))
-    axes = fig.subplots(2, 4)
-    for ax, metric in zip(axes.ravel(), outputs, strict=False):
-        sub = table[table["output"] == metric].sort_values("mu_star")
-        ax.barh(sub["unknown"], sub["mu_star"], xerr=sub["sigma"].fillna(0), color="tab:blue", alpha=0.7)
-        ax.set_title(f"{metric}: mu* (bar) +- sigma")
-        ax.tick_params(axis="y", labelsize=7)
-    ax = axes.ravel()[-1]
-    sub = table[table["output"] == "mean_height"]
-    ax.scatter(sub["mu_star"], sub["sigma"])
-    for _, r in sub.iterrows():
-        ax.annotate(r["unknown"], (r["mu_star"], r["sigma"]), fontsize=7)
-    ax.set_xlabel("mu* [mm]")
-    ax.set_ylabel("sigma [mm]")
-    ax.set_title("mean_height: Morris plane")
-    fig.tight_layout()
-    save(fig, path, dpi=100)
-    return path
+    return summary(r)
 
 
 def verdict(rank: pd.DataFrame, results: pd.DataFrame) -> str:
@@ -70,9 +39,16 @@ def verdict(rank: pd.DataFrame, results: pd.DataFrame) -> str:
     return text
 
 
-def write_report(path: Path, cfg: StudyConfig, results: pd.DataFrame, table: pd.DataFrame, rank: pd.DataFrame,
-                 wall: float) -> None:
+def write_report(path: Path, r: SensitivityResults, written: list[Output]) -> None:
+    cfg, results, table, rank, wall = r.cfg, r.runs, r.table, r.rank, r.wall_time_s
     unknowns = active_unknowns(cfg)
+
+    def cited(section: str) -> str:
+        return ", ".join(o.cited() for o in in_section(written, section) if not o.name.endswith(".png"))
+
+    def images(section: str) -> list[str]:
+        return [o.image() for o in in_section(written, section) if o.name.endswith(".png")]
+
     lines = [
         "# Which unknowns decide the result: Morris screening", "",
         verdict(rank, results), "",
@@ -95,11 +71,11 @@ def write_report(path: Path, cfg: StudyConfig, results: pd.DataFrame, table: pd.
                                       "reason": u.reason} for n, u in unknowns.items()])), "",
         "## Effects per output", "",
         markdown_table(table.round(4)), "",
+        f"Table: {cited(EFFECTS)}.", "", *images(EFFECTS), "",
         "## The sweeps", "",
         f"Successes per sweep: min {results['successes'].min():.0f}, median {results['successes'].median():.0f}, "
         f"max {results['successes'].max():.0f}; mean height {results['mean_height'].min():.1f}-"
         f"{results['mean_height'].max():.1f} mm; falls {results['fall_share'].min():.1%}-"
-        f"{results['fall_share'].max():.1%}. Every sweep: `sensitivity_runs.csv`.", "",
-        "![effects](effects.png)", "",
+        f"{results['fall_share'].max():.1%}. Every sweep, and the summary: {cited(SWEEPS)}.", "",
     ]
     atomic_write(path, lambda tmp: tmp.write_text("\n".join(lines)))
