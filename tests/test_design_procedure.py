@@ -64,3 +64,4 @@ def test_the_procedure_runs_end_to_end(tmp_path):
     assert 4 <= len(candidates) <= 8  # up to 2 per K and crouch (fewer where a K's designs barely enter the region)
     assert set(candidates["crouch"]) == {"the robot's crouch", "the nearest crouch over the toe"}
     assert {"category", "p_success", "p_low"} <= set(candidates.columns) and (run / "procedure_loci.png").exists()
+    assert "![procedure_loci](procedure_loci.png)" in text and "Files: `procedure_loci.png`, `candidates.csv`." in text

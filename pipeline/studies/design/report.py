@@ -4,31 +4,18 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import pandas as pd
-
-from pipeline.atomic import atomic_write, write_table
-from pipeline.config.design import pulley_box
-from pipeline.ensembles.ranking import best_designs
-from pipeline.model import statics
+from pipeline.atomic import atomic_write
 from pipeline.model.design import PARAMETERS
-from pipeline.model.robot import MM
+from pipeline.outputs.declared import in_section, write_outputs
 from pipeline.outputs.markdown import markdown_table
 from pipeline.sim.jumper import settings_line
 from pipeline.sim.spec import run_spec
-from pipeline.studies.design.figures import loci_figure
+from pipeline.studies.design.outputs import FILES, OUTPUTS
 from pipeline.studies.design.procedure import K_RANGE, Crouch
-from pipeline.studies.design.study import ProcedureResults
+from pipeline.studies.design.study import ProcedureResults, grid_best, shown_best
 
 FITS = {"both": "whole designs fit the region", "shank": "only P2a fits: P1a never lands in the region",
         "none": "no design fits the region for any K", "given": "K as given"}
-
-
-def _best(table: pd.DataFrame, n: int = 5) -> pd.DataFrame:
-    return best_designs(table, n) if "p_low" in table and len(table) else table.head(0)
-
-
-def _box_mm(box: statics.Box) -> tuple[tuple[float, float], tuple[float, float]]:
-    return tuple(tuple(v / MM for v in axis) for axis in box)
 
 
 def _verdict(entry: Crouch) -> str:
@@ -44,7 +31,7 @@ def _verdict(entry: Crouch) -> str:
     else:
         found = f"{len(table)} candidates, nominally {', '.join(table['category'].value_counts().index)}"
     if grid is not None and grid.robust is not None and len(grid.robust):
-        best = _best(grid.robust, 1).iloc[0]
+        best = grid_best(grid.robust, 1).iloc[0]
         found += (f"; the grid's best ({grid.designs:,} designs) lands in {best['p_success']:.0%} "
                   f"({best['p_low']:.2f}-{best['p_high']:.2f})")
     elif grid is not None:
@@ -54,8 +41,9 @@ def _verdict(entry: Crouch) -> str:
 
 
 def write_procedure(out: Path, r: ProcedureResults, log=print) -> Path:
-    """procedure.md, candidates.csv/.parquet and procedure_loci.png in `out`."""
+    """procedure.md and its declared files (`outputs`) in `out`."""
     out.mkdir(parents=True, exist_ok=True)
+    written = write_outputs(out, OUTPUTS, r)
     cfg = r.cfg
     lines = ["# Section 4 as a design procedure", "", "**Verdict:**", "", *(_verdict(e) for e in r.crouches), "",
              f"Settings: {settings_line(run_spec(cfg))}. The designs whose wire pushes the toe straight down "
@@ -63,34 +51,20 @@ def write_procedure(out: Path, r: ProcedureResults, log=print) -> Path:
              f"{'the links reach' if cfg.procedure.region == 'reach' else 'the pulley regions'} "
              f"(`procedure.region`), {cfg.procedure.candidates} per K evenly along them; each simulated once "
              "and as a robust ensemble (`robust`), beside the best designs of the grid's own study.", ""]
-    rows, tables = [], []
     for e in r.crouches:
         v, table, grid = e.variant, e.candidates, e.grid
-        spec = run_spec(v.cfg)
         lines += [f"## {v.label}", "", f"theta = {', '.join(f'{a:g}' for a in v.cfg.robot.crouch_deg)} deg, centre of "
                   f"mass {v.com_ahead_mm:+.1f} mm ahead of the paper's toe. K: "
                   f"{', '.join(f'{k:g}' for k in e.ks) or 'none'} ({FITS[e.fits]}).", "",
                   markdown_table(table.round(3)) if len(table) else "_(no candidates)_", ""]
-        points = [table.assign(kind="candidate")[list(PARAMETERS) + ["kind"]]] if len(table) else []
         if grid is not None:
-            best = _best(grid.robust) if grid.robust is not None else grid.solutions.head(5)
+            best = shown_best(grid)
             lines += [f"The grid's best ({grid.designs:,} designs, {len(grid.solutions)} nominal successes):", "",
                       markdown_table(best[["design_id", *PARAMETERS, *(c for c in ("runs", "p_success", "p_low",
                                                                                   "p_high") if c in best)]]), ""]
-            points.append(best.assign(kind="grid's best")[list(PARAMETERS) + ["kind"]])
-        tables.append(table.assign(crouch=v.label))
-        loci = {k: statics.locus(spec.robot, spec.tendon, k, spec.p0a, spec.p3a, samples=cfg.procedure.samples) / MM
-                for k in e.ks}
-        pulleys = tuple(tuple(tuple(pulley_box(p, _root_=v.cfg)) for p in axes) for axes in (("x_h", "y_h"),
-                                                                                             ("x_k", "y_k")))
-        rows.append({"label": v.label, "loci": loci, "region": tuple(_box_mm(b) for b in e.boxes),
-                     "pulleys": pulleys, "points": pd.concat(points, ignore_index=True) if points else pd.DataFrame()})
-    lines += ["![loci](procedure_loci.png)", ""]
-    loci_figure(out / "procedure_loci.png", rows, "Designs with a vertical toe force for K (dots), candidates and "
-                "the grid's best")
-    if tables:
-        write_table(out, "candidates", pd.concat(tables, ignore_index=True))
+    files = in_section(written, FILES)
+    lines += [*(o.image() for o in files if o.name.endswith(".png")), "",
+              f"Files: {', '.join(o.cited() for o in files)}.", ""]
     path = atomic_write(out / "procedure.md", lambda tmp: tmp.write_text("\n".join(lines)))
     log(f"[design] {path}")
     return path
-
