@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import copy
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from enum import Enum
 from typing import Any
@@ -172,7 +173,52 @@ def expected_count(n_designs: int) -> float:
     return paper.SOLUTIONS * n_designs / PAPER_GRID_DESIGNS
 
 
-def objective(result: Sweep, cfg: StudyConfig) -> dict[str, float]:
+@dataclass(frozen=True)
+class PaperMatch:
+    """One of the paper's Table 2 clusters matched to one of ours."""
+
+    cluster: int  # our cluster's label (-1: none left to match)
+    distance_sd: float  # how far apart the means are, in the paper's SDs (capped at `max_distance`)
+    within_1p5sd: bool  # the paper's mean within 1.5 of its SDs of ours on every coordinate
+
+
+@dataclass(frozen=True)
+class Terms:
+    """How far one sweep is from the paper: the objective and its parts (`objective`)."""
+
+    objective: float
+    count_term: float
+    means_term: float
+    sizes_term: float
+    successes: int
+    expected: float  # the paper's 658 successes scaled to this grid's design count
+    count_ratio: float
+    matches: dict[int, PaperMatch]  # the paper's cluster -> ours
+
+    def attrs(self) -> dict[str, float]:
+        """Flat, as a trial's user attributes and the JSON files hold them (the keys of stored studies)."""
+        out = {"objective": self.objective, "count_term": self.count_term, "means_term": self.means_term,
+               "sizes_term": self.sizes_term, "successes": float(self.successes), "expected": self.expected,
+               "count_ratio": self.count_ratio}
+        for k, m in self.matches.items():
+            out |= {f"paper{k}_distance_sd": m.distance_sd, f"paper{k}_cluster": float(m.cluster),
+                    f"paper{k}_within_1p5sd": float(m.within_1p5sd)}
+        return out
+
+    @classmethod
+    def from_attrs(cls, a: Mapping[str, Any]) -> Terms:
+        """The terms stored as `attrs` (e.g. a trial's user attributes)."""
+        matches = {k: PaperMatch(int(a[f"paper{k}_cluster"]), float(a[f"paper{k}_distance_sd"]),
+                                 bool(a[f"paper{k}_within_1p5sd"])) for k in sorted(paper.CLUSTER_MEANS)}
+        return cls(float(a["objective"]), float(a["count_term"]), float(a["means_term"]), float(a["sizes_term"]),
+                   int(a["successes"]), float(a["expected"]), float(a["count_ratio"]), matches)
+
+    def matched(self) -> int:
+        """How many of the paper's cluster means lie within 1.5 SD of a cluster of ours."""
+        return sum(m.within_1p5sd for m in self.matches.values())
+
+
+def objective(result: Sweep, cfg: StudyConfig) -> Terms:
     """How far a sweep is from the paper (0 = identical), as the weighted sum of three terms:
 
     - count: |log((n + 1) / (n_paper + 1))|, n_paper = 658 scaled to the grid's design count;
@@ -208,14 +254,9 @@ def objective(result: Sweep, cfg: StudyConfig) -> dict[str, float]:
     means = float(matched.mean())
     sizes = float(np.abs(shares - paper_share).sum())
     total = c.w_count * count + c.w_means * means + c.w_sizes * sizes
-    out = {"objective": total, "count_term": count, "means_term": means, "sizes_term": sizes,
-           "successes": float(n), "expected": expected, "count_ratio": (n / expected) if expected else math.nan}
-    for i, k in enumerate(ks):
-        out[f"paper{k}_distance_sd"] = float(matched[i])
-        out[f"paper{k}_cluster"] = float(match[i])
-        out[f"paper{k}_within_1p5sd"] = float(bool(match[i] > 0 and within(ours[cols_of(match, i, table)],
-                                                                          paper_means[i], paper_sds[i])))
-    return out
+    matches = {k: PaperMatch(match[i], float(matched[i]), bool(match[i] > 0 and within(
+        ours[cols_of(match, i, table)], paper_means[i], paper_sds[i]))) for i, k in enumerate(ks)}
+    return Terms(total, count, means, sizes, n, expected, (n / expected) if expected else math.nan, matches)
 
 
 def cols_of(match: list[int], i: int, table: pd.DataFrame) -> int:

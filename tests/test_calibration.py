@@ -91,24 +91,25 @@ def _fake_sweep(n_designs: int, means: dict, sizes: dict, sds: dict) -> SimpleNa
 
 
 def test_objective_is_zero_for_the_paper_and_matches_one_to_one() -> None:
-    from pipeline.unknowns import objective
+    from pipeline.unknowns import Terms, objective
 
     cfg = study_config()
     exact = _fake_sweep(194481, paper.CLUSTER_MEANS, {**paper.CLUSTER_SIZES, 5: 1}, paper.CLUSTER_SDS)
     exact.table = exact.table[exact.table["cluster"] <= 4]
     terms = objective(exact, cfg)
-    assert terms["count_term"] == pytest.approx(0.0) and terms["means_term"] == 0.0
-    assert terms["sizes_term"] == pytest.approx(0.0)
-    assert all(terms[f"paper{k}_within_1p5sd"] == 1.0 for k in range(1, 5))
+    assert terms.count_term == pytest.approx(0.0) and terms.means_term == 0.0
+    assert terms.sizes_term == pytest.approx(0.0)
+    assert terms.matched() == 4 and all(terms.matches[k].within_1p5sd for k in range(1, 5))
+    assert Terms.from_attrs(terms.attrs()) == terms  # as a trial stores them, and back
     # our clusters in another order: matched one to one all the same
     order = {1: 3, 2: 4, 3: 1, 4: 2}
     shuffled = _fake_sweep(194481, {order[k]: m for k, m in paper.CLUSTER_MEANS.items()},
                            {1: 300, 2: 200, 3: 100, 4: 58}, paper.CLUSTER_SDS)
     terms = objective(shuffled, cfg)
-    assert terms["means_term"] == 0.0 and [terms[f"paper{k}_cluster"] for k in range(1, 5)] == [3, 4, 1, 2]
+    assert terms.means_term == 0.0 and [terms.matches[k].cluster for k in range(1, 5)] == [3, 4, 1, 2]
     empty = objective(_fake_sweep(2401, {}, {}, {}), cfg)
-    assert empty["means_term"] == cfg.calibrate.max_distance
-    assert empty["sizes_term"] == pytest.approx(sum(paper.CLUSTER_SIZES.values()) / paper.SOLUTIONS)
+    assert empty.means_term == cfg.calibrate.max_distance and empty.matches[1].cluster == -1
+    assert empty.sizes_term == pytest.approx(sum(paper.CLUSTER_SIZES.values()) / paper.SOLUTIONS)
 
 
 def test_elementary_effects_equal_salib() -> None:
@@ -166,6 +167,8 @@ def test_calibrate_stores_trials_resumes_after_kill_and_best_reproduces(tmp_path
     assert summary["trials"] == 4
     report = (tmp_path / "run" / "calibration.md").read_text().splitlines()
     assert report[2].startswith("**Verdict: does a setting reproduce Table 2 on this grid? ")
+    assert "Files: `best.yaml`, `best_pipeline.yaml`." in "\n".join(report)  # cited from the declarations
+    assert "![optuna_history](optuna_history.png)" in report
     best_yaml = tmp_path / "run" / "best.yaml"
     assert best_yaml.read_text().startswith("# @package _global_")
     check = _calibrate(tmp_path / "eval", tmp_path / "fresh_cache", "calibrate.evaluate=true",

@@ -46,4 +46,5 @@ def test_smoke_grid_in_two_engines(tmp_path):
     assert "Which conclusions hold in every engine" in text and (tmp_path / "run" / "disagreement_dt1ms.png").exists()
     # the report names exactly the files the writer wrote, through the same declarations
     assert "![disagreement_dt1ms](disagreement_dt1ms.png)" in text and "Table: `engines.csv`." in text
-    assert {"engines.csv", "engines.parquet", "engines_paper_means.csv"} <= {f.name for f in (tmp_path / "run").iterdir()}
+    files = {f.name for f in (tmp_path / "run").iterdir()}
+    assert {"engines.csv", "engines.parquet", "engines_paper_means.csv"} <= files

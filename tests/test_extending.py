@@ -251,6 +251,32 @@ def test_a_figure_is_one_declared_output_the_writer_draws_and_the_report_cites(t
     assert all(set(o.fields) <= results for o in outputs.OUTPUTS)
 
 
+@pytest.mark.parametrize("study, results", [("optimize", "OptimizeResults"), ("margin", "MarginResults"),
+                                            ("sensitivity", "SensitivityResults"), ("design", "ProcedureResults"),
+                                            ("calibrate", "CalibrationResults")])
+def test_every_declared_output_is_drawn_from_fields_its_results_have(study, results):
+    import importlib
+
+    package = importlib.import_module(f"pipeline.studies.{study}")
+    names = {f.name for f in dataclasses.fields(getattr(package, results))}
+    declared = importlib.import_module(f"pipeline.studies.{study}.outputs").OUTPUTS
+    assert declared and all(set(o.fields) <= names for o in declared), [o.name for o in declared]
+    assert len({o.name for o in declared}) == len(declared)  # one declaration per file
+
+
+def test_a_file_its_results_cannot_give_is_left_out_and_said(tmp_path):
+    from pipeline.outputs.declared import NotDrawn, Output, write_outputs
+
+    def cannot(path, results):
+        raise NotDrawn("too few trials")
+
+    lines = []
+    outputs = (Output("a.png", (), cannot, "Files"), Output("b.txt", (), lambda path, r: path.write_text("b"), "Files"))
+    written = write_outputs(tmp_path, outputs, None, lines.append)
+    assert [o.name for o in written] == ["b.txt"] and lines == ["a.png not drawn: too few trials"]
+    assert not (tmp_path / "a.png").exists() and (tmp_path / "b.txt").read_text() == "b"
+
+
 STUDY_RESULTS = '''"""The paper's cluster means in this config's engine: the walk-through's toy study."""
 
 from __future__ import annotations

@@ -18,6 +18,10 @@ def _always(_: Any) -> bool:
     return True
 
 
+class NotDrawn(Exception):  # noqa: N818 (a file left out is not an error)
+    """Raised by a draw these results cannot give (e.g. too few trials for a plot): the file is left out."""
+
+
 @dataclass(frozen=True)
 class Output:
     """One file of a study's run directory."""
@@ -45,11 +49,17 @@ def table(stem: str, field: str, section: str, view: Callable[[Any], pd.DataFram
     return Output(f"{stem}.csv", (field,), draw, section, written)
 
 
-def write_outputs(out: Path, outputs: Iterable[Output], results: Any) -> list[Output]:
+def write_outputs(out: Path, outputs: Iterable[Output], results: Any, log: Callable[[str], object] = print
+                  ) -> list[Output]:
     """Every declared file these results have, in `out`; returns those written, in declared order."""
-    written = [o for o in outputs if o.written(results)]
-    for o in written:
-        o.draw(out / o.name, results)
+    written = []
+    for o in (o for o in outputs if o.written(results)):
+        try:
+            o.draw(out / o.name, results)
+        except NotDrawn as why:
+            log(f"{o.name} not drawn: {why}")
+            continue
+        written.append(o)
     return written
 
 

@@ -25,7 +25,7 @@ from pipeline.config import GridConfig, SimConfig, StudyConfig, UnknownConfig
 from pipeline.config.sim import block
 from pipeline.execution.cost import duration, sweep_seconds
 from pipeline.execution.runner import Runner
-from pipeline.unknowns import Sweep, active_unknowns, apply, choice_label, engine_config, objective, sweep
+from pipeline.unknowns import Sweep, Terms, active_unknowns, apply, choice_label, engine_config, objective, sweep
 
 
 def searched(cfg: StudyConfig) -> dict[str, UnknownConfig]:
@@ -96,7 +96,7 @@ def suggest(trial: optuna.Trial, unknowns: dict[str, UnknownConfig]) -> dict[str
     return setting
 
 
-def evaluate(runner: Runner, cfg: StudyConfig, setting: dict[str, Any], name: str = "trial") -> tuple[Sweep, dict]:
+def evaluate(runner: Runner, cfg: StudyConfig, setting: dict[str, Any], name: str = "trial") -> tuple[Sweep, Terms]:
     """One sweep under `setting` and its objective terms."""
     trial_cfg = apply(cfg, setting)
     result = sweep(runner, trial_cfg, name, cfg.calibrate.sweep_chunk)
@@ -131,8 +131,26 @@ class Evaluation:
     """`calibrate.evaluate`: the composed config as one trial, no search (checks a stored best.yaml)."""
 
     cfg: StudyConfig
-    terms: dict[str, float]  # `pipeline.unknowns.objective`'s terms
+    terms: Terms
     table2: pd.DataFrame
+
+
+@dataclass(frozen=True)
+class Rerun:
+    """One of the best trials' settings swept again on another grid or in another engine."""
+
+    trial: int
+    engine: str
+    step: float  # the grid's step [mm]
+    designs: int
+    terms: Terms
+    seconds: float
+    table2: pd.DataFrame
+
+    def row(self) -> dict[str, Any]:
+        """The re-run as one row of a table (and of calibration.json): its numbers and its terms, flat."""
+        return {"trial": self.trial, "engine": self.engine, "step": self.step, "designs": self.designs,
+                **self.terms.attrs(), "seconds": self.seconds}
 
 
 @dataclass(frozen=True)
@@ -144,7 +162,7 @@ class CalibrationResults:
     trials: list[optuna.trial.FrozenTrial]  # the complete trials
     best: list[optuna.trial.FrozenTrial]  # the same, lowest objective first
     default: optuna.trial.FrozenTrial | None  # the default setting's trial (None: not in this study)
-    reruns: list[dict]  # `rerun` rows of the best `calibrate.top` trials
+    reruns: list[Rerun]  # of the best `calibrate.top` trials
     wall_time_s: float
 
 
@@ -172,21 +190,21 @@ def run_calibration(cfg: StudyConfig, out: Path, second_sim: SimConfig | None = 
         setting = suggest(trial, unknowns)
         t0 = time.perf_counter()
         result, terms = evaluate(runner, cfg, setting, f"trial {trial.number}")
-        for key, value in terms.items():
+        for key, value in terms.attrs().items():
             trial.set_user_attr(key, value)
         trial.set_user_attr("seconds", time.perf_counter() - t0)
         trial.set_user_attr("table2", result.table.to_dict(orient="list"))
-        return terms["objective"]
+        return terms.objective
 
     def progress(study: optuna.Study, trial: optuna.trial.FrozenTrial) -> None:
-        a = trial.user_attrs
         if trial.state != optuna.trial.TrialState.COMPLETE:
             log(f"[calibrate] trial {trial.number}: {trial.state.name}")
             return
+        a = Terms.from_attrs(trial.user_attrs)
         log(f"[calibrate] trial {trial.number} ({len(completed(study))}/{c.trials}): objective {trial.value:.3f} "
-            f"(count {a['count_term']:.2f}, means {a['means_term']:.2f}, sizes {a['sizes_term']:.2f}; "
-            f"{int(a['successes'])} successes vs {a['expected']:.1f}) best {study.best_value:.3f} "
-            f"(trial {study.best_trial.number}) [{a['seconds']:.1f} s]")
+            f"(count {a.count_term:.2f}, means {a.means_term:.2f}, sizes {a.sizes_term:.2f}; "
+            f"{a.successes} successes vs {a.expected:.1f}) best {study.best_value:.3f} "
+            f"(trial {study.best_trial.number}) [{trial.user_attrs['seconds']:.1f} s]")
 
     if remaining:
         study.optimize(fn, n_trials=remaining, callbacks=[progress])
@@ -198,7 +216,7 @@ def run_calibration(cfg: StudyConfig, out: Path, second_sim: SimConfig | None = 
 
 
 def rerun(runner: Runner, cfg: StudyConfig, trial: optuna.trial.FrozenTrial, second_sim: SimConfig | None,
-          log) -> list[dict]:
+          log) -> list[Rerun]:
     """The trial's setting on the finer grid, in its engine and in the second engine (`second_sim`)."""
     rows = []
     for engine, grid in rerun_sweeps(cfg, second_sim.engine if second_sim is not None else None):
@@ -209,9 +227,8 @@ def rerun(runner: Runner, cfg: StudyConfig, trial: optuna.trial.FrozenTrial, sec
         result = sweep(runner, target, f"rerun {trial.number} {engine} step {target.grid.step}",
                        cfg.calibrate.sweep_chunk)
         terms = objective(result, target)
-        rows.append({"trial": trial.number, "engine": str(engine), "step": target.grid.step,
-                     "designs": len(result.outcomes), **terms, "seconds": time.perf_counter() - t0,
-                     "table2": result.table})
+        rows.append(Rerun(trial.number, str(engine), target.grid.step, len(result.outcomes), terms,
+                          time.perf_counter() - t0, result.table))
         log(f"[calibrate] re-run trial {trial.number} in {engine} at {target.grid.step} mm: objective "
-            f"{terms['objective']:.3f}, {int(terms['successes'])} successes vs {terms['expected']:.1f}")
+            f"{terms.objective:.3f}, {terms.successes} successes vs {terms.expected:.1f}")
     return rows
