@@ -67,7 +67,7 @@ def test_a_tolerance_table_of_zeros_is_one_line(run):
     text = (run / "report.md").read_text()
     tolerance = pd.read_parquet(run / "robust_tolerance.parquet")
     assert len(tolerance) > 4 and tolerance["successes"].sum() == 0  # the case this test is about
-    section = text[text.index("### Tolerance radius"):text.index("![tolerance]")]
+    section = text[text.index("### Tolerance radius"):text.index("![robust_tolerance](robust_tolerance.png)")]
     assert "| rho |" not in section and "| radius_certified |" not in section
     (line,) = [ln for ln in section.splitlines() if "no success in any run at any rho" in ln]
     for design_id in tolerance["design_id"].unique():

@@ -11,7 +11,7 @@ from typing import Any
 
 import pandas as pd
 
-from pipeline.atomic import write_table
+from pipeline.atomic import atomic_write, write_table
 
 
 def _always(_: Any) -> bool:
@@ -40,13 +40,26 @@ class Output:
 
 
 def table(stem: str, field: str, section: str, view: Callable[[Any], pd.DataFrame] | None = None,
-          written: Callable[[Any], bool] = _always) -> Output:
+          written: Callable[[Any], bool] = _always, csv: bool = True) -> Output:
     """A results field written as `stem`.csv and `stem`.parquet (`view`: the table to write, if not the field
-    itself)."""
+    itself; `csv=False`: the Parquet file only, for a table too large to read as text)."""
     def draw(path: Path, results: Any) -> None:
-        write_table(path.parent, stem, view(results) if view is not None else getattr(results, field))
+        write_table(path.parent, stem, view(results) if view is not None else getattr(results, field), csv=csv)
 
-    return Output(f"{stem}.csv", (field,), draw, section, written)
+    return Output(f"{stem}.csv" if csv else f"{stem}.parquet", (field,), draw, section, written)
+
+
+def files(name: str, field: str, section: str, view: Callable[[Any], dict[str, bytes]] | None = None,
+          written: Callable[[Any], bool] = _always) -> Output:
+    """A results field of {relative path: bytes} (recordings made while the study ran) written as they are
+    (`view`: those files, if not the field itself); their paths and `name`, what the report cites (a folder or a
+    pattern), are relative to the run directory."""
+    def draw(path: Path, results: Any) -> None:
+        out = path.parents[len(Path(name).parts) - 1]
+        for relative, data in (view(results) if view is not None else getattr(results, field)).items():
+            atomic_write(out / relative, lambda tmp, data=data: tmp.write_bytes(data))
+
+    return Output(name, (field,), draw, section, written)
 
 
 def write_outputs(out: Path, outputs: Iterable[Output], results: Any, log: Callable[[str], object] = print

@@ -93,7 +93,8 @@ def run_study(cfg: PipelineConfig, engines: dict[str, RunSpec] | None = None, lo
     replays, files = values["replay"]
     results = SweepResults(
         cfg=cfg, spec=spec, designs=values["grid"], outcomes=values["simulate"], solutions=values["filter"],
-        labels=values["cluster"], table2=values["table2"], analysed=values["analytic"], loci=values["loci"],
+        labels=values["cluster"], table2=values["table2"], analysed=values["analytic"],
+        locus=analytic.locus_test(values["analytic"]), loci=values["loci"],
         stability=values["stability"], replays=replays, replay_files=files, engines=values["engines"],
         com_ahead_of_toe_mm=statics.com_ahead_of_toe(spec.robot) / MM, timings=dict(runner.timings),
         elapsed_s=time.perf_counter() - start, versions=run_versions(), robust=robust.results(cfg, values))

@@ -13,11 +13,11 @@ from pipeline.config import PipelineConfig
 from pipeline.execution.versions import versions_line
 from pipeline.model import paper
 from pipeline.model.design import PARAMETERS
+from pipeline.outputs.declared import Output, in_section
 from pipeline.outputs.markdown import markdown_table
 from pipeline.sim.jumper import settings_line
 from pipeline.sim.outcome import SUCCESS
-from pipeline.sim.spec import run_spec
-from pipeline.studies.sweep.analytic import locus_test
+from pipeline.studies.sweep.outputs import ENGINES, FILES, HONESTY, OUTCOMES, REPLAYS, ROBUST, SECTION4
 from pipeline.studies.sweep.results import SweepResults
 from pipeline.studies.sweep.robust.report import robust_answer, robust_section
 
@@ -201,9 +201,16 @@ def verdict(r: SweepResults) -> str:
                       f"- {_paper_means_verdict(r.engines, r)}", f"- {robust}"])
 
 
-def write_report(out: Path, r: SweepResults) -> None:
-    """Write report.md from a finished study's results (the plots are already in `out`)."""
+def write_report(out: Path, r: SweepResults, written: list[Output]) -> None:
+    """Write report.md from a finished study's results and the declared files written for it (`written`)."""
     cfg, solutions, stats, analysed, outcomes = r.cfg, r.solutions, r.table2, r.analysed, r.outcomes
+
+    def images(section: str) -> str:
+        return "\n\n".join(o.image() for o in in_section(written, section) if o.name.endswith(".png"))
+
+    def cited(section: str) -> str:
+        return ", ".join(o.cited() for o in in_section(written, section))
+
     sim = outcomes[outcomes["category"] != "degenerate_geometry"]
     excess = sim["energy_excess"] * 1e3
     cats = outcomes["category"].value_counts().rename_axis("category").reset_index(name="designs")
@@ -220,7 +227,7 @@ def write_report(out: Path, r: SweepResults) -> None:
 
 {verdict(r)}
 
-Settings: {settings_line(run_spec(cfg))}.
+Settings: {settings_line(r.spec)}.
 Software: {versions_line(r.versions)}.
 Grid: {len(r.designs):,} designs (step {cfg.grid.step:g} mm). Wall time of this run's stages: {r.elapsed_s:.1f} s
 ({", ".join(f"{k} {v:.1f} s" for k, v in r.timings.items())}).
@@ -249,9 +256,7 @@ empty; we cut into `cluster.n_clusters` = {cfg.cluster.n_clusters} by default fo
 
 {markdown_table(cats)}
 
-![pairwise](pairwise.png)
-
-![height](height.png)
+{images(OUTCOMES)}
 
 ## Section 4: the static model at the crouch
 
@@ -268,13 +273,11 @@ wire torques through Eq. (2), K = -Fy/T, and how far that explanation is off.
 The crouch posture is the same for every design; its centre of mass lies
 {com_ahead:.1f} mm ahead of the paper's toe (negative: behind it), so the condition
 of Section 4 that the CoM projects onto the toe is {"met" if abs(com_ahead) < 5 else "NOT met"}
-by the crouch angles and masses of robot {cfg.robot.name}{" (Table 1's)" if not run_spec(cfg).robot.differs else ""}.
+by the crouch angles and masses of robot {cfg.robot.name}{" (Table 1's)" if not r.spec.robot.differs else ""}.
 
-**Does Section 4 predict where the successes are?** {_locus_text(locus_test(analysed))}
+**Does Section 4 predict where the successes are?** {_locus_text(r.locus)}
 
-![locus distances](locus_distance.png)
-
-![loci](loci.png)
+{images(SECTION4)}
 
 {_loci_text(r.loci, cfg)}
 
@@ -284,7 +287,7 @@ Energy audit (gain + PD springs - T x shortening, at lift-off; > 0 means energy 
 median {excess.median():.1f} mJ, max {excess.max():.1f} mJ, {(excess > 10).sum():,} of {len(excess):,} designs
 above +10 mJ. A negative excess is dissipation (inelastic stops, impacts, friction).
 
-![energy](energy.png)
+{images(HONESTY)}
 
 Stability of the outcome under a smaller timestep (re-simulated at dt / factor):
 
@@ -292,19 +295,22 @@ Stability of the outcome under a smaller timestep (re-simulated at dt / factor):
 
 ## Across engines
 
-{_engines_text(r.engines, str(cfg.sim.engine))}
+{_engines_text(r.engines, str(cfg.sim.engine))} Table: {cited(ENGINES)}.
 
 ## Replays
 
 {_replay_text(r.replays)}
 
+Files: {cited(REPLAYS)}.
+
 ## Parameters the paper does not give
 
 {markdown_table(_our_choices(cfg))}
 
-Files: `outcomes.parquet` (every design), `successes.csv/.parquet` (with cluster labels),
-`table2.csv/.parquet`, `analytic.csv/.parquet`, `stability.csv/.parquet`, `summary.json`.
+Files: {cited(FILES)} (every table also as .parquet beside its .csv; `outcomes.parquet`: every design;
+`successes`: with cluster labels), `summary.json`.
 """
     if r.robust is not None:
-        text = text.rstrip() + "\n\n" + robust_section(r.robust, r.outcomes, cfg, r.timings)
+        text = text.rstrip() + "\n\n" + robust_section(r.robust, r.outcomes, cfg, r.timings,
+                                                         in_section(written, ROBUST))
     atomic_write(out / "report.md", lambda tmp: tmp.write_text(text))

@@ -23,6 +23,7 @@ class SweepResults:
     labels: pd.DataFrame
     table2: pd.DataFrame
     analysed: pd.DataFrame
+    locus: dict[str, float]  # `analytic.locus_test`: does Section 4's locus separate successes from failures
     loci: dict
     stability: pd.DataFrame
     replays: pd.DataFrame

@@ -5,22 +5,19 @@ tolerance radii and recordings), its tables, figures and recordings, and summary
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
-from pathlib import Path
+from collections.abc import Sequence
 from typing import Any
 
 import pandas as pd
 
-from pipeline.atomic import atomic_write, write_table
 from pipeline.config import PipelineConfig
 from pipeline.ensembles.ensemble import COUNTED
 from pipeline.ensembles.factors import describe, dt_factors
 from pipeline.ensembles.ranking import best_designs, robust_set
 from pipeline.model.design import DESIGN_COLUMNS, PARAMETERS
+from pipeline.outputs.declared import Output
 from pipeline.outputs.markdown import markdown_table
 from pipeline.sim.outcome import SUCCESS
-from pipeline.studies.sweep.robust import figures as robust_figures
-from pipeline.studies.sweep.robust.p_success import write_robust_overview
 from pipeline.studies.sweep.robust.results import RobustResults
 from pipeline.studies.sweep.robust.select import stage_time
 
@@ -110,8 +107,10 @@ def _tolerance_text(r: RobustResults, p_min: float) -> list[str]:
     return lines
 
 
-def robust_section(r: RobustResults, outcomes: pd.DataFrame, cfg: PipelineConfig, timings: dict[str, float]) -> str:
-    """The report's "Robust designs" section, leading with the answer."""
+def robust_section(r: RobustResults, outcomes: pd.DataFrame, cfg: PipelineConfig, timings: dict[str, float],
+                   written: Sequence[Output]) -> str:
+    """The report's "Robust designs" section, leading with the answer; `written`: its declared files."""
+    shown = {o.name: o for o in written}
     rc, table, threshold = r.rc, r.table, cfg.outcome.height_threshold
     best = best_designs(table, 5)
     robust = robust_set(table, rc.p_min)
@@ -152,8 +151,9 @@ def robust_section(r: RobustResults, outcomes: pd.DataFrame, cfg: PipelineConfig
                   f"estimate; rho tried: {', '.join(f'{rho:g}' for rho in rc.tolerance_rhos)} mm, {rc.tolerance_runs} "
                   "runs each (common random numbers); NaN: even exact pulleys (rho 0) do not reach it.", "",
                   *_tolerance_text(r, rc.p_min),
-                  "", "![tolerance](robust_tolerance.png)"]
-    lines += ["", "![p_success](robust_p_success.png)", ""]
+                  *(["", shown["robust_tolerance.png"].image()] if "robust_tolerance.png" in shown else [])]
+    lines += ["", *([shown["robust_p_success.png"].image()] if "robust_p_success.png" in shown else []), "",
+              f"Files: {', '.join(o.cited() for o in written)}.", ""]
     if len(r.recordings):
         members = r.recordings
         lines += [f"[{members['recording'].iloc[0]}]({members['recording'].iloc[0]}): {len(members)} ensemble members "
@@ -161,22 +161,6 @@ def robust_section(r: RobustResults, outcomes: pd.DataFrame, cfg: PipelineConfig
                   "(green success, orange fell, blue too low), its parameters on hover and in the members panel:", "",
                   markdown_table(members.drop(columns=["design_id", "recording"])), ""]
     return "\n".join(lines)
-
-
-def write_robust_files(out: Path, r: RobustResults, outcomes: pd.DataFrame, bounds: dict,
-                       means: Mapping[int, Sequence[float]]) -> None:
-    """robust.parquet (with cluster labels), robust_table2/_paper_means/_tolerance tables, figures, the
-    design-space recording and the member recordings."""
-    for name, data in r.recording_files.items():
-        atomic_write(out / name, lambda tmp, data=data: tmp.write_bytes(data))
-    write_table(out, "robust", r.table.merge(r.labels, on="design_id", how="left"), csv=False)
-    write_table(out, "robust_table2", r.table2)
-    write_table(out, "robust_paper_means", r.paper)
-    write_table(out, "robust_tolerance", r.tolerance)
-    robust_figures.p_success_map(out / "robust_p_success.png", r.table, outcomes, bounds, r.rc.p_min, means)
-    if len(r.tolerance):
-        robust_figures.tolerance_plot(out / "robust_tolerance.png", r.tolerance, r.rc.p_min)
-    write_robust_overview(out / "robust_overview.rrd", r.table, means)
 
 
 def robust_summary(r: RobustResults, timings: dict[str, float]) -> dict:
