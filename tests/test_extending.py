@@ -253,7 +253,7 @@ def test_a_figure_is_one_declared_output_the_writer_draws_and_the_report_cites(t
 
 @pytest.mark.parametrize("study, results", [("optimize", "OptimizeResults"), ("margin", "MarginResults"),
                                             ("sensitivity", "SensitivityResults"), ("design", "ProcedureResults"),
-                                            ("calibrate", "CalibrationResults")])
+                                            ("calibrate", "CalibrationResults"), ("sweep", "SweepResults")])
 def test_every_declared_output_is_drawn_from_fields_its_results_have(study, results):
     import importlib
 
