@@ -177,7 +177,7 @@ def test_3d_view_is_a_side_view_following_the_robot_which_fills_most_of_it(name,
     assert target[1] == 0 and position[1] < 0 and np.allclose(position[[0, 2]], target[[0, 2]])
     _, qs, _ = j.traj.states()
     geo = kinematics(j.robot, j.wire, qs)
-    lo, hi = geo["robot_lo"], geo["robot_hi"]
+    lo, hi = geo.robot_lo, geo.robot_hi
     times, centres = j.temporal(f"/{VIEW_CENTRE}", "Points3D:positions")
     rows = np.searchsorted(state_times(j), times - 1e-12)
     np.testing.assert_allclose(np.asarray(centres)[:, 0, [0, 2]], (lo[rows] + hi[rows]) / 2, atol=1e-12)
@@ -277,7 +277,7 @@ def test_plot_legends_are_off_the_curves_and_titles_name_the_colours(jump):
 def test_ground_is_at_the_robots_scale_and_labels_do_not_cover_the_links(jump):
     _, qs, _ = jump.traj.states()
     geo = kinematics(jump.robot, jump.wire, qs)
-    xs = np.concatenate([geo[k][..., 0].ravel() for k in ("link_origin", "wire", "foot_corners", "com")])
+    xs = geo.drawn()[:, 0]
     (centre,) = jump.static("/world/ground", "Boxes3D:centers")
     (half,) = jump.static("/world/ground", "Boxes3D:half_sizes")
     assert centre[0] - half[0] == pytest.approx(xs.min() - FRAME_MARGIN, abs=1e-6)
@@ -454,9 +454,9 @@ def test_kinematics_match_the_robot(jump):
     geo = kinematics(jump.robot, jump.wire, jump.traj.q[:3])
     q = jump.traj.q[0]
     heel = jump.robot.world_point(q, 3, jump.robot.heel)
-    assert geo["heel"][0] == pytest.approx(heel)
+    assert geo.heel[0] == pytest.approx(heel)
     energy = jump.robot.mechanical_energy(q, jump.traj.qd[0], jump.cfg.sim.gravity)[1]
-    assert geo["com"][0][1] == pytest.approx(energy / (jump.robot.mass * jump.cfg.sim.gravity))
+    assert geo.com[0][1] == pytest.approx(energy / (jump.robot.mass * jump.cfg.sim.gravity))
 
 
 # ----- overview -------------------------------------------------------------------------------------------

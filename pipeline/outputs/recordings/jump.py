@@ -71,10 +71,28 @@ OUTCOME_LABEL = 16  # columns of the label in `describe`'s block
 
 
 # ----- geometry -----------------------------------------------------------------------------------
-def kinematics(robot: Robot, wire: Wire, qs: Sequence[Sequence[float]]) -> dict[str, np.ndarray]:
-    """World (x, z) geometry [m] of the states `qs`: link frame origins and absolute angles, the wire
-    points, heel, toe, CoM, the foot box's corners, the lowest corner of the other links and the corners of the
-    box around all links."""
+@dataclass(frozen=True)
+class Kinematics:
+    """World (x, z) geometry [m] of m states, each array (m, ..., 2) unless said."""
+
+    link_origin: np.ndarray  # (m, 4, 2) every link frame's origin
+    wire: np.ndarray  # (m, points, 2) the wire's path, actuator to foot
+    heel: np.ndarray
+    toe: np.ndarray
+    com: np.ndarray  # the whole robot's centre of mass
+    foot_corners: np.ndarray  # (m, 4, 2) the foot box's corners
+    body_low: np.ndarray  # the lowest corner of the links above the foot
+    robot_lo: np.ndarray  # the lower-left corner of the box around all links
+    robot_hi: np.ndarray  # its upper-right corner
+    link_angle: np.ndarray  # (m, 4) every link's absolute angle [rad]
+
+    def drawn(self) -> np.ndarray:
+        """(n, 2) every point the 3D view draws, over all states."""
+        return np.concatenate([a.reshape(-1, 2) for a in (self.link_origin, self.wire, self.foot_corners, self.com)])
+
+
+def kinematics(robot: Robot, wire: Wire, qs: Sequence[Sequence[float]]) -> Kinematics:
+    """The geometry of the states `qs`: link frames, the wire, heel, toe, CoM, the foot's and the body's corners."""
     q = np.asarray(qs, dtype=float).reshape(-1, 6)
     place = robot.place(q)
     corners, link_of = robot.corners(place)
@@ -87,9 +105,8 @@ def kinematics(robot: Robot, wire: Wire, qs: Sequence[Sequence[float]]) -> dict[
         "robot_lo": corners.real.min(axis=1) + 1j * corners.imag.min(axis=1),
         "robot_hi": corners.real.max(axis=1) + 1j * corners.imag.max(axis=1),
     }
-    out = {name: np.stack([value.real, value.imag], axis=-1) for name, value in geometry.items()}
-    out["link_angle"] = robot.link_angles(q)
-    return out
+    xz = {name: np.stack([value.real, value.imag], axis=-1) for name, value in geometry.items()}
+    return Kinematics(**xz, link_angle=robot.link_angles(q))
 
 
 def _xz(points: np.ndarray, y: float = 0.0) -> np.ndarray:
@@ -172,9 +189,9 @@ def view_key(threshold_mm: float) -> str:
     ])
 
 
-def jump_frame(geo: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
+def jump_frame(geo: Kinematics) -> tuple[np.ndarray, np.ndarray]:
     """(lo, hi) world (x, z) corners [m] of everything the 3D view draws over the whole run, with a margin."""
-    points = np.concatenate([geo[k].reshape(-1, 2) for k in ("link_origin", "wire", "foot_corners", "com")])
+    points = geo.drawn()
     lo = np.minimum(points.min(axis=0), (np.inf, 0.0)) - FRAME_MARGIN
     hi = points.max(axis=0) + FRAME_MARGIN
     return lo, hi
@@ -194,7 +211,7 @@ def side_eye(lo: np.ndarray, hi: np.ndarray, tracking: str | None = None) -> rrb
 def robot_box(scene: JumpScene, start: float) -> tuple[np.ndarray, np.ndarray]:
     """(lo, hi) world (x, z) [m] of a box as large as the robot's largest extent over the run, with a margin,
     centred on the robot at `start`: the tracked view's frame, in which the robot fills most of the height."""
-    lo, hi = scene.geo["robot_lo"], scene.geo["robot_hi"]
+    lo, hi = scene.geo.robot_lo, scene.geo.robot_hi
     half = (hi - lo).max(axis=0) / 2 + ROBOT_MARGIN
     k = int(np.searchsorted(scene.t, start))
     centre = (lo[k] + hi[k]) / 2
@@ -204,7 +221,7 @@ def robot_box(scene: JumpScene, start: float) -> tuple[np.ndarray, np.ndarray]:
 def opening(scene: JumpScene, outcome: Outcome) -> tuple[float, float]:
     """[s] the part of the run the viewer opens on: lift-off to apex, or the crouch to the highest CoM
     without a lift-off (the whole run if that is a single state)."""
-    events = {e.kind: e for e in jump_events(scene.t, scene.geo["com"][:, 1], outcome)}
+    events = {e.kind: e for e in jump_events(scene.t, scene.geo.com[:, 1], outcome)}
     start = events[LIFTOFF].t if LIFTOFF in events else events[CROUCH].t
     end = events[APEX].t
     return (start, end) if end > start else (float(scene.t[0]), float(scene.t[-1]))
@@ -255,7 +272,7 @@ class JumpScene:
     t: np.ndarray  # [s] the m state times (`Trajectory.states`)
     qs: np.ndarray  # (m, 6) the states
     taut: np.ndarray  # (m,) a step pulls from this state
-    geo: dict[str, np.ndarray]  # `kinematics` of the states
+    geo: Kinematics  # of the states
     n: int  # steps
     rows: np.ndarray  # the states whose 3D frame is logged
     after: np.ndarray  # (n,) the state each step's contact flags describe
@@ -281,7 +298,7 @@ def jump_scene(robot: Robot, wire: Wire, traj: Trajectory, geometry_period: floa
     after = np.minimum(np.arange(n) + 1, m - 1)  # the state each step's contact flags describe
     t_after = t[1:] if m > n else t + traj.dt  # [s] the time of the state each step's flags describe
     # contact markers: foot-box corners on the ground while the foot touches, the body's lowest corner
-    heights = geo["foot_corners"][after, :, 1]
+    heights = geo.foot_corners[after, :, 1]
     on = foot_contact[:, None] & (heights <= np.maximum(CONTACT_MARK, heights.min(axis=1, keepdims=True)))
     stride = max(1, round(geometry_period / traj.dt))
     rows = np.unique(np.r_[np.arange(0, m, stride), m - 1, after[_changes(on)], after[_changes(body_contact)]])
@@ -318,13 +335,13 @@ def log_scene(rec: rr.RecordingStream, root: str, s: JumpScene, threshold_mm: fl
                                    half_sizes=[(sx / 2, link.depth / 2, sy / 2) for _, sx, sy in link.boxes],
                                    colors=[colors[name]], fill_mode="solid", **label), static=True)
         rec.send_columns(entity, indexes=at_rows, columns=rr.Transform3D.columns(
-            translation=_xz(geo["link_origin"][rows, k]), quaternion=_quat_xz(geo["link_angle"][rows, k])))
+            translation=_xz(geo.link_origin[rows, k]), quaternion=_quat_xz(geo.link_angle[rows, k])))
         rec.log(f"{entity}/P{k}a", rr.Points3D([_local(robot, k, wire_ends[k], front)], radii=[0.004],
                                                colors=[(30, 30, 30)], labels=[f"P{k}a"],
                                                show_labels=False), static=True)
 
     rec.send_columns(f"{root}/wire", indexes=at_rows,
-                     columns=rr.LineStrips3D.columns(strips=_xz(geo["wire"][rows], front)))
+                     columns=rr.LineStrips3D.columns(strips=_xz(geo.wire[rows], front)))
     change = _changes(s.taut[rows])
     rec.send_columns(f"{root}/wire", indexes=[rr.TimeColumn("sim_time", duration=t[rows][change])],
                      columns=rr.LineStrips3D.columns(colors=[TAUT if v else SLACK for v in s.taut[rows][change]],
@@ -332,7 +349,7 @@ def log_scene(rec: rr.RecordingStream, root: str, s: JumpScene, threshold_mm: fl
     rec.log(f"{root}/com", rr.Points3D.from_fields(radii=[0.006], colors=[(0, 0, 0)], labels=["CoM"],
                                                    show_labels=False), static=True)
     rec.send_columns(f"{root}/com", indexes=at_rows,
-                     columns=rr.Points3D.columns(positions=_xz(geo["com"][rows], front)))
+                     columns=rr.Points3D.columns(positions=_xz(geo.com[rows], front)))
 
     # contact markers, logged at the state they describe (t + dt) whenever they change
     on, after, body_contact = s.on, s.after, s.body_contact
@@ -349,7 +366,7 @@ def log_scene(rec: rr.RecordingStream, root: str, s: JumpScene, threshold_mm: fl
                                                             labels=["body contact"], show_labels=False), static=True)
     rec.send_columns(f"{root}/contact/body", indexes=[rr.TimeColumn("sim_time", duration=s.t_after[body_change])],
                      columns=rr.Points3D.columns(positions=_xz(np.asarray(
-                         [geo["body_low"][after[k]] for k in body_change if body_contact[k]]).reshape(-1, 2),
+                         [geo.body_low[after[k]] for k in body_change if body_contact[k]]).reshape(-1, 2),
                          front)).partition(body_contact[body_change].astype(int)))
 
 
@@ -377,7 +394,7 @@ def write_jump_recording(path: Path, spec: RunSpec, traj: Trajectory, outcome: O
     def fill(rec: rr.RecordingStream) -> None:
         rec.log("world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
         log_scene(rec, "world", scene, threshold_mm)
-        centre = (scene.geo["robot_lo"][scene.rows] + scene.geo["robot_hi"][scene.rows]) / 2
+        centre = (scene.geo.robot_lo[scene.rows] + scene.geo.robot_hi[scene.rows]) / 2
         rec.log(VIEW_CENTRE, rr.Points3D.from_fields(radii=[0.0], colors=[(0, 0, 0, 0)]), static=True)
         rec.send_columns(VIEW_CENTRE, indexes=[rr.TimeColumn("sim_time", duration=scene.t[scene.rows])],
                          columns=rr.Points3D.columns(positions=_xz(centre)))
@@ -387,7 +404,7 @@ def write_jump_recording(path: Path, spec: RunSpec, traj: Trajectory, outcome: O
 
         style(rec, HEIGHT)
         scalars(rec, HEIGHT.entity, t, np.column_stack(
-            [geo["heel"][:, 1] / MM, geo["toe"][:, 1] / MM, geo["com"][:, 1] / MM, np.full(m, float(threshold_mm))]))
+            [geo.heel[:, 1] / MM, geo.toe[:, 1] / MM, geo.com[:, 1] / MM, np.full(m, float(threshold_mm))]))
         style(rec, ANGLES)
         scalars(rec, ANGLES.entity, t, np.degrees(qs[:, [3, 4, 5, 2]]))
         style(rec, TENSION)

@@ -127,8 +127,8 @@ def write_members_recording(path: Path, members: Sequence[Member], design: Desig
                     static=True)
             entity = f"plots/height/member_{i}"
             series_style(rec, entity, [f"member {m.index} ({m.outcome.category})"], [color])
-            so_far = np.minimum(np.maximum.accumulate(scene.geo["heel"][:, 1]),
-                                np.maximum.accumulate(scene.geo["toe"][:, 1])) / MM
+            so_far = np.minimum(np.maximum.accumulate(scene.geo.heel[:, 1]),
+                                np.maximum.accumulate(scene.geo.toe[:, 1])) / MM
             scalars(rec, entity, scene.t, so_far)
         rec.log("info/members", rr.TextDocument(members_markdown(rows, design, label),
                                                 media_type=rr.MediaType.MARKDOWN), static=True)
