@@ -96,13 +96,15 @@ def test_every_run_says_which_robot():
     assert "robot.thigh 30, 20, 100, 25 (paper 30, 20, 113.75, 25)" in line and "robot.kp_flight 0.4" in line
 
 
-# each grid: its own pulley regions' corners and centres or corners only (scaled: 45 mm wide, the others 30 mm)
-@pytest.mark.parametrize("example", [["robot=scaled", "actuator=strong", "grid.step=22.5"],
-                                     ["robot=long_foot", "grid.step=30"], ["robot=long_thigh", "grid.step=30"]],
+# each grid: its own pulley regions' corners and centres or corners only (scaled: 45 mm wide, the others 30 mm);
+# the robust stages run for the scaled robot, whose links and actuator all differ (the others' differ in one link)
+@pytest.mark.parametrize("example", [["robot=scaled", "actuator=strong", "grid.step=22.5", "robust=quick"],
+                                     ["robot=long_foot", "grid.step=30", "robust=off"],
+                                     ["robot=long_thigh", "grid.step=30", "robust=off"]],
                          ids=["scaled", "long_foot", "long_thigh"])
 def test_the_example_robots_run_end_to_end(example, tmp_path):
     run = tmp_path / "run"
-    result = subprocess.run([sys.executable, "-m", "pipeline", "grid=smoke", *example, "sim=mujoco", "robust=quick",
+    result = subprocess.run([sys.executable, "-m", "pipeline", "grid=smoke", *example, "sim=mujoco",
                              f"cache_dir={tmp_path / 'cache'}", f"hydra.run.dir={run}"],
                             capture_output=True, text=True, timeout=600)
     assert result.returncode == 0, result.stderr[-3000:]
@@ -112,7 +114,7 @@ def test_the_example_robots_run_end_to_end(example, tmp_path):
     designs = len(make_grid(cfg.grid))  # its own pulley regions
     assert len(outcomes) == designs and outcomes["category"].notna().all()
     report = (run / "report.md").read_text()
-    assert f"robot {name} (" in report
+    assert f"robot {name} (" in report and ("## Robust designs" in report) == ("robust=quick" in example)
     assert f"The paper's numbers are Table 1's robot's; robot {name} differs from it" in report
     assert outcomes["y_h"].min() == cfg.grid.y_h[0] and outcomes["y_k"].max() == cfg.grid.y_k[1]
     assert json.loads((run / "summary.json").read_text())["designs"] == designs
