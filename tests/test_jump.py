@@ -8,6 +8,7 @@ import random
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 
 from pipeline.config import DesignConfig
@@ -129,13 +130,32 @@ def test_tension_only_in_stance_and_within_stroke(sim):
     outcome, traj = simulate(jump_spec(f"sim={sim}", "actuator.stroke_limit=true", f"actuator.stroke={stroke}")
                              .with_design(CLUSTERS[1]), record=True)
     arrays = traj.arrays()
-    shortening = (arrays["wire_length"][0] - arrays["wire_length"]) * 1e3
-    pulling = arrays["tension"] > 0
-    assert pulling.any() and (~pulling).any()
-    assert (shortening[pulling] < stroke).all()
-    first_off = int((~pulling).argmax())
-    assert shortening[first_off] >= stroke
+    shortening = (arrays["wire_length"][0] - arrays["wire_length"]) * 1e3  # at each step's start
+    tension, n = arrays["tension"], len(arrays["tension"]) - 1
+    start, end = shortening[:n], shortening[1:]
+    inside = np.maximum(start, end) < stroke - 0.05  # the whole step within the stroke
+    beyond = np.minimum(start, end) > stroke + 0.05  # the whole step beyond it: the wire slack
+    assert inside.any() and beyond.any()
+    assert (tension[:n][inside] == 10.0).all() and (tension[:n][beyond] == 0.0).all()
+    assert ((tension > 0) & (tension < 10.0)).any()  # the step that crosses the stroke's end pulls for a share of it
     assert outcome.wire_work == pytest.approx(10.0 * stroke * 1e-3)
+
+
+@pytest.mark.parametrize("sim", ["pybullet", "mujoco"])
+@pytest.mark.parametrize("dt, within", [(0.001, 0.05), (0.00025, 0.01)])
+def test_the_wire_never_works_beyond_its_stroke(sim, dt, within):
+    """The applied wire torques' work (their sum tau . dtheta over the steps) is T x stroke, as a cylinder's,
+    up to the step's own error (a torque held over a step at push-off speed): a step that crosses the stroke's
+    end at several mm per step pulls for its share of the travel only. Deciding by the step's start alone gave
+    25 % more at dt and 4 % more at dt/4 for this robot."""
+    if sim == "mujoco":
+        pytest.importorskip("mujoco")
+    spec = jump_spec(f"sim={sim}", "+optimized=builder", "actuator.stroke_limit=true", "actuator.tension=19.8",
+                     f"sim.dt={dt}")
+    outcome, _ = simulate(spec)
+    assert outcome.lifted_off and outcome.wire_travel > 30.0  # beyond the 30 mm stroke, at speed
+    assert outcome.wire_work == pytest.approx(19.8 * 0.030)
+    assert outcome.tendon_work == pytest.approx(outcome.wire_work, rel=within)
 
 
 def test_degenerate_design_is_an_outcome_not_a_crash():

@@ -19,6 +19,7 @@ from pipeline.model.robot import Placement, Robot
 from pipeline.sim.engine import NativeWireEngine
 from pipeline.sim.rules import Derived, Rules, StepLogs
 from pipeline.sim.stepping import Finish, Run
+from pipeline.sim.stroke import stroke_share
 
 BLOCK = 48  # steps per engine call; a run's steps past its stop are waste, ~BLOCK / 2 on average
 
@@ -31,12 +32,14 @@ class _Wires:
         self.stroke = np.zeros(capacity)  # [m]
         self.length0 = np.zeros(capacity)  # [m] the wire's length at the crouch
         self.next = np.zeros(capacity)  # [N] the tension of the run's next step, as far as known
+        self.dt = 0.0  # [s] the runs' timestep (the runs of one engine share it)
 
     def load(self, slot: int, run: Run) -> None:
         spec = run.spec
         self.tension[slot], self.stroke[slot] = spec.tension, spec.stroke
         self.length0[slot] = run.wire.length(spec.robot.crouch)
         self.next[slot] = spec.tension
+        self.dt = spec.dt
 
 
 def step_native(engine: NativeWireEngine, runs: Sequence[Run], finish: Finish) -> None:
@@ -104,7 +107,7 @@ def _advance(engine: NativeWireEngine, bank: StepLogs, wires: _Wires, robot: Rob
     plan = np.zeros((k, steps))
     plan[stance] = wires.next[ids[stance], None]
     start = engine.checkpoint(slots)
-    q, qd, length, torque, after = engine.rollout(slots, plan, torques=stance, flight=~stance)
+    q, qd, length, torque, after, rate = engine.rollout(slots, plan, torques=stance, flight=~stance)
     place = robot.place(q.reshape(-1, 6))
     # body: the links whose contact is a fall (Robot.fall); any: every box, for the penetration depth
     foot_low, body_low, any_low = (low.reshape(k, steps) for low in robot.ground_clearances(place))
@@ -112,11 +115,12 @@ def _advance(engine: NativeWireEngine, bank: StepLogs, wires: _Wires, robot: Rob
     kept = np.full(k, steps)  # states of the block that stay
     rows = np.flatnonzero(stance)  # from lift-off on the wire stays off: no other plan can be wrong
     if len(rows):
-        # step s's tension is decided at the state it starts from: foot down in states 1..s, within stroke
+        # step s's tension is decided at the state it starts from: foot down in states 1..s, and the share of
+        # the step within the stroke (`stroke_share`)
         at = ids[rows]
         on_ground = np.concatenate((np.ones((len(rows), 1), bool), np.logical_and.accumulate(foot[rows, :-1], 1)), 1)
-        wanted = np.where(on_ground & (wires.length0[at, None] - length[rows] < wires.stroke[at, None]),
-                          wires.tension[at, None], 0.0)
+        share = stroke_share(wires.length0[at, None] - length[rows], -rate[rows], wires.stroke[at, None], wires.dt)
+        wanted = np.where(on_ground, wires.tension[at, None] * share, 0.0)
         differ = wanted != plan[rows]
         if (robot.kp_flight, robot.kd_flight) != (robot.kp, robot.kd):  # from lift-off on, the landing PD
             differ |= ~on_ground

@@ -2,9 +2,10 @@
 
 Each step reads the state, computes the wire torque of the run's tendon model and the PD of
 Section 3.1, and applies them as joint torques. While the foot touches the ground the wire pulls
-with the run's tension (until its stroke is used up); from the first state with the foot off the
-ground (lift-off) only the PD acts, for good. A block ends itself at every state where a rule may
-fire (a touch-down, a body contact, a blow-up) so the rules never wait for the block's end.
+with the run's tension for the share of each step within its stroke (`pipeline.sim.stroke`); from the
+first state with the foot off the ground (lift-off) only the PD acts, for good. A block ends itself at
+every state where a rule may fire (a touch-down, a body contact, a blow-up) so the rules never wait for
+the block's end.
 """
 
 from __future__ import annotations
@@ -19,6 +20,7 @@ from pipeline.model.tendon import DegenerateGeometry, torques
 from pipeline.sim.engine import TorqueEngine
 from pipeline.sim.rules import StepLog, Stop
 from pipeline.sim.stepping import Finish, Run
+from pipeline.sim.stroke import stroke_share
 
 BLOCK = 250  # steps between looks at the rules (a block also ends at every state where a rule may fire)
 
@@ -56,7 +58,7 @@ def _advance(engine: TorqueEngine, run: Run, log: StepLog, length0: float, end: 
     spec, wire, rules = run.spec, run.wire, run.rules
     robot, model, stroke = spec.robot, spec.tendon, spec.stroke
     advance = engine.advance
-    tension_max, tol = spec.tension, rules.tolerance
+    tension_max, tol, dt, limited = spec.tension, rules.tolerance, spec.dt, math.isfinite(stroke)
     kp, kd, (c1, c2, c3) = robot.kp, robot.kd, robot.crouch
     kp_f, kd_f = robot.kp_flight, robot.kd_flight
     k0 = k = log.n
@@ -72,7 +74,11 @@ def _advance(engine: TorqueEngine, run: Run, log: StepLog, length0: float, end: 
             except DegenerateGeometry:
                 log.broken = True
                 break
-            tension = tension_max if length0 - length < stroke else 0.0
+            if limited:  # the shortening's rate: c_i = -dL/dtheta_i
+                rate = m1 * qd[3] + m2 * qd[4] + m3 * qd[5]
+                tension = tension_max * float(stroke_share(length0 - length, rate, stroke, dt))
+            else:
+                tension = tension_max
             t1, t2, t3 = torques(model, tension, m1, m2, m3)
             q, qd, foot, body, depth = advance((joint_torque(t1, kp, kd, c1, theta[0], qd[3]),
                                                 joint_torque(t2, kp, kd, c2, theta[1], qd[4]),

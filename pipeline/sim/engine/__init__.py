@@ -73,13 +73,14 @@ class WireBlock(NamedTuple):
     k0+1..k0+n (k x n x 6); wire_length: states k0..k0+n-1 (k x n) [m]; wire_torque: the wire's
     joint torques applied in each step (k x n x 3) [Nm]; checkpoints: the engine's states k0+1..k0+n
     (k x n x ...), checkpoints[i, s] for `restore` of slot i at state k0+s+1 (a re-run from a step inside
-    the block)."""
+    the block); wire_rate: dL/dt at states k0..k0+n-1 (k x n) [m/s]."""
 
     q: np.ndarray
     qd: np.ndarray
     wire_length: np.ndarray
     wire_torque: np.ndarray
     checkpoints: np.ndarray
+    wire_rate: np.ndarray
 
 
 class NativeWireEngine(Protocol):

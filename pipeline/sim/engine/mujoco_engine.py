@@ -168,7 +168,7 @@ def robot_mjcf(robot: Robot, sim: Physics, p1a: Point | None = None, p2a: Point 
                     for name in ("hip", "knee", "ankle")),
                   '</actuator><sensor><tendonpos tendon="wire"/>',
                   *(f'<jointactuatorfrc joint="{name}"/>' for name in ("hip", "knee", "ankle")),
-                  "</sensor>"]
+                  '<tendonvel tendon="wire"/></sensor>']
     if actuated and crouch_tension is not None:
         qpos = " ".join(_f(v) for v in robot.crouch_pose())
         ctrl = " ".join(_f(v) for v in (-crouch_tension, *robot.crouch))
@@ -440,7 +440,7 @@ class MuJoCoWireEngine(MuJoCoModel):
         wire = np.zeros((k, n, 3))
         target = self._crouch[np.asarray(slots)[rows], None, :]
         wire[rows] = sensors[rows, :, 1:4] - joint_torque(0.0, self.robot.kp, self.robot.kd, target, theta, rate)
-        return WireBlock(q, qd, sensors[:, :, 0], wire, state)
+        return WireBlock(q, qd, sensors[:, :, 0], wire, state, sensors[:, :, 4])
 
     def _simulate(self, slots: list[int], begin: np.ndarray, ctrl: np.ndarray, state: np.ndarray,
                   sensors: np.ndarray) -> None:
