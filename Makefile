@@ -60,8 +60,8 @@ reproduce-mujoco: $(STAMP)  # the whole study, robust stage included, on the pap
 optimize: $(STAMP) system-deps  # search for a robot a builder can make: its tolerances, judged in MuJoCo, pybullet and ODE
 	$(PY) -m pipeline.optimize $(or $(ARGS),--default-study)
 
-build: $(STAMP)  # the build kit of the shipped winner (conf/optimized/best.yaml): sheet, plates, URDF, MJCF
-	$(PY) -m pipeline.build $(or $(ARGS),+optimized=best)
+build: $(STAMP)  # the build kit of the robot for the paper's cylinder (conf/optimized/builder_stroke30.yaml)
+	$(PY) -m pipeline.build $(or $(ARGS),+optimized=builder_stroke30 robust=builder)
 
 engines: $(STAMP)
 	$(PY) -m pipeline.compare grid=coarse

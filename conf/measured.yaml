@@ -16,3 +16,19 @@ winner_seed0_builder:
     mujoco: {successes: 293, runs: 512}
     pybullet: {successes: 265, runs: 512}
     ode: {successes: 279, runs: 512}
+builder_seed0:
+  source: "python -m pipeline.margin optimized=builder margin.runs=512, seed 1, the builder's tolerances at s = 1 (docs/optimize.md)"
+  overrides: ["+optimized=builder", "robust=builder"]
+  engines:
+    mujoco: {successes: 489, runs: 512}
+    pybullet: {successes: 479, runs: 512}
+    ode: {successes: 500, runs: 512}
+    drake: {successes: 440, runs: 512}   # held out from the search
+builder_stroke30:
+  source: "python -m pipeline.margin optimized=builder_stroke30 margin.runs=512, seed 1, the builder's tolerances at s = 1 (docs/optimize.md)"
+  overrides: ["+optimized=builder_stroke30", "robust=builder"]
+  engines:
+    mujoco: {successes: 476, runs: 512}
+    pybullet: {successes: 467, runs: 512}
+    ode: {successes: 493, runs: 512}
+    drake: {successes: 361, runs: 512}   # held out from the search

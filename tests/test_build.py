@@ -41,7 +41,7 @@ def build_config(*overrides: str) -> BuildConfig:
 
 @pytest.fixture(scope="module")
 def kit(tmp_path_factory) -> Path:
-    """The kit as `make build` writes it, in a process of its own."""
+    """best.yaml's kit as `python -m pipeline.build +optimized=best` writes it, in a process of its own."""
     out = tmp_path_factory.mktemp("kit")
     result = subprocess.run([sys.executable, "-m", "pipeline.build", *WINNER, f"hydra.run.dir={out}"],
                             capture_output=True, text=True, timeout=300, cwd=out,

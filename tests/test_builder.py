@@ -12,7 +12,8 @@ from omegaconf import OmegaConf
 from pipeline.cli import compose_config
 from pipeline.config import RobustConfig
 from pipeline.ensembles.factors import FACTORS, draws, member
-from pipeline.sim.jumper import Jumper
+from pipeline.sim.jumper import Jumper, simulate
+from pipeline.sim.outcome import SUCCESS
 from tests.conftest import jump_spec
 
 
@@ -138,3 +139,13 @@ def test_cached_ensembles_of_the_existing_groups_keep_their_keys():
 
     assert not {"mass_rel", "crouch_tol"} & set(simulation_part(RobustConfig()))
     assert {"mass_rel", "crouch_tol"} <= set(simulation_part(builder()))
+
+
+@pytest.mark.parametrize("engine", ["mujoco", "pybullet", "ode"])
+def test_the_cylinder_robot_clears_the_threshold_on_a_30_mm_stroke(engine):
+    """conf/optimized/builder_stroke30.yaml is searched with the paper's cylinder's stroke: its wire travels
+    beyond 30 mm to lift-off, the cylinder's work is T x 30 mm, and the nominal jump still lands above 200 mm."""
+    spec = jump_spec(f"sim={engine}", "+optimized=builder_stroke30")
+    outcome, _ = simulate(spec)
+    assert outcome.category == SUCCESS and outcome.height > 200.0
+    assert outcome.wire_travel > 30.0 and outcome.wire_work == pytest.approx(spec.tension * 0.030)
