@@ -87,3 +87,23 @@ def test_a_start_chosen_twice_says_to_choose_it_without_the_plus(entry):
     assert str(err.value) == ("optimized=best: this config's defaults already choose optimized: choose another "
                               "without the +, optimized=<name>")
     assert check(entry, ["optimized=best"], writes_run_dir=False).robot.name == "optimize-seed0"
+
+
+def test_the_verdict_names_the_engines_it_was_searched_in_and_those_held_out():
+    import pandas as pd
+
+    from pipeline.studies.optimize.report import answer
+
+    def engines(*successes: int) -> pd.DataFrame:
+        from pipeline.ensembles.ensemble import wilson
+
+        rows = [(e, k, *wilson(k, 512)) for e, k in zip(["mujoco", "pybullet", "ode", "drake"], successes, strict=True)]
+        return pd.DataFrame([{"engine": e, "runs": 512, "successes": k, "p_success": k / 512, "p_low": lo,
+                              "p_high": hi} for e, k, lo, hi in rows])
+
+    searched = ["mujoco", "pybullet", "ode"]
+    assert answer(engines(476, 467, 493, 490), searched).startswith("**A robot that lands**: ")
+    held_out = answer(engines(476, 467, 493, 361), searched)
+    assert held_out.startswith("**A robot that lands in the engines it was searched in**")
+    assert "Not in the engines no trial saw: drake 361/512 = 0.71" in held_out and "mujoco 476/512" in held_out
+    assert answer(engines(453, 475, 455, 361), searched).startswith("**No robot found that lands reliably**")

@@ -89,13 +89,24 @@ def _mm(radius: float) -> str:
     return "none (below p_min even with exact pulleys)" if radius != radius else f"{radius:g} mm"
 
 
-def _answer(engines: pd.DataFrame) -> str:
-    reached = bool(((engines["p_success"] >= GOAL) & (engines["p_low"] > FLOOR)).all())
-    each = "; ".join(f"{r.engine} {_interval(r)}" for _, r in engines.iterrows())
-    if reached:
-        return f"**A robot that lands**: p_success >= {GOAL} with its interval above {FLOOR} in every engine ({each})."
+def answer(engines: pd.DataFrame, searched: list[str]) -> str:
+    """The search's verdict: the goal in every engine, or in the engines the search ran in (`searched`) with the
+    held-out engines' numbers beside it, or neither."""
+    reached = (engines["p_success"] >= GOAL) & (engines["p_low"] > FLOOR)
+    inside = engines["engine"].astype(str).isin(searched)
+
+    def each(rows: pd.DataFrame) -> str:
+        return "; ".join(f"{r.engine} {_interval(r)}" for _, r in rows.iterrows())
+
+    if reached.all():
+        return (f"**A robot that lands**: p_success >= {GOAL} with its interval above {FLOOR} in every engine "
+                f"({each(engines)}).")
+    if reached[inside].all() and inside.any():
+        return (f"**A robot that lands in the engines it was searched in**: p_success >= {GOAL} with its interval "
+                f"above {FLOOR} in {each(engines[inside])}. Not in the engines no trial saw: "
+                f"{each(engines[~inside])}.")
     return (f"**No robot found that lands reliably** (the goal: p_success >= {GOAL}, interval above {FLOOR}, "
-            f"in every engine). The best found: {each}.")
+            f"in every engine). The best found: {each(engines)}.")
 
 
 def _parameters(cfg: OptimizeStudyConfig, winner: OptimizeStudyConfig) -> pd.DataFrame:
@@ -172,7 +183,7 @@ def write_optimization(out: Path, r: OptimizeResults) -> None:
     lines = [
         "# A robot that lands: the search",
         "",
-        _answer(r.engines),
+        answer(r.engines, [str(r.cfg.sim.engine), *map(str, r.cfg.optimize.engines)]),
         "",
         f"- Search: {len(trials)} trials of study '{o.study_name}' (seed {o.seed}; {this_run}), "
         f"{int(states.get('complete', 0))} "
