@@ -31,9 +31,10 @@ def _default_ctrl_c() -> None:
 
 
 def interrupt(module: str, args: list[str], cwd: Path, ready, timeout: float = 90,
-              path: tuple[Path, ...] = ()) -> tuple[int, str, str, int]:
+              path: tuple[Path, ...] = (), kill: bool = False) -> tuple[int, str, str, int]:
     """Start `python -m module args` (`path` first on its import path) in its own process group, wait until
-    ready(stderr, cwd), then send SIGINT to the whole group, as Ctrl-C in a terminal does (workers included)."""
+    ready(stderr, cwd), then send SIGINT to the whole group, as Ctrl-C in a terminal does (workers included),
+    or with `kill` SIGTERM to the entry point's process alone, as `kill <pid>` does."""
     out, err = cwd / "stdout.txt", cwd / "stderr.txt"
     with out.open("w") as fo, err.open("w") as fe:
         # SIGINT back to its default in the child, as in a terminal: a runner that starts the tests in the
@@ -48,7 +49,10 @@ def interrupt(module: str, args: list[str], cwd: Path, ready, timeout: float = 9
                 assert proc.poll() is None, f"finished before it could be interrupted: {err.read_text()[-2000:]}"
                 assert time.monotonic() < deadline, "never became ready"
                 time.sleep(0.05)
-            os.killpg(proc.pid, signal.SIGINT)
+            if kill:
+                proc.terminate()
+            else:
+                os.killpg(proc.pid, signal.SIGINT)
             code = proc.wait(timeout=180)  # the pool's shutdown can take long on a loaded machine
         finally:
             if proc.poll() is None:
@@ -154,6 +158,21 @@ def test_ctrl_c_while_the_workers_start_prints_no_worker_traceback(tmp_path):
     err = (tmp_path / "stderr.txt").read_text()
     assert "Traceback" not in err and "KeyboardInterrupt" not in err and "Fatal" not in err, err
     assert sorted(err.splitlines()) == ["interrupted", "worker importing", "worker importing"], err
+
+
+def test_a_kill_stops_a_sweep_as_ctrl_c_does_and_takes_its_workers_with_it(tmp_path):
+    """SIGTERM to the entry point alone (its workers are not signalled): one line, exit status 143, the stored
+    chunks named, and no worker left running."""
+    args = [*SWEEP, "cache_dir=cache", "hydra.run.dir=out"]
+
+    def one_chunk_stored(_: str, cwd: Path) -> bool:
+        return len(list((cwd / "cache" / "chunks").glob("*/*.parquet"))) >= 1
+
+    code, out, err, pgid = interrupt("pipeline", args, tmp_path, one_chunk_stored, kill=True)
+    assert code == 143 and "Traceback" not in err + out, err[-3000:]
+    lines = interruption_lines(err + out)
+    assert len(lines) == 1 and " chunks (" in lines[0] and "the same command resumes from there" in lines[0], lines
+    assert not group_alive(pgid)  # the loky workers are gone too
 
 
 def test_ctrl_c_in_a_search_keeps_its_trials_and_the_same_command_resumes(tmp_path):

@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+import signal
 import sys
 from collections.abc import Callable
 
@@ -28,6 +29,7 @@ def run(config_name: str, task: Callable[[DictConfig], object],
     typed = sys.argv[1:]
     args = quoted(typed)
     cfg = None
+    signal.signal(signal.SIGTERM, _terminated)
     try:
         if "-h" in args or "--help" in args:
             print(help_text(config_name, about))
@@ -48,7 +50,24 @@ def run(config_name: str, task: Callable[[DictConfig], object],
         sys.exit(2)
     except KeyboardInterrupt as err:
         print(interrupted_line(err, getattr(cfg, "cache_dir", None), typed), file=sys.stderr)
-        sys.exit(130)
+        sys.exit(143 if _killed(err) else 130)  # 128 + the signal's number, as a shell reports it
+
+
+class Terminated(KeyboardInterrupt):
+    """A kill (SIGTERM) to the entry point: it stops as Ctrl-C does, its workers with it and finished work kept."""
+
+
+def _terminated(signum: int, frame: object) -> None:
+    raise Terminated
+
+
+def _killed(err: BaseException | None) -> bool:
+    """Whether an interruption (or what it was raised from) came from SIGTERM."""
+    while err is not None:
+        if isinstance(err, Terminated):
+            return True
+        err = err.__cause__ or err.__context__
+    return False
 
 
 def help_text(config_name: str, about: Callable[[object], str] | None) -> str:
