@@ -19,8 +19,9 @@ def sweep_seconds(designs: int, engine: object, dt: float, executor: ExecutorCon
 
 # CPU seconds per trial (docs/optimize.md, "Cost"): the search in MuJoCo alone at the robust group's own ranges,
 # and one whose trials that reach `optimize.engine_rung` run in the other engines too (the default study,
-# under a builder's tolerances). Both paces grow as the search finds robots worth more runs.
-OPTIMIZE_TRIAL_CPU_S = {"one engine": 0.6, "every engine": 8.2}
+# under a builder's tolerances: the slower of two whole 700-trial studies timed on two cores). Both paces grow
+# as the search finds robots worth more runs.
+OPTIMIZE_TRIAL_CPU_S = {"one engine": 0.6, "every engine": 6.1}
 
 
 def optimize_seconds(trials: int, executor: ExecutorConfig, across_engines: bool) -> float:
