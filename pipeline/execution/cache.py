@@ -64,7 +64,8 @@ def _read(path: Path) -> tuple[str, Stamp]:
     return path.read_text(), stamp
 
 
-def _imports(source: str, package: str) -> set[str]:
+@functools.cache  # one parse per file: the modules' closures overlap
+def _imports(source: str, package: str) -> frozenset[str]:
     found = set()
     for node in ast.walk(ast.parse(source)):
         if isinstance(node, ast.ImportFrom) and node.module and node.module.startswith(package):
@@ -72,9 +73,10 @@ def _imports(source: str, package: str) -> set[str]:
             found.update(f"{node.module}.{alias.name}" for alias in node.names)
         elif isinstance(node, ast.Import):
             found.update(alias.name for alias in node.names if alias.name.startswith(package))
-    return found
+    return frozenset(found)
 
 
+@functools.cache
 def _source(module: str) -> Path | None:
     """The module's file, or None for names that are not modules (`from pipeline.x import name`)."""
     try:
