@@ -39,7 +39,7 @@ Examples:
   python -m pipeline.design robot=scaled actuator=strong      your own robot"""
 
 
-def _grid(cfg: PipelineConfig) -> GridStudy:
+def grid_study(cfg: PipelineConfig) -> GridStudy:
     """The grid's own study at one crouch: the sweep, as much of it as the procedure sets beside its candidates."""
     from pipeline.studies import sweep
     from pipeline.studies.design import GridStudy
@@ -51,7 +51,7 @@ def _grid(cfg: PipelineConfig) -> GridStudy:
 def _task(dcfg: DictConfig) -> None:
     from pipeline.studies import design
 
-    design.write(Path(HydraConfig.get().runtime.output_dir), design.run(OmegaConf.to_object(dcfg), _grid))
+    design.write(Path(HydraConfig.get().runtime.output_dir), design.run(OmegaConf.to_object(dcfg), grid_study))
 
 
 def main() -> None:

@@ -4,9 +4,6 @@ over the toe, and the procedure runs end to end."""
 
 from __future__ import annotations
 
-import subprocess
-import sys
-
 import numpy as np
 import pandas as pd
 import pytest
@@ -53,11 +50,16 @@ def test_the_locus_test_says_which_group_is_closer():
 
 
 def test_the_procedure_runs_end_to_end(tmp_path):
+    from pipeline.cli import check
+    from pipeline.design import grid_study
+    from pipeline.sim.checks import check_sweep_inputs
+    from pipeline.studies import design
+
     run = tmp_path / "run"
-    result = subprocess.run([sys.executable, "-m", "pipeline.design", "grid=smoke", "robust=quick", "tendon=eq1",
-                             "procedure.candidates=2", "procedure.auto_ks=2", f"cache_dir={tmp_path / 'cache'}",
-                             f"hydra.run.dir={run}"], capture_output=True, text=True, timeout=600)
-    assert result.returncode == 0, result.stderr[-3000:]
+    cfg = check("procedure", ["grid=smoke", "robust=quick", "tendon=eq1", "procedure.candidates=2",
+                              "procedure.auto_ks=2", f"cache_dir={tmp_path / 'cache'}", f"hydra.run.dir={run}"],
+                check_sweep_inputs)  # what `python -m pipeline.design` checks, then runs
+    design.write(run, design.run(cfg, grid_study))
     text = (run / "procedure.md").read_text()
     assert "**Verdict:**" in text and "the robot's crouch" in text and "the nearest crouch over the toe" in text
     candidates = pd.read_csv(run / "candidates.csv")

@@ -175,19 +175,34 @@ def test_a_kill_stops_a_sweep_as_ctrl_c_does_and_takes_its_workers_with_it(tmp_p
     assert not group_alive(pgid)  # the loky workers are gone too
 
 
-def test_ctrl_c_in_a_search_keeps_its_trials_and_the_same_command_resumes(tmp_path):
-    small = ["optimize.rungs=[4,8]", "optimize.batch=4", "robust=quick", "optimize.top=1", "optimize.final_runs=8",
-             "optimize.verify=[]", "robust.tolerance_runs=2", "optimize.recordings=0", "hydra.run.dir=run",
-             *ONE_ENGINE_STUDY]
-    args = ["optimize.trials=400", *small]
+SEARCH = ["optimize.rungs=[4,8]", "optimize.batch=4", "robust=quick", "optimize.top=1", "optimize.final_runs=8",
+          "optimize.verify=[]", "robust.tolerance_runs=2", "optimize.recordings=0", "hydra.run.dir=run",
+          *ONE_ENGINE_STUDY]
+
+
+def ctrl_c_a_search(tmp_path: Path) -> int:
+    """Ctrl-C a long search once a batch of trials is done: its one line checked, the trials it says it kept."""
+    args = ["optimize.trials=400", *SEARCH]
     code, out, err, _ = interrupt("pipeline.optimize", args, tmp_path,
                                   lambda _, cwd: "trials," in (cwd / "stdout.txt").read_text())
     assert code == 130 and "Traceback" not in err + out, err
     lines = interruption_lines(err)
-    assert len(lines) == 1 and " finished trials are stored in " in lines[0], lines
+    assert len(lines) == 1 and f" finished trials are stored in {tmp_path / 'run' / 'optimize.db'}" in lines[0], lines
     assert lines[0].endswith(" -m pipeline.optimize " + shlex.join(args)), lines
-    kept = int(lines[0].removeprefix("interrupted: ").split()[0])
-    again = subprocess.run([sys.executable, "-m", "pipeline.optimize", f"optimize.trials={kept + 4}", *small],
+    return int(lines[0].removeprefix("interrupted: ").split()[0])
+
+
+def test_ctrl_c_in_a_search_is_one_line_and_keeps_its_trials(tmp_path):
+    kept = ctrl_c_a_search(tmp_path)
+    study = optuna.load_study(study_name="optimize", storage=f"sqlite:///{tmp_path / 'run' / 'optimize.db'}")
+    done = [t for t in study.trials if t.state.is_finished()]
+    assert kept >= 4 and len(done) == kept  # what the line says is what the next run finds
+
+
+@pytest.mark.slow  # a whole small search after the interrupted one; the resuming itself: tests/test_optimize.py
+def test_the_same_command_resumes_a_search_stopped_by_ctrl_c(tmp_path):
+    kept = ctrl_c_a_search(tmp_path)
+    again = subprocess.run([sys.executable, "-m", "pipeline.optimize", f"optimize.trials={kept + 4}", *SEARCH],
                            capture_output=True, text=True, cwd=tmp_path, timeout=300,
                            env={**os.environ, "PYTHONPATH": str(ROOT)})
     assert again.returncode == 0, again.stderr[-2000:]

@@ -104,12 +104,14 @@ def test_the_winner_file_alone_gives_the_robot_and_the_study_s_numbers(tmp_path)
     """A search of another robot writes a best.yaml that, on top of the default config alone (Table 1's
     robot), is that robot with the winner's keys, and re-measured on the same members gives the study's own
     count; the shipped winner runs as a jump."""
+    from pipeline.optimize import check_inputs
+    from pipeline.studies import optimize
+
     run = tmp_path / "run"
-    result = subprocess.run(
-        [sys.executable, "-m", "pipeline.optimize", *SMALL, "robot=long_thigh", "optimize.trials=8", "optimize.top=2",
-         "optimize.final_runs=8", "optimize.verify=[pybullet]", "robust.tolerance_runs=2", "optimize.recordings=2",
-         f"hydra.run.dir={run}"], capture_output=True, text=True, timeout=600, cwd=ROOT)
-    assert result.returncode == 0, result.stderr[-3000:]
+    cfg = check("optimize", [*SMALL, "robot=long_thigh", "optimize.trials=8", "optimize.top=2", "optimize.final_runs=8",
+                             "optimize.verify=[pybullet]", "robust.tolerance_runs=2", "optimize.recordings=2",
+                             f"hydra.run.dir={run}"], check_inputs)  # `python -m pipeline.optimize`'s checks
+    optimize.write(run, optimize.run(cfg, run))  # and its study
     report = (run / "optimize.md").read_text()
     assert "## The winner in each engine" in report and "| pybullet |" in report
     assert "- What limited it: budget 8 trials, 1% of the default study's 700" in report

@@ -15,7 +15,7 @@ from pipeline.cli import UsageError, check, compose_config
 from pipeline.model.design import make_grid
 from pipeline.model.robot import MM, build_robot
 from pipeline.sim.jumper import settings_line
-from tests.conftest import jump_config, jump_spec
+from tests.conftest import jump_config, jump_spec, study
 
 
 def grid_of(*overrides: str):
@@ -103,14 +103,14 @@ def test_every_run_says_which_robot():
                                      ["robot=long_thigh", "grid.step=30", "robust=off"]],
                          ids=["scaled", "long_foot", "long_thigh"])
 def test_the_example_robots_run_end_to_end(example, tmp_path):
+    from pipeline.sim.checks import check_sweep_inputs
+
     run = tmp_path / "run"
-    result = subprocess.run([sys.executable, "-m", "pipeline", "grid=smoke", *example, "sim=mujoco",
-                             f"cache_dir={tmp_path / 'cache'}", f"hydra.run.dir={run}"],
-                            capture_output=True, text=True, timeout=600)
-    assert result.returncode == 0, result.stderr[-3000:]
+    overrides = ["grid=smoke", *example, "sim=mujoco", f"cache_dir={tmp_path / 'cache'}", f"hydra.run.dir={run}"]
+    cfg = check("pipeline", overrides, check_sweep_inputs)  # the command line's checks, then its study
+    study(cfg, run, log=lambda _: None)
     outcomes = pd.read_parquet(run / "outcomes.parquet")
     name = example[0].split("=")[1]
-    cfg = OmegaConf.to_object(compose_config("pipeline", ["grid=smoke", *example]))
     designs = len(make_grid(cfg.grid))  # its own pulley regions
     assert len(outcomes) == designs and outcomes["category"].notna().all()
     report = (run / "report.md").read_text()

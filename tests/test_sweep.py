@@ -23,8 +23,10 @@ from pipeline.model.design import PARAMETERS, make_grid
 from pipeline.runs.cluster import cluster, table2
 from tests.conftest import study
 
-# At mu 0.5 the smoke grid holds one success (at the default 0.8 none), so every stage has work to do.
-SMOKE = ["grid=smoke", "sim.friction=0.5", "chunk_size=20", "executor.n_jobs=2", "robust=quick"]
+# At mu 0.5 the smoke grid holds one success (at the default 0.8 none), so every stage has work to do; the
+# robust stages at their smallest sizes (their numbers are tests/test_robust.py's).
+SMOKE = ["grid=smoke", "sim.friction=0.5", "chunk_size=20", "executor.n_jobs=2", "robust=quick", "robust.max_runs=8",
+         "robust.refine_runs=8", "robust.tolerance_runs=2", "robust.recordings=2"]
 
 
 def study_config(tmp: Path, *overrides: str):
@@ -131,9 +133,8 @@ def test_killed_sweep_resumes_with_finished_chunks(tmp_path):
     line = next(x for x in resumed.stdout.splitlines() if x.startswith("[simulate]"))
     computed, total = (int(v) for v in line.split("computed ")[1].split(" chunks")[0].split(" of "))
     assert total == 17 and computed <= 17 - finished, line
-    fresh = subprocess.run([*args, f"cache_dir={tmp_path / 'fresh'}", f"hydra.run.dir={tmp_path / 'whole'}"],
-                           capture_output=True, text=True, check=True)
-    assert fresh.returncode == 0
+    whole = OmegaConf.to_object(compose_config("pipeline", [*args[3:], f"cache_dir={tmp_path / 'fresh'}"]))
+    study(whole, tmp_path / "whole", log=lambda _: None)  # the same study uninterrupted, in this process
     for name in ("outcomes.parquet", "successes.csv", "table2.csv"):
         assert (tmp_path / "resumed" / name).read_bytes() == (tmp_path / "whole" / name).read_bytes(), name
 
