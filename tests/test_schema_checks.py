@@ -17,6 +17,7 @@ from enum import Enum
 from pathlib import Path
 
 import pytest
+from omegaconf import OmegaConf
 
 from pipeline.cli import UsageError, check, compose_config
 from pipeline.config import (
@@ -227,3 +228,21 @@ def test_generated_cases_as_processes_exit_2_with_one_line(tmp_path):
         assert result.stderr.splitlines() == [result.stderr.strip()], (module, result.stderr)
         assert result.stderr.startswith(f"error: {override}: ") and not result.stdout, (module, result.stderr)
     assert not list(tmp_path.glob("*/*/"))  # nothing was created
+
+
+# the entry points' configs: the files of conf/ with a defaults list (conf/measured.yaml is a table of records)
+ENTRY_FILES = sorted(p.stem for p in (ROOT / "conf").glob("*.yaml") if "\ndefaults:" in f"\n{p.read_text()}")
+
+
+@pytest.mark.parametrize("name", ENTRY_FILES)
+def test_each_entry_config_composes_with_its_own_schema_alone_in_the_store(name):
+    """Composing stores only the schema SCHEMA_OF names (Hydra copies the whole store per composition): a
+    wrong or missing row would fail here, not at a user's command line."""
+    from hydra.core.config_store import ConfigStore
+
+    from pipeline.config.root import SCHEMA_OF, SCHEMAS
+
+    assert name in SCHEMA_OF, f"conf/{name}.yaml has no row in SCHEMA_OF"
+    composed = compose_config(name, [])
+    stored = {f"{s}.yaml" for s in SCHEMAS} & set(ConfigStore.instance().repo)
+    assert stored == {f"{SCHEMA_OF[name]}.yaml"} and OmegaConf.get_type(composed) is SCHEMAS[SCHEMA_OF[name]]

@@ -25,7 +25,7 @@ from pipeline.execution.executor import dask_problem
 
 def compose_config(config_name: str, overrides: list[str]) -> DictConfig:
     """Compose `conf/<config_name>.yaml` with overrides, outside of any Hydra run (tests use it)."""
-    register_schemas()
+    register_schemas(config_name)
     GlobalHydra.instance().clear()
     with initialize_config_dir(config_dir=CONF_DIR, version_base="1.3"):
         return compose(config_name, overrides=overrides)
@@ -63,7 +63,7 @@ def _check_run_dir(config_name: str, args: list[str], first: list[str], write: b
     """Hydra's run directory (`hydra.sweep.dir` with -m) as Hydra will resolve it for this command."""
     multirun = "-m" in args or "--multirun" in args
     own = [a for a in override_args(args) if a not in user_overrides(args)]
-    register_schemas()
+    register_schemas(config_name)
     GlobalHydra.instance().clear()
     try:
         with initialize_config_dir(config_dir=CONF_DIR, version_base="1.3"):

@@ -41,7 +41,7 @@ def run(config_name: str, task: Callable[[DictConfig], object],
             raise UsageError(f"no overrides: give the study's (e.g. grid=smoke) or {default_flag} to run the "
                              "default study above")
         cfg = check(config_name, args, extra_check, writes_run_dir)
-        register_schemas()
+        register_schemas(config_name)
         sys.argv[1:] = args
         with executor_session():  # one Dask cluster for the whole command
             hydra.main(config_path=CONF_DIR, config_name=config_name, version_base="1.3")(task)()

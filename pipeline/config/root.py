@@ -280,17 +280,35 @@ def _refused(cfg: object, schema: DictConfig, key: str, value: object) -> str | 
     return None if broken is None else broken.text
 
 
-@functools.cache  # once per process: the store outlives every composition, and storing copies each schema
-def register_schemas() -> None:
-    store = ConfigStore.instance()
-    store.store(name="jump_schema", node=OneJumpConfig)
+SCHEMAS = {"jump_schema": OneJumpConfig, "pipeline_schema": PipelineConfig, "study_schema": StudyConfig,
+           "procedure_schema": ProcedureStudyConfig, "optimize_schema": OptimizeStudyConfig,
+           "build_schema": BuildConfig}
+SCHEMA_OF = {"jump": "jump_schema", "pipeline": "pipeline_schema", "calibrate": "study_schema",
+             "sensitivity": "study_schema", "procedure": "procedure_schema", "optimize": "optimize_schema",
+             "margin": "optimize_schema", "build": "build_schema"}  # the schema conf/<entry>.yaml's defaults name
+
+
+@functools.cache  # once per process: storing converts each schema, and the nodes outlive every composition
+def _schema_nodes() -> dict[str, object]:
     if not OmegaConf.has_resolver("jumpwire.if"):  # a value chosen by a flag, e.g. the run directory of a jump
         OmegaConf.register_new_resolver("jumpwire.if", lambda flag, yes, no: yes if flag else no)
-    store.store(name="pipeline_schema", node=PipelineConfig)
-    store.store(name="study_schema", node=StudyConfig)
-    store.store(name="procedure_schema", node=ProcedureStudyConfig)
-    store.store(name="optimize_schema", node=OptimizeStudyConfig)
-    store.store(name="build_schema", node=BuildConfig)
+    store = ConfigStore.instance()
+    for name, schema in SCHEMAS.items():
+        store.store(name=name, node=schema)
+    return {f"{name}.yaml": store.repo[f"{name}.yaml"] for name in SCHEMAS}
+
+
+def register_schemas(config_name: str | None = None) -> None:
+    """Hydra's ConfigStore holds the schema conf/<config_name>.yaml names, and no other of ours (Hydra
+    deep-copies the whole store at every composition: a quarter of its time with all six); for a config not in
+    SCHEMA_OF, or none, all of them."""
+    repo = ConfigStore.instance().repo
+    own = SCHEMA_OF.get(config_name or "")
+    for file, node in _schema_nodes().items():
+        if own is None or file == f"{own}.yaml":
+            repo[file] = node
+        else:
+            repo.pop(file, None)
 
 
 def validate(cfg: JumpConfig) -> None:
