@@ -288,6 +288,7 @@ def test_deterministic_across_processes(name, ecfg):
     assert out.strip().splitlines()[-1] == json.dumps(simulate(run_spec(ecfg))[0].as_row())
 
 
+@pytest.mark.slow  # a sweep as a process in two workers
 def test_no_engine_prints_a_banner(tmp_path):
     """pybullet prints its build banner from C (to stderr, once per process): a sweep in two worker processes,
     which also runs the paper's means in every engine, prints none of it."""

@@ -108,6 +108,7 @@ def test_empty_and_single_chunk():
     assert seen == [0]
 
 
+@pytest.mark.slow  # a cluster of its own and a worker restarted
 @needs_dask
 def test_killed_dask_worker_costs_only_its_chunk():
     chunks = make_chunks(10)

@@ -172,6 +172,7 @@ def test_one_jump_in_each_engine_beside_impostor_folders(impostors):
         assert f"engine {args[0][4:]}," in result.stdout and "Traceback" not in result.stderr
 
 
+@pytest.mark.slow  # a sweep as a process in two workers; one jump per engine beside the folders by default
 def test_ode_sweep_in_workers_beside_an_ode_folder(impostors):
     """The run directory itself is `ode/...`; two chunks of 8 designs run in two loky workers."""
     result = entry("pipeline", *FAST, "grid.step=30", "sim=ode", "chunk_size=8", "executor.n_jobs=2", "robust=off",
@@ -356,6 +357,7 @@ def test_paths_hydra_reads_only_quoted_are_quoted():
         "grid=smoke", 'calibrate.start_from="it\'s.yaml"']
 
 
+@pytest.mark.slow  # a sweep and a replay as processes
 def test_a_run_directory_with_letters_outside_ascii_works_end_to_end(tmp_path):
     where = tmp_path / "ünï cödé"
     run, cache = where / "rün (1)", where / "cäche#1"

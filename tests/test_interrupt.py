@@ -76,9 +76,8 @@ def interruption_lines(text: str) -> list[str]:
     return [line for line in text.replace("\r", "\n").splitlines() if "interrupt" in line.lower()]
 
 
-def test_ctrl_c_on_a_sweep_is_one_line_and_the_same_command_resumes(tmp_path):
-    args = [*SWEEP, "cache_dir=cache", "hydra.run.dir=out"]
-
+def ctrl_c_a_sweep(tmp_path: Path, args: list[str]) -> int:
+    """Ctrl-C a sweep once two chunks are stored: its one line checked, no worker left; the chunks on disk."""
     def two_chunks_stored(_: str, cwd: Path) -> bool:
         return len(list((cwd / "cache" / "chunks").glob("*/*.parquet"))) >= 2
 
@@ -96,6 +95,17 @@ def test_ctrl_c_on_a_sweep_is_one_line_and_the_same_command_resumes(tmp_path):
     assert int(match.group(2).replace(",", "")) == 49 * stored
     assert match.group(3) == shlex.join(args)  # quoted for the shell
     assert not group_alive(pgid)  # the loky workers are gone too
+    return on_disk
+
+
+def test_ctrl_c_on_a_sweep_is_one_line_naming_what_is_stored(tmp_path):
+    ctrl_c_a_sweep(tmp_path, [*SWEEP, "cache_dir=cache", "hydra.run.dir=out"])
+
+
+@pytest.mark.slow  # a second sweep process after the first; resuming from stored chunks by default: tests/test_sweep.py
+def test_the_same_command_resumes_a_sweep_stopped_by_ctrl_c(tmp_path):
+    args = [*SWEEP, "cache_dir=cache", "hydra.run.dir=out"]
+    on_disk = ctrl_c_a_sweep(tmp_path, args)
 
     def one_more_chunk(_: str, cwd: Path) -> bool:  # the workers have started (see the note on Ctrl-C in
         return len(list((cwd / "cache" / "chunks").glob("*/*.parquet"))) > on_disk  # docs/guarantees.md)
@@ -160,6 +170,7 @@ def test_ctrl_c_while_the_workers_start_prints_no_worker_traceback(tmp_path):
     assert sorted(err.splitlines()) == ["interrupted", "worker importing", "worker importing"], err
 
 
+@pytest.mark.slow  # a sweep as a process; Ctrl-C on one, by default: above
 def test_a_kill_stops_a_sweep_as_ctrl_c_does_and_takes_its_workers_with_it(tmp_path):
     """SIGTERM to the entry point alone (its workers are not signalled): one line, exit status 143, the stored
     chunks named, and no worker left running."""

@@ -5,11 +5,8 @@ entry points take."""
 
 from __future__ import annotations
 
-import subprocess
-import sys
 from collections.abc import Iterator
 from dataclasses import replace
-from pathlib import Path
 
 import numpy as np
 import optuna
@@ -22,7 +19,6 @@ from pipeline.ensembles.ensemble import wilson
 from pipeline.studies.optimize import search as opt
 from tests.conftest import ONE_ENGINE_STUDY
 
-ROOT = Path(__file__).resolve().parents[1]
 SMALL = ["optimize.rungs=[4,8]", "optimize.batch=4", "robust=quick", "executor.n_jobs=1", *ONE_ENGINE_STUDY]
 
 
@@ -103,7 +99,7 @@ def test_a_killed_study_resumes_where_it_stopped(tmp_path):
 def test_the_winner_file_alone_gives_the_robot_and_the_study_s_numbers(tmp_path):
     """A search of another robot writes a best.yaml that, on top of the default config alone (Table 1's
     robot), is that robot with the winner's keys, and re-measured on the same members gives the study's own
-    count; the shipped winner runs as a jump."""
+    count (the shipped winner as a jump: tests/test_jump_record.py)."""
     from pipeline.optimize import check_inputs
     from pipeline.studies import optimize
 
@@ -126,10 +122,6 @@ def test_the_winner_file_alone_gives_the_robot_and_the_study_s_numbers(tmp_path)
     assert all(found[k] == pytest.approx(v, abs=1e-9) for k, v in chosen.items())
     again = opt.ensemble_of(winner, winner, 8, start.optimize.final_seed)
     assert (again["runs"], again["successes"]) == (finalists.loc[0, "runs"], finalists.loc[0, "successes"])
-    jump = subprocess.run([sys.executable, "-m", "pipeline.jump", "+optimized=best", "sim=mujoco"],
-                          capture_output=True, text=True, timeout=300, cwd=ROOT)
-    assert jump.returncode == 0, jump.stderr[-2000:]
-    assert "robot optimize-seed0" in jump.stdout  # the shipped winner of the default study
 
 
 def test_a_kill_inside_the_first_batch_asks_its_trials_again_with_their_own_parameters(tmp_path):

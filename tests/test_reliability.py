@@ -315,6 +315,7 @@ def test_corrupted_cache_entries_are_recomputed(clean, tmp_path):
 
 # 5. A worker that crashes costs its chunk a retry; a design that crashes it twice is an engine_crash.
 
+@pytest.mark.slow  # workers killed and started again
 def test_crashing_worker_costs_a_retry_and_a_crashing_design_is_an_outcome(clean, tmp_path, monkeypatch):
     import numpy as np
 
@@ -346,6 +347,7 @@ def test_crashing_worker_costs_a_retry_and_a_crashing_design_is_an_outcome(clean
 
 # 6. Two sweeps at once on one cache do not corrupt it.
 
+@pytest.mark.slow  # two processes at once; a corrupted entry, by default: test_corrupted_cache_entries_are_recomputed
 def test_two_concurrent_sweeps_share_a_cache(clean, tmp_path):
     args = [*SMOKE, "executor.n_jobs=1", f"cache_dir={tmp_path / 'cache'}"]
     with concurrent.futures.ThreadPoolExecutor(2) as pool:

@@ -247,8 +247,10 @@ FIXED_DT = ["grid=smoke", "sim=mujoco", "robust=fixed_dt", "robust.max_runs=16",
             "stability.factors=[]"]
 
 
-@pytest.mark.parametrize("fixture,extra", [("robust_smoke_mujoco.parquet", []),
-                                           ("robust_smoke_mujoco_full.parquet", ["robust.sequential=false"])])
+@pytest.mark.parametrize("fixture,extra", [
+    ("robust_smoke_mujoco.parquet", []),
+    pytest.param("robust_smoke_mujoco_full.parquet", ["robust.sequential=false"], marks=pytest.mark.slow),  # 2 studies
+])
 def test_one_dt_level_reproduces_the_fixed_dt_study(tmp_path, fixture, extra):
     """robust=fixed_dt (dt_factors [1] and the earlier sampling settings): robust.parquet holds exactly the rows
     the code before dt became a factor wrote."""

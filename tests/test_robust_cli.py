@@ -9,8 +9,9 @@ import sys
 import pandas as pd
 import pytest
 
+# the sweep's own tolerance curve at one rho: the command under test draws its own
 SWEEP = ["grid=smoke", "sim=mujoco", "robust.max_runs=16", "robust.refine=0", "robust.tolerance_runs=8",
-         "robust.recordings=0", "replay.enabled=false", "stability.factors=[]"]
+         "robust.tolerance_rhos=[0]", "robust.recordings=0", "replay.enabled=false", "stability.factors=[]"]
 
 
 def run(*args: str) -> subprocess.CompletedProcess:
@@ -25,6 +26,7 @@ def run_dir(tmp_path_factory):
     return tmp / "run"
 
 
+@pytest.mark.slow  # a sweep as a process, then the command; its options by default: tests/test_options.py
 def test_prints_and_writes_the_tolerance_curve(run_dir):
     design = int(pd.read_parquet(run_dir / "robust.parquet")["design_id"].iloc[0])
     done = run("pipeline.robust", str(run_dir), str(design), "--rho", "0,0.5,2", "--p-min", "0.05")

@@ -124,7 +124,24 @@ def base(config: str, tmp: Path) -> list[str]:
     return run_dir if config in ("optimize", "build") else [f"cache_dir={tmp / 'cache'}", *run_dir]
 
 
-@pytest.mark.parametrize(("config", "key", "kind", "override"), CASES, ids=[c[3] for c in CASES])
+def group(key: str) -> str:
+    return key.split(".")[0] if "." in key else "(top level)"
+
+
+def by_cost(cases: list[tuple[str, str, str, str]]) -> list:
+    """Each case is a composition (a fifth of a second): the first case of each kind (wrong type, broken rule) in
+    each group of each entry point runs in `make test`, every other case with the slow checks."""
+    seen: set[tuple[str, str, str]] = set()
+    params = []
+    for case in cases:
+        config, key, kind, override = case
+        where = (config, group(key), kind)
+        params.append(pytest.param(*case, id=override, marks=[pytest.mark.slow] if where in seen else []))
+        seen.add(where)
+    return params
+
+
+@pytest.mark.parametrize(("config", "key", "kind", "override"), by_cost(CASES))
 def test_every_key_refuses_a_bad_value_in_one_line_naming_it(config, key, kind, override, tmp_path):
     with pytest.raises(UsageError) as err:
         check(config, [*base(config, tmp_path), override], writes_run_dir=config != "jump")
@@ -179,10 +196,6 @@ def test_the_closed_ends_pass_the_real_check(config, tmp_path):
 
 def field_of(key: str) -> dataclasses.Field:
     return next(f for k, f, _ in LEAVES if k == key)
-
-
-def group(key: str) -> str:
-    return key.split(".")[0] if "." in key else "(top level)"
 
 
 def coverage() -> dict[str, tuple[int, int, int]]:

@@ -113,6 +113,7 @@ def test_cluster_table_equals_direct_scikit_learn():
             assert getattr(row, f"{p}_sd") == pytest.approx(members[:, i].std(ddof=1), rel=1e-12)
 
 
+@pytest.mark.slow  # three processes; the reuse of stored chunks by default: the DAG test above
 def test_killed_sweep_resumes_with_finished_chunks(tmp_path):
     """kill -9 mid-sweep, run again: finished chunks are reused; the tables equal an uninterrupted run's."""
     cache = tmp_path / "cache"
@@ -139,6 +140,7 @@ def test_killed_sweep_resumes_with_finished_chunks(tmp_path):
         assert (tmp_path / "resumed" / name).read_bytes() == (tmp_path / "whole" / name).read_bytes(), name
 
 
+@pytest.mark.slow  # two studies in one process; the check of a multirun: tests/test_reliability.py
 def test_multirun_gives_one_run_per_combination_and_a_summary(tmp_path):
     sweep = tmp_path / "multi"
     result = subprocess.run(
