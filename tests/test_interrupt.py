@@ -118,6 +118,26 @@ def test_the_same_command_resumes_a_sweep_stopped_by_ctrl_c(tmp_path):
     assert again and int(again.group(1)) >= on_disk
 
 
+def test_a_ctrl_c_a_library_turned_into_its_own_error_is_still_one_line(tmp_path, monkeypatch, capsys):
+    """A library that catches a Ctrl-C inside its call and raises its own error from it (Optuna's storage in a
+    commit): the entry point still ends with the one line and exit status 130, not Hydra's crash report."""
+    from pipeline import cli
+
+    def task(_cfg: object) -> None:
+        try:
+            raise KeyboardInterrupt
+        except KeyboardInterrupt as err:
+            raise RuntimeError("An exception is raised during the commit.") from err
+
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setattr(sys, "argv", ["pipeline.jump", "sim=mujoco"])
+    with pytest.raises(SystemExit) as stopped:
+        cli.run("jump", task, writes_run_dir=False)
+    err = capsys.readouterr().err
+    assert stopped.value.code == 130 and "Traceback" not in err and "Error executing job" not in err, err
+    assert interruption_lines(err) == [err.strip()] and err.startswith("interrupted: nothing was stored; "), err
+
+
 def test_ctrl_c_on_one_jump_is_one_line(tmp_path):
     # a robot that lands and stands, required to stand for minutes: still running when hit
     args = ["+optimized=best", "sim.early_stop=false", "sim.max_time=600", "outcome.settle_time=500"]

@@ -96,6 +96,29 @@ def test_a_killed_study_resumes_where_it_stopped(tmp_path):
     assert any("marked FAIL" in line for line in lines) and any("resuming" in line for line in lines)
 
 
+def test_a_ctrl_c_inside_a_storage_commit_stops_the_search_as_any_ctrl_c_does(tmp_path, monkeypatch):
+    """Optuna's storage catches a Ctrl-C that lands in its commit and raises its own error from it: the search
+    still stops as for a Ctrl-C elsewhere, saying what is stored (another storage error is not one)."""
+    cfg = composed(*SMALL, "optimize.trials=8")
+
+    def commit_interrupted(*_args, **_kwargs) -> None:
+        try:
+            raise KeyboardInterrupt
+        except KeyboardInterrupt as err:
+            raise optuna.exceptions.StorageInternalError("An exception is raised during the commit.") from err
+
+    monkeypatch.setattr(opt, "run_batch", commit_interrupted)
+    with pytest.raises(KeyboardInterrupt, match=r"^0 finished trials are stored in .*optimize\.db$"):
+        opt.search(cfg, tmp_path / "a", log=lambda _: None)
+
+    def storage_broken(*_args, **_kwargs) -> None:
+        raise optuna.exceptions.StorageInternalError("disk full")
+
+    monkeypatch.setattr(opt, "run_batch", storage_broken)
+    with pytest.raises(optuna.exceptions.StorageInternalError, match="disk full"):
+        opt.search(cfg, tmp_path / "b", log=lambda _: None)
+
+
 def test_the_winner_file_alone_gives_the_robot_and_the_study_s_numbers(tmp_path):
     """A search of another robot writes a best.yaml that, on top of the default config alone (Table 1's
     robot), is that robot with the winner's keys, and re-measured on the same members gives the study's own

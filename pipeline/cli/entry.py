@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+import functools
 import signal
 import sys
 from collections.abc import Callable
@@ -15,6 +16,7 @@ from pipeline.cli.checks import check, compose_config
 from pipeline.cli.messages import UsageError, interrupted_line
 from pipeline.cli.overrides import quoted, user_overrides
 from pipeline.config import CONF_DIR, register_schemas
+from pipeline.execution.executor import cause_of
 from pipeline.execution.executor import session as executor_session
 
 HELP_WIDTH = 110  # characters per line of an entry point's --help
@@ -44,13 +46,13 @@ def run(config_name: str, task: Callable[[DictConfig], object],
         register_schemas(config_name)
         sys.argv[1:] = args
         with executor_session():  # one Dask cluster for the whole command
-            hydra.main(config_path=CONF_DIR, config_name=config_name, version_base="1.3")(task)()
+            hydra.main(config_path=CONF_DIR, config_name=config_name, version_base="1.3")(_interruptible(task))()
     except UsageError as err:
         print(f"error: {err}", file=sys.stderr)
         sys.exit(2)
     except KeyboardInterrupt as err:
         print(interrupted_line(err, getattr(cfg, "cache_dir", None), typed), file=sys.stderr)
-        sys.exit(143 if _killed(err) else 130)  # 128 + the signal's number, as a shell reports it
+        sys.exit(143 if cause_of(err, Terminated) else 130)  # 128 + the signal's number, as a shell reports it
 
 
 class Terminated(KeyboardInterrupt):
@@ -61,13 +63,19 @@ def _terminated(signum: int, frame: object) -> None:
     raise Terminated
 
 
-def _killed(err: BaseException | None) -> bool:
-    """Whether an interruption (or what it was raised from) came from SIGTERM."""
-    while err is not None:
-        if isinstance(err, Terminated):
-            return True
-        err = err.__cause__ or err.__context__
-    return False
+def _interruptible(task: Callable[[DictConfig], object]) -> Callable[[DictConfig], object]:
+    """The task, whose errors raised from a Ctrl-C (a library's own error for one that landed inside it) are
+    that Ctrl-C again: Hydra would report them as a crash."""
+    @functools.wraps(task)
+    def run(cfg: DictConfig) -> object:
+        try:
+            return task(cfg)
+        except Exception as err:
+            interrupt = cause_of(err, KeyboardInterrupt)
+            if interrupt is None:
+                raise
+            raise KeyboardInterrupt(str(interrupt)) from err
+    return run
 
 
 def help_text(config_name: str, about: Callable[[object], str] | None) -> str:
