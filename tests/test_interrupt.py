@@ -138,6 +138,29 @@ def test_a_ctrl_c_a_library_turned_into_its_own_error_is_still_one_line(tmp_path
     assert interruption_lines(err) == [err.strip()] and err.startswith("interrupted: nothing was stored; "), err
 
 
+def test_a_ctrl_c_python_drops_in_a_finalizer_is_raised_at_the_next_chunk(monkeypatch, capsys):
+    """Python prints and drops a Ctrl-C that lands in a finalizer or weakref callback (Optuna's storage runs them
+    all through a search): the entry points keep it, print nothing, and raise it as the next chunk arrives."""
+    import gc
+
+    from pipeline.config import ExecutorConfig
+    from pipeline.execution.executor import map_chunks
+    from pipeline.execution.interrupts import keep_lost_interrupts
+
+    class Finalized:
+        def __del__(self) -> None:
+            raise KeyboardInterrupt
+
+    monkeypatch.setattr(sys, "unraisablehook", sys.unraisablehook)  # put back after the test
+    keep_lost_interrupts()
+    Finalized()
+    gc.collect()
+    assert capsys.readouterr().err == ""
+    with pytest.raises(KeyboardInterrupt):
+        map_chunks(abs, [-1, -2, -3], ExecutorConfig(n_jobs=1))
+    assert map_chunks(abs, [-1, -2], ExecutorConfig(n_jobs=1)) == [1, 2]  # raised once
+
+
 def test_ctrl_c_on_one_jump_is_one_line(tmp_path):
     # a robot that lands and stands, required to stand for minutes: still running when hit
     args = ["+optimized=best", "sim.early_stop=false", "sim.max_time=600", "outcome.settle_time=500"]

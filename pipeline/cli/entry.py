@@ -16,8 +16,8 @@ from pipeline.cli.checks import check, compose_config
 from pipeline.cli.messages import UsageError, interrupted_line
 from pipeline.cli.overrides import quoted, user_overrides
 from pipeline.config import CONF_DIR, register_schemas
-from pipeline.execution.executor import cause_of
 from pipeline.execution.executor import session as executor_session
+from pipeline.execution.interrupts import cause_of, keep_lost_interrupts
 
 HELP_WIDTH = 110  # characters per line of an entry point's --help
 
@@ -32,6 +32,7 @@ def run(config_name: str, task: Callable[[DictConfig], object],
     args = quoted(typed)
     cfg = None
     signal.signal(signal.SIGTERM, _terminated)
+    keep_lost_interrupts()
     try:
         if "-h" in args or "--help" in args:
             print(help_text(config_name, about))

@@ -33,10 +33,10 @@ import joblib
 from joblib.parallel import LokyBackend
 
 from pipeline.config import ExecutorConfig, ExecutorKind
+from pipeline.execution.interrupts import raise_lost_interrupt
 
 T = TypeVar("T")
 R = TypeVar("R")
-E = TypeVar("E", bound=BaseException)
 
 # On our own LocalCluster a task that was running on two workers that died is given up (KilledWorker),
 # as the local pool gives up after two deaths; an attached cluster keeps its scheduler's setting.
@@ -57,16 +57,6 @@ class WorkerCrashed(RuntimeError):
         self.reason = reason
         self.deaths = dict(deaths or {})
         self.suspects = set(suspects or ())
-
-
-def cause_of(err: BaseException | None, kind: type[E]) -> E | None:
-    """`err` if it is a `kind`, else the `kind` it was raised from or while handling, or None (a library that
-    catches a Ctrl-C mid-call, as a storage in its commit does, raises its own error from it)."""
-    while err is not None:
-        if isinstance(err, kind):
-            return err
-        err = err.__cause__ or err.__context__
-    return None
 
 
 def ignore_ctrl_c() -> None:
@@ -143,6 +133,7 @@ def map_chunks(fn: Callable[[T], R], chunks: Sequence[T], cfg: ExecutorConfig,
             results[index] = result
             if on_result is not None:
                 on_result(index, result)
+            raise_lost_interrupt()  # once the chunk is stored
     return [results[i] for i in range(len(chunks))]
 
 

@@ -35,7 +35,8 @@ from pipeline.config import (
 )
 from pipeline.ensembles.ensemble import COUNTED, run_members, summarise
 from pipeline.ensembles.factors import draws, member
-from pipeline.execution.executor import cause_of, map_chunks
+from pipeline.execution.executor import map_chunks
+from pipeline.execution.interrupts import cause_of, raise_lost_interrupt
 from pipeline.runs.simulate import process_jumper
 from pipeline.sim.outcome import SUCCESS
 from pipeline.sim.spec import RunSpec, run_spec
@@ -280,6 +281,7 @@ def search(cfg: OptimizeStudyConfig, out: Path, log: Callable[[str], None] = pri
     try:
         while (count := len(finished(study))) < o.trials:
             run_batch(cfg, study, min(o.batch, o.trials - count), engine_sims)
+            raise_lost_interrupt()
             log(progress_line(study, at_start, begun, o.trials))
     except (KeyboardInterrupt, optuna.exceptions.StorageInternalError) as err:
         if cause_of(err, KeyboardInterrupt) is None:  # a Ctrl-C inside a commit comes back as the storage's error
