@@ -81,6 +81,7 @@ def cluster():
         yield c
 
 
+@pytest.mark.slow  # a private cluster in a session; local and dask agree by default: tests/test_sweep.py
 @needs_dask
 def test_local_pool_serial_and_dask_agree(capsys):
     """The same results everywhere; in a session (what every entry point opens) two maps on dask share one
@@ -164,6 +165,7 @@ def test_missing_dask_says_how_to_install(monkeypatch):
         map_chunks(work, make_chunks(2), ExecutorConfig(kind=ExecutorKind.dask))
 
 
+@pytest.mark.slow  # a cluster; the executors agree by default: test_local_pool_serial_and_dask_agree
 @needs_dask
 def test_jump_rows_local_and_dask_agree(cluster):
     rng = random.Random(7)

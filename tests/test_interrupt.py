@@ -246,6 +246,7 @@ def ctrl_c_a_search(tmp_path: Path) -> int:
     return int(lines[0].removeprefix("interrupted: ").split()[0])
 
 
+@pytest.mark.slow  # a search as a process; its one line by default: tests/test_optimize.py, a Ctrl-C in a commit
 def test_ctrl_c_in_a_search_is_one_line_and_keeps_its_trials(tmp_path):
     kept = ctrl_c_a_search(tmp_path)
     study = optuna.load_study(study_name="optimize", storage=f"sqlite:///{tmp_path / 'run' / 'optimize.db'}")

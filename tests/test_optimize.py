@@ -76,9 +76,9 @@ def test_the_same_seed_gives_the_same_study_and_every_rung_rule_holds(tmp_path):
     start = studies[0].trials[0]  # its counts are those of its own ensemble, measured again
     again = opt.ensemble_of(cfg, opt.trial_config(cfg, start.params), start.user_attrs["runs"], cfg.robust.seed)
     assert again["successes"] == start.user_attrs["successes"] and again["p_low"] == start.value
-    other = opt.trial_table(opt.search(replace(cfg, optimize=replace(cfg.optimize, seed=1)), tmp_path / "c",
-                                       log=lambda _: None)[0])
-    assert not other[["x_h", "tension"]].equals(tables[0][["x_h", "tension"]])
+    other = opt.trial_table(opt.search(replace(cfg, optimize=replace(cfg.optimize, seed=1, trials=4)),
+                                       tmp_path / "c", log=lambda _: None)[0])  # its first batch
+    assert not other[["x_h", "tension"]].equals(tables[0][["x_h", "tension"]].head(4))
 
 
 def test_a_killed_study_resumes_where_it_stopped(tmp_path):
