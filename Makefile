@@ -32,17 +32,18 @@ system-deps:
 	    apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends python3-pyode; \
 	  else echo "ODE tests need Debian's python3-pyode: sudo apt-get install python3-pyode" >&2; exit 1; fi; }
 
-# The suite runs on every core (pytest-xdist); the slow checks have their own target. The package and the tests
-# are byte-compiled first: where PYTHONDONTWRITEBYTECODE is set, every worker process would compile them again.
+# The suite runs on every core (pytest-xdist; an idle worker takes tests queued for the other, so neither waits at
+# the end); the slow checks have their own target. The package and the tests are byte-compiled first: where
+# PYTHONDONTWRITEBYTECODE is set, every worker process would compile them again.
 test: $(STAMP) system-deps
 	$(PY) -m ruff check .
 	$(VENV)/bin/lint-imports
 	$(PY) -m compileall -q -j 0 pipeline tests
-	$(PY) -m pytest -q -n auto
+	$(PY) -m pytest -q -n auto --dist worksteal
 
 test-slow: $(STAMP) system-deps
 	$(PY) -m compileall -q -j 0 pipeline tests
-	$(PY) -m pytest -q -n auto -m slow
+	$(PY) -m pytest -q -n auto --dist worksteal -m slow
 
 reproduce: $(STAMP)
 	$(PY) -m pipeline grid=paper
