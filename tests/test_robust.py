@@ -90,6 +90,23 @@ def test_perturbations_stay_in_their_ranges():
         assert s.physics.engine_key() == base.physics.engine_key()  # one engine for all members
 
 
+@pytest.mark.parametrize(("levels", "refused"), [([2], True), ([4], True), ([1], False), ([2, 4], False)])
+def test_one_timestep_level_other_than_sim_dt_is_refused_before_any_work(levels, refused, tmp_path):
+    """One level is no factor (no member draws it): [2] ran every member at sim.dt while the report said
+    "the timestep fixed at sim.dt / 2". It is refused, naming the key; [1] and two levels or more are kept."""
+    from pipeline.cli import UsageError, check
+
+    typed = f"[{','.join(map(str, levels))}]"
+    overrides = [f"robust.dt_factors={typed}", f"cache_dir={tmp_path / 'c'}"]
+    if not refused:
+        assert check("pipeline", overrides, writes_run_dir=False).robust.dt_factors == levels
+        return
+    with pytest.raises(UsageError) as err:
+        check("pipeline", overrides, writes_run_dir=False)
+    assert str(err.value) == (f"robust.dt_factors={typed}: one timestep level must be [1]: for another fixed step "
+                              "set sim.dt")
+
+
 def test_dt_levels_balanced_and_their_physics_that_of_the_config_at_that_dt():
     rc = RobustConfig(dt_factors=[1, 2])
     u = draws(rc, 256)

@@ -126,6 +126,9 @@ class RobustConfig:
                 also=[(most, self.max_runs, f"must be >= {first}={self.first_runs}")])
         require(self.refine_runs >= self.max_runs, refined, self.refine_runs, f"must be >= {most}={self.max_runs}",
                 also=[(most, self.max_runs, f"must be <= {refined}={self.refine_runs}")])
+        # one level is no factor (no member draws it): it could only be sim.dt itself
+        require(len(self.dt_factors) > 1 or self.dt_factors == [1], f"{prefix}dt_factors", self.dt_factors,
+                "one timestep level must be [1]: for another fixed step set sim.dt")
 
 
 @dataclass
