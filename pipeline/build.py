@@ -94,8 +94,7 @@ def check_inputs(cfg: BuildConfig) -> None:
 
 def specs_of(cfg: BuildConfig) -> Specs:
     """The nominal jump's run and the model files' (each engine with its own settings at cfg's timestep)."""
-    engine = {e: run_spec(dataclasses.replace(cfg, sim=dataclasses.replace(engine_sim(e), dt=cfg.sim.dt)))
-              for e in MODEL_ENGINES}
+    engine = {e: run_spec(dataclasses.replace(cfg, sim=engine_sim(e, cfg.sim.dt))) for e in MODEL_ENGINES}
     return Specs(run_spec(cfg), engine["mujoco"], engine["pybullet"])
 
 

@@ -107,3 +107,32 @@ def test_the_verdict_names_the_engines_it_was_searched_in_and_those_held_out():
     assert held_out.startswith("**A robot that lands in the engines it was searched in**")
     assert "Not in the engines no trial saw: drake 361/512 = 0.71" in held_out and "mujoco 476/512" in held_out
     assert answer(engines(453, 475, 455, 361), searched).startswith("**No robot found that lands reliably**")
+
+
+def test_every_engine_of_a_margin_or_a_search_steps_at_the_command_s_timestep(monkeypatch, tmp_path):
+    """`sim.dt=0.0005` reaches every engine, each with its own other settings: the margin and the search ran the
+    other engines at their own file's 1 ms while the command said 0.5 ms."""
+    from pipeline.studies.margin import study as margin
+    from pipeline.studies.optimize import study as optimize
+
+    seen: dict[str, float] = {}
+
+    def specs_only(specs, *_args):
+        seen.update({e: spec.dt for e, spec in specs.items()})
+        raise StopIteration  # the specs are what this test reads
+
+    monkeypatch.setattr(margin, "margin_runs", specs_only)
+    with pytest.raises(StopIteration):
+        margin.run_margin(composed("sim.dt=0.0005", "margin.engines=[mujoco,pybullet,ode,drake]"), "", lambda _: None)
+    assert seen == dict.fromkeys(("mujoco", "pybullet", "ode", "drake"), 0.0005)
+
+    def sims_only(_cfg, _out, _log, engine_sims):
+        seen.clear()
+        seen.update({e: sim.dt for e, sim in engine_sims.items()})
+        raise StopIteration
+
+    monkeypatch.setattr(optimize.opt, "search", sims_only)
+    with pytest.raises(StopIteration):
+        optimize.run_optimization(composed("sim.dt=0.0005", "optimize.engines=[pybullet,ode]"), tmp_path,
+                                  lambda _: None)
+    assert seen == {"pybullet": 0.0005, "ode": 0.0005}

@@ -140,10 +140,10 @@ class MarginResults:
 
 
 def run_margin(cfg: OptimizeStudyConfig, command: str, log: Callable[[str], None] = print) -> MarginResults:
-    """The robot's members in each of `margin.engines` (each with its own settings) at every scale."""
+    """The robot's members in each of `margin.engines` (each with its own settings, at sim.dt) at every scale."""
     m, rc = cfg.margin, replace(cfg.robust, seed=cfg.margin.seed)
-    specs = {str(e): run_spec(cfg if str(e) == str(cfg.sim.engine) else replace(cfg, sim=engine_sim(str(e))))
-             for e in m.engines}
+    specs = {str(e): run_spec(cfg if str(e) == str(cfg.sim.engine) else
+                              replace(cfg, sim=engine_sim(str(e), cfg.sim.dt))) for e in m.engines}
     members = margin_runs(specs, rc, [float(s) for s in m.scales], m.runs, cfg.executor, log)
     table = margin_table(members, rc.confidence)
     return MarginResults(replace(cfg, robust=rc), members, table, margin_scale(table, rc.p_min),

@@ -41,9 +41,11 @@ class OptimizeResults:
 
 def run_optimization(cfg: OptimizeStudyConfig, out: Path, log: Callable[[str], None] = print) -> OptimizeResults:
     """The search (its study kept in `out`, where the same command resumes it) and everything its report reads;
-    every other engine the study names (`optimize.verify`, `optimize.engines`) runs with its own settings."""
+    every other engine the study names (`optimize.verify`, `optimize.engines`) runs with its own settings, at
+    sim.dt."""
     o = cfg.optimize
-    engine_sims = {str(e): engine_sim(str(e)) for e in (*o.verify, *o.engines) if str(e) != str(cfg.sim.engine)}
+    engine_sims = {str(e): engine_sim(str(e), cfg.sim.dt) for e in (*o.verify, *o.engines)
+                   if str(e) != str(cfg.sim.engine)}
     begun = time.perf_counter()
     study, before = opt.search(cfg, out, log, {str(e): engine_sims[str(e)] for e in o.engines})
     seconds = time.perf_counter() - begun
