@@ -165,7 +165,7 @@ def test_missing_dask_says_how_to_install(monkeypatch):
         map_chunks(work, make_chunks(2), ExecutorConfig(kind=ExecutorKind.dask))
 
 
-@pytest.mark.slow  # a cluster; the executors agree by default: test_local_pool_serial_and_dask_agree
+@pytest.mark.slow  # a cluster; real chunks agree on local and dask by default: tests/test_sweep.py
 @needs_dask
 def test_jump_rows_local_and_dask_agree(cluster):
     rng = random.Random(7)
